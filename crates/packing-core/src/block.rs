@@ -1,0 +1,250 @@
+//! Blocks: lattices of sphere centres, their size and orientation draws (SPEC R2–R5).
+//!
+//! A block of shape `nx × ny × nz` has its sphere centres at `p0 + R · (i r, j r, k r)`,
+//! `0 ≤ i < nx` etc., wrapped into the domain, with `R = Ry(θy) · Rx(θx) · Rz(θz)` (rotation
+//! about z first, then x, then y, about fixed world axes through the first sphere). Each
+//! sphere stands for an axis-aligned cube of side `2r` (R5).
+
+use crate::domain::PeriodicBox;
+use crate::params::SmallDraw;
+use crate::powder::{AngleRanges, SizeClass};
+use crate::random::{self, Stream};
+use nalgebra::{Matrix3, Vector3};
+use serde::{Deserialize, Serialize};
+
+/// Sphere counts along the block's own axes (R2).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize, Deserialize)]
+pub struct BlockShape {
+    /// `(nx, ny, nz)`, each at least 1.
+    pub n: [u32; 3],
+}
+
+impl BlockShape {
+    /// Number of spheres `nx ny nz`.
+    pub fn sphere_count(&self) -> usize {
+        self.n.iter().map(|&k| k as usize).product()
+    }
+
+    /// Side lengths `l = (n + 1) r` (R2).
+    pub fn sides(&self, r: f64) -> [f64; 3] {
+        self.n.map(|k| f64::from(k + 1) * r)
+    }
+
+    /// Volume of the block's cube union when it is axis-aligned: `Π (n + 1) r`.
+    pub fn aligned_volume(&self, r: f64) -> f64 {
+        self.sides(r).iter().product()
+    }
+
+    /// Size draw of R3: per axis `n = floor(X)`, `X ~ Normal((<l> - r) / r, σ²)`; a draw
+    /// `n < 1` is clamped to 1 or drawn again, as `rule` says.
+    pub fn draw(rng: &mut Stream, class: &SizeClass, r: f64, sigma2: f64, rule: SmallDraw) -> Self {
+        let sd = sigma2.sqrt();
+        let n = class.mean_sides.map(|l| {
+            let mean = (l - r) / r;
+            loop {
+                let x = (mean + sd * random::standard_normal(rng)).floor();
+                if x >= 1.0 {
+                    // Far tails cannot exceed u32 for any valid class (mean < L / r).
+                    break x.min(f64::from(u32::MAX)) as u32;
+                }
+                if rule == SmallDraw::Clamp {
+                    break 1;
+                }
+            }
+        });
+        BlockShape { n }
+    }
+}
+
+/// Rotation angles in radians (R4).
+#[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize)]
+pub struct Orientation {
+    /// Rotation about the world x axis (applied second).
+    pub theta_x: f64,
+    /// Rotation about the world y axis (applied last).
+    pub theta_y: f64,
+    /// Rotation about the world z axis (applied first).
+    pub theta_z: f64,
+}
+
+impl Orientation {
+    /// Angle draw of R4: `θz, θx, θy` uniform in their ranges, drawn in that order.
+    pub fn draw(rng: &mut Stream, ranges: &AngleRanges) -> Self {
+        let theta_z = random::symmetric(rng, ranges.theta_z);
+        let theta_x = random::symmetric(rng, ranges.theta_x);
+        let theta_y = random::symmetric(rng, ranges.theta_y);
+        Orientation { theta_x, theta_y, theta_z }
+    }
+
+    /// Whether the block is axis-aligned (all angles zero).
+    pub fn is_identity(&self) -> bool {
+        self.theta_x == 0.0 && self.theta_y == 0.0 && self.theta_z == 0.0
+    }
+
+    /// The rotation `R = Ry(θy) · Rx(θx) · Rz(θz)` (R4), with `libm` trigonometry so the
+    /// result is the same on every platform.
+    pub fn matrix(&self) -> Matrix3<f64> {
+        let (sx, cx) = (libm::sin(self.theta_x), libm::cos(self.theta_x));
+        let (sy, cy) = (libm::sin(self.theta_y), libm::cos(self.theta_y));
+        let (sz, cz) = (libm::sin(self.theta_z), libm::cos(self.theta_z));
+        #[rustfmt::skip]
+        let rz = Matrix3::new(cz, -sz, 0.0,
+                              sz,  cz, 0.0,
+                              0.0, 0.0, 1.0);
+        #[rustfmt::skip]
+        let rx = Matrix3::new(1.0, 0.0, 0.0,
+                              0.0, cx, -sx,
+                              0.0, sx,  cx);
+        #[rustfmt::skip]
+        let ry = Matrix3::new( cy, 0.0, sy,
+                              0.0, 1.0, 0.0,
+                              -sy, 0.0, cy);
+        ry * rx * rz
+    }
+
+    /// The orientation vector `u = R · (1, 0, 0)` (R4).
+    pub fn axis_u(&self) -> [f64; 3] {
+        let u = self.matrix() * Vector3::new(1.0, 0.0, 0.0);
+        [u.x, u.y, u.z]
+    }
+}
+
+/// A placed (or trial) block (R2–R4).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct Block {
+    /// 0-based index of its size class in the powder.
+    pub class: u32,
+    /// Sphere counts.
+    pub shape: BlockShape,
+    /// Rotation angles.
+    pub orientation: Orientation,
+    /// The first sphere's centre `p0`, wrapped into the domain.
+    pub origin: [f64; 3],
+}
+
+/// The lattice offsets `R · (i r, j r, k r)` of a shape and orientation, in the order
+/// `i` fastest, then `j`, then `k`: the block's sphere order everywhere in the crate.
+pub fn lattice_offsets(shape: &BlockShape, orientation: &Orientation, r: f64, out: &mut Vec<[f64; 3]>) {
+    out.clear();
+    let m = orientation.matrix() * r;
+    let (ex, ey, ez) = (m.column(0), m.column(1), m.column(2));
+    let [nx, ny, nz] = shape.n;
+    for k in 0..nz {
+        for j in 0..ny {
+            let base = ey * f64::from(j) + ez * f64::from(k);
+            for i in 0..nx {
+                let v = base + ex * f64::from(i);
+                out.push([v.x, v.y, v.z]);
+            }
+        }
+    }
+}
+
+impl Block {
+    /// The wrapped sphere centres (R4), in lattice order.
+    pub fn sphere_centres(&self, r: f64, domain: &PeriodicBox) -> Vec<[f64; 3]> {
+        let mut off = Vec::with_capacity(self.shape.sphere_count());
+        lattice_offsets(&self.shape, &self.orientation, r, &mut off);
+        off.iter()
+            .map(|o| domain.wrap3([self.origin[0] + o[0], self.origin[1] + o[1], self.origin[2] + o[2]]))
+            .collect()
+    }
+
+    /// The centre of mass: the mean of the unwrapped sphere centres, then wrapped (R4).
+    pub fn centre_of_mass(&self, r: f64, domain: &PeriodicBox) -> [f64; 3] {
+        // The mean of a lattice is its midpoint: p0 + R · ((n - 1) r / 2).
+        let half = Vector3::new(
+            f64::from(self.shape.n[0] - 1),
+            f64::from(self.shape.n[1] - 1),
+            f64::from(self.shape.n[2] - 1),
+        ) * (0.5 * r);
+        let c = self.orientation.matrix() * half;
+        domain.wrap3([self.origin[0] + c.x, self.origin[1] + c.y, self.origin[2] + c.z])
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use std::f64::consts::FRAC_PI_2;
+
+    fn close(a: [f64; 3], b: [f64; 3]) -> bool {
+        a.iter().zip(b).all(|(x, y)| (x - y).abs() < 1e-12)
+    }
+
+    #[test]
+    fn rotation_order_is_z_then_x_then_y() {
+        // Rz(90°) takes x to y; then Rx(90°) takes y to z; then Ry(90°) takes z to x.
+        let o = Orientation { theta_x: FRAC_PI_2, theta_y: FRAC_PI_2, theta_z: FRAC_PI_2 };
+        assert!(close(o.axis_u(), [1.0, 0.0, 0.0]), "{:?}", o.axis_u());
+        // z alone: x -> y.
+        let oz = Orientation { theta_z: FRAC_PI_2, ..Default::default() };
+        assert!(close(oz.axis_u(), [0.0, 1.0, 0.0]));
+        // z then x: x -> y -> z.
+        let ozx = Orientation { theta_z: FRAC_PI_2, theta_x: FRAC_PI_2, ..Default::default() };
+        assert!(close(ozx.axis_u(), [0.0, 0.0, 1.0]));
+        // The other order (x first) would leave x on x after Rx, then Rz takes it to y.
+        let m = ozx.matrix();
+        let ey = m * Vector3::new(0.0, 1.0, 0.0);
+        // y -> (Rz) -x -> (Rx) -x.
+        assert!(close([ey.x, ey.y, ey.z], [-1.0, 0.0, 0.0]));
+    }
+
+    #[test]
+    fn lattice_counts_and_extents() {
+        let domain = PeriodicBox::new(1.0);
+        let b = Block {
+            class: 0,
+            shape: BlockShape { n: [9, 8, 5] },
+            orientation: Orientation::default(),
+            origin: [0.95, 0.1, 0.5],
+        };
+        let s = b.sphere_centres(0.02, &domain);
+        assert_eq!(s.len(), 360);
+        assert!(close(b.shape.sides(0.02), [0.2, 0.18, 0.12]));
+        assert!(s.iter().all(|p| p.iter().all(|&x| (0.0..1.0).contains(&x))));
+        // The last sphere is (8 r, 7 r, 4 r) from the first, wrapped across x = 1.
+        let last = s[359];
+        assert!(close(last, [0.95 + 0.16 - 1.0, 0.1 + 0.14, 0.5 + 0.08]), "{last:?}");
+        let com = b.centre_of_mass(0.02, &domain);
+        assert!(close(com, [0.95 + 0.08 - 1.0, 0.1 + 0.07, 0.5 + 0.04]), "{com:?}");
+    }
+
+    #[test]
+    fn size_draw_mean_matches_the_gaussian() {
+        // E[floor(X)] for X ~ N(mu, s²) with mu = 9 integer is mu - 1/2 by symmetry.
+        let mut rng = random::stream(11);
+        let class = SizeClass { mean_sides: [0.2, 0.2, 0.12] };
+        let n = 20_000;
+        let mut sum = [0.0; 3];
+        let mut sq = [0.0; 3];
+        for _ in 0..n {
+            let s = BlockShape::draw(&mut rng, &class, 0.02, 0.3, SmallDraw::Clamp);
+            for a in 0..3 {
+                let v = f64::from(s.n[a]);
+                sum[a] += v;
+                sq[a] += v * v;
+            }
+        }
+        for (a, expected) in [(0, 8.5), (1, 8.5), (2, 4.5)] {
+            let mean = sum[a] / n as f64;
+            let var = sq[a] / n as f64 - mean * mean;
+            let sem = (var / n as f64).sqrt();
+            assert!((mean - expected).abs() < 4.0 * sem, "axis {a}: {mean} vs {expected} (sem {sem})");
+        }
+    }
+
+    #[test]
+    fn small_draw_clamps_or_redraws() {
+        // Mean n = 1 (l = 2r): about half the raw draws are below 1.
+        let class = SizeClass { mean_sides: [0.04, 0.04, 0.04] };
+        let mut rng = random::stream(5);
+        let clamp: Vec<_> = (0..40_000).map(|_| BlockShape::draw(&mut rng, &class, 0.02, 0.3, SmallDraw::Clamp)).collect();
+        let redraw: Vec<_> = (0..40_000).map(|_| BlockShape::draw(&mut rng, &class, 0.02, 0.3, SmallDraw::Redraw)).collect();
+        let mean = |v: &[BlockShape]| v.iter().map(|s| f64::from(s.n[0])).sum::<f64>() / v.len() as f64;
+        assert!(clamp.iter().chain(&redraw).all(|s| s.n.iter().all(|&k| k >= 1)));
+        // Expected means: clamp 1.035, redraw 1.07 (sem of each about 0.0013).
+        let (c, r) = (mean(&clamp), mean(&redraw));
+        assert!(r > c + 0.02, "redraw gives larger blocks: {r} vs {c}");
+    }
+}

@@ -1,0 +1,123 @@
+//! The periodic cubic domain of SPEC R1.
+//!
+//! For a cube of side `L`, [`PeriodicBox::wrap`] maps any coordinate into `[0, L)` and
+//! [`PeriodicBox::min_image`] maps any difference into `[-L/2, L/2)`. All lengths are in
+//! domain units (the paper's `L = 1`).
+
+use serde::{Deserialize, Serialize};
+
+/// A periodic cube of side `L` (SPEC R1).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct PeriodicBox {
+    side: f64,
+}
+
+impl PeriodicBox {
+    /// A cube of side `side`; the caller guarantees `side > 0` and finite
+    /// (the parameters are validated before a box is built).
+    pub fn new(side: f64) -> Self {
+        debug_assert!(side > 0.0 && side.is_finite());
+        Self { side }
+    }
+
+    /// The side length `L`.
+    pub fn side(&self) -> f64 {
+        self.side
+    }
+
+    /// The volume `L³`.
+    pub fn volume(&self) -> f64 {
+        self.side * self.side * self.side
+    }
+
+    /// Wraps a coordinate into `[0, L)`.
+    #[inline]
+    pub fn wrap(&self, x: f64) -> f64 {
+        let l = self.side;
+        if (0.0..l).contains(&x) {
+            return x;
+        }
+        let y = x - l * (x / l).floor();
+        // `x` slightly below a multiple of `L` can round up to exactly `L`.
+        if y >= l || y < 0.0 {
+            0.0
+        } else {
+            y
+        }
+    }
+
+    /// Wraps a point component-wise into `[0, L)³`.
+    #[inline]
+    pub fn wrap3(&self, p: [f64; 3]) -> [f64; 3] {
+        [self.wrap(p[0]), self.wrap(p[1]), self.wrap(p[2])]
+    }
+
+    /// The minimum image of a difference, in `[-L/2, L/2)`.
+    #[inline]
+    pub fn min_image(&self, d: f64) -> f64 {
+        let l = self.side;
+        let h = 0.5 * l;
+        if (-h..h).contains(&d) {
+            return d;
+        }
+        let m = d - l * (d / l + 0.5).floor();
+        if m >= h {
+            m - l
+        } else {
+            m
+        }
+    }
+
+    /// The minimum-image difference vector `b - a`.
+    #[inline]
+    pub fn delta(&self, a: [f64; 3], b: [f64; 3]) -> [f64; 3] {
+        [
+            self.min_image(b[0] - a[0]),
+            self.min_image(b[1] - a[1]),
+            self.min_image(b[2] - a[2]),
+        ]
+    }
+
+    /// Euclidean minimum-image distance between two points.
+    #[inline]
+    pub fn distance(&self, a: [f64; 3], b: [f64; 3]) -> f64 {
+        let d = self.delta(a, b);
+        (d[0] * d[0] + d[1] * d[1] + d[2] * d[2]).sqrt()
+    }
+
+    /// Chebyshev (max-norm) minimum-image distance, the metric of the overlap rule R6.
+    #[inline]
+    pub fn chebyshev(&self, a: [f64; 3], b: [f64; 3]) -> f64 {
+        let d = self.delta(a, b);
+        d[0].abs().max(d[1].abs()).max(d[2].abs())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn wrap_stays_in_half_open_range() {
+        let b = PeriodicBox::new(1.0);
+        assert_eq!(b.wrap(0.0), 0.0);
+        assert_eq!(b.wrap(1.0), 0.0);
+        assert_eq!(b.wrap(-0.25), 0.75);
+        assert_eq!(b.wrap(2.5), 0.5);
+        assert!(b.wrap(-1e-18) < 1.0, "tiny negatives must not wrap to L");
+        let b3 = PeriodicBox::new(3.0);
+        assert_eq!(b3.wrap(3.5), 0.5);
+        assert_eq!(b3.wrap(-0.5), 2.5);
+    }
+
+    #[test]
+    fn min_image_at_the_edges() {
+        let b = PeriodicBox::new(1.0);
+        assert_eq!(b.min_image(0.5), -0.5, "L/2 maps to -L/2 (half-open range)");
+        assert_eq!(b.min_image(-0.5), -0.5);
+        assert!((b.min_image(0.9) - -0.1).abs() < 1e-15);
+        assert!((b.min_image(-0.9) - 0.1).abs() < 1e-15);
+        assert!((b.min_image(2.3) - 0.3).abs() < 1e-12);
+        assert!((b.chebyshev([0.01, 0.5, 0.5], [0.99, 0.5, 0.5]) - 0.02).abs() < 1e-15);
+    }
+}

@@ -1,0 +1,123 @@
+//! One suite for every index, checked against brute force over many seeds.
+
+use super::*;
+use crate::domain::PeriodicBox;
+use crate::random::{self, unit};
+
+const D: f64 = 0.04 + 2.0 / 256.0;
+
+/// Random "blocks" of a few spheres, with a share of them hugging the periodic faces.
+fn random_config(seed: u64, blocks: u32, side: f64) -> Vec<(u32, Vec<[f64; 3]>)> {
+    let domain = PeriodicBox::new(side);
+    let mut rng = random::stream(seed);
+    (0..blocks)
+        .map(|b| {
+            let mut c = [unit(&mut rng) * side, unit(&mut rng) * side, unit(&mut rng) * side];
+            if b % 3 == 0 {
+                // Within D of a face, on either side.
+                let a = random::index(&mut rng, 3);
+                c[a] = domain.wrap((unit(&mut rng) - 0.5) * 2.0 * D);
+            }
+            let n = 1 + random::index(&mut rng, 4);
+            let spheres = (0..n).map(|k| domain.wrap3([c[0] + 0.02 * k as f64, c[1], c[2]])).collect();
+            (b, spheres)
+        })
+        .collect()
+}
+
+fn probe(rng: &mut random::Stream, side: f64) -> [f64; 3] {
+    let mut p = [unit(rng) * side, unit(rng) * side, unit(rng) * side];
+    if unit(rng) < 0.3 {
+        p[random::index(rng, 3)] = PeriodicBox::new(side).wrap((unit(rng) - 0.5) * 3.0 * D);
+    }
+    p
+}
+
+#[test]
+fn cell_grid_matches_brute_force() {
+    for side in [1.0, 0.2, 2.0] {
+        for seed in 0..20 {
+            let domain = PeriodicBox::new(side);
+            let mut grid = CellGrid::new(domain, D);
+            let mut brute = BruteForce::new(domain, D);
+            let config = random_config(seed, (200.0 * side * side * side) as u32 + 3, side);
+            for (b, s) in &config {
+                grid.insert(*b, s);
+                brute.insert(*b, s);
+            }
+            // Remove a few blocks again, to test removal too.
+            for (b, s) in config.iter().filter(|(b, _)| b % 5 == 1) {
+                grid.remove(*b, s);
+                brute.remove(*b, s);
+            }
+            let mut rng = random::stream(1000 + seed);
+            let (mut hits, mut n) = (0, 0);
+            for _ in 0..2000 {
+                let p = probe(&mut rng, side);
+                let ignore = if unit(&mut rng) < 0.5 { NO_BLOCK } else { random::index(&mut rng, config.len()) as u32 };
+                let want = brute.conflicts(p, ignore);
+                assert_eq!(grid.conflicts(p, ignore), want, "side {side} seed {seed} p {p:?} ignore {ignore}");
+                hits += usize::from(want);
+                n += 1;
+            }
+            assert!(hits > 0 && hits < n, "the probes must see both outcomes ({hits}/{n})");
+        }
+    }
+}
+
+#[test]
+fn conflict_is_inclusive_at_distance_d() {
+    let domain = PeriodicBox::new(1.0);
+    let mut grid = CellGrid::new(domain, 0.25);
+    grid.insert(0, &[[0.0, 0.5, 0.5]]);
+    assert!(grid.conflicts([0.75, 0.5, 0.5], NO_BLOCK), "exactly D across the face conflicts");
+    assert!(!grid.conflicts([0.74, 0.5, 0.5], NO_BLOCK));
+    assert!(!grid.conflicts([0.75, 0.5, 0.5], 0), "a block never conflicts with itself");
+}
+
+#[test]
+fn sieve_marks_only_true_conflicts() {
+    let domain = PeriodicBox::new(1.0);
+    for seed in 0..10 {
+        let mut sieve = Sieve::new(domain, D, 256);
+        let mut brute = BruteForce::new(domain, D);
+        for (b, s) in random_config(seed, 150, 1.0) {
+            for &c in &s {
+                sieve.mark_sphere(c);
+            }
+            brute.insert(b, &s);
+        }
+        let frac = sieve.marked_fraction();
+        assert!(frac > 0.1, "150 blocks must mark a good part of the domain, got {frac}");
+        let mut rng = random::stream(500 + seed);
+        let (mut marked, mut missed) = (0, 0);
+        for _ in 0..20_000 {
+            let p = probe(&mut rng, 1.0);
+            let truth = brute.conflicts(p, NO_BLOCK);
+            if sieve.contains(p) {
+                assert!(truth, "seed {seed}: sieve marked {p:?} but it is free");
+                marked += 1;
+            } else if truth {
+                missed += 1;
+            }
+        }
+        // The sieve is conservative only by a sliver of one cell around each cube.
+        assert!(missed * 5 < marked, "sieve too loose: {missed} missed, {marked} marked");
+    }
+}
+
+#[test]
+fn sieve_cell_boundaries_are_exact() {
+    // A sphere at the origin: the closed cube [-D, D] wraps over every face.
+    let domain = PeriodicBox::new(1.0);
+    let mut s = Sieve::new(domain, 0.26, 8);
+    s.mark_sphere([0.0, 0.0, 0.0]);
+    // Cells of side 1/8: [-0.26, 0.26] covers cells -2, -1, 0, 1 wholly (4 of 8 per axis).
+    assert_eq!(s.marked_fraction(), 0.125);
+    // A cell that only touches the cube's face is left unmarked (the safety margin).
+    let mut t = Sieve::new(domain, 0.25, 8);
+    t.mark_sphere([0.0, 0.0, 0.0]);
+    assert_eq!(t.marked_fraction(), 1.0 / 64.0);
+    assert!(s.contains([0.2, 0.9, 0.76]));
+    assert!(!s.contains([0.26, 0.0, 0.0]));
+}

@@ -1,0 +1,79 @@
+//! The diffusion sweep of SPEC R9 ("pressure"), run after every failed insertion trial.
+//!
+//! Every active block, in placement order, gets one trial move: an axis uniform in x, y, z;
+//! the sense toward the centre (`-1` if the first sphere's coordinate is `> L/2`, else `+1`)
+//! with probability `p_a`, else the opposite; the length its current step `s_a` (initially
+//! `initial_step · L`). A move that would conflict (R6) is refused and halves `s_a`; the
+//! first time a step falls below `d_min` the block is frozen for good. `p = 1` on every axis
+//! is the paper's "press"; `0.5` is pure diffusion (R10).
+//!
+//! The cost of a sweep is proportional to the number of active blocks only: frozen blocks
+//! are dropped from the active list, and in the fast engine they join the sieve, which
+//! prefilters the moves of the others too.
+
+use crate::block::lattice_offsets;
+use crate::index::SphereIndex;
+use crate::random;
+use crate::rsa::Simulation;
+
+impl Simulation<'_> {
+    /// One sweep over the active blocks (R9).
+    pub(crate) fn sweep(&mut self) {
+        let Some(p) = self.spec.params.pressure else { return };
+        let d_min = self.spec.params.d_min();
+        let half = 0.5 * self.domain.side();
+        let r = self.spec.params.radius;
+        self.stats.sweeps += 1;
+        let mut moved = std::mem::take(&mut self.trial_centres);
+        let mut frozen_any = false;
+        for k in 0..self.active.len() {
+            let id = self.active[k];
+            let b = id as usize;
+            let axis = random::index(&mut self.rng, 3);
+            let toward = if self.blocks[b].origin[axis] > half { -1.0 } else { 1.0 };
+            let sense = if random::unit(&mut self.rng) < p[axis] { toward } else { -toward };
+            let delta = sense * self.steps[b][axis];
+            self.stats.move_attempts += 1;
+            // The moved spheres are rebuilt from the moved origin, so the stored centres are
+            // always exactly `wrap(p0 + R · offset)` of the block as written out.
+            let mut origin = self.blocks[b].origin;
+            origin[axis] = self.domain.wrap(origin[axis] + delta);
+            let block = &self.blocks[b];
+            lattice_offsets(&block.shape, &block.orientation, r, &mut self.move_offsets);
+            moved.clear();
+            moved.extend(self.move_offsets.iter().map(|o| {
+                self.domain.wrap3([origin[0] + o[0], origin[1] + o[1], origin[2] + o[2]])
+            }));
+            let blocked = self.sieve.as_ref().is_some_and(|s| moved.iter().any(|&c| s.contains(c)))
+                || self.grid.any_conflict(&moved, id);
+            if blocked {
+                self.steps[b][axis] *= 0.5;
+                if self.steps[b][axis] < d_min {
+                    self.steps[b] = [0.0; 3];
+                    frozen_any = true;
+                }
+            } else {
+                self.stats.moves += 1;
+                self.grid.remove(id, &self.centres[b]);
+                self.grid.insert(id, &moved);
+                std::mem::swap(&mut self.centres[b], &mut moved);
+                self.blocks[b].origin = origin;
+            }
+        }
+        if frozen_any {
+            let mut still = Vec::with_capacity(self.active.len());
+            for k in 0..self.active.len() {
+                let id = self.active[k];
+                if self.steps[id as usize][0] == 0.0 {
+                    let centres = std::mem::take(&mut self.centres[id as usize]);
+                    self.freeze(&centres);
+                    self.centres[id as usize] = centres;
+                } else {
+                    still.push(id);
+                }
+            }
+            self.active = still;
+        }
+        self.trial_centres = moved;
+    }
+}

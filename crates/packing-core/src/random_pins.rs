@@ -1,0 +1,3 @@
+const PIN0: u64 = 0x2865533423d743bb;
+const PIN1: u64 = 0x2b0159d32e9b293a;
+const PIN2: u64 = 0xb44b70b945249531;

@@ -162,6 +162,8 @@ pub struct RunResult {
     pub trials: u64,
     /// Insertion trials per class.
     pub trials_per_class: Vec<u64>,
+    /// Trials the fast engine rejected from its sieve alone (0 for the reference engine).
+    pub sieve_rejections: u64,
     /// Diffusion sweeps.
     pub sweeps: u64,
     /// Trial moves attempted.
@@ -205,6 +207,7 @@ impl RunResult {
             densities_centre: fractions.densities_centre.clone(),
             trials: s.trials,
             trials_per_class: s.trials_per_class.clone(),
+            sieve_rejections: s.sieve_rejections,
             sweeps: s.sweeps,
             move_attempts: s.move_attempts,
             moves: s.moves,

@@ -1,0 +1,115 @@
+//! The command line (clap derive). Parsing only: resolving flags into a model run happens in
+//! [`crate::single`].
+
+use clap::{Args, Parser, Subcommand, ValueEnum};
+use std::path::PathBuf;
+
+/// Random packings of small blocks (Sergi et al.): one realization, or whole sweeps.
+#[derive(Debug, Parser)]
+#[command(name = "sweep", version, about)]
+pub struct Cli {
+    /// What to do.
+    #[command(subcommand)]
+    pub command: Command,
+}
+
+/// The subcommands.
+#[derive(Debug, Subcommand)]
+pub enum Command {
+    /// Run one realization and write blocks.csv and result.json into a folder.
+    Single(SingleArgs),
+}
+
+/// `sweep single`: one realization.
+#[derive(Debug, Args)]
+pub struct SingleArgs {
+    /// Powder: bimodal1, bimodal2, bimodal3, granular, fine, or a name for --class lists.
+    #[arg(long, default_value = "bimodal1")]
+    pub powder: String,
+    /// A custom size class "lx,ly,lz" (mean sides); repeat for more classes, in order.
+    #[arg(long = "class", value_name = "LX,LY,LZ")]
+    pub classes: Vec<String>,
+    /// Orientation case: I, II, III, IV, V, VI.
+    #[arg(long = "case", default_value = "I")]
+    pub case: String,
+    /// Custom angle half-widths "theta_x,theta_y,theta_z" in radians (overrides --case).
+    #[arg(long, value_name = "TX,TY,TZ")]
+    pub angles: Option<String>,
+    /// Pressure: bare flag for the paper's p = 1 on every axis, or "px,py,pz".
+    #[arg(long, num_args = 0..=1, default_missing_value = "1,1,1", value_name = "PX,PY,PZ")]
+    pub pressure: Option<String>,
+    /// The realization's seed.
+    #[arg(long, default_value_t = 1)]
+    pub seed: u64,
+    /// Output folder (created if its parent exists).
+    #[arg(long)]
+    pub out: PathBuf,
+    /// Model parameter overrides.
+    #[command(flatten)]
+    pub model: ModelArgs,
+}
+
+/// Overrides of the model's parameters (defaults: the paper's settings).
+#[derive(Debug, Args, Default, Clone)]
+pub struct ModelArgs {
+    /// Domain side L.
+    #[arg(long)]
+    pub domain: Option<f64>,
+    /// Sphere radius r.
+    #[arg(long)]
+    pub radius: Option<f64>,
+    /// Size variance sigma².
+    #[arg(long)]
+    pub sigma2: Option<f64>,
+    /// Voxels per side N.
+    #[arg(long)]
+    pub voxels: Option<u32>,
+    /// Minimal distance of approach (default 2 L / N).
+    #[arg(long)]
+    pub d_min: Option<f64>,
+    /// Consecutive failed trials that end a class (F).
+    #[arg(long)]
+    pub fail_limit: Option<u64>,
+    /// Scale F with the domain volume L³.
+    #[arg(long)]
+    pub fail_limit_scales_with_volume: bool,
+    /// Initial trial-move length, as a fraction of L.
+    #[arg(long)]
+    pub initial_step: Option<f64>,
+    /// What to do with size draws n < 1.
+    #[arg(long, value_enum)]
+    pub small_draw: Option<SmallDrawArg>,
+    /// When trials redraw size and orientation.
+    #[arg(long, value_enum)]
+    pub redraw: Option<RedrawArg>,
+    /// Insertion engine.
+    #[arg(long, value_enum)]
+    pub engine: Option<EngineArg>,
+}
+
+/// `--small-draw`.
+#[derive(Debug, Clone, Copy, ValueEnum)]
+pub enum SmallDrawArg {
+    /// Set n = 1.
+    Clamp,
+    /// Draw again.
+    Redraw,
+}
+
+/// `--redraw`.
+#[derive(Debug, Clone, Copy, ValueEnum)]
+pub enum RedrawArg {
+    /// Every trial draws a new size and orientation.
+    PerTrial,
+    /// Keep a drawn block until it is placed.
+    PerBlock,
+}
+
+/// `--engine`.
+#[derive(Debug, Clone, Copy, ValueEnum)]
+pub enum EngineArg {
+    /// Exact prefilters, then the exact check (default).
+    Fast,
+    /// Every trial checked in full.
+    Reference,
+}

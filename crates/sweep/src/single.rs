@@ -1,0 +1,131 @@
+//! `sweep single`: resolve the flags into a [`RunSpec`], run one realization with a
+//! progress display, and write `blocks.csv` and `result.json` atomically.
+
+use crate::cli::{EngineArg, ModelArgs, RedrawArg, SingleArgs, SmallDrawArg};
+use crate::error::{self, Failure};
+use crate::output::{prepare_dir, write_atomic};
+use crate::progress::SingleProgress;
+use anyhow::{anyhow, Context};
+use packing_core::io::write_blocks;
+use packing_core::{
+    run, AngleRanges, Case, EngineKind, Fractions, ModelParams, Powder, RedrawRule, RunError, RunResult, RunSpec,
+    SizeClass, SmallDraw,
+};
+
+/// Runs `sweep single`.
+pub fn main(args: &SingleArgs) -> Result<(), Failure> {
+    let spec = resolve(args).map_err(error::input)?;
+    spec.params.validate(&spec.powder, &spec.case).map_err(error::input)?;
+    prepare_dir(&args.out).map_err(error::input)?;
+
+    let mut progress = SingleProgress::new(&spec);
+    let packing = match run(&spec, args.seed, &mut progress) {
+        Ok(p) => p,
+        Err(RunError::Params(e)) => return Err(error::input(e)),
+        Err(e) => return Err(error::run(e)),
+    };
+    progress.finish();
+    let fractions = Fractions::of(&packing);
+    let result = RunResult::new(&packing, &fractions);
+    write_atomic(&args.out.join("blocks.csv"), |w| Ok(write_blocks(&packing, w)?)).map_err(error::run)?;
+    write_atomic(&args.out.join("result.json"), |w| {
+        serde_json::to_writer_pretty(&mut *w, &result)?;
+        writeln!(w)?;
+        Ok(())
+    })
+    .map_err(error::run)?;
+    eprintln!(
+        "{} blocks {:?}, phi touched {:.2}% centre {:.2}%, {} trials, {:.2} s -> {}",
+        packing.blocks.len(),
+        result.counts,
+        100.0 * result.phi_touched,
+        100.0 * result.phi_centre,
+        result.trials,
+        result.elapsed_s,
+        args.out.display()
+    );
+    Ok(())
+}
+
+/// The run the flags describe (not yet validated against the model's ranges).
+pub fn resolve(args: &SingleArgs) -> anyhow::Result<RunSpec> {
+    let powder = if args.classes.is_empty() {
+        Powder::builtin(&args.powder).ok_or_else(|| {
+            anyhow!("invalid --powder = {}: not a built-in powder (bimodal1, bimodal2, bimodal3, granular, fine); give --class for custom classes", args.powder)
+        })?
+    } else {
+        let classes = args
+            .classes
+            .iter()
+            .map(|c| Ok(SizeClass { mean_sides: triple(c).with_context(|| format!("invalid --class = {c}"))? }))
+            .collect::<anyhow::Result<Vec<_>>>()?;
+        Powder { name: args.powder.clone(), classes }
+    };
+    let case = match &args.angles {
+        Some(a) => {
+            let [theta_x, theta_y, theta_z] = triple(a).with_context(|| format!("invalid --angles = {a}"))?;
+            Case { name: "custom".into(), ranges: AngleRanges { theta_x, theta_y, theta_z } }
+        }
+        None => Case::builtin(&args.case)
+            .ok_or_else(|| anyhow!("invalid --case = {}: not one of I, II, III, IV, V, VI", args.case))?,
+    };
+    let mut params = apply(ModelParams::default(), &args.model);
+    if let Some(p) = &args.pressure {
+        params.pressure = Some(triple(p).with_context(|| format!("invalid --pressure = {p}"))?);
+    }
+    Ok(RunSpec { params, powder, case })
+}
+
+/// Applies the command-line overrides to a parameter set.
+pub fn apply(mut p: ModelParams, m: &ModelArgs) -> ModelParams {
+    if let Some(v) = m.domain {
+        p.domain = v;
+    }
+    if let Some(v) = m.radius {
+        p.radius = v;
+    }
+    if let Some(v) = m.sigma2 {
+        p.sigma2 = v;
+    }
+    if let Some(v) = m.voxels {
+        p.voxels = v;
+    }
+    if m.d_min.is_some() {
+        p.d_min = m.d_min;
+    }
+    if let Some(v) = m.fail_limit {
+        p.fail_limit = v;
+    }
+    p.fail_limit_scales_with_volume |= m.fail_limit_scales_with_volume;
+    if let Some(v) = m.initial_step {
+        p.initial_step = v;
+    }
+    if let Some(v) = m.small_draw {
+        p.small_draw = match v {
+            SmallDrawArg::Clamp => SmallDraw::Clamp,
+            SmallDrawArg::Redraw => SmallDraw::Redraw,
+        };
+    }
+    if let Some(v) = m.redraw {
+        p.redraw = match v {
+            RedrawArg::PerTrial => RedrawRule::PerTrial,
+            RedrawArg::PerBlock => RedrawRule::PerBlock,
+        };
+    }
+    if let Some(v) = m.engine {
+        p.engine = match v {
+            EngineArg::Fast => EngineKind::Fast,
+            EngineArg::Reference => EngineKind::Reference,
+        };
+    }
+    p
+}
+
+/// Parses "a,b,c" into three numbers.
+fn triple(s: &str) -> anyhow::Result<[f64; 3]> {
+    let v: Vec<f64> = s
+        .split(',')
+        .map(|x| x.trim().parse::<f64>().map_err(|_| anyhow!("'{}' is not a number", x.trim())))
+        .collect::<anyhow::Result<_>>()?;
+    v.try_into().map_err(|v: Vec<f64>| anyhow!("expected three comma-separated numbers, got {}", v.len()))
+}

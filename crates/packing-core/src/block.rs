@@ -122,19 +122,41 @@ pub struct Block {
     pub origin: [f64; 3],
 }
 
+/// The scaled lattice axes `r R e_x, r R e_y, r R e_z` of a block: sphere `(i, j, k)` sits at
+/// `p0 + i a + j b + k c` (R4). Aligned blocks skip the trigonometry.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct LatticeAxes(pub [[f64; 3]; 3]);
+
+impl LatticeAxes {
+    /// The axes of an orientation for spacing `r`.
+    pub fn new(orientation: &Orientation, r: f64) -> Self {
+        if orientation.is_identity() {
+            return LatticeAxes([[r, 0.0, 0.0], [0.0, r, 0.0], [0.0, 0.0, r]]);
+        }
+        let m = orientation.matrix() * r;
+        let col = |k: usize| [m[(0, k)], m[(1, k)], m[(2, k)]];
+        LatticeAxes([col(0), col(1), col(2)])
+    }
+
+    /// The offset `R · (i r, j r, k r)` of sphere `(i, j, k)` from the first sphere.
+    #[inline]
+    pub fn offset(&self, i: u32, j: u32, k: u32) -> [f64; 3] {
+        let [a, b, c] = &self.0;
+        let (i, j, k) = (f64::from(i), f64::from(j), f64::from(k));
+        [0, 1, 2].map(|d| i * a[d] + j * b[d] + k * c[d])
+    }
+}
+
 /// The lattice offsets `R · (i r, j r, k r)` of a shape and orientation, in the order
 /// `i` fastest, then `j`, then `k`: the block's sphere order everywhere in the crate.
 pub fn lattice_offsets(shape: &BlockShape, orientation: &Orientation, r: f64, out: &mut Vec<[f64; 3]>) {
     out.clear();
-    let m = orientation.matrix() * r;
-    let (ex, ey, ez) = (m.column(0), m.column(1), m.column(2));
+    let axes = LatticeAxes::new(orientation, r);
     let [nx, ny, nz] = shape.n;
     for k in 0..nz {
         for j in 0..ny {
-            let base = ey * f64::from(j) + ez * f64::from(k);
             for i in 0..nx {
-                let v = base + ex * f64::from(i);
-                out.push([v.x, v.y, v.z]);
+                out.push(axes.offset(i, j, k));
             }
         }
     }

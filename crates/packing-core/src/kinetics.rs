@@ -47,10 +47,32 @@ impl Kinetics {
             return false;
         }
         while self.next <= t {
+            self.advance();
+        }
+        true
+    }
+
+    /// Records a sample for every scheduled trial count up to `t` (the state is the same at
+    /// each of them: trials skipped in one go change nothing).
+    #[inline]
+    pub fn record_until(&mut self, t: u64, blocks: usize, phi_nominal: f64, start: std::time::Instant) {
+        if t < self.next {
+            return;
+        }
+        let time_s = start.elapsed().as_secs_f64();
+        while self.next <= t {
+            let trials = self.next;
+            self.advance();
+            self.push(KineticsPoint { trials, blocks, phi_nominal, time_s });
+        }
+    }
+
+    fn advance(&mut self) {
+        let at = self.next;
+        while self.next <= at {
             self.decile += 1;
             self.next = 10f64.powf(f64::from(self.decile) / f64::from(PER_DECADE)).round() as u64;
         }
-        true
     }
 
     /// Appends a sample (a repeated trial count replaces the previous sample).

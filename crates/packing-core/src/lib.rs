@@ -20,6 +20,8 @@
 //! assert!(phi.phi_touched > 0.05 && phi.phi_exact.is_some());
 //! ```
 
+pub mod analysis;
+pub mod bitgrid;
 pub mod block;
 pub mod check;
 pub mod domain;

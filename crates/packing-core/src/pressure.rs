@@ -65,9 +65,7 @@ impl Simulation<'_> {
             for k in 0..self.active.len() {
                 let id = self.active[k];
                 if self.steps[id as usize][0] == 0.0 {
-                    let centres = std::mem::take(&mut self.centres[id as usize]);
-                    self.freeze(&centres);
-                    self.centres[id as usize] = centres;
+                    self.freeze(id as usize);
                 } else {
                     still.push(id);
                 }

@@ -11,7 +11,7 @@
 //!   reference would reject it; skipping the size draw of a trial that fails on its position
 //!   changes which random numbers are used, not the distribution of what is placed.
 
-use crate::block::{lattice_offsets, Block, BlockShape, Orientation};
+use crate::block::{Block, BlockShape, LatticeAxes, Orientation};
 use crate::domain::PeriodicBox;
 use crate::index::{CellGrid, Sieve, SphereIndex, NO_BLOCK};
 use crate::kinetics::{Kinetics, KineticsPoint};
@@ -148,10 +148,25 @@ pub(crate) struct Simulation<'a> {
     pub(crate) active: Vec<u32>,
     pub(crate) steps: Vec<[f64; 3]>,
     pub(crate) stats: RsaStats,
+    /// Open sieve cells, once few are left (fast engine).
+    open: Option<OpenList>,
     volume: f64,
-    offsets: Vec<[f64; 3]>,
     pub(crate) move_offsets: Vec<[f64; 3]>,
     pub(crate) trial_centres: Vec<[f64; 3]>,
+}
+
+/// Trials between two progress reports.
+const PROGRESS_EVERY: u64 = 1 << 16;
+
+/// Below this fraction of open sieve cells the fast engine keeps a list of them and skips
+/// the doomed trials in between (the list then holds at most `M³ / 32` entries).
+const OPEN_LIST_BELOW: f64 = 1.0 / 32.0;
+
+/// Sieve cells that were open when the list was built (a superset of the open ones, as
+/// marks are never removed), and how many picks found a cell closed since.
+struct OpenList {
+    cells: Vec<u32>,
+    stale: usize,
 }
 
 /// Runs one realization (R8) with the given seed.
@@ -163,15 +178,34 @@ pub fn run(spec: &RunSpec, seed: u64, observer: &mut dyn Observer) -> Result<Pac
     let p = &spec.params;
     let fail_limit = p.resolved_fail_limit();
     let classes = spec.powder.classes.len();
+    let mut next_report = PROGRESS_EVERY;
     for class in 0..classes {
         let mut fails = 0u64;
         let mut placed = 0usize;
-        let mut class_trials = 0u64;
+        let class_start = sim.stats.trials;
         let mut pending: Option<(BlockShape, Orientation)> = None;
         while fails < fail_limit {
-            class_trials += 1;
-            sim.stats.trials += 1;
-            if sim.trial(class as u32, &mut pending) {
+            let placed_now = if sim.can_skip() {
+                // Skip the trials whose position surely fails (their number is drawn), then
+                // run the first one that lands in a cell the sieve leaves open.
+                let skipped = sim.skip_doomed(fail_limit - fails);
+                fails += skipped;
+                sim.stats.trials += skipped;
+                sim.stats.sieve_rejections += skipped;
+                if fails >= fail_limit {
+                    kinetics.record_until(sim.stats.trials, sim.blocks.len(), sim.phi_nominal(), start);
+                    break;
+                }
+                sim.stats.trials += 1;
+                match sim.open_position() {
+                    Some(origin) => sim.trial_at(class as u32, origin, &mut pending),
+                    None => false,
+                }
+            } else {
+                sim.stats.trials += 1;
+                sim.trial(class as u32, &mut pending)
+            };
+            if placed_now {
                 fails = 0;
                 placed += 1;
             } else {
@@ -180,23 +214,16 @@ pub fn run(spec: &RunSpec, seed: u64, observer: &mut dyn Observer) -> Result<Pac
                     sim.sweep();
                 }
             }
-            let t = sim.stats.trials;
-            if kinetics.due(t) {
-                kinetics.push(KineticsPoint {
-                    trials: t,
-                    blocks: sim.blocks.len(),
-                    phi_nominal: sim.phi_nominal(),
-                    time_s: start.elapsed().as_secs_f64(),
-                });
-            }
-            if t % 65_536 == 0 {
+            kinetics.record_until(sim.stats.trials, sim.blocks.len(), sim.phi_nominal(), start);
+            if sim.stats.trials >= next_report {
+                next_report = sim.stats.trials + PROGRESS_EVERY;
                 let snap = sim.progress(class, placed, fails, fail_limit, false);
                 if observer.progress(&snap).is_break() {
                     return Err(RunError::Cancelled);
                 }
             }
         }
-        sim.stats.trials_per_class.push(class_trials);
+        sim.stats.trials_per_class.push(sim.stats.trials - class_start);
         kinetics.push(KineticsPoint {
             trials: sim.stats.trials,
             blocks: sim.blocks.len(),
@@ -237,8 +264,8 @@ impl<'a> Simulation<'a> {
             active: Vec::new(),
             steps: Vec::new(),
             stats: RsaStats::default(),
+            open: None,
             volume: 0.0,
-            offsets: Vec::new(),
             move_offsets: Vec::new(),
             trial_centres: Vec::new(),
         }
@@ -280,41 +307,139 @@ impl<'a> Simulation<'a> {
 
     /// One insertion trial (R8); places the block and returns `true` on success.
     fn trial(&mut self, class: u32, pending: &mut Option<(BlockShape, Orientation)>) -> bool {
-        let per_block = self.spec.params.redraw == RedrawRule::PerBlock;
-        let (shape, orientation, origin);
-        if self.fast {
-            origin = self.draw_position();
+        let origin = if self.fast {
+            let origin = self.draw_position();
             if self.sieve.as_ref().is_some_and(|s| s.contains(origin)) {
                 self.stats.sieve_rejections += 1;
                 return false;
             }
-            (shape, orientation) = self.shape_for(class, pending, per_block);
+            origin
         } else {
-            (shape, orientation) = self.shape_for(class, pending, per_block);
-            origin = self.draw_position();
-        }
-        let r = self.spec.params.radius;
-        if !per_block || self.offsets.is_empty() {
-            lattice_offsets(&shape, &orientation, r, &mut self.offsets);
+            // The reference draws size and orientation first, as a plain reading of R8 does.
+            let per_block = self.spec.params.redraw == RedrawRule::PerBlock;
+            let drawn = self.shape_for(class, pending, per_block);
+            *pending = Some(drawn);
+            self.draw_position()
+        };
+        self.trial_at(class, origin, pending)
+    }
+
+    /// The rest of a trial once its first sphere's position is drawn.
+    pub(crate) fn trial_at(&mut self, class: u32, origin: [f64; 3], pending: &mut Option<(BlockShape, Orientation)>) -> bool {
+        let per_block = self.spec.params.redraw == RedrawRule::PerBlock;
+        let (shape, orientation) = if !self.fast && !per_block {
+            pending.take().expect("the reference drew the shape")
+        } else {
+            self.shape_for(class, pending, per_block)
+        };
+        let axes = LatticeAxes::new(&orientation, self.spec.params.radius);
+        let at = |i, j, k| {
+            let o = axes.offset(i, j, k);
+            self.domain.wrap3([origin[0] + o[0], origin[1] + o[1], origin[2] + o[2]])
+        };
+        let [nx, ny, nz] = shape.n;
+        if let Some(s) = &self.sieve {
+            // The corners first: a trial that fails mostly fails there, before the lattice
+            // is built.
+            for k in [0, nz - 1] {
+                for j in [0, ny - 1] {
+                    for i in [0, nx - 1] {
+                        if s.contains(at(i, j, k)) {
+                            self.stats.sieve_rejections += 1;
+                            return false;
+                        }
+                    }
+                }
+            }
         }
         self.trial_centres.clear();
-        for o in &self.offsets {
-            let c = self.domain.wrap3([origin[0] + o[0], origin[1] + o[1], origin[2] + o[2]]);
-            self.trial_centres.push(c);
-        }
-        if let Some(s) = &self.sieve {
-            if self.trial_centres.iter().any(|&c| s.contains(c)) {
-                self.stats.sieve_rejections += 1;
-                return false;
+        for k in 0..nz {
+            for j in 0..ny {
+                for i in 0..nx {
+                    let c = at(i, j, k);
+                    if self.sieve.as_ref().is_some_and(|s| s.contains(c)) {
+                        self.stats.sieve_rejections += 1;
+                        return false;
+                    }
+                    self.trial_centres.push(c);
+                }
             }
         }
         if self.grid.any_conflict(&self.trial_centres, NO_BLOCK) {
             return false;
         }
         *pending = None;
-        self.offsets.clear();
         self.place(Block { class, shape, orientation, origin });
         true
+    }
+
+    /// Whether doomed trials may be skipped: the fast engine, no sweep due after a failure
+    /// (no diffusion, or no active block), and a sieve closed enough to keep the open list.
+    fn can_skip(&mut self) -> bool {
+        if !self.fast || !self.active.is_empty() {
+            return false;
+        }
+        let Some(sieve) = &self.sieve else { return false };
+        if self.open.is_none() {
+            let open_fraction = 1.0 - sieve.marked_fraction();
+            if open_fraction >= OPEN_LIST_BELOW || sieve.grid().cells() > u64::from(u32::MAX) {
+                return false;
+            }
+            let mut cells = Vec::new();
+            sieve.grid().clear_cells(&mut cells);
+            self.open = Some(OpenList { cells, stale: 0 });
+        }
+        true
+    }
+
+    /// Draws how many trials in a row put their first sphere in a cell that was already
+    /// marked when the open list was built (each such trial surely fails), capped at `cap`.
+    /// Each trial lands in a listed cell with probability `q = listed / M³`, independently,
+    /// so the count is geometric: `P(k) = (1 - q)^k q`.
+    fn skip_doomed(&mut self, cap: u64) -> u64 {
+        let (listed, total) = match (&self.open, &self.sieve) {
+            (Some(o), Some(s)) => (o.cells.len() as f64, s.grid().cells() as f64),
+            _ => return 0,
+        };
+        if listed == 0.0 {
+            return cap;
+        }
+        let q = listed / total;
+        if q >= 1.0 {
+            return 0;
+        }
+        let u = 1.0 - random::unit(&mut self.rng); // in (0, 1]
+        let k = (libm::log(u) / libm::log1p(-q)).floor();
+        if k >= cap as f64 {
+            cap
+        } else {
+            k as u64
+        }
+    }
+
+    /// A first-sphere position uniform in a cell drawn uniformly from the open list, or
+    /// `None` (a failed trial) when that cell has been marked since the list was built.
+    fn open_position(&mut self) -> Option<[f64; 3]> {
+        let open = self.open.as_mut()?;
+        let sieve = self.sieve.as_ref()?;
+        let k = random::index(&mut self.rng, open.cells.len());
+        let f = u64::from(open.cells[k]);
+        if sieve.grid().get_flat(f) {
+            self.stats.sieve_rejections += 1;
+            open.stale += 1;
+            if open.stale * 2 > open.cells.len() {
+                self.open = None; // rebuilt at the next trial
+            }
+            return None;
+        }
+        let cell = sieve.grid().unflat(f);
+        let h = sieve.cell_side();
+        let mut p = [0.0; 3];
+        for a in 0..3 {
+            let x = (cell[a] as f64 + random::unit(&mut self.rng)) * h;
+            p[a] = self.domain.wrap(x);
+        }
+        Some(p)
     }
 
     fn shape_for(
@@ -329,7 +454,6 @@ impl<'a> Simulation<'a> {
             }
             let s = self.draw_shape(class);
             *pending = Some(s);
-            self.offsets.clear();
             s
         } else {
             self.draw_shape(class)
@@ -345,20 +469,21 @@ impl<'a> Simulation<'a> {
             let s = self.spec.params.initial_step * self.domain.side();
             self.active.push(id);
             self.steps.push([s; 3]);
+            self.blocks.push(block);
+            self.centres.push(centres);
         } else {
-            self.freeze(&centres);
             self.steps.push([0.0; 3]);
+            self.blocks.push(block);
+            self.centres.push(centres);
+            self.freeze(id as usize);
         }
-        self.blocks.push(block);
-        self.centres.push(centres);
     }
 
-    /// Records that a block will never move again: its spheres join the sieve.
-    pub(crate) fn freeze(&mut self, centres: &[[f64; 3]]) {
+    /// Records that block `b` will never move again: its spheres join the sieve
+    /// ([`Sieve::mark_block`]).
+    pub(crate) fn freeze(&mut self, b: usize) {
         if let Some(s) = &mut self.sieve {
-            for &c in centres {
-                s.mark_sphere(c);
-            }
+            s.mark_block(&self.blocks[b], self.spec.params.radius);
         }
     }
 }

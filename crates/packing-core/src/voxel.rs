@@ -11,6 +11,8 @@
 //! exact. The exact volume fraction of the cube union is known when every block is aligned:
 //! `Σ (nx + 1)(ny + 1)(nz + 1) r³ / L³`.
 
+use crate::bitgrid::{BitGrid, UnionScratch};
+use crate::block::{Block, LatticeAxes};
 use crate::rsa::Packing;
 use serde::{Deserialize, Serialize};
 
@@ -38,43 +40,39 @@ pub enum Convention {
     Centre,
 }
 
-/// A periodic bitmap of `N³` voxels.
+/// A periodic bitmap of `N³` voxels of side `h = L / N`.
 #[derive(Debug, Clone)]
 pub struct VoxelGrid {
-    n: usize,
-    words_per_row: usize,
+    grid: BitGrid,
     inv_h: f64,
-    bits: Vec<u64>,
-    count: u64,
+    scratch: UnionScratch,
 }
 
 impl VoxelGrid {
     /// An empty grid of `n³` voxels over a domain of side `side`.
     pub fn new(n: usize, side: f64) -> Self {
-        let words_per_row = n.div_ceil(64);
-        Self { n, words_per_row, inv_h: n as f64 / side, bits: vec![0; words_per_row * n * n], count: 0 }
+        Self { grid: BitGrid::new(n), inv_h: n as f64 / side, scratch: UnionScratch::default() }
     }
 
     /// Voxels set so far.
     pub fn count(&self) -> u64 {
-        self.count
+        self.grid.count()
     }
 
     /// Fraction of voxels set.
     pub fn fraction(&self) -> f64 {
-        self.count as f64 / (self.n as f64).powi(3)
+        self.grid.count() as f64 / self.grid.cells() as f64
     }
 
     /// Whether voxel `(i, j, k)` is set.
     pub fn get(&self, i: usize, j: usize, k: usize) -> bool {
-        let w = (k * self.n + j) * self.words_per_row + i / 64;
-        self.bits[w] >> (i % 64) & 1 == 1
+        self.grid.get(i, j, k)
     }
 
-    /// The voxel index range `lo..=hi` (unwrapped) claimed on one axis by `[c - r, c + r]`.
-    pub fn claimed(&self, c: f64, r: f64, conv: Convention) -> (isize, isize) {
-        let a = (c - r) * self.inv_h;
-        let b = (c + r) * self.inv_h;
+    /// The voxel index range `lo..=hi` (unwrapped) claimed on one axis by the interval
+    /// `[a, b]` of a cube or of a union of overlapping cubes.
+    pub fn claimed(&self, a: f64, b: f64, conv: Convention) -> (isize, isize) {
+        let (a, b) = (a * self.inv_h, b * self.inv_h);
         match conv {
             // i < b and i + 1 > a.
             Convention::Touched => (a.floor() as isize, b.ceil() as isize - 1),
@@ -85,40 +83,62 @@ impl VoxelGrid {
 
     /// Sets the voxels the cube of half-side `r` at `c` claims.
     pub fn add_cube(&mut self, c: [f64; 3], r: f64, conv: Convention) {
-        let rx = self.claimed(c[0], r, conv);
-        let ry = self.claimed(c[1], r, conv);
-        let rz = self.claimed(c[2], r, conv);
-        let n = self.n as isize;
-        if rx.0 > rx.1 || ry.0 > ry.1 || rz.0 > rz.1 {
+        self.add_span(c, c, r, conv);
+    }
+
+    /// Sets the voxels claimed by the cubes of an aligned lattice whose corner sphere
+    /// centres are `lo..=hi` (unwrapped, spacing below `2 r`: the cubes' union is the box
+    /// `[lo - r, hi + r]`, and a voxel meets the union iff it meets one of the cubes).
+    pub fn add_span(&mut self, lo: [f64; 3], hi: [f64; 3], r: f64, conv: Convention) {
+        let mut a = [0isize; 3];
+        let mut b = [0isize; 3];
+        for k in 0..3 {
+            (a[k], b[k]) = self.claimed(lo[k] - r, hi[k] + r, conv);
+        }
+        self.grid.set_box(a, b);
+    }
+
+    /// Sets the voxels a block claims: the union of its spheres' cubes (R5). An aligned
+    /// block is one box; a block turned about z alone is a union of vertical columns (its
+    /// spheres `(i, j, k)` share `x, y` and their cubes overlap in `z`); otherwise the union
+    /// of the cubes is written at once ([`BitGrid::set_union`]).
+    pub fn add_block(&mut self, block: &Block, r: f64, conv: Convention) {
+        if block.orientation.is_identity() {
+            let (lo, hi) = aligned_span(block, r);
+            self.add_span(lo, hi, r, conv);
             return;
         }
-        let len = (rx.1 - rx.0 + 1).min(n);
-        let start = rx.0.rem_euclid(n);
-        for k in rz.0..=rz.1.min(rz.0 + n - 1) {
-            for j in ry.0..=ry.1.min(ry.0 + n - 1) {
-                let row = (k.rem_euclid(n) * n + j.rem_euclid(n)) as usize;
-                if start + len <= n {
-                    self.set(row, start as usize, (start + len) as usize);
+        let axes = LatticeAxes::new(&block.orientation, r);
+        let vertical = block.orientation.theta_x == 0.0 && block.orientation.theta_y == 0.0;
+        let [nx, ny, nz] = block.shape.n;
+        let o = block.origin;
+        let claim = |g: &Self, lo: [f64; 3], hi: [f64; 3]| {
+            let mut a = [0isize; 3];
+            let mut b = [0isize; 3];
+            for k in 0..3 {
+                (a[k], b[k]) = g.claimed(lo[k] - r, hi[k] + r, conv);
+            }
+            (a, b)
+        };
+        let mut boxes = Vec::with_capacity(block.shape.sphere_count());
+        for j in 0..ny {
+            for i in 0..nx {
+                if vertical {
+                    let d0 = axes.offset(i, j, 0);
+                    let d1 = axes.offset(i, j, nz - 1);
+                    let p0 = [o[0] + d0[0], o[1] + d0[1], o[2] + d0[2]];
+                    let p1 = [o[0] + d1[0], o[1] + d1[1], o[2] + d1[2]];
+                    boxes.push(claim(self, p0, p1));
                 } else {
-                    self.set(row, start as usize, n as usize);
-                    self.set(row, 0, (start + len - n) as usize);
+                    for k in 0..nz {
+                        let d = axes.offset(i, j, k);
+                        let p = [o[0] + d[0], o[1] + d[1], o[2] + d[2]];
+                        boxes.push(claim(self, p, p));
+                    }
                 }
             }
         }
-    }
-
-    fn set(&mut self, row: usize, a: usize, b: usize) {
-        let base = row * self.words_per_row;
-        let mut i = a;
-        while i < b {
-            let off = i % 64;
-            let take = (64 - off).min(b - i);
-            let mask = if take == 64 { u64::MAX } else { ((1u64 << take) - 1) << off };
-            let w = &mut self.bits[base + i / 64];
-            self.count += u64::from((mask & !*w).count_ones());
-            *w |= mask;
-            i += take;
-        }
+        self.grid.set_union(&boxes, &mut self.scratch);
     }
 
     /// The grid of a packing under one convention, with the voxels each class added.
@@ -129,17 +149,23 @@ impl VoxelGrid {
         let mut per_class = vec![0u64; classes];
         for (class, added) in per_class.iter_mut().enumerate() {
             let before = grid.count();
-            for (b, centres) in packing.blocks.iter().zip(&packing.centres) {
+            for b in &packing.blocks {
                 if b.class as usize == class {
-                    for &c in centres {
-                        grid.add_cube(c, p.radius, conv);
-                    }
+                    grid.add_block(b, p.radius, conv);
                 }
             }
             *added = grid.count() - before;
         }
         (grid, per_class)
     }
+}
+
+/// The first and last sphere centres of an aligned block, unwrapped: `p0` and
+/// `p0 + (n - 1) r`.
+pub fn aligned_span(block: &Block, r: f64) -> ([f64; 3], [f64; 3]) {
+    let lo = block.origin;
+    let hi = [0, 1, 2].map(|a| lo[a] + f64::from(block.shape.n[a] - 1) * r);
+    (lo, hi)
 }
 
 impl Fractions {
@@ -205,5 +231,55 @@ mod tests {
         h.add_cube([0.995, 0.505, 0.505], 0.01, Convention::Touched);
         assert_eq!(h.count(), 27);
         assert!(h.get(99, 49, 51) && h.get(0, 50, 50) && h.get(98, 51, 49) && !h.get(1, 50, 50));
+    }
+
+    #[test]
+    fn aligned_box_equals_the_union_of_its_cubes() {
+        use crate::{BlockShape, Orientation, PeriodicBox};
+        let domain = PeriodicBox::new(1.0);
+        let mut rng = crate::random::stream(3);
+        for _ in 0..50 {
+            let u = |rng: &mut crate::random::Stream| crate::random::unit(rng);
+            let n = [1 + crate::random::index(&mut rng, 9) as u32, 1 + crate::random::index(&mut rng, 9) as u32, 1 + crate::random::index(&mut rng, 5) as u32];
+            let b = Block { class: 0, shape: BlockShape { n }, orientation: Orientation::default(), origin: [u(&mut rng), u(&mut rng), u(&mut rng)] };
+            let centres = b.sphere_centres(0.02, &domain);
+            for conv in [Convention::Touched, Convention::Centre] {
+                let mut whole = VoxelGrid::new(256, 1.0);
+                whole.add_block(&b, 0.02, conv);
+                let mut each = VoxelGrid::new(256, 1.0);
+                for &c in &centres {
+                    each.add_cube(c, 0.02, conv);
+                }
+                assert_eq!(whole.count(), each.count(), "{conv:?} {b:?}");
+            }
+        }
+    }
+
+    #[test]
+    fn rotated_block_union_equals_its_cubes() {
+        use crate::{BlockShape, Orientation, PeriodicBox};
+        let domain = PeriodicBox::new(1.0);
+        let mut rng = crate::random::stream(4);
+        for t in 0..40 {
+            let u = |rng: &mut crate::random::Stream| crate::random::unit(rng);
+            let tilt = if t % 2 == 0 { 0.0 } else { 0.087 };
+            let orientation = Orientation {
+                theta_x: tilt * (2.0 * u(&mut rng) - 1.0),
+                theta_y: tilt * (2.0 * u(&mut rng) - 1.0),
+                theta_z: 0.785 * (2.0 * u(&mut rng) - 1.0),
+            };
+            let n = [1 + crate::random::index(&mut rng, 9) as u32, 1 + crate::random::index(&mut rng, 9) as u32, 1 + crate::random::index(&mut rng, 5) as u32];
+            let b = Block { class: 0, shape: BlockShape { n }, orientation, origin: [u(&mut rng), u(&mut rng), u(&mut rng)] };
+            let centres = b.sphere_centres(0.02, &domain);
+            for conv in [Convention::Touched, Convention::Centre] {
+                let mut whole = VoxelGrid::new(256, 1.0);
+                whole.add_block(&b, 0.02, conv);
+                let mut each = VoxelGrid::new(256, 1.0);
+                for &c in &centres {
+                    each.add_cube(c, 0.02, conv);
+                }
+                assert_eq!(whole.count(), each.count(), "{conv:?} {b:?}");
+            }
+        }
     }
 }

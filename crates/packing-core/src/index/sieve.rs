@@ -3,11 +3,16 @@
 //! `D` of some indexed sphere centre. A trial sphere whose centre falls in a marked cell
 //! therefore surely conflicts (R6), and the trial can be rejected without the exact check.
 //!
-//! A cell `[i h, (i + 1) h)` lies in the closed interval `[c - D, c + D]` iff
-//! `i >= (c - D) / h` and `i + 1 <= (c + D) / h`; both bounds are tightened by `1e-9` cells
+//! A cell `[i h, (i + 1) h)` lies in the closed interval `[a - D, b + D]` iff
+//! `i >= (a - D) / h` and `i + 1 <= (b + D) / h`; both bounds are tightened by `1e-9` cells
 //! so floating-point rounding can only leave a cell unmarked, never mark a wrong one.
+//! An aligned block's spheres are a lattice of spacing `r <= 2D`, so the union of their
+//! cubes `[c - D, c + D]` is the box `[p0 - D, p0 + (n - 1) r + D]`, marked in one go.
 //! Marks are never removed: only blocks that will not move again are added.
 
+use crate::bitgrid::{BitGrid, UnionScratch};
+use crate::block::{Block, LatticeAxes};
+use crate::voxel::aligned_span;
 use crate::domain::PeriodicBox;
 
 const SAFETY: f64 = 1e-9;
@@ -15,102 +20,133 @@ const SAFETY: f64 = 1e-9;
 /// Bitmap of cells where a sphere centre surely conflicts.
 #[derive(Debug, Clone)]
 pub struct Sieve {
-    cells_per_side: usize,
-    words_per_row: usize,
+    grid: BitGrid,
     inv_h: f64,
-    reach_cells: f64,
-    bits: Vec<u64>,
-    marked: u64,
+    h: f64,
+    reach: f64,
+    boxes: Vec<([isize; 3], [isize; 3])>,
+    singles: Vec<([isize; 3], [isize; 3])>,
+    scratch: UnionScratch,
 }
 
 impl Sieve {
     /// An empty sieve of `cells_per_side³` cells over `domain`, for conflict distance `reach`.
     pub fn new(domain: PeriodicBox, reach: f64, cells_per_side: usize) -> Self {
-        let m = cells_per_side.max(1);
-        let words_per_row = m.div_ceil(64);
-        let inv_h = m as f64 / domain.side();
+        let grid = BitGrid::new(cells_per_side);
+        let m = grid.side() as f64;
         Self {
-            cells_per_side: m,
-            words_per_row,
-            inv_h,
-            reach_cells: reach * inv_h,
-            bits: vec![0; words_per_row * m * m],
-            marked: 0,
+            grid,
+            inv_h: m / domain.side(),
+            h: domain.side() / m,
+            reach,
+            boxes: Vec::new(),
+            singles: Vec::new(),
+            scratch: UnionScratch::default(),
         }
+    }
+
+    /// The bitmap.
+    pub fn grid(&self) -> &BitGrid {
+        &self.grid
+    }
+
+    /// Cell side `h`.
+    pub fn cell_side(&self) -> f64 {
+        self.h
     }
 
     /// Memory held by the bitmap, in bytes.
     pub fn bytes(&self) -> usize {
-        self.bits.len() * 8
+        self.grid.bytes()
     }
 
     /// Fraction of cells marked (the probability that a uniform point is rejected).
     pub fn marked_fraction(&self) -> f64 {
-        self.marked as f64 / (self.cells_per_side as f64).powi(3)
+        self.grid.count() as f64 / self.grid.cells() as f64
     }
 
     #[inline]
     fn cell(&self, x: f64) -> usize {
-        ((x * self.inv_h) as usize).min(self.cells_per_side - 1)
+        ((x * self.inv_h) as usize).min(self.grid.side() - 1)
     }
 
     /// Whether a sphere centre at `p` (wrapped) surely conflicts.
     #[inline]
     pub fn contains(&self, p: [f64; 3]) -> bool {
-        let (x, y, z) = (self.cell(p[0]), self.cell(p[1]), self.cell(p[2]));
-        let word = (z * self.cells_per_side + y) * self.words_per_row + x / 64;
-        self.bits[word] >> (x % 64) & 1 == 1
+        self.grid.get(self.cell(p[0]), self.cell(p[1]), self.cell(p[2]))
     }
 
     /// Marks the cells surely within reach of a sphere centre at `c`.
     pub fn mark_sphere(&mut self, c: [f64; 3]) {
-        let Some(rx) = self.range(c[0]) else { return };
-        let Some(ry) = self.range(c[1]) else { return };
-        let Some(rz) = self.range(c[2]) else { return };
-        let m = self.cells_per_side as isize;
-        for z in rz.0..=rz.1 {
-            let zw = z.rem_euclid(m) as usize;
-            for y in ry.0..=ry.1 {
-                let row = zw * self.cells_per_side + y.rem_euclid(m) as usize;
-                self.mark_row(row, rx.0, rx.1);
+        self.mark_span(c, c);
+    }
+
+    /// Marks the cells surely within reach of a block's spheres. An aligned block is one
+    /// box. A rotated one is cut into its lattice columns `(i, j)`: a column's box takes the
+    /// *intersection* of its spheres' `x` and `y` cell ranges and the *union* of their `z`
+    /// ranges (contiguous, as the spheres are `r` apart and reach `D > r`), so every cell in
+    /// it lies wholly in the reach of one sphere; the columns' union is written at once.
+    pub fn mark_block(&mut self, block: &Block, r: f64) {
+        if block.orientation.is_identity() {
+            let (lo, hi) = aligned_span(block, r);
+            self.mark_span(lo, hi);
+            return;
+        }
+        let axes = LatticeAxes::new(&block.orientation, r);
+        let [nx, ny, nz] = block.shape.n;
+        let o = block.origin;
+        self.boxes.clear();
+        for j in 0..ny {
+            for i in 0..nx {
+                let mut column = ([isize::MIN; 3], [isize::MAX; 3]);
+                let mut contiguous = true;
+                let mut last_hi = isize::MIN;
+                for k in 0..nz {
+                    let d = axes.offset(i, j, k);
+                    let (lo, hi) = self.reach_cells([o[0] + d[0], o[1] + d[1], o[2] + d[2]]);
+                    self.singles.push((lo, hi));
+                    for a in 0..2 {
+                        column.0[a] = column.0[a].max(lo[a]);
+                        column.1[a] = column.1[a].min(hi[a]);
+                    }
+                    if k == 0 {
+                        column.0[2] = lo[2];
+                    } else if lo[2] > last_hi + 1 || hi[2] < last_hi {
+                        contiguous = false;
+                    }
+                    last_hi = hi[2];
+                    column.1[2] = hi[2];
+                }
+                if contiguous {
+                    self.boxes.push(column);
+                } else {
+                    self.boxes.extend_from_slice(&self.singles);
+                }
+                self.singles.clear();
             }
         }
+        self.grid.set_union(&self.boxes, &mut self.scratch);
     }
 
-    /// Cells `lo..=hi` (unwrapped) lying wholly in `[x - D, x + D]`, if any.
-    fn range(&self, x: f64) -> Option<(isize, isize)> {
-        let u = x * self.inv_h;
-        let lo = (u - self.reach_cells + SAFETY).ceil() as isize;
-        let hi = (u + self.reach_cells - SAFETY).floor() as isize - 1;
-        let hi = hi.min(lo + self.cells_per_side as isize - 1);
-        (lo <= hi).then_some((lo, hi))
+    /// The cells `lo..=hi` (unwrapped) lying wholly in `[c - D, c + D]` on each axis.
+    fn reach_cells(&self, c: [f64; 3]) -> ([isize; 3], [isize; 3]) {
+        self.reach_cells_span(c, c)
     }
 
-    fn mark_row(&mut self, row: usize, lo: isize, hi: isize) {
-        let m = self.cells_per_side as isize;
-        let start = lo.rem_euclid(m);
-        let len = hi - lo + 1;
-        if start + len <= m {
-            self.set_bits(row, start as usize, (start + len) as usize);
-        } else {
-            self.set_bits(row, start as usize, m as usize);
-            self.set_bits(row, 0, (start + len - m) as usize);
+    fn reach_cells_span(&self, lo: [f64; 3], hi: [f64; 3]) -> ([isize; 3], [isize; 3]) {
+        let mut a = [0isize; 3];
+        let mut b = [0isize; 3];
+        for k in 0..3 {
+            a[k] = ((lo[k] - self.reach) * self.inv_h + SAFETY).ceil() as isize;
+            b[k] = ((hi[k] + self.reach) * self.inv_h - SAFETY).floor() as isize - 1;
         }
+        (a, b)
     }
 
-    /// Sets bits `[a, b)` of a row.
-    fn set_bits(&mut self, row: usize, a: usize, b: usize) {
-        let base = row * self.words_per_row;
-        let mut i = a;
-        while i < b {
-            let w = i / 64;
-            let off = i % 64;
-            let n = (64 - off).min(b - i);
-            let mask = if n == 64 { u64::MAX } else { ((1u64 << n) - 1) << off };
-            let word = &mut self.bits[base + w];
-            self.marked += u64::from((mask & !*word).count_ones());
-            *word |= mask;
-            i += n;
-        }
+    /// Marks the cells surely within reach of an aligned lattice spanning `lo..=hi`
+    /// (unwrapped corner sphere centres; lattice spacing at most `2 D`).
+    pub fn mark_span(&mut self, lo: [f64; 3], hi: [f64; 3]) {
+        let (a, b) = self.reach_cells_span(lo, hi);
+        self.grid.set_box(a, b);
     }
 }

@@ -121,3 +121,40 @@ fn sieve_cell_boundaries_are_exact() {
     assert!(s.contains([0.2, 0.9, 0.76]));
     assert!(!s.contains([0.26, 0.0, 0.0]));
 }
+
+#[test]
+fn block_marks_are_sound_and_nearly_complete() {
+    use crate::{Block, BlockShape, Orientation};
+    let domain = PeriodicBox::new(1.0);
+    let mut rng = random::stream(77);
+    for t in 0..30 {
+        let tilt = if t % 3 == 0 { 0.0 } else { 0.087 };
+        let orientation = Orientation {
+            theta_x: tilt * (2.0 * unit(&mut rng) - 1.0),
+            theta_y: tilt * (2.0 * unit(&mut rng) - 1.0),
+            theta_z: if t % 5 == 4 { 0.0 } else { 0.785 * (2.0 * unit(&mut rng) - 1.0) },
+        };
+        let n = [1 + random::index(&mut rng, 9) as u32, 1 + random::index(&mut rng, 9) as u32, 1 + random::index(&mut rng, 5) as u32];
+        let b = Block { class: 0, shape: BlockShape { n }, orientation, origin: [unit(&mut rng), unit(&mut rng), unit(&mut rng)] };
+        let centres = b.sphere_centres(0.02, &domain);
+        let mut whole = Sieve::new(domain, D, 256);
+        whole.mark_block(&b, 0.02);
+        let mut each = Sieve::new(domain, D, 256);
+        for &c in &centres {
+            each.mark_sphere(c);
+        }
+        let mut brute = BruteForce::new(domain, D);
+        brute.insert(0, &centres);
+        // Sound: probes in marked cells all conflict.
+        let com = b.centre_of_mass(0.02, &domain);
+        for _ in 0..4000 {
+            let p = domain.wrap3([0, 1, 2].map(|a| com[a] + (unit(&mut rng) - 0.5) * 0.35));
+            if whole.contains(p) {
+                assert!(brute.conflicts(p, NO_BLOCK), "block mark at {p:?} is free ({b:?})");
+            }
+        }
+        // Nearly complete: the column boxes lose at most a sliver against sphere-by-sphere marks.
+        let (w, e) = (whole.marked_fraction(), each.marked_fraction());
+        assert!(w >= 0.9 * e, "block marks {w} against sphere marks {e} ({b:?})");
+    }
+}

@@ -1,0 +1,163 @@
+//! Orientational correlation functions `g_z, g_x, g_y, g_u`, SPEC R15.
+//!
+//! As the RDF among all blocks (R13), but each pair in a shell counts with the Lorentzian
+//! weight
+//!
+//! ```text
+//! w(Δ) = (Γ/2)² / (Δ² + (Γ/2)²),     Γ = 1e-4 (the paper's),
+//! ```
+//!
+//! of `Δ = θ(i) − θ(j)` for `g_z, g_x, g_y` (radians, no periodic wrap: the angles lie in
+//! `[−π/4, π/4]`), and of the angle between the orientation vectors `u` (R4) for `g_u`,
+//! computed as `atan2(|u_i × u_j|, u_i · u_j)` (the same as `acos` of the clamped dot product,
+//! but accurate for nearly parallel vectors). The weight is 1 for equal angles, so a set of
+//! identically oriented blocks has `g_z = g_x = g_y = g_u = g`. The normalisation is that of
+//! `g`: `g_k(r) = V Σ_pairs w / (P V_shell)` with `P = B (B − 1) / 2`.
+//!
+//! The mean of each function over the shells (the paper's red line) is the plain arithmetic
+//! mean over all shells up to `L/2`, the narrower last shell included.
+//!
+//! The paper omits the small blocks of bimodal1: [`Correlation::of`] takes an optional class
+//! to restrict the blocks to; the pure [`Correlation::compute`] takes whatever blocks it is
+//! given.
+
+use super::pairs::for_each_pair_within;
+use super::rdf::normalise;
+use super::shells::Shells;
+use crate::block::Orientation;
+use crate::domain::PeriodicBox;
+use crate::rsa::Packing;
+use serde::{Deserialize, Serialize};
+
+/// The paper's Lorentzian width `Γ = 1e-4` (radians).
+pub const PAPER_LORENTZ_WIDTH: f64 = 1e-4;
+
+/// The Lorentzian weight `(Γ/2)² / (Δ² + (Γ/2)²)` of an angle difference `delta`.
+#[inline]
+pub fn lorentz_weight(delta: f64, width: f64) -> f64 {
+    let h2 = 0.25 * width * width;
+    h2 / (delta * delta + h2)
+}
+
+/// The angle between two unit vectors, in `[0, π]`.
+#[inline]
+pub fn angle_between(u: [f64; 3], v: [f64; 3]) -> f64 {
+    let c = [u[1] * v[2] - u[2] * v[1], u[2] * v[0] - u[0] * v[2], u[0] * v[1] - u[1] * v[0]];
+    let cross = (c[0] * c[0] + c[1] * c[1] + c[2] * c[2]).sqrt();
+    let dot = u[0] * v[0] + u[1] * v[1] + u[2] * v[2];
+    libm::atan2(cross, dot)
+}
+
+/// Orientational correlation functions of one set of blocks (R15).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Correlation {
+    /// The shells.
+    pub shells: Shells,
+    /// The class the blocks were restricted to, if any.
+    pub class: Option<u32>,
+    /// The Lorentzian width `Γ` used.
+    pub width: f64,
+    /// Blocks `B` counted.
+    pub blocks: usize,
+    /// `g` of the same blocks (unweighted), per shell.
+    pub g: Vec<f64>,
+    /// `g_z` per shell.
+    pub g_z: Vec<f64>,
+    /// `g_x` per shell.
+    pub g_x: Vec<f64>,
+    /// `g_y` per shell.
+    pub g_y: Vec<f64>,
+    /// `g_u` per shell.
+    pub g_u: Vec<f64>,
+}
+
+impl Correlation {
+    /// The functions of blocks with centres of mass `centres` and orientations
+    /// `orientations` (same length) in `domain`, shells of width `dr`, Lorentzian width
+    /// `width`. `class` is only recorded.
+    ///
+    /// # Panics
+    /// If `centres` and `orientations` differ in length.
+    pub fn compute(
+        centres: &[[f64; 3]],
+        orientations: &[Orientation],
+        domain: &PeriodicBox,
+        dr: f64,
+        width: f64,
+        class: Option<u32>,
+    ) -> Correlation {
+        assert_eq!(centres.len(), orientations.len(), "one orientation per centre");
+        let shells = Shells::new(dr, domain.side());
+        let bins = shells.count();
+        let u: Vec<[f64; 3]> = orientations.iter().map(Orientation::axis_u).collect();
+        // Per shell: unweighted count, then the z, x, y, u weight sums.
+        let mut sums = vec![[0.0f64; 5]; bins];
+        let index = shells.indexer();
+        for_each_pair_within(centres, domain, shells.r_max, |i, j, d| {
+            if let Some(s) = index.index(d) {
+                let (a, b) = (&orientations[i], &orientations[j]);
+                let row = &mut sums[s];
+                row[0] += 1.0;
+                row[1] += lorentz_weight(a.theta_z - b.theta_z, width);
+                row[2] += lorentz_weight(a.theta_x - b.theta_x, width);
+                row[3] += lorentz_weight(a.theta_y - b.theta_y, width);
+                row[4] += lorentz_weight(angle_between(u[i], u[j]), width);
+            }
+        });
+        let n = centres.len();
+        let pairs = (n * n.saturating_sub(1) / 2).max(1) as f64;
+        let v = domain.volume();
+        let col = |c: usize| normalise(sums.iter().map(|row| row[c]), &shells, v, pairs);
+        Correlation {
+            shells,
+            class,
+            width,
+            blocks: n,
+            g: col(0),
+            g_z: col(1),
+            g_x: col(2),
+            g_y: col(3),
+            g_u: col(4),
+        }
+    }
+
+    /// The functions of a packing's blocks, all of them or those of `class` only.
+    pub fn of(packing: &Packing, dr: f64, width: f64, class: Option<u32>) -> Correlation {
+        let domain = packing.domain();
+        let r = packing.spec.params.radius;
+        let (centres, orientations): (Vec<_>, Vec<_>) = packing
+            .blocks
+            .iter()
+            .filter(|b| class.is_none_or(|c| b.class == c))
+            .map(|b| (b.centre_of_mass(r, &domain), b.orientation))
+            .unzip();
+        Correlation::compute(&centres, &orientations, &domain, dr, width, class)
+    }
+
+    /// Means over the shells of `(g, g_z, g_x, g_y, g_u)` (the paper's red lines).
+    pub fn means(&self) -> CorrelationMeans {
+        let mean = |v: &[f64]| if v.is_empty() { 0.0 } else { v.iter().sum::<f64>() / v.len() as f64 };
+        CorrelationMeans {
+            g: mean(&self.g),
+            g_z: mean(&self.g_z),
+            g_x: mean(&self.g_x),
+            g_y: mean(&self.g_y),
+            g_u: mean(&self.g_u),
+        }
+    }
+}
+
+/// The mean of each function over the shells (R15).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct CorrelationMeans {
+    /// Of `g` (same blocks).
+    pub g: f64,
+    /// Of `g_z`.
+    pub g_z: f64,
+    /// Of `g_x`.
+    pub g_x: f64,
+    /// Of `g_y`.
+    pub g_y: f64,
+    /// Of `g_u`.
+    pub g_u: f64,
+}

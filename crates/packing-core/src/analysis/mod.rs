@@ -1,0 +1,82 @@
+//! What the paper measures on a finished packing (SPEC R13–R16), apart from generation.
+//!
+//! Each analysis is a pure function of plain inputs (centres of mass, class labels,
+//! orientations, the [`PeriodicBox`](crate::PeriodicBox), the kinetics record), with a
+//! convenience `of(&Packing, …)` beside it:
+//! - [`Rdf`] (R13): `g`, `g_ll`, `g_ls`, `g_ss` of the centres of mass, shells of width
+//!   `Δr = 5/256` up to `L/2`, normalised by `ρ₂ = N₂ / V` (see [`rdf`]);
+//! - [`OrientationStats`] (R14): `<Δθ>` and its variance over all pairs, for `θz, θx, θy`;
+//! - [`Correlation`] (R15): `g_z, g_x, g_y, g_u` with Lorentzian weights `Γ = 1e-4`, and
+//!   their means over the shells, optionally of one class only;
+//! - [`KineticsFits`] (R16): `γ` of `φ ~ t^γ` against trials and against time.
+//!
+//! [`Analysis::of`] runs them all with [`AnalysisParams`]; [`export`] writes `rdf.csv`,
+//! `correlation.csv`, `orientation.csv` and `kinetics.csv`. For a 3,000-block packing the
+//! pair loops of R13 and R15 visit 4.5 million pairs and take milliseconds in release.
+
+pub mod correlation;
+pub mod export;
+pub mod fit;
+pub mod orientation;
+pub mod pairs;
+pub mod rdf;
+pub mod shells;
+
+pub use correlation::{Correlation, CorrelationMeans, PAPER_LORENTZ_WIDTH};
+pub use fit::{fit_kinetics, fit_power_law, FitAxis, FitRange, KineticsFits, PowerLawFit};
+pub use orientation::{AngleStats, OrientationStats};
+pub use rdf::{PartialRdf, Rdf};
+pub use shells::{Shells, PAPER_SHELL_WIDTH};
+
+use crate::rsa::Packing;
+use serde::{Deserialize, Serialize};
+
+/// Settings of the analyses (the paper's by default).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct AnalysisParams {
+    /// Shell width `Δr` of R13 and R15 (domain units).
+    pub shell_width: f64,
+    /// Lorentzian width `Γ` of R15 (radians).
+    pub lorentz_width: f64,
+    /// Restrict R15 to this class (the paper uses class 0 for bimodal1); `None`: all blocks.
+    pub correlation_class: Option<u32>,
+    /// Fit range of R16.
+    pub fit_range: FitRange,
+}
+
+impl Default for AnalysisParams {
+    fn default() -> Self {
+        AnalysisParams {
+            shell_width: PAPER_SHELL_WIDTH,
+            lorentz_width: PAPER_LORENTZ_WIDTH,
+            correlation_class: None,
+            fit_range: FitRange::FirstClass,
+        }
+    }
+}
+
+/// All analyses of one packing.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Analysis {
+    /// R13.
+    pub rdf: Rdf,
+    /// R14 (`None` with fewer than two blocks).
+    pub orientation: Option<OrientationStats>,
+    /// R15.
+    pub correlation: Correlation,
+    /// R16.
+    pub kinetics: KineticsFits,
+}
+
+impl Analysis {
+    /// Runs R13–R16 on `packing`.
+    pub fn of(packing: &Packing, params: &AnalysisParams) -> Analysis {
+        Analysis {
+            rdf: Rdf::of(packing, params.shell_width),
+            orientation: OrientationStats::of(packing),
+            correlation: Correlation::of(packing, params.shell_width, params.lorentz_width, params.correlation_class),
+            kinetics: KineticsFits::of(packing, params.fit_range),
+        }
+    }
+}

@@ -1,0 +1,157 @@
+//! Radial distribution functions between block types, SPEC R13.
+//!
+//! Distances are between centres of mass (minimum image), counted in the [`Shells`]
+//! `[r, r + Δr)` up to `L/2`. For types `a` (the centre block) and `b` (its neighbours):
+//!
+//! ```text
+//! g_ab(r) = S_ab(r) / (ρ_b V_shell(r)),   S_ab(r) = C_ab(r) / N_a,
+//! ρ_b = N_b / V              (a ≠ b),
+//! ρ_b = (N_b − 1) / V        (a = b),
+//! ```
+//!
+//! with `C_ab(r)` the number of ordered pairs (a block of type `a`, another of type `b`) in
+//! the shell and `V_shell` the exact shell volume. Hence `g_ab = V C_ab / (N_a N_b V_shell)`
+//! for `a ≠ b`: the normalisation is the SPEC's `ρ₂ = N₂ / V`, symmetric (`g_ls = g_sl`), and
+//! tends to 1 for two independent uniform sets. The paper's equation writes `N₁ / V` instead,
+//! which would multiply `g_ls` by `N_s / N_l`. The function among all blocks, `g`, uses
+//! `N (N − 1)`. A uniform random set of points gives `g ≈ 1` in every shell.
+//!
+//! The types are the size classes (`l` = class 0, `s` = class 1; any number of classes is
+//! handled). A partial function is absent when it has no pairs to count (a type with no
+//! block, or a single block of a same-type function).
+
+use super::pairs::for_each_row;
+use super::shells::Shells;
+use crate::domain::PeriodicBox;
+use crate::rsa::Packing;
+use serde::{Deserialize, Serialize};
+
+/// Histogram copies that consecutive pairs count into.
+const LANES: usize = 4;
+
+/// The partial RDF of one pair of types.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct PartialRdf {
+    /// The centre type (class index), `a <= b`.
+    pub a: u32,
+    /// The neighbour type.
+    pub b: u32,
+    /// Unordered pairs counted in each shell.
+    pub pairs: Vec<u64>,
+    /// `g_ab` per shell; `None` when the pair of types has no pairs at all.
+    pub g: Option<Vec<f64>>,
+}
+
+/// Radial distribution functions of one packing (R13).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Rdf {
+    /// The shells.
+    pub shells: Shells,
+    /// Blocks of each type.
+    pub counts: Vec<usize>,
+    /// Unordered pairs counted in each shell, all types.
+    pub pairs: Vec<u64>,
+    /// `g` among all blocks, per shell (zeros with fewer than two blocks).
+    pub g: Vec<f64>,
+    /// The partial functions for every `a <= b`, in order `(0,0), (0,1), …, (1,1), …`.
+    pub partials: Vec<PartialRdf>,
+}
+
+impl Rdf {
+    /// The RDFs of points `centres` with type labels `types` (same length) in `domain`, with
+    /// shells of width `dr` up to `L/2`.
+    ///
+    /// # Panics
+    /// If `centres` and `types` differ in length.
+    pub fn compute(centres: &[[f64; 3]], types: &[u32], domain: &PeriodicBox, dr: f64) -> Rdf {
+        assert_eq!(centres.len(), types.len(), "one type label per centre");
+        let shells = Shells::new(dr, domain.side());
+        let bins = shells.count();
+        let k = types.iter().map(|&t| t as usize + 1).max().unwrap_or(0);
+        let mut counts = vec![0usize; k];
+        for &t in types {
+            counts[t as usize] += 1;
+        }
+        // hist[lane][(a * k + b) * bins + shell] with a <= b; consecutive pairs count into
+        // different lanes so that increments of one shell do not wait on each other.
+        let stride = k * k * bins;
+        let mut lanes = vec![0u64; LANES * stride];
+        let index = shells.indexer();
+        for_each_row(centres, domain, shells.r_max, |i, js, ds| {
+            let ti = types[i] as usize;
+            for (t, (&j, &d)) in js.iter().zip(ds).enumerate() {
+                let tj = types[j as usize] as usize;
+                let (a, b) = (ti.min(tj), ti.max(tj));
+                lanes[(t % LANES) * stride + (a * k + b) * bins + index.bin(d)] += 1;
+            }
+        });
+        let mut hist = vec![0u64; stride];
+        for lane in lanes.chunks_exact(stride) {
+            for (h, &c) in hist.iter_mut().zip(lane) {
+                *h += c;
+            }
+        }
+        let v = domain.volume();
+        let mut pairs = vec![0u64; bins];
+        let mut partials = Vec::new();
+        for a in 0..k {
+            for b in a..k {
+                let h = &hist[(a * k + b) * bins..(a * k + b + 1) * bins];
+                for (p, &c) in pairs.iter_mut().zip(h) {
+                    *p += c;
+                }
+                let unordered = if a == b { counts[a] * counts[a].saturating_sub(1) / 2 } else { counts[a] * counts[b] };
+                partials.push(PartialRdf {
+                    a: a as u32,
+                    b: b as u32,
+                    pairs: h.to_vec(),
+                    g: (unordered > 0).then(|| normalise(h.iter().map(|&c| c as f64), &shells, v, unordered as f64)),
+                });
+            }
+        }
+        let n = centres.len();
+        let g = normalise(pairs.iter().map(|&c| c as f64), &shells, v, (n * n.saturating_sub(1) / 2).max(1) as f64);
+        Rdf { shells, counts, pairs, g, partials }
+    }
+
+    /// The RDFs of a packing's centres of mass, typed by size class.
+    pub fn of(packing: &Packing, dr: f64) -> Rdf {
+        let (centres, types) = centres_and_classes(packing);
+        Rdf::compute(&centres, &types, &packing.domain(), dr)
+    }
+
+    /// The partial function `g_ab` (either order), if it has pairs.
+    pub fn partial(&self, a: u32, b: u32) -> Option<&[f64]> {
+        let (a, b) = (a.min(b), a.max(b));
+        self.partials.iter().find(|p| p.a == a && p.b == b).and_then(|p| p.g.as_deref())
+    }
+
+    /// `g_ll`: among the blocks of class 0.
+    pub fn g_ll(&self) -> Option<&[f64]> {
+        self.partial(0, 0)
+    }
+
+    /// `g_ls`: class-1 blocks around class-0 blocks (symmetric, see the module docs).
+    pub fn g_ls(&self) -> Option<&[f64]> {
+        self.partial(0, 1)
+    }
+
+    /// `g_ss`: among the blocks of class 1.
+    pub fn g_ss(&self) -> Option<&[f64]> {
+        self.partial(1, 1)
+    }
+}
+
+/// `g = V C / (P V_shell)` with `P` the number of unordered pairs of the two sets (`N_a N_b`,
+/// or `N (N − 1) / 2` within one set) and `C` the unordered pairs in the shell: the same as
+/// `S / (ρ₂ V_shell)` of R13.
+pub(crate) fn normalise(hist: impl Iterator<Item = f64>, shells: &Shells, volume: f64, pairs: f64) -> Vec<f64> {
+    hist.enumerate().map(|(s, c)| volume * c / (pairs * shells.volume(s))).collect()
+}
+
+/// A packing's centres of mass (R4) and class labels, in placement order.
+pub fn centres_and_classes(packing: &Packing) -> (Vec<[f64; 3]>, Vec<u32>) {
+    let domain = packing.domain();
+    let r = packing.spec.params.radius;
+    packing.blocks.iter().map(|b| (b.centre_of_mass(r, &domain), b.class)).unzip()
+}

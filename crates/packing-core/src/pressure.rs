@@ -75,3 +75,85 @@ impl Simulation<'_> {
         self.trial_centres = moved;
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use crate::rsa::{RunSpec, Simulation};
+    use crate::{Block, BlockShape, Case, ModelParams, Orientation, Powder};
+
+    fn spec(pressure: [f64; 3], initial_step: f64) -> RunSpec {
+        RunSpec {
+            params: ModelParams { pressure: Some(pressure), initial_step, ..ModelParams::default() },
+            powder: Powder::builtin("fine").unwrap(),
+            case: Case::builtin("I").unwrap(),
+        }
+    }
+
+    fn cube(origin: [f64; 3]) -> Block {
+        Block { class: 0, shape: BlockShape { n: [3, 3, 3] }, orientation: Orientation::default(), origin }
+    }
+
+    /// Sum over axes of the distance of the first sphere from the centre plane.
+    fn off_centre(b: &Block) -> f64 {
+        b.origin.iter().map(|x| (x - 0.5).abs()).sum()
+    }
+
+    #[test]
+    fn a_lone_block_drifts_toward_the_centre() {
+        let spec = spec([1.0; 3], 0.01);
+        let mut sim = Simulation::new(&spec, 3);
+        sim.insert_unchecked(cube([0.9, 0.85, 0.1]));
+        let before = off_centre(&sim.blocks[0]);
+        for _ in 0..30 {
+            sim.sweep();
+        }
+        let b = sim.blocks[0];
+        // Every move is free and goes 0.01 toward the centre plane of its axis.
+        assert_eq!(sim.stats.moves, 30);
+        assert!((off_centre(&b) - (before - 0.30)).abs() < 1e-9, "{:?}", b.origin);
+        assert!(b.origin[0] <= 0.9 && b.origin[1] <= 0.85 && b.origin[2] >= 0.1);
+        assert_eq!(sim.active, vec![0], "a free block stays active");
+        // The spheres moved with the block.
+        assert_eq!(sim.centres[0], b.sphere_centres(0.02, &sim.domain));
+    }
+
+    #[test]
+    fn outward_pressure_drifts_away() {
+        let spec = spec([0.0; 3], 0.01);
+        let mut sim = Simulation::new(&spec, 3);
+        sim.insert_unchecked(cube([0.7, 0.65, 0.3]));
+        let before = off_centre(&sim.blocks[0]);
+        for _ in 0..10 {
+            sim.sweep();
+        }
+        assert!((off_centre(&sim.blocks[0]) - (before + 0.10)).abs() < 1e-9);
+    }
+
+    #[test]
+    fn a_jammed_block_halves_its_steps_and_freezes() {
+        let spec = spec([1.0; 3], 0.02);
+        let d = spec.params.conflict_distance();
+        let mut sim = Simulation::new(&spec, 5);
+        let a = [0.6, 0.6, 0.6];
+        sim.insert_unchecked(cube(a));
+        // A blocker on each side toward the centre, just out of reach (gap D + 0.001).
+        for axis in 0..3 {
+            let mut o = a;
+            o[axis] -= 0.04 + d + 0.001;
+            sim.insert_unchecked(cube(o));
+        }
+        sim.active = vec![0];
+        for _ in 0..20 {
+            sim.sweep();
+        }
+        // Each refused move halves a step: 0.02, 0.01, then 0.005 < d_min freezes the block
+        // on the second refusal along one axis, after 2 to 4 attempts.
+        assert!(sim.active.is_empty(), "the jammed block must freeze");
+        assert_eq!(sim.stats.moves, 0);
+        assert!((2..=4).contains(&sim.stats.move_attempts), "{} attempts", sim.stats.move_attempts);
+        assert_eq!(sim.blocks[0].origin, a);
+        let attempts = sim.stats.move_attempts;
+        sim.sweep();
+        assert_eq!(sim.stats.move_attempts, attempts, "a frozen block is never moved again");
+    }
+}

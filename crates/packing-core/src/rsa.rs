@@ -247,7 +247,7 @@ pub fn run(spec: &RunSpec, seed: u64, observer: &mut dyn Observer) -> Result<Pac
 }
 
 impl<'a> Simulation<'a> {
-    fn new(spec: &'a RunSpec, seed: u64) -> Self {
+    pub(crate) fn new(spec: &'a RunSpec, seed: u64) -> Self {
         let p = &spec.params;
         let domain = PeriodicBox::new(p.domain);
         let reach = p.conflict_distance();
@@ -458,6 +458,13 @@ impl<'a> Simulation<'a> {
         } else {
             self.draw_shape(class)
         }
+    }
+
+    /// Places a block without any check (for constructed configurations in tests).
+    #[cfg(test)]
+    pub(crate) fn insert_unchecked(&mut self, block: Block) {
+        self.trial_centres = block.sphere_centres(self.spec.params.radius, &self.domain);
+        self.place(block);
     }
 
     fn place(&mut self, block: Block) {

@@ -18,6 +18,78 @@ pub struct Cli {
 pub enum Command {
     /// Run one realization and write blocks.csv and result.json into a folder.
     Single(SingleArgs),
+    /// List a sweep's realizations: id, seed and status.
+    Plan(PlanArgs),
+    /// Run a sweep's pending realizations in parallel, then aggregate.
+    Run(RunArgs),
+    /// Count a sweep's done, pending, stale and failed realizations.
+    Status(SweepArgs),
+    /// Write summary.csv, timing.csv and paper_comparison.csv from the finished realizations.
+    Aggregate(AggregateArgs),
+}
+
+/// The sweep file and its results folder (every sweep subcommand).
+#[derive(Debug, Args, Clone)]
+pub struct SweepArgs {
+    /// The sweep file (TOML), e.g. sweeps/smoke.toml.
+    pub file: PathBuf,
+    /// Results folder; the sweep writes into <DIR>/<name>/.
+    #[arg(long, value_name = "DIR", default_value = "results")]
+    pub results: PathBuf,
+}
+
+/// Which realizations of the plan to act on.
+#[derive(Debug, Args, Clone, Default)]
+pub struct Selection {
+    /// Only realizations matching every comma-separated term: `key=value` on powder, case,
+    /// pressure, replica or group (exact), or a substring of the id.
+    #[arg(long, value_name = "FILTER")]
+    pub only: Option<String>,
+    /// Shard K of N (1-based): every N-th realization of the plan, starting at the K-th.
+    #[arg(long, value_name = "K/N")]
+    pub shard: Option<String>,
+}
+
+/// `sweep plan`.
+#[derive(Debug, Args)]
+pub struct PlanArgs {
+    /// Sweep file and results folder.
+    #[command(flatten)]
+    pub sweep: SweepArgs,
+    /// Which realizations.
+    #[command(flatten)]
+    pub select: Selection,
+}
+
+/// `sweep run`.
+#[derive(Debug, Args)]
+pub struct RunArgs {
+    /// Sweep file and results folder.
+    #[command(flatten)]
+    pub sweep: SweepArgs,
+    /// Which realizations.
+    #[command(flatten)]
+    pub select: Selection,
+    /// Worker threads (default: all cores).
+    #[arg(long, value_name = "N")]
+    pub threads: Option<usize>,
+    /// Re-run realizations whose result was made with other parameters.
+    #[arg(long)]
+    pub rerun_stale: bool,
+    /// Folder of the paper's reference tables (for paper_comparison.csv).
+    #[arg(long, value_name = "DIR")]
+    pub reference: Option<PathBuf>,
+}
+
+/// `sweep aggregate`.
+#[derive(Debug, Args)]
+pub struct AggregateArgs {
+    /// Sweep file and results folder.
+    #[command(flatten)]
+    pub sweep: SweepArgs,
+    /// Folder of the paper's reference tables (default: the workspace's ../shared/reference).
+    #[arg(long, value_name = "DIR")]
+    pub reference: Option<PathBuf>,
 }
 
 /// `sweep single`: one realization.

@@ -1,4 +1,5 @@
-//! Exit codes: 0 all done, 1 some realizations failed, 2 bad input (clap's usage code).
+//! Exit codes: 0 all done, 1 some realizations failed, 2 bad input (clap's usage code),
+//! 130 interrupted by Ctrl-C (the shell's convention for SIGINT).
 
 use std::process::ExitCode;
 
@@ -9,6 +10,8 @@ pub enum Failure {
     Input(anyhow::Error),
     /// Something failed while running: exit code 1.
     Run(anyhow::Error),
+    /// Stopped by Ctrl-C; the message says how to resume: exit code 130.
+    Interrupted(String),
 }
 
 impl Failure {
@@ -17,15 +20,16 @@ impl Failure {
         match self {
             Failure::Input(_) => ExitCode::from(2),
             Failure::Run(_) => ExitCode::from(1),
+            Failure::Interrupted(_) => ExitCode::from(130),
         }
     }
 
     /// The message, one line.
     pub fn message(&self) -> String {
-        let e = match self {
-            Failure::Input(e) | Failure::Run(e) => e,
-        };
-        format!("{e:#}")
+        match self {
+            Failure::Input(e) | Failure::Run(e) => format!("{e:#}"),
+            Failure::Interrupted(m) => m.clone(),
+        }
     }
 }
 

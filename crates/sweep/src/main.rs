@@ -1,11 +1,25 @@
 //! `sweep`: the command-line front end of packing-core. `main` reads as the pipeline:
 //! parse the flags, run the subcommand, turn its outcome into an exit code.
+//!
+//! - `single`: one realization into a folder ([`single`]);
+//! - `plan`, `status`: a sweep file's realizations and their state ([`status`]);
+//! - `run`: a sweep's pending realizations on all cores, resumable ([`runner`]);
+//! - `aggregate`: summaries and the paper comparison ([`aggregate`], [`paper`]).
 
+mod aggregate;
 mod cli;
 mod error;
+mod layout;
+mod location;
 mod output;
+mod paper;
+mod plan;
 mod progress;
+mod runner;
+mod select;
 mod single;
+mod spec;
+mod status;
 
 use clap::Parser;
 use std::process::ExitCode;
@@ -14,6 +28,10 @@ fn main() -> ExitCode {
     let cli = cli::Cli::parse();
     let outcome = match &cli.command {
         cli::Command::Single(args) => single::main(args),
+        cli::Command::Plan(args) => status::plan(args),
+        cli::Command::Run(args) => runner::main(args),
+        cli::Command::Status(args) => status::status(args),
+        cli::Command::Aggregate(args) => aggregate::main(args),
     };
     match outcome {
         Ok(()) => ExitCode::SUCCESS,

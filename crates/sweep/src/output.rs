@@ -36,3 +36,22 @@ pub fn prepare_dir(dir: &Path) -> anyhow::Result<()> {
     tempfile::tempfile_in(dir).with_context(|| format!("invalid --out = {}: the folder is not writable", dir.display()))?;
     Ok(())
 }
+
+/// Writes a small value as pretty JSON, atomically, with a final newline.
+pub fn write_json<T: serde::Serialize>(path: &Path, value: &T) -> anyhow::Result<()> {
+    write_atomic(path, |w| {
+        serde_json::to_writer_pretty(&mut *w, value)?;
+        writeln!(w)?;
+        Ok(())
+    })
+}
+
+/// Writes a finished realization's `blocks.csv` and `result.json` into `dir` (the output
+/// contract of `sweep single`, shared by `sweep run`), each atomically, and returns the record.
+pub fn write_realization(dir: &Path, packing: &packing_core::rsa::Packing) -> anyhow::Result<packing_core::RunResult> {
+    let fractions = packing_core::Fractions::of(packing);
+    let result = packing_core::RunResult::new(packing, &fractions);
+    write_atomic(&dir.join("blocks.csv"), |w| Ok(packing_core::io::write_blocks(packing, w)?))?;
+    write_json(&dir.join("result.json"), &result)?;
+    Ok(result)
+}

@@ -62,3 +62,88 @@ impl Observer for SingleProgress {
         ControlFlow::Continue(())
     }
 }
+
+/// The progress display of `sweep run`: on a terminal an overall bar (done/total, ETA) and a
+/// line per running realization; otherwise one plain log line per start and finish.
+pub struct SweepProgress {
+    multi: Option<(indicatif::MultiProgress, ProgressBar)>,
+    total: usize,
+    finished: std::sync::atomic::AtomicUsize,
+}
+
+impl SweepProgress {
+    /// A display for `total` realizations to run.
+    pub fn new(total: usize) -> Self {
+        let multi = std::io::stderr().is_terminal().then(|| {
+            let m = indicatif::MultiProgress::new();
+            let bar = m.add(ProgressBar::new(total as u64));
+            bar.set_style(
+                ProgressStyle::with_template("[{elapsed_precise}] {bar:40} {pos}/{len} done, ETA {eta} {msg}")
+                    .expect("valid template"),
+            );
+            bar.enable_steady_tick(std::time::Duration::from_millis(500));
+            (m, bar)
+        });
+        Self { multi, total, finished: 0.into() }
+    }
+
+    /// A realization starts: its own line (terminal) or a log line.
+    pub fn start<'a>(&self, id: &str, stop: &'a std::sync::atomic::AtomicBool) -> RealizationProgress<'a> {
+        let bar = match &self.multi {
+            Some((m, _)) => {
+                let b = m.add(ProgressBar::new_spinner());
+                b.set_style(ProgressStyle::with_template("  {spinner} {msg}").expect("valid template"));
+                b.set_message(format!("{id}: starting"));
+                Some(b)
+            }
+            None => {
+                eprintln!("start {id}");
+                None
+            }
+        };
+        RealizationProgress { bar, label: id.to_string(), stop }
+    }
+
+    /// A realization ended (done, failed or cancelled) with a one-line message.
+    pub fn finish(&self, line: RealizationProgress<'_>, message: &str) {
+        let n = self.finished.fetch_add(1, std::sync::atomic::Ordering::SeqCst) + 1;
+        let text = format!("[{n}/{}] {message}", self.total);
+        match (&self.multi, line.bar) {
+            (Some((m, overall)), Some(b)) => {
+                b.finish_and_clear();
+                m.remove(&b);
+                let _ = m.println(text);
+                overall.inc(1);
+            }
+            _ => eprintln!("{text}"),
+        }
+    }
+
+    /// Removes the bars.
+    pub fn clear(&self) {
+        if let Some((_, overall)) = &self.multi {
+            overall.finish_and_clear();
+        }
+    }
+}
+
+/// The observer of one running realization in a sweep: updates its line, and asks the model
+/// to stop (ControlFlow::Break) once Ctrl-C was pressed.
+pub struct RealizationProgress<'a> {
+    bar: Option<ProgressBar>,
+    label: String,
+    stop: &'a std::sync::atomic::AtomicBool,
+}
+
+impl Observer for RealizationProgress<'_> {
+    fn progress(&mut self, p: &Progress) -> ControlFlow<()> {
+        if let Some(b) = &self.bar {
+            b.set_message(describe(&self.label, p));
+        }
+        if self.stop.load(std::sync::atomic::Ordering::SeqCst) {
+            ControlFlow::Break(())
+        } else {
+            ControlFlow::Continue(())
+        }
+    }
+}

@@ -3,12 +3,11 @@
 
 use crate::cli::{EngineArg, ModelArgs, RedrawArg, SingleArgs, SmallDrawArg};
 use crate::error::{self, Failure};
-use crate::output::{prepare_dir, write_atomic};
+use crate::output::{prepare_dir, write_realization};
 use crate::progress::SingleProgress;
 use anyhow::{anyhow, Context};
-use packing_core::io::write_blocks;
 use packing_core::{
-    run, AngleRanges, Case, EngineKind, Fractions, ModelParams, Powder, RedrawRule, RunError, RunResult, RunSpec,
+    run, AngleRanges, Case, EngineKind, ModelParams, Powder, RedrawRule, RunError, RunSpec,
     SizeClass, SmallDraw,
 };
 
@@ -25,15 +24,7 @@ pub fn main(args: &SingleArgs) -> Result<(), Failure> {
         Err(e) => return Err(error::run(e)),
     };
     progress.finish();
-    let fractions = Fractions::of(&packing);
-    let result = RunResult::new(&packing, &fractions);
-    write_atomic(&args.out.join("blocks.csv"), |w| Ok(write_blocks(&packing, w)?)).map_err(error::run)?;
-    write_atomic(&args.out.join("result.json"), |w| {
-        serde_json::to_writer_pretty(&mut *w, &result)?;
-        writeln!(w)?;
-        Ok(())
-    })
-    .map_err(error::run)?;
+    let result = write_realization(&args.out, &packing).map_err(error::run)?;
     eprintln!(
         "{} blocks {:?}, phi touched {:.2}% centre {:.2}%, {} trials, {:.2} s -> {}",
         packing.blocks.len(),

@@ -1,0 +1,279 @@
+//! `sweep aggregate`: the finished realizations of a plan summarised per group (every
+//! identity field but the replica) into `summary.csv`, their wall-clock into `timing.csv`, and
+//! the paper comparison into `paper_comparison.csv` ([`crate::paper`]).
+//!
+//! For each quantity `x` over the `n` finished replicas of a group: `mean = Σx / n`,
+//! `std` the sample standard deviation (`n - 1` in the denominator; empty for `n < 2`),
+//! `sem = std / √n`, `min`, `max`. Sums run over replicas in plan order, and floats are written
+//! in shortest round-trip form, so the same results give the same bytes whatever the thread
+//! count, sharding or order of completion. A quantity missing in any replica (`phi_exact` of a
+//! rotated case, a class the powder lacks) leaves its cells empty.
+
+use crate::cli::AggregateArgs;
+use crate::error::{self, Failure};
+use crate::layout::{read_json, Layout, Status};
+use crate::output::write_atomic;
+use crate::plan::{Plan, Realization};
+use anyhow::Context;
+use packing_core::RunResult;
+use std::path::Path;
+
+/// Runs `sweep aggregate`.
+pub fn main(args: &AggregateArgs) -> Result<(), Failure> {
+    let (_, plan) = crate::plan::load(&args.sweep.file).map_err(error::input)?;
+    let layout = Layout::new(&args.sweep.results, &plan.name);
+    if !layout.realizations().is_dir() {
+        return Err(error::input(anyhow::anyhow!(
+            "invalid --results = {}: no results of sweep '{}' there (run `sweep run` first)",
+            args.sweep.results.display(),
+            plan.name
+        )));
+    }
+    main_for(&layout, &plan, args.reference.as_deref()).map_err(error::run)
+}
+
+/// A group of realizations and the results of those finished.
+pub struct Group<'a> {
+    /// The first realization (for the identity fields).
+    pub first: &'a Realization,
+    /// Realizations planned.
+    pub planned: usize,
+    /// Results of the finished ones, in replica order.
+    pub results: Vec<RunResult>,
+}
+
+/// Writes summary.csv, timing.csv and (with reference tables) paper_comparison.csv.
+pub fn main_for(layout: &Layout, plan: &Plan, reference: Option<&Path>) -> anyhow::Result<()> {
+    let groups = collect(layout, plan)?;
+    let classes = plan.realizations.iter().map(|r| r.spec.powder.classes.len()).max().unwrap_or(0);
+    let metrics = metrics(classes);
+    write_csv(&layout.root.join("summary.csv"), summary_rows(plan, &groups, &metrics))?;
+    write_csv(&layout.root.join("timing.csv"), timing_rows(plan, &groups))?;
+    let reference = reference.map(Path::to_path_buf).unwrap_or_else(crate::paper::default_reference);
+    match crate::paper::Reference::load(&reference) {
+        Ok(table) => write_csv(&layout.root.join("paper_comparison.csv"), crate::paper::rows(plan, &groups, &table))?,
+        Err(e) => eprintln!("note: skipping paper_comparison.csv: {e:#} (give --reference DIR)"),
+    }
+    let done: usize = groups.iter().map(|g| g.results.len()).sum();
+    eprintln!("aggregated {done} of {} realization(s) -> {}", plan.realizations.len(), layout.root.join("summary.csv").display());
+    Ok(())
+}
+
+/// The groups in plan order, with the finished results read from disk.
+fn collect<'a>(layout: &Layout, plan: &'a Plan) -> anyhow::Result<Vec<Group<'a>>> {
+    let mut groups: Vec<Group> = Vec::new();
+    for r in &plan.realizations {
+        if groups.last().is_none_or(|g| g.first.group != r.group) {
+            groups.push(Group { first: r, planned: 0, results: Vec::new() });
+        }
+        let g = groups.last_mut().expect("a group");
+        g.planned += 1;
+        if layout.status_of(r) == Status::Done {
+            let path = layout.dir(&r.id).join("result.json");
+            let result: RunResult = read_json(&path).with_context(|| format!("{}: unreadable result", path.display()))?;
+            g.results.push(result);
+        }
+    }
+    Ok(groups)
+}
+
+/// A quantity summarised per group.
+#[derive(Debug, Clone, Copy)]
+pub enum Metric {
+    /// Touched-voxel packing fraction.
+    PhiTouched,
+    /// Centre-convention packing fraction.
+    PhiCentre,
+    /// Exact packing fraction.
+    PhiExact,
+    /// All blocks.
+    CountTotal,
+    /// Blocks of one class.
+    Count(usize),
+    /// Touched density of one class.
+    Density(usize),
+    /// Insertion trials.
+    Trials,
+}
+
+impl Metric {
+    /// Column prefix.
+    pub fn name(self) -> String {
+        match self {
+            Metric::PhiTouched => "phi_touched".into(),
+            Metric::PhiCentre => "phi_centre".into(),
+            Metric::PhiExact => "phi_exact".into(),
+            Metric::CountTotal => "count_total".into(),
+            Metric::Count(k) => format!("count_{k}"),
+            Metric::Density(k) => format!("density_touched_{k}"),
+            Metric::Trials => "trials".into(),
+        }
+    }
+
+    /// Its value in one result.
+    pub fn value(self, r: &RunResult) -> Option<f64> {
+        match self {
+            Metric::PhiTouched => Some(r.phi_touched),
+            Metric::PhiCentre => Some(r.phi_centre),
+            Metric::PhiExact => r.phi_exact,
+            Metric::CountTotal => Some(r.counts.iter().sum::<usize>() as f64),
+            Metric::Count(k) => r.counts.get(k).map(|&c| c as f64),
+            Metric::Density(k) => r.densities_touched.get(k).copied(),
+            Metric::Trials => Some(r.trials as f64),
+        }
+    }
+}
+
+fn metrics(classes: usize) -> Vec<Metric> {
+    let mut m = vec![Metric::PhiTouched, Metric::PhiCentre, Metric::PhiExact, Metric::CountTotal];
+    m.extend((0..classes).map(Metric::Count));
+    m.extend((0..classes).map(Metric::Density));
+    m.push(Metric::Trials);
+    m
+}
+
+/// Mean, std, sem, min, max of a sample, summed in the order given.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Stats {
+    /// Sample size.
+    pub n: usize,
+    /// Mean.
+    pub mean: f64,
+    /// Sample standard deviation (`None` for n < 2).
+    pub std: Option<f64>,
+    /// Standard error of the mean (`None` for n < 2).
+    pub sem: Option<f64>,
+    /// Smallest value.
+    pub min: f64,
+    /// Largest value.
+    pub max: f64,
+}
+
+impl Stats {
+    /// The statistics of `xs` (`None` when empty).
+    pub fn of(xs: &[f64]) -> Option<Stats> {
+        let n = xs.len();
+        if n == 0 {
+            return None;
+        }
+        let mean = xs.iter().sum::<f64>() / n as f64;
+        let (std, sem) = if n > 1 {
+            let var = xs.iter().map(|x| (x - mean) * (x - mean)).sum::<f64>() / (n - 1) as f64;
+            (Some(var.sqrt()), Some(var.sqrt() / (n as f64).sqrt()))
+        } else {
+            (None, None)
+        };
+        let min = xs.iter().copied().fold(f64::INFINITY, f64::min);
+        let max = xs.iter().copied().fold(f64::NEG_INFINITY, f64::max);
+        Some(Stats { n, mean, std, sem, min, max })
+    }
+
+    /// The statistics of a metric over a group (`None` if any result lacks it).
+    pub fn of_metric(results: &[RunResult], m: Metric) -> Option<Stats> {
+        let xs: Option<Vec<f64>> = results.iter().map(|r| m.value(r)).collect();
+        Stats::of(&xs?)
+    }
+}
+
+/// A CSV table: header and rows built side by side from one list of columns.
+pub struct Table {
+    /// Column names.
+    pub header: Vec<String>,
+    /// Cells.
+    pub rows: Vec<Vec<String>>,
+}
+
+/// Shortest round-trip form; empty for `None`.
+pub fn num(x: Option<f64>) -> String {
+    x.map(|x| format!("{x}")).unwrap_or_default()
+}
+
+/// The identity columns of a group: group, powder, case, pressure, swept parameters.
+pub fn identity(plan: &Plan, first: &Realization) -> (Vec<String>, Vec<String>) {
+    let mut header: Vec<String> = ["group", "powder", "case", "pressure"].map(String::from).to_vec();
+    header.extend(plan.axis_keys.iter().cloned());
+    let mut row = vec![first.group.clone(), first.powder.clone(), first.case.clone(), first.pressure.clone()];
+    row.extend(first.axes.iter().cloned());
+    (header, row)
+}
+
+fn summary_rows(plan: &Plan, groups: &[Group], metrics: &[Metric]) -> Table {
+    let mut header = Vec::new();
+    let mut rows = Vec::new();
+    for g in groups {
+        let (h, mut row) = identity(plan, g.first);
+        header = h;
+        header.extend(["n", "planned"].map(String::from));
+        row.push(g.results.len().to_string());
+        row.push(g.planned.to_string());
+        for &m in metrics {
+            let s = Stats::of_metric(&g.results, m);
+            for (stat, v) in [
+                ("mean", s.map(|s| s.mean)),
+                ("std", s.and_then(|s| s.std)),
+                ("sem", s.and_then(|s| s.sem)),
+                ("min", s.map(|s| s.min)),
+                ("max", s.map(|s| s.max)),
+            ] {
+                header.push(format!("{}_{stat}", m.name()));
+                row.push(num(v));
+            }
+        }
+        rows.push(row);
+    }
+    Table { header, rows }
+}
+
+fn timing_rows(plan: &Plan, groups: &[Group]) -> Table {
+    let mut header = Vec::new();
+    let mut rows = Vec::new();
+    for g in groups {
+        let (h, mut row) = identity(plan, g.first);
+        header = h;
+        let xs: Vec<f64> = g.results.iter().map(|r| r.elapsed_s).collect();
+        let s = Stats::of(&xs);
+        for (name, v) in [
+            ("n", Some(g.results.len() as f64)),
+            ("elapsed_s_mean", s.map(|s| s.mean)),
+            ("elapsed_s_min", s.map(|s| s.min)),
+            ("elapsed_s_max", s.map(|s| s.max)),
+            ("elapsed_s_total", s.map(|_| xs.iter().sum())),
+        ] {
+            header.push(name.into());
+            row.push(num(v));
+        }
+        rows.push(row);
+    }
+    Table { header, rows }
+}
+
+/// Writes a table atomically (no file when there are no rows and no header).
+pub fn write_csv(path: &Path, t: Table) -> anyhow::Result<()> {
+    write_atomic(path, |w| {
+        let mut out = csv::Writer::from_writer(w);
+        out.write_record(&t.header)?;
+        for row in &t.rows {
+            out.write_record(row)?;
+        }
+        out.flush()?;
+        Ok(())
+    })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn stats_by_hand() {
+        let s = Stats::of(&[1.0, 2.0, 3.0, 4.0]).unwrap();
+        assert_eq!(s.mean, 2.5);
+        let std = (5.0f64 / 3.0).sqrt();
+        assert!((s.std.unwrap() - std).abs() < 1e-15);
+        assert!((s.sem.unwrap() - std / 2.0).abs() < 1e-15);
+        assert_eq!((s.min, s.max), (1.0, 4.0));
+        let one = Stats::of(&[7.0]).unwrap();
+        assert_eq!((one.mean, one.std, one.sem), (7.0, None, None));
+        assert!(Stats::of(&[]).is_none());
+    }
+}

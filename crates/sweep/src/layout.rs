@@ -1,0 +1,200 @@
+//! The results folder of a sweep and the state of each realization in it.
+//!
+//! ```text
+//! <results>/<name>/
+//!   sweep.toml            copy of the sweep file
+//!   manifest.json         the plan: id, seed, params_hash and identity of every realization
+//!   summary.csv  timing.csv  paper_comparison.csv        (sweep aggregate)
+//!   realizations/<id>/
+//!     blocks.csv  result.json                            (the contract of `sweep single`)
+//!     done.json           {id, seed, params_hash, version}: written last, marks it finished
+//!     error.json          {id, seed, params_hash, error}: the last attempt failed
+//! ```
+//!
+//! `done.json` is small so that [`status_of`] reads only it: a realization is *done* when its
+//! `done.json` carries the plan's parameter hash, *failed* when an `error.json` is there,
+//! *stale* when a `done.json` with another hash is there, and *pending* otherwise.
+
+use crate::plan::{Plan, Realization};
+use serde::{Deserialize, Serialize};
+use std::path::{Path, PathBuf};
+
+/// The state of one realization in a results folder.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Status {
+    /// Finished with the current parameters.
+    Done,
+    /// Not run yet (or interrupted).
+    Pending,
+    /// Finished with other parameters: re-run only with `--rerun-stale`.
+    Stale,
+    /// The last attempt failed (see its error.json).
+    Failed,
+}
+
+impl Status {
+    /// The word used in listings.
+    pub fn word(self) -> &'static str {
+        match self {
+            Status::Done => "done",
+            Status::Pending => "pending",
+            Status::Stale => "stale",
+            Status::Failed => "failed",
+        }
+    }
+}
+
+/// The sidecar that marks a realization finished.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Done {
+    /// Realization id.
+    pub id: String,
+    /// Its seed.
+    pub seed: u64,
+    /// The parameter hash it ran with.
+    pub params_hash: String,
+    /// Model version.
+    pub version: String,
+}
+
+/// The record of a failed attempt.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Failed {
+    /// Realization id.
+    pub id: String,
+    /// Its seed.
+    pub seed: u64,
+    /// The parameter hash it ran with.
+    pub params_hash: String,
+    /// What went wrong.
+    pub error: String,
+}
+
+/// One line of the manifest.
+#[derive(Debug, Clone, Serialize)]
+pub struct ManifestEntry<'a> {
+    /// Realization id.
+    pub id: &'a str,
+    /// Group (id without the replica).
+    pub group: &'a str,
+    /// Powder name.
+    pub powder: &'a str,
+    /// Case name.
+    pub case: &'a str,
+    /// Pressure name.
+    pub pressure: &'a str,
+    /// Swept values.
+    pub axes: &'a [String],
+    /// Replica (1-based).
+    pub replica: u32,
+    /// Seed.
+    pub seed: u64,
+    /// Parameter hash.
+    pub params_hash: &'a str,
+}
+
+/// The manifest: the whole plan, the same bytes from every process that writes it.
+#[derive(Debug, Clone, Serialize)]
+pub struct Manifest<'a> {
+    /// Sweep name.
+    pub name: &'a str,
+    /// Model version.
+    pub version: &'a str,
+    /// Swept parameter names.
+    pub axis_keys: &'a [String],
+    /// Every realization.
+    pub realizations: Vec<ManifestEntry<'a>>,
+}
+
+impl<'a> Manifest<'a> {
+    /// The manifest of a plan.
+    pub fn of(plan: &'a Plan) -> Self {
+        Manifest {
+            name: &plan.name,
+            version: packing_core::MODEL_VERSION,
+            axis_keys: &plan.axis_keys,
+            realizations: plan
+                .realizations
+                .iter()
+                .map(|r| ManifestEntry {
+                    id: &r.id,
+                    group: &r.group,
+                    powder: &r.powder,
+                    case: &r.case,
+                    pressure: &r.pressure,
+                    axes: &r.axes,
+                    replica: r.replica,
+                    seed: r.seed,
+                    params_hash: &r.params_hash,
+                })
+                .collect(),
+        }
+    }
+}
+
+/// Paths inside one sweep's results folder.
+#[derive(Debug, Clone)]
+pub struct Layout {
+    /// `<results>/<name>`.
+    pub root: PathBuf,
+}
+
+impl Layout {
+    /// The folder of sweep `name` under `results`.
+    pub fn new(results: &Path, name: &str) -> Self {
+        Layout { root: results.join(name) }
+    }
+
+    /// `realizations/`.
+    pub fn realizations(&self) -> PathBuf {
+        self.root.join("realizations")
+    }
+
+    /// One realization's folder.
+    pub fn dir(&self, id: &str) -> PathBuf {
+        self.realizations().join(id)
+    }
+
+    /// The state of a realization (reads only its small sidecars).
+    pub fn status_of(&self, r: &Realization) -> Status {
+        let dir = self.dir(&r.id);
+        let done: Option<Done> = read_json(&dir.join("done.json"));
+        match done {
+            Some(d) if d.params_hash == r.params_hash => Status::Done,
+            _ if dir.join("error.json").exists() => Status::Failed,
+            Some(_) => Status::Stale,
+            None => Status::Pending,
+        }
+    }
+}
+
+/// Reads a small JSON file; `None` when it is missing or does not parse.
+pub fn read_json<T: for<'de> Deserialize<'de>>(path: &Path) -> Option<T> {
+    let bytes = std::fs::read(path).ok()?;
+    serde_json::from_slice(&bytes).ok()
+}
+
+/// Counts of each status.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
+pub struct Counts {
+    /// Done.
+    pub done: usize,
+    /// Pending.
+    pub pending: usize,
+    /// Stale.
+    pub stale: usize,
+    /// Failed.
+    pub failed: usize,
+}
+
+impl Counts {
+    /// Adds one status.
+    pub fn add(&mut self, s: Status) {
+        match s {
+            Status::Done => self.done += 1,
+            Status::Pending => self.pending += 1,
+            Status::Stale => self.stale += 1,
+            Status::Failed => self.failed += 1,
+        }
+    }
+}

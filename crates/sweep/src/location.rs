@@ -1,0 +1,202 @@
+//! Where in a TOML file something is: byte offsets turned into 1-based line and column, and
+//! the dotted key that owns the offset (the table header above it, the key before its `=`).
+//!
+//! The toml crate reports a byte span for every error but not the key path; the path is read
+//! back from the text here. It is a reading aid for error messages, not a TOML parser: it
+//! understands `[table]` headers, `key = value` lines, inline tables and multi-line arrays,
+//! which covers every sweep file this tool documents.
+
+/// A place in a file, for messages.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct Location {
+    /// 1-based line.
+    pub line: usize,
+    /// 1-based column (in characters).
+    pub column: usize,
+    /// Dotted key path, e.g. `defaults.fail_limit` (empty at top level before any key).
+    pub key: String,
+}
+
+/// The line and column of a byte offset.
+pub fn line_col(text: &str, offset: usize) -> (usize, usize) {
+    let offset = offset.min(text.len());
+    let before = &text[..floor_char_boundary(text, offset)];
+    let line = before.matches('\n').count() + 1;
+    let line_start = before.rfind('\n').map_or(0, |i| i + 1);
+    (line, before[line_start..].chars().count() + 1)
+}
+
+fn floor_char_boundary(text: &str, mut i: usize) -> usize {
+    while i > 0 && !text.is_char_boundary(i) {
+        i -= 1;
+    }
+    i
+}
+
+/// The location of a byte offset, with the key that owns it.
+pub fn locate(text: &str, offset: usize) -> Location {
+    let offset = floor_char_boundary(text, offset.min(text.len()));
+    let (line, column) = line_col(text, offset);
+    let mut path = Vec::new();
+    // The table header that owns the offset.
+    let mut header = None;
+    for l in text[..offset].lines() {
+        let t = l.trim();
+        if t.starts_with('[') && !t.contains('=') {
+            header = Some(t.trim_start_matches('[').trim_end_matches(']').trim().to_string());
+        }
+    }
+    if let Some(h) = header {
+        path.push(h);
+    }
+    // Keys at the offset itself (an unknown field's span covers its key) and before it.
+    let after = &text[offset..];
+    let own = ident_prefix(after);
+    let rest = after[own.len()..].trim_start();
+    let here_is_key = !own.is_empty() && rest.starts_with('=');
+    // Scan back to the start of the owning statement: stop at a header line.
+    let start = text[..offset]
+        .match_indices('\n')
+        .map(|(i, _)| i + 1)
+        .filter(|&i| text[i..].trim_start().starts_with('['))
+        .filter(|&i| !text[i..].lines().next().unwrap_or("").contains('='))
+        .last()
+        .unwrap_or(0);
+    let region = &text[start..offset];
+    let mut keys = keys_before(region);
+    if here_is_key {
+        keys.push(own.to_string());
+    }
+    // Keep the statement's outer key and the innermost one (inline tables).
+    match keys.len() {
+        0 => {}
+        1 => path.push(keys.remove(0)),
+        _ => {
+            let inner = keys.pop().unwrap_or_default();
+            let outer = keys.first().cloned().unwrap_or_default();
+            path.push(outer);
+            path.push(inner);
+        }
+    }
+    Location { line, column, key: path.join(".") }
+}
+
+/// The keys assigned (`key =`) in `region`: the last top-level statement's key first, then
+/// the last key inside an inline table that is still open at the end of the region.
+fn keys_before(region: &str) -> Vec<String> {
+    let mut outer: Option<String> = None;
+    let mut inner: Option<String> = None;
+    let mut depth_brace = 0i32;
+    let mut depth_bracket = 0i32;
+    let mut in_string = false;
+    let mut chars = region.char_indices().peekable();
+    let mut ident_start: Option<usize> = None;
+    let mut last_ident: Option<String> = None;
+    while let Some((i, c)) = chars.next() {
+        if in_string {
+            if c == '\\' {
+                chars.next();
+            } else if c == '"' || c == '\'' {
+                in_string = false;
+            }
+            continue;
+        }
+        let is_ident = c.is_ascii_alphanumeric() || c == '_' || c == '-';
+        if is_ident {
+            ident_start.get_or_insert(i);
+            continue;
+        }
+        if let Some(s) = ident_start.take() {
+            last_ident = Some(region[s..i].to_string());
+        }
+        match c {
+            '"' | '\'' => in_string = true,
+            '#' => {
+                for (_, c) in chars.by_ref() {
+                    if c == '\n' {
+                        break;
+                    }
+                }
+            }
+            '{' => depth_brace += 1,
+            '}' => {
+                depth_brace -= 1;
+                if depth_brace == 0 {
+                    inner = None;
+                }
+            }
+            '[' => depth_bracket += 1,
+            ']' => depth_bracket -= 1,
+            '=' => {
+                if let Some(k) = last_ident.take() {
+                    if depth_brace == 0 && depth_bracket == 0 {
+                        outer = Some(k);
+                        inner = None;
+                    } else if depth_brace > 0 {
+                        inner = Some(k);
+                    }
+                }
+            }
+            c if !c.is_whitespace() => last_ident = None,
+            _ => {}
+        }
+    }
+    outer.into_iter().chain(inner).collect()
+}
+
+fn ident_prefix(s: &str) -> &str {
+    let end = s
+        .char_indices()
+        .find(|(_, c)| !(c.is_ascii_alphanumeric() || *c == '_' || *c == '-'))
+        .map_or(s.len(), |(i, _)| i);
+    &s[..end]
+}
+
+/// The location of `key = ...` inside table `table` (or at top level), if written.
+pub fn find_key(text: &str, table: Option<&str>, key: &str) -> Option<Location> {
+    let mut current: Option<String> = None;
+    let mut offset = 0;
+    for l in text.split_inclusive('\n') {
+        let t = l.trim();
+        if t.starts_with('[') && !t.contains('=') {
+            current = Some(t.trim_start_matches('[').trim_end_matches(']').trim().to_string());
+        } else if current.as_deref() == table {
+            let lead = l.len() - l.trim_start().len();
+            let id = ident_prefix(l.trim_start());
+            if id == key && l.trim_start()[id.len()..].trim_start().starts_with('=') {
+                let (line, column) = line_col(text, offset + lead);
+                let key = table.map_or(key.to_string(), |t| format!("{t}.{key}"));
+                return Some(Location { line, column, key });
+            }
+        }
+        offset += l.len();
+    }
+    None
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    const DOC: &str = "name = \"x\"\n[defaults]\nfail_limit = \"many\"\n[sweep]\nradius = [\n  0.02,\n  true,\n]\n";
+
+    #[test]
+    fn lines_and_columns_are_one_based() {
+        assert_eq!(line_col(DOC, 0), (1, 1));
+        let at = DOC.find("\"many\"").unwrap();
+        assert_eq!(line_col(DOC, at), (3, 14));
+    }
+
+    #[test]
+    fn keys_come_from_the_header_and_the_assignment() {
+        let at = DOC.find("\"many\"").unwrap();
+        assert_eq!(locate(DOC, at).key, "defaults.fail_limit");
+        let at = DOC.find("true").unwrap();
+        assert_eq!(locate(DOC, at).key, "sweep.radius");
+        let doc = "powders = [\"fine\", { name = \"m\", clases = [] }]\n";
+        let at = doc.find("clases").unwrap();
+        assert_eq!(locate(doc, at).key, "powders.clases");
+        assert_eq!(find_key(DOC, Some("defaults"), "fail_limit").unwrap().line, 3);
+        assert_eq!(find_key(DOC, None, "name").unwrap().key, "name");
+    }
+}

@@ -1,0 +1,131 @@
+//! `paper_comparison.csv`: our group means against the paper's Table 3 (packing fraction,
+//! percent, touched convention) and Table 4 (blocks and touched density per type).
+//!
+//! A group is covered when its powder, case and pressure are the paper's by name (built-in
+//! names cannot be reused for custom data, see [`crate::spec`]). `paper_settings` says whether
+//! every other parameter is the paper's too (a smoke sweep's reduced `F` is not). Types:
+//! `large` is class 0 and `small` class 1 of a bimodal powder; for a monomodal powder the
+//! paper counts all blocks as one type, listed under `large` for granular and under `small`
+//! for fine, so the total goes to the type the paper lists (the one with a non-zero count)
+//! and the other type is 0. `diff = mean − paper`, `z = diff / sem` (empty when `sem` is not
+//! positive). The paper's values are single realizations with about ±1 point of scatter of
+//! their own, which `z` does not include.
+
+use crate::aggregate::{identity, Group, Stats, Table};
+use crate::plan::Plan;
+use anyhow::Context;
+use packing_core::{ModelParams, RunResult};
+use serde::Deserialize;
+use std::collections::HashMap;
+use std::path::{Path, PathBuf};
+
+/// The default reference folder: `<workspace>/../shared/reference`.
+pub fn default_reference() -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("../../../shared/reference")
+}
+
+#[derive(Deserialize)]
+struct Row3 {
+    powder: String,
+    pressure: String,
+    case: String,
+    phi_percent: f64,
+}
+
+#[derive(Deserialize)]
+struct Row4 {
+    powder: String,
+    pressure: String,
+    #[serde(rename = "type")]
+    kind: String,
+    case: String,
+    count: f64,
+    density_percent: Option<f64>,
+}
+
+type Key = (String, String, String);
+
+/// The paper's Tables 3 and 4.
+pub struct Reference {
+    table3: HashMap<Key, f64>,
+    table4: HashMap<(Key, String), (f64, Option<f64>)>,
+}
+
+impl Reference {
+    /// Reads `paper_table3_packing_fraction.csv` and `paper_table4_particles.csv` from `dir`.
+    pub fn load(dir: &Path) -> anyhow::Result<Reference> {
+        let p3 = dir.join("paper_table3_packing_fraction.csv");
+        let p4 = dir.join("paper_table4_particles.csv");
+        let mut table3 = HashMap::new();
+        let mut r = csv::Reader::from_path(&p3).with_context(|| format!("cannot read {}", p3.display()))?;
+        for row in r.deserialize() {
+            let row: Row3 = row.with_context(|| format!("{}: bad row", p3.display()))?;
+            table3.insert((row.powder, row.case, row.pressure), row.phi_percent);
+        }
+        let mut table4 = HashMap::new();
+        let mut r = csv::Reader::from_path(&p4).with_context(|| format!("cannot read {}", p4.display()))?;
+        for row in r.deserialize() {
+            let row: Row4 = row.with_context(|| format!("{}: bad row", p4.display()))?;
+            table4.insert(((row.powder, row.case, row.pressure), row.kind), (row.count, row.density_percent));
+        }
+        Ok(Reference { table3, table4 })
+    }
+}
+
+/// The comparison rows of every covered group with at least one finished realization.
+pub fn rows(plan: &Plan, groups: &[Group], reference: &Reference) -> Table {
+    let (mut header, _) = identity(plan, &plan.realizations[0]);
+    header.extend(["paper_settings", "table", "quantity", "type", "paper", "n", "mean", "sem", "diff", "z"].map(String::from));
+    let mut rows = Vec::new();
+    for g in groups.iter().filter(|g| !g.results.is_empty()) {
+        let r = g.first;
+        let key: Key = (r.powder.clone(), r.case.clone(), r.pressure.clone());
+        let Some(&phi) = reference.table3.get(&key) else { continue };
+        let paper_settings = r.spec.params == ModelParams { pressure: r.spec.params.pressure, ..ModelParams::default() };
+        let (_, id) = identity(plan, r);
+        let mut push = |table: &str, quantity: &str, kind: &str, paper: Option<f64>, ours: &dyn Fn(&RunResult) -> f64| {
+            let Some(paper) = paper else { return };
+            let xs: Vec<f64> = g.results.iter().map(ours).collect();
+            let s = Stats::of(&xs).expect("a finished realization");
+            let diff = s.mean - paper;
+            let z = s.sem.filter(|&e| e > 0.0).map(|e| diff / e);
+            let mut row = id.clone();
+            row.extend([paper_settings.to_string(), table.into(), quantity.into(), kind.into()]);
+            row.extend([fmt(paper), s.n.to_string(), fmt(s.mean), s.sem.map(fmt).unwrap_or_default(), fmt(diff)]);
+            row.push(z.map(|z| format!("{z:.2}")).unwrap_or_default());
+            rows.push(row);
+        };
+        push("3", "phi_percent", "", Some(phi), &|x| 100.0 * x.phi_touched);
+        let monomodal = r.spec.powder.is_monomodal();
+        let large = reference.table4.get(&(key.clone(), "large".into())).copied();
+        let small = reference.table4.get(&(key.clone(), "small".into())).copied();
+        // The class whose blocks the paper lists under each type (None: counted as 0).
+        let (large_class, small_class) = if !monomodal {
+            (Some(0), Some(1))
+        } else if large.is_some_and(|l| l.0 == 0.0) {
+            (None, Some(usize::MAX))
+        } else {
+            (Some(usize::MAX), None)
+        };
+        for (kind, paper, class) in [("large", large, large_class), ("small", small, small_class)] {
+            let Some((count, density)) = paper else { continue };
+            let pick_count = move |x: &RunResult| match class {
+                None => 0.0,
+                Some(usize::MAX) => x.counts.iter().sum::<usize>() as f64,
+                Some(k) => x.counts.get(k).copied().unwrap_or(0) as f64,
+            };
+            let pick_density = move |x: &RunResult| match class {
+                None => 0.0,
+                Some(usize::MAX) => 100.0 * x.densities_touched.iter().sum::<f64>(),
+                Some(k) => 100.0 * x.densities_touched.get(k).copied().unwrap_or(0.0),
+            };
+            push("4", "count", kind, Some(count), &pick_count);
+            push("4", "density_percent", kind, density, &pick_density);
+        }
+    }
+    Table { header, rows }
+}
+
+fn fmt(x: f64) -> String {
+    format!("{x:.3}")
+}

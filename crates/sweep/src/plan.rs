@@ -1,0 +1,223 @@
+//! Expansion of a sweep file into realizations: powders × cases × pressures × swept
+//! parameters × replicas, in that order (file order within each).
+//!
+//! Identity, not position: a realization's id is `<powder>-<case>-<pressure>-r<NN>`, with a
+//! 6-hex-digit hash of the swept values before the replica when `[sweep]` has keys
+//! (`fine-I-std-3fa2c1-r01`), and its seed is the first 8 bytes of
+//! `blake3("sweep seed v1", master seed, id)`. Adding a powder, a case or a replica leaves
+//! every other id and seed unchanged. The parameter hash covers the resolved [`RunSpec`],
+//! the seed and [`MODEL_VERSION`]: it tells a finished result from a stale one.
+
+use crate::spec::{with_value, SpecError, SweepSpec};
+use packing_core::{RunSpec, MODEL_VERSION};
+
+/// One realization of a sweep.
+#[derive(Debug, Clone)]
+pub struct Realization {
+    /// Stable readable id, also the folder name.
+    pub id: String,
+    /// The id without the replica: every realization of one group is averaged together.
+    pub group: String,
+    /// Powder name.
+    pub powder: String,
+    /// Case name.
+    pub case: String,
+    /// Pressure setting name.
+    pub pressure: String,
+    /// The swept parameters' values, in [`Plan::axis_keys`] order, as written in TOML.
+    pub axes: Vec<String>,
+    /// 1-based replica number.
+    pub replica: u32,
+    /// The seed.
+    pub seed: u64,
+    /// What runs.
+    pub spec: RunSpec,
+    /// Hash of the resolved parameters, seed and model version (16 hex digits).
+    pub params_hash: String,
+}
+
+/// All realizations of a sweep, in plan order.
+#[derive(Debug, Clone)]
+pub struct Plan {
+    /// The sweep's name.
+    pub name: String,
+    /// The swept parameter names (sorted).
+    pub axis_keys: Vec<String>,
+    /// The realizations.
+    pub realizations: Vec<Realization>,
+}
+
+impl Plan {
+    /// Expands a sweep and validates every realization's parameters (SPEC's ranges) before
+    /// anything runs.
+    pub fn new(s: &SweepSpec) -> Result<Plan, SpecError> {
+        let combos = axis_combinations(s);
+        let mut realizations = Vec::new();
+        for powder in &s.powders {
+            for case in &s.cases {
+                for pressure in &s.pressures {
+                    for combo in &combos {
+                        let mut params = s.defaults.clone();
+                        for (axis, value) in s.axes.iter().zip(combo) {
+                            params = with_value(&params, &axis.key, value).map_err(|e| error(s, &e))?;
+                        }
+                        params.pressure = pressure.p;
+                        params.validate(powder, case).map_err(|e| {
+                            let what = format!("{}-{}-{}", powder.name, case.name, pressure.name);
+                            error(s, &format!("{what}: {e}"))
+                        })?;
+                        let spec = RunSpec { params, powder: powder.clone(), case: case.clone() };
+                        let axes: Vec<String> = combo.iter().map(display_value).collect();
+                        let mut group = format!("{}-{}-{}", powder.name, case.name, pressure.name);
+                        if !s.axes.is_empty() {
+                            let canon: String = s.axes.iter().zip(combo).map(|(a, v)| format!("{}={v};", a.key)).collect();
+                            group = format!("{group}-{}", &blake3::hash(canon.as_bytes()).to_hex()[..6]);
+                        }
+                        for replica in 1..=s.replicas {
+                            let id = format!("{group}-r{replica:02}");
+                            let seed = seed_of(s.seed, &id);
+                            let params_hash = params_hash(&spec, seed);
+                            realizations.push(Realization {
+                                id,
+                                group: group.clone(),
+                                powder: powder.name.clone(),
+                                case: case.name.clone(),
+                                pressure: pressure.name.clone(),
+                                axes: axes.clone(),
+                                replica,
+                                seed,
+                                spec: spec.clone(),
+                                params_hash,
+                            });
+                        }
+                    }
+                }
+            }
+        }
+        let mut ids: Vec<&str> = realizations.iter().map(|r| r.id.as_str()).collect();
+        ids.sort_unstable();
+        if let Some(w) = ids.windows(2).find(|w| w[0] == w[1]) {
+            return Err(error(s, &format!("two realizations have the id {}", w[0])));
+        }
+        Ok(Plan { name: s.name.clone(), axis_keys: s.axes.iter().map(|a| a.key.clone()).collect(), realizations })
+    }
+
+    /// The realizations of shard `k` of `n` (1-based; round robin in plan order).
+    pub fn shard(&self, k: usize, n: usize) -> Vec<&Realization> {
+        self.realizations.iter().enumerate().filter(|(i, _)| i % n == k - 1).map(|(_, r)| r).collect()
+    }
+}
+
+fn error(s: &SweepSpec, message: &str) -> SpecError {
+    // A parameter error names the parameter: point at it in [defaults] or [sweep].
+    let key = message.split("invalid ").nth(1).and_then(|r| r.split([' ', '=']).next()).unwrap_or("");
+    let at = ["sweep", "defaults"].iter().find_map(|t| crate::location::find_key(&s.text, Some(t), key));
+    SpecError {
+        file: s.file.clone(),
+        at,
+        message: message.to_string(),
+        hint: "every combination must be a valid model run (SPEC ranges); change the value or drop the combination".into(),
+    }
+}
+
+/// Every combination of the swept values (one empty combination without axes).
+fn axis_combinations(s: &SweepSpec) -> Vec<Vec<toml::Value>> {
+    let mut combos = vec![Vec::new()];
+    for axis in &s.axes {
+        combos = combos
+            .into_iter()
+            .flat_map(|c| {
+                axis.values.iter().map(move |v| {
+                    let mut c = c.clone();
+                    c.push(v.clone());
+                    c
+                })
+            })
+            .collect();
+    }
+    combos
+}
+
+/// A swept value as written, without the quotes of strings.
+fn display_value(v: &toml::Value) -> String {
+    match v {
+        toml::Value::String(s) => s.clone(),
+        other => other.to_string(),
+    }
+}
+
+/// The seed of a realization: hashed from the master seed and its id, never its position.
+pub fn seed_of(master: u64, id: &str) -> u64 {
+    let mut h = blake3::Hasher::new();
+    h.update(b"sweep seed v1\0");
+    h.update(&master.to_le_bytes());
+    h.update(id.as_bytes());
+    let bytes: [u8; 8] = h.finalize().as_bytes()[..8].try_into().expect("8 bytes");
+    u64::from_le_bytes(bytes)
+}
+
+/// The parameter hash: resolved spec, seed and model version.
+pub fn params_hash(spec: &RunSpec, seed: u64) -> String {
+    let json = serde_json::to_string(spec).expect("a RunSpec serializes");
+    let mut h = blake3::Hasher::new();
+    h.update(MODEL_VERSION.as_bytes());
+    h.update(b"\0");
+    h.update(&seed.to_le_bytes());
+    h.update(json.as_bytes());
+    h.finalize().to_hex()[..16].to_string()
+}
+
+/// Reads a sweep file and expands it; nothing is valid unless all of it is.
+pub fn load(file: &std::path::Path) -> Result<(SweepSpec, Plan), SpecError> {
+    let spec = crate::spec::load(file)?;
+    let plan = Plan::new(&spec)?;
+    Ok((spec, plan))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use std::path::Path;
+
+    fn plan(text: &str) -> Plan {
+        Plan::new(&crate::spec::parse(Path::new("t.toml"), text.to_string()).unwrap()).unwrap()
+    }
+
+    #[test]
+    fn seeds_follow_identity_not_position() {
+        let a = plan("name='a'\nseed=1\nreplicas=2\npowders=['fine']\ncases=['I']\n");
+        let b = plan("name='a'\nseed=1\nreplicas=3\npowders=['granular','fine']\ncases=['II','I']\npressures=['press','std']\n");
+        assert_eq!(a.realizations.len(), 2);
+        assert_eq!(b.realizations.len(), 24);
+        for r in &a.realizations {
+            let same = b.realizations.iter().find(|x| x.id == r.id).unwrap();
+            assert_eq!((same.seed, &same.params_hash), (r.seed, &r.params_hash));
+        }
+        assert_eq!(a.realizations[0].id, "fine-I-std-r01");
+        assert_ne!(a.realizations[0].seed, a.realizations[1].seed);
+        let c = plan("name='a'\nseed=2\nreplicas=2\npowders=['fine']\ncases=['I']\n");
+        assert_ne!(c.realizations[0].seed, a.realizations[0].seed);
+    }
+
+    #[test]
+    fn swept_axes_add_a_hash_and_set_the_parameter() {
+        let p = plan("name='a'\nseed=1\nreplicas=1\npowders=['fine']\ncases=['I']\n[sweep]\nfail_limit=[500, 1000]\n");
+        assert_eq!(p.realizations.len(), 2);
+        let r = &p.realizations[1];
+        assert!(r.id.starts_with("fine-I-std-") && r.id.ends_with("-r01") && r.id.len() == "fine-I-std-123456-r01".len());
+        assert_eq!(r.spec.params.fail_limit, 1000);
+        assert_eq!(r.axes, vec!["1000".to_string()]);
+        assert_ne!(p.realizations[0].group, r.group);
+    }
+
+    #[test]
+    fn shards_partition_the_plan() {
+        let p = plan("name='a'\nseed=1\nreplicas=5\npowders=['fine']\ncases=['I', 'II']\n");
+        let mut ids: Vec<_> = (1..=3).flat_map(|k| p.shard(k, 3)).map(|r| r.id.clone()).collect();
+        ids.sort();
+        let mut all: Vec<_> = p.realizations.iter().map(|r| r.id.clone()).collect();
+        all.sort();
+        assert_eq!(ids, all);
+    }
+}
+

@@ -1,0 +1,211 @@
+//! `sweep run`: the pending realizations of a plan on a rayon pool, each written as it
+//! finishes, then the aggregation.
+//!
+//! Resume: a realization whose `done.json` carries the plan's parameter hash (and whose
+//! `result.json` parses) is skipped; a stale one (other hash) is listed and re-run only with
+//! `--rerun-stale`; pending and failed ones run. Every file is written atomically, and
+//! `done.json` last, so a process killed at any point leaves nothing that looks finished.
+//! Several processes may run different shards into one results folder: they share only
+//! `sweep.toml` and `manifest.json`, which every process writes with the same bytes.
+//! Ctrl-C asks every running realization to stop (the observer returns `Break`), lets the
+//! pool drain and says how to resume; a second Ctrl-C exits at once.
+
+use crate::cli::RunArgs;
+use crate::error::{self, Failure};
+use crate::layout::{read_json, Done, Failed, Layout, Manifest, Status};
+use crate::output::{write_atomic, write_json, write_realization};
+use crate::plan::{Plan, Realization};
+use crate::progress::SweepProgress;
+use crate::select::select;
+use anyhow::{anyhow, Context};
+use packing_core::{run, RunError, RunResult, MODEL_VERSION};
+use rayon::prelude::*;
+use std::path::Path;
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::Arc;
+
+/// How one realization ended.
+enum Outcome {
+    Done,
+    Failed(String),
+    Cancelled,
+}
+
+/// Runs `sweep run`.
+pub fn main(args: &RunArgs) -> Result<(), Failure> {
+    let (spec, plan) = crate::plan::load(&args.sweep.file).map_err(error::input)?;
+    let chosen = select(&plan, &args.select).map_err(error::input)?;
+    let threads = match args.threads {
+        Some(0) => return Err(error::input(anyhow!("invalid --threads = 0: at least one thread is needed"))),
+        Some(n) => n,
+        None => std::thread::available_parallelism().map_or(1, |n| n.get()),
+    };
+    let layout = Layout::new(&args.sweep.results, &plan.name);
+    prepare(&layout, &spec.text, &plan).map_err(error::input)?;
+
+    let mut todo = Vec::new();
+    let mut stale = Vec::new();
+    let mut already = 0;
+    for r in chosen {
+        match layout.status_of(r) {
+            Status::Done if read_json::<RunResult>(&layout.dir(&r.id).join("result.json")).is_some() => already += 1,
+            Status::Stale if !args.rerun_stale => stale.push(r),
+            _ => todo.push(r),
+        }
+    }
+    if !stale.is_empty() {
+        let ids: Vec<&str> = stale.iter().take(10).map(|r| r.id.as_str()).collect();
+        let more = if stale.len() > 10 { format!(" and {} more", stale.len() - 10) } else { String::new() };
+        eprintln!(
+            "warning: {} stale result(s), made with other parameters, kept and not re-run: {}{more}; re-run them with --rerun-stale",
+            stale.len(),
+            ids.join(", ")
+        );
+    }
+    eprintln!(
+        "{}: {} to run on {threads} thread(s), {already} already done -> {}",
+        plan.name,
+        todo.len(),
+        layout.root.display()
+    );
+
+    let stop = Arc::new(AtomicBool::new(false));
+    {
+        let stop = Arc::clone(&stop);
+        // A second Ctrl-C exits at once; the first lets running realizations stop cleanly.
+        let _ = ctrlc::set_handler(move || {
+            if stop.swap(true, Ordering::SeqCst) {
+                std::process::exit(130);
+            }
+            eprintln!("\nstopping: waiting for running realizations to cancel (Ctrl-C again to quit at once)");
+        });
+    }
+    let pool = rayon::ThreadPoolBuilder::new().num_threads(threads).build().map_err(error::run)?;
+    let progress = SweepProgress::new(todo.len());
+    let outcomes: Vec<(&Realization, Outcome)> =
+        pool.install(|| todo.par_iter().map(|r| (*r, run_one(&layout, r, &stop, &progress))).collect());
+    progress.clear();
+
+    let failed: Vec<(&Realization, &String)> =
+        outcomes.iter().filter_map(|(r, o)| if let Outcome::Failed(e) = o { Some((*r, e)) } else { None }).collect();
+    let done = outcomes.iter().filter(|(_, o)| matches!(o, Outcome::Done)).count();
+    let not_run = outcomes.len() - done - failed.len();
+
+    crate::aggregate::main_for(&layout, &plan, args.reference.as_deref()).map_err(error::run)?;
+
+    if stop.load(Ordering::SeqCst) {
+        return Err(Failure::Interrupted(format!(
+            "interrupted: {done} realization(s) finished, {not_run} not; finished results are kept: run the same command again to resume ({})",
+            resume_command(args)
+        )));
+    }
+    if !failed.is_empty() {
+        let (r, e) = failed[0];
+        return Err(error::run(anyhow!(
+            "{} of {} realization(s) failed (each has an error.json in {}); first: {}: {e}",
+            failed.len(),
+            outcomes.len(),
+            layout.realizations().display(),
+            r.id
+        )));
+    }
+    eprintln!("{}: {done} realization(s) run, {} stale; results in {}", plan.name, stale.len(), layout.root.display());
+    Ok(())
+}
+
+/// Creates the folders and writes the shared files (same bytes from every process).
+fn prepare(layout: &Layout, text: &str, plan: &Plan) -> anyhow::Result<()> {
+    std::fs::create_dir_all(layout.realizations())
+        .with_context(|| format!("invalid --results: cannot create {}", layout.realizations().display()))?;
+    write_atomic(&layout.root.join("sweep.toml"), |w| Ok(w.write_all(text.as_bytes())?))
+        .with_context(|| format!("invalid --results: cannot write into {}", layout.root.display()))?;
+    write_json(&layout.root.join("manifest.json"), &Manifest::of(plan))?;
+    Ok(())
+}
+
+/// Runs, writes and records one realization.
+fn run_one(layout: &Layout, r: &Realization, stop: &AtomicBool, progress: &SweepProgress) -> Outcome {
+    if stop.load(Ordering::SeqCst) {
+        return Outcome::Cancelled;
+    }
+    let mut line = progress.start(&r.id, stop);
+    let dir = layout.dir(&r.id);
+    let attempt = (|| -> anyhow::Result<Option<RunResult>> {
+        std::fs::create_dir_all(&dir).with_context(|| format!("cannot create {}", dir.display()))?;
+        clear_previous(&dir)?;
+        let packing = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| run(&r.spec, r.seed, &mut line)))
+            .map_err(|p| anyhow!("the model panicked: {}", panic_message(&p)))?;
+        let packing = match packing {
+            Ok(p) => p,
+            Err(RunError::Cancelled) => return Ok(None),
+            Err(e) => return Err(e.into()),
+        };
+        let result = write_realization(&dir, &packing)?;
+        let done = Done { id: r.id.clone(), seed: r.seed, params_hash: r.params_hash.clone(), version: MODEL_VERSION.into() };
+        write_json(&dir.join("done.json"), &done)?;
+        Ok(Some(result))
+    })();
+    match attempt {
+        Ok(Some(res)) => {
+            let counts: Vec<String> = res.counts.iter().map(usize::to_string).collect();
+            let msg = format!(
+                "done {}: phi {:.2}%, blocks {}, {:.1} s",
+                r.id,
+                100.0 * res.phi_touched,
+                counts.join("+"),
+                res.elapsed_s
+            );
+            progress.finish(line, &msg);
+            Outcome::Done
+        }
+        Ok(None) => {
+            progress.finish(line, &format!("cancelled {}", r.id));
+            Outcome::Cancelled
+        }
+        Err(e) => {
+            let error = format!("{e:#}");
+            let record = Failed { id: r.id.clone(), seed: r.seed, params_hash: r.params_hash.clone(), error: error.clone() };
+            if dir.is_dir() {
+                if let Err(w) = write_json(&dir.join("error.json"), &record) {
+                    eprintln!("warning: {}: cannot record the error: {w:#}", r.id);
+                }
+            }
+            progress.finish(line, &format!("FAILED {}: {error}", r.id));
+            Outcome::Failed(error)
+        }
+    }
+}
+
+/// Removes what an earlier attempt left: its markers and any temporary files.
+fn clear_previous(dir: &Path) -> anyhow::Result<()> {
+    for entry in std::fs::read_dir(dir).with_context(|| format!("cannot read {}", dir.display()))? {
+        let entry = entry?;
+        let name = entry.file_name();
+        let name = name.to_string_lossy();
+        if name == "done.json" || name == "error.json" || name.starts_with(".tmp-") {
+            std::fs::remove_file(entry.path()).with_context(|| format!("cannot remove {}", entry.path().display()))?;
+        }
+    }
+    Ok(())
+}
+
+fn panic_message(p: &Box<dyn std::any::Any + Send>) -> String {
+    p.downcast_ref::<&str>()
+        .map(|s| s.to_string())
+        .or_else(|| p.downcast_ref::<String>().cloned())
+        .unwrap_or_else(|| "unknown panic".into())
+}
+
+fn resume_command(args: &RunArgs) -> String {
+    let mut cmd = format!("sweep run {} --results {}", args.sweep.file.display(), args.sweep.results.display());
+    if let Some(o) = &args.select.only {
+        cmd += &format!(" --only '{o}'");
+    }
+    if let Some(s) = &args.select.shard {
+        cmd += &format!(" --shard {s}");
+    }
+    if args.rerun_stale {
+        cmd += " --rerun-stale";
+    }
+    cmd
+}

@@ -1,0 +1,71 @@
+//! Choosing realizations of a plan: `--shard K/N` (round robin in plan order, so every
+//! process that runs the same sweep file splits it the same way) and `--only FILTER`.
+
+use crate::cli::Selection;
+use crate::plan::{Plan, Realization};
+use anyhow::{anyhow, bail};
+
+/// The realizations `sel` picks, in plan order.
+pub fn select<'a>(plan: &'a Plan, sel: &Selection) -> anyhow::Result<Vec<&'a Realization>> {
+    let mut out: Vec<&Realization> = match &sel.shard {
+        Some(s) => {
+            let (k, n) = parse_shard(s)?;
+            plan.shard(k, n)
+        }
+        None => plan.realizations.iter().collect(),
+    };
+    if let Some(filter) = &sel.only {
+        let terms = parse_filter(filter)?;
+        out.retain(|r| terms.iter().all(|t| t.matches(r)));
+    }
+    Ok(out)
+}
+
+/// Parses `K/N` with `1 <= K <= N`.
+pub fn parse_shard(s: &str) -> anyhow::Result<(usize, usize)> {
+    let bad = || anyhow!("invalid --shard = {s}: expected K/N with 1 <= K <= N, e.g. 2/8");
+    let (k, n) = s.split_once('/').ok_or_else(bad)?;
+    let (k, n): (usize, usize) = (k.trim().parse().map_err(|_| bad())?, n.trim().parse().map_err(|_| bad())?);
+    if k == 0 || n == 0 || k > n {
+        return Err(bad());
+    }
+    Ok((k, n))
+}
+
+enum Term {
+    Field(String, String),
+    Substring(String),
+}
+
+impl Term {
+    fn matches(&self, r: &Realization) -> bool {
+        match self {
+            Term::Substring(s) => r.id.contains(s.as_str()),
+            Term::Field(k, v) => match k.as_str() {
+                "powder" => &r.powder == v,
+                "case" => &r.case == v,
+                "pressure" => &r.pressure == v,
+                "group" => &r.group == v,
+                "replica" => v.parse::<u32>().is_ok_and(|x| x == r.replica),
+                _ => false,
+            },
+        }
+    }
+}
+
+fn parse_filter(filter: &str) -> anyhow::Result<Vec<Term>> {
+    let mut terms = Vec::new();
+    for t in filter.split(',').map(str::trim).filter(|t| !t.is_empty()) {
+        match t.split_once('=') {
+            Some((k, v)) => {
+                let k = k.trim();
+                if !["powder", "case", "pressure", "group", "replica"].contains(&k) {
+                    bail!("invalid --only = {filter}: unknown field '{k}' (use powder, case, pressure, group or replica, or an id substring)");
+                }
+                terms.push(Term::Field(k.to_string(), v.trim().to_string()));
+            }
+            None => terms.push(Term::Substring(t.to_string())),
+        }
+    }
+    Ok(terms)
+}

@@ -1,0 +1,355 @@
+//! The sweep file (TOML): what to run, before expansion into realizations ([`crate::plan`]).
+//!
+//! ```toml
+//! name = "paper-table3"          # results go to <results>/<name>/
+//! seed = 2024                    # master seed: realization seeds are hashed from it
+//! replicas = 5
+//! powders = ["bimodal1", { name = "mix", classes = [[0.2, 0.2, 0.12], [0.1, 0.1, 0.06]] }]
+//! cases = ["I", { name = "tilt10", theta_x = 0.1745 }]
+//! pressures = ["std", "press", { name = "diffusion", p = [0.5, 0.5, 0.5] }]
+//! [defaults]                     # any packing_core::ModelParams field (the paper's by default)
+//! fail_limit = 200000
+//! [sweep]                        # any ModelParams field as a list of values to sweep over
+//! redraw = ["per_trial", "per_block"]
+//! ```
+//!
+//! Every error names the file, line, column and key, with a hint; [`load`] returns nothing
+//! runnable unless the whole file is valid.
+
+use crate::location::{find_key, locate, Location};
+use packing_core::powder::{CASE_NAMES, POWDER_NAMES};
+use packing_core::{AngleRanges, Case, ModelParams, Powder, SizeClass, PRESS};
+use serde::de::{self, MapAccess, Visitor};
+use serde::{Deserialize, Deserializer};
+use std::collections::BTreeMap;
+use std::fmt;
+use std::path::{Path, PathBuf};
+use toml::Spanned;
+
+/// A bad sweep file: where and why, as one line.
+#[derive(Debug, Clone, PartialEq)]
+pub struct SpecError {
+    /// The file.
+    pub file: PathBuf,
+    /// Where in it, when known.
+    pub at: Option<Location>,
+    /// What is wrong.
+    pub message: String,
+    /// What to do about it.
+    pub hint: String,
+}
+
+impl fmt::Display for SpecError {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        write!(f, "{}", self.file.display())?;
+        if let Some(at) = &self.at {
+            write!(f, ": line {}, column {}", at.line, at.column)?;
+            if !at.key.is_empty() {
+                write!(f, ": key '{}'", at.key)?;
+            }
+        }
+        write!(f, ": {} (hint: {})", self.message, self.hint)
+    }
+}
+
+impl std::error::Error for SpecError {}
+
+/// One pressure setting: a name and its `p` vector, or `None` without diffusion (R9, R10).
+#[derive(Debug, Clone, PartialEq)]
+pub struct PressureSetting {
+    /// `std`, `press`, or a user's name.
+    pub name: String,
+    /// The drift probabilities, `None` for no diffusion.
+    pub p: Option<[f64; 3]>,
+}
+
+/// A model parameter swept over a list of values.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Axis {
+    /// The `ModelParams` field name.
+    pub key: String,
+    /// Its values, as written (TOML).
+    pub values: Vec<toml::Value>,
+}
+
+/// A valid sweep file, resolved: built-in names replaced by their data.
+#[derive(Debug, Clone)]
+pub struct SweepSpec {
+    /// Where it was read from.
+    pub file: PathBuf,
+    /// The file's text (copied into the results folder).
+    pub text: String,
+    /// The sweep's name (a folder name).
+    pub name: String,
+    /// The master seed.
+    pub seed: u64,
+    /// Replicas per combination.
+    pub replicas: u32,
+    /// Parameters every realization starts from.
+    pub defaults: ModelParams,
+    /// Powders, in file order.
+    pub powders: Vec<Powder>,
+    /// Cases, in file order.
+    pub cases: Vec<Case>,
+    /// Pressure settings, in file order.
+    pub pressures: Vec<PressureSetting>,
+    /// Swept parameters, sorted by key.
+    pub axes: Vec<Axis>,
+}
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct RawSweep {
+    name: Spanned<String>,
+    seed: u64,
+    replicas: Spanned<u32>,
+    #[serde(default)]
+    defaults: Option<Spanned<ModelParams>>,
+    powders: Spanned<Vec<Spanned<Entry<RawPowder>>>>,
+    cases: Spanned<Vec<Spanned<Entry<RawCase>>>>,
+    pressures: Option<Spanned<Vec<Spanned<Entry<RawPressure>>>>>,
+    #[serde(default)]
+    sweep: BTreeMap<String, Spanned<Vec<toml::Value>>>,
+}
+
+/// A built-in name or a custom table.
+enum Entry<T> {
+    Name(String),
+    Custom(T),
+}
+
+impl<'de, T: Deserialize<'de>> Deserialize<'de> for Entry<T> {
+    fn deserialize<D: Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
+        struct V<T>(std::marker::PhantomData<T>);
+        impl<'de, T: Deserialize<'de>> Visitor<'de> for V<T> {
+            type Value = Entry<T>;
+            fn expecting(&self, f: &mut fmt::Formatter) -> fmt::Result {
+                f.write_str("a built-in name (a string) or a table with a name")
+            }
+            fn visit_str<E: de::Error>(self, v: &str) -> Result<Self::Value, E> {
+                Ok(Entry::Name(v.to_string()))
+            }
+            fn visit_map<A: MapAccess<'de>>(self, map: A) -> Result<Self::Value, A::Error> {
+                T::deserialize(de::value::MapAccessDeserializer::new(map)).map(Entry::Custom)
+            }
+        }
+        d.deserialize_any(V(std::marker::PhantomData))
+    }
+}
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct RawPowder {
+    name: String,
+    classes: Vec<[f64; 3]>,
+}
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct RawCase {
+    name: String,
+    #[serde(default)]
+    theta_x: f64,
+    #[serde(default)]
+    theta_y: f64,
+    #[serde(default)]
+    theta_z: f64,
+}
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct RawPressure {
+    name: String,
+    p: [f64; 3],
+}
+
+/// Reads and checks a sweep file. Expansion and per-realization validation are in
+/// [`crate::plan::Plan::new`].
+pub fn load(file: &Path) -> Result<SweepSpec, SpecError> {
+    let text = std::fs::read_to_string(file).map_err(|e| SpecError {
+        file: file.to_path_buf(),
+        at: None,
+        message: format!("cannot read the sweep file: {e}"),
+        hint: "give the path of a .toml sweep file, e.g. sweeps/smoke.toml".into(),
+    })?;
+    parse(file, text)
+}
+
+/// Checks a sweep file's text (`file` names it in messages).
+pub fn parse(file: &Path, text: String) -> Result<SweepSpec, SpecError> {
+    let ctx = Ctx { file, text: &text };
+    let raw: RawSweep = toml::from_str(&text).map_err(|e| ctx.toml_error(&e))?;
+
+    let name = raw.name.get_ref().clone();
+    check_name(&name).map_err(|why| ctx.at(raw.name.span().start, format!("invalid name '{name}': {why}"), NAME_HINT))?;
+    let replicas = *raw.replicas.get_ref();
+    if replicas == 0 {
+        return Err(ctx.at(raw.replicas.span().start, "replicas = 0: at least one is needed".into(), "set replicas = 1 or more"));
+    }
+    let defaults = raw.defaults.as_ref().map(|d| d.get_ref().clone()).unwrap_or_default();
+    if defaults.pressure.is_some() {
+        let at = find_key(&text, Some("defaults"), "pressure").map(|l| l.line);
+        return Err(ctx.key(
+            "defaults",
+            "pressure",
+            at,
+            "pressure is set per realization by the 'pressures' list, not in [defaults]".into(),
+            "remove it and write e.g. pressures = [\"std\", \"press\"] or [{ name = \"p05\", p = [0.5, 0.5, 0.5] }]",
+        ));
+    }
+
+    let powders = named(&ctx, &raw.powders, "powder", |e| match e {
+        Entry::Name(n) => Powder::builtin(n).ok_or_else(|| {
+            (format!("unknown powder '{n}'"), format!("built-in powders are {}; or write {{ name = \"...\", classes = [[lx, ly, lz], ...] }}", POWDER_NAMES.join(", ")))
+        }),
+        Entry::Custom(p) => Ok(Powder {
+            name: p.name.clone(),
+            classes: p.classes.iter().map(|&mean_sides| SizeClass { mean_sides }).collect(),
+        }),
+    }, |p| &p.name, &POWDER_NAMES)?;
+    let cases = named(&ctx, &raw.cases, "case", |e| match e {
+        Entry::Name(n) => Case::builtin(n).ok_or_else(|| {
+            (format!("unknown case '{n}'"), format!("built-in cases are {}; or write {{ name = \"...\", theta_x = ..., theta_y = ..., theta_z = ... }} (radians)", CASE_NAMES.join(", ")))
+        }),
+        Entry::Custom(c) => Ok(Case {
+            name: c.name.clone(),
+            ranges: AngleRanges { theta_x: c.theta_x, theta_y: c.theta_y, theta_z: c.theta_z },
+        }),
+    }, |c| &c.name, &CASE_NAMES)?;
+    let std_only = Spanned::new(0..0, vec![Spanned::new(0..0, Entry::Name("std".to_string()))]);
+    let pressures = named(&ctx, raw.pressures.as_ref().unwrap_or(&std_only), "pressure", |e| match e {
+        Entry::Name(n) => builtin_pressure(n).ok_or_else(|| {
+            (format!("unknown pressure '{n}'"), "built-in pressures are std (off) and press (p = 1, 1, 1); or write { name = \"...\", p = [px, py, pz] }".to_string())
+        }),
+        Entry::Custom(p) => Ok(PressureSetting { name: p.name.clone(), p: Some(p.p) }),
+    }, |p| &p.name, &["std", "press"])?;
+
+    let mut axes = Vec::new();
+    for (key, values) in &raw.sweep {
+        let at = values.span().start;
+        if key == "pressure" {
+            return Err(ctx.at(at, "pressure cannot be swept in [sweep]".into(), "list the settings in pressures = [...] instead"));
+        }
+        if values.get_ref().is_empty() {
+            return Err(ctx.at(at, format!("[sweep] {key} is an empty list"), "give at least one value, or remove the key"));
+        }
+        for v in values.get_ref() {
+            with_value(&defaults, key, v).map_err(|e| {
+                ctx.at(at, format!("[sweep] {key} = {v}: {e}"), "[sweep] keys are model parameters (as in [defaults]) with a list of values of that parameter's type")
+            })?;
+        }
+        axes.push(Axis { key: key.clone(), values: values.get_ref().clone() });
+    }
+
+    Ok(SweepSpec {
+        file: file.to_path_buf(),
+        text: text.clone(),
+        name,
+        seed: raw.seed,
+        replicas,
+        defaults,
+        powders,
+        cases,
+        pressures,
+        axes,
+    })
+}
+
+const NAME_HINT: &str = "names are folder and id parts: letters, digits, '_' and '.', not starting with '.'";
+
+/// Whether a name can be a folder name and an id part (no '-', which separates id parts).
+pub fn check_name(name: &str) -> Result<(), &'static str> {
+    if name.is_empty() {
+        return Err("it is empty");
+    }
+    if name.starts_with('.') {
+        return Err("it starts with '.'");
+    }
+    if !name.chars().all(|c| c.is_ascii_alphanumeric() || c == '_' || c == '.') {
+        return Err("only letters, digits, '_' and '.' are allowed");
+    }
+    Ok(())
+}
+
+/// The built-in pressure settings: `std` (off) and `press` (p = 1 on every axis, R10).
+pub fn builtin_pressure(name: &str) -> Option<PressureSetting> {
+    match name {
+        "std" => Some(PressureSetting { name: "std".into(), p: None }),
+        "press" => Some(PressureSetting { name: "press".into(), p: Some(PRESS) }),
+        _ => None,
+    }
+}
+
+/// `params` with `key` set to `value` (through serde, so unknown keys and wrong types fail).
+pub fn with_value(params: &ModelParams, key: &str, value: &toml::Value) -> Result<ModelParams, String> {
+    let mut table = toml::Table::try_from(params).map_err(|e| e.to_string())?;
+    table.insert(key.to_string(), value.clone());
+    toml::Value::Table(table).try_into::<ModelParams>().map_err(|e| e.message().trim().replace('\n', " "))
+}
+
+struct Ctx<'a> {
+    file: &'a Path,
+    text: &'a str,
+}
+
+impl Ctx<'_> {
+    fn at(&self, offset: usize, message: String, hint: &str) -> SpecError {
+        SpecError { file: self.file.to_path_buf(), at: Some(locate(self.text, offset)), message, hint: hint.to_string() }
+    }
+
+    fn key(&self, table: &str, key: &str, line: Option<usize>, message: String, hint: &str) -> SpecError {
+        let at = find_key(self.text, Some(table), key)
+            .or_else(|| line.map(|line| Location { line, column: 1, key: format!("{table}.{key}") }));
+        SpecError { file: self.file.to_path_buf(), at, message, hint: hint.to_string() }
+    }
+
+    fn toml_error(&self, e: &toml::de::Error) -> SpecError {
+        let message = e.message().trim().replace('\n', " ");
+        let hint = if message.contains("unknown field") {
+            "check the spelling; the keys are listed in crates/sweep/README.md"
+        } else if message.contains("missing field") {
+            "every sweep file needs name, seed, replicas, powders and cases"
+        } else if message.contains("invalid type") || message.contains("invalid length") {
+            "check the value's type (numbers unquoted, names in quotes, vectors as [x, y, z])"
+        } else if message.contains("unknown variant") {
+            "use one of the listed values"
+        } else {
+            "see the sweep file format in crates/sweep/README.md"
+        };
+        SpecError {
+            file: self.file.to_path_buf(),
+            at: e.span().map(|s| locate(self.text, s.start)),
+            message,
+            hint: hint.to_string(),
+        }
+    }
+}
+
+/// Resolves a list of named entries, rejecting unknown names, bad names and duplicates.
+fn named<R, T>(
+    ctx: &Ctx,
+    list: &Spanned<Vec<Spanned<Entry<R>>>>,
+    what: &str,
+    resolve: impl Fn(&Entry<R>) -> Result<T, (String, String)>,
+    name_of: impl Fn(&T) -> &String,
+    builtins: &[&str],
+) -> Result<Vec<T>, SpecError> {
+    if list.get_ref().is_empty() {
+        return Err(ctx.at(list.span().start, format!("the list of {what}s is empty"), "give at least one"));
+    }
+    let mut out: Vec<T> = Vec::new();
+    for entry in list.get_ref() {
+        let at = entry.span().start;
+        let item = resolve(entry.get_ref()).map_err(|(m, h)| ctx.at(at, m, &h))?;
+        let name = name_of(&item);
+        check_name(name).map_err(|why| ctx.at(at, format!("invalid {what} name '{name}': {why}"), NAME_HINT))?;
+        if matches!(entry.get_ref(), Entry::Custom(_)) && builtins.contains(&name.as_str()) {
+            return Err(ctx.at(at, format!("custom {what} named '{name}', a built-in name"), "give the custom one another name"));
+        }
+        if out.iter().any(|o| name_of(o) == name) {
+            return Err(ctx.at(at, format!("{what} '{name}' is listed twice"), "list each once; use replicas for repeats"));
+        }
+        out.push(item);
+    }
+    Ok(out)
+}

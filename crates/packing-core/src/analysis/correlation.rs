@@ -10,7 +10,8 @@
 //! of `Δ = θ(i) − θ(j)` for `g_z, g_x, g_y` (radians, no periodic wrap: the angles lie in
 //! `[−π/4, π/4]`), and of the angle between the orientation vectors `u` (R4) for `g_u`,
 //! computed as `atan2(|u_i × u_j|, u_i · u_j)` (the same as `acos` of the clamped dot product,
-//! but accurate for nearly parallel vectors). The weight is 1 for equal angles, so a set of
+//! but accurate for nearly parallel vectors; the `atan` is a branch-free rational
+//! approximation within a few ulp of `libm`'s). The weight is 1 for equal angles, so a set of
 //! identically oriented blocks has `g_z = g_x = g_y = g_u = g`. The normalisation is that of
 //! `g`: `g_k(r) = V Σ_pairs w / (P V_shell)` with `P = B (B − 1) / 2`.
 //!
@@ -21,7 +22,7 @@
 //! to restrict the blocks to; the pure [`Correlation::compute`] takes whatever blocks it is
 //! given.
 
-use super::pairs::for_each_pair_within;
+use super::pairs::for_each_row;
 use super::rdf::normalise;
 use super::shells::Shells;
 use crate::block::Orientation;
@@ -39,13 +40,111 @@ pub fn lorentz_weight(delta: f64, width: f64) -> f64 {
     h2 / (delta * delta + h2)
 }
 
-/// The angle between two unit vectors, in `[0, π]`.
+/// The angle between two unit vectors, in `[0, π]`: `atan2(|u × v|, u · v)`.
 #[inline]
 pub fn angle_between(u: [f64; 3], v: [f64; 3]) -> f64 {
     let c = [u[1] * v[2] - u[2] * v[1], u[2] * v[0] - u[0] * v[2], u[0] * v[1] - u[1] * v[0]];
     let cross = (c[0] * c[0] + c[1] * c[1] + c[2] * c[2]).sqrt();
     let dot = u[0] * v[0] + u[1] * v[1] + u[2] * v[2];
-    libm::atan2(cross, dot)
+    let a = atan_nonneg(cross / dot.abs());
+    if dot < 0.0 {
+        std::f64::consts::PI - a
+    } else {
+        a
+    }
+}
+
+/// `atan(x)` for `x >= 0` (including `+∞`), by the Cephes rational approximation (within a
+/// few ulp of `libm::atan`, tested): plain arithmetic with selects instead of branches, so
+/// that the R15 pair loop does not stall on mispredicted range reductions.
+// The coefficients are Cephes' as published, beyond f64 precision.
+#[allow(clippy::excessive_precision)]
+#[inline(always)]
+fn atan_nonneg(x: f64) -> f64 {
+    use std::f64::consts::{FRAC_PI_2, FRAC_PI_4};
+    const MOREBITS: f64 = 6.123233995736765886130e-17;
+    const P: [f64; 5] = [
+        -8.750608600031904122785e-1,
+        -1.615753718733365076637e1,
+        -7.500855792314704667340e1,
+        -1.228866684490136173410e2,
+        -6.485021904942025371773e1,
+    ];
+    const Q: [f64; 5] = [
+        2.485846490142306297962e1,
+        1.650270098316988542046e2,
+        4.328810604912902668951e2,
+        4.853903996359136964868e2,
+        1.945506571482613964425e2,
+    ];
+    let big = x > 2.414_213_562_373_095_048_80; // tan(3π/8)
+    let mid = x > 0.66;
+    let (num, den) = if big {
+        (-1.0, x)
+    } else if mid {
+        (x - 1.0, x + 1.0)
+    } else {
+        (x, 1.0)
+    };
+    let (y0, extra) = if big {
+        (FRAC_PI_2, MOREBITS)
+    } else if mid {
+        (FRAC_PI_4, 0.5 * MOREBITS)
+    } else {
+        (0.0, 0.0)
+    };
+    let t = num / den;
+    let z = t * t;
+    let p = (((P[0] * z + P[1]) * z + P[2]) * z + P[3]) * z + P[4];
+    let q = ((((z + Q[0]) * z + Q[1]) * z + Q[2]) * z + Q[3]) * z + Q[4];
+    y0 + ((t * (z * p / q) + t) + extra)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::random::{stream, unit};
+
+    #[test]
+    fn fast_atan_matches_libm() {
+        let mut rng = stream(9);
+        let mut worst = 0.0f64;
+        for k in 0..200_000 {
+            // Log-uniform over 1e-12 .. 1e12, plus the range-reduction edges.
+            let x = match k {
+                0 => 0.0,
+                1 => 0.66,
+                2 => 2.414_213_562_373_095,
+                _ => 10f64.powf(24.0 * unit(&mut rng) - 12.0),
+            };
+            let (a, b) = (atan_nonneg(x), libm::atan(x));
+            let err = (a - b).abs() / b.abs().max(f64::MIN_POSITIVE);
+            worst = worst.max(if b == 0.0 { a.abs() } else { err });
+        }
+        assert!(worst < 4.0 * f64::EPSILON, "worst relative error {worst:e}");
+        assert_eq!(atan_nonneg(f64::INFINITY), std::f64::consts::FRAC_PI_2);
+    }
+
+    #[test]
+    fn angle_between_matches_libm_atan2() {
+        let mut rng = stream(10);
+        for _ in 0..20_000 {
+            let o = |rng: &mut _| Orientation {
+                theta_x: 3.0 * unit(rng) - 1.5,
+                theta_y: 3.0 * unit(rng) - 1.5,
+                theta_z: 6.0 * unit(rng) - 3.0,
+            };
+            let (u, v) = (o(&mut rng).axis_u(), o(&mut rng).axis_u());
+            let c = [u[1] * v[2] - u[2] * v[1], u[2] * v[0] - u[0] * v[2], u[0] * v[1] - u[1] * v[0]];
+            let cross = (c[0] * c[0] + c[1] * c[1] + c[2] * c[2]).sqrt();
+            let dot = u[0] * v[0] + u[1] * v[1] + u[2] * v[2];
+            let (a, b) = (angle_between(u, v), libm::atan2(cross, dot));
+            assert!((a - b).abs() <= 4.0 * f64::EPSILON * b.max(1e-300), "{a} vs {b}");
+        }
+        assert_eq!(angle_between([1.0, 0.0, 0.0], [1.0, 0.0, 0.0]), 0.0);
+        assert_eq!(angle_between([1.0, 0.0, 0.0], [0.0, 1.0, 0.0]), std::f64::consts::FRAC_PI_2);
+        assert_eq!(angle_between([1.0, 0.0, 0.0], [-1.0, 0.0, 0.0]), std::f64::consts::PI);
+    }
 }
 
 /// Orientational correlation functions of one set of blocks (R15).
@@ -93,10 +192,12 @@ impl Correlation {
         // Per shell: unweighted count, then the z, x, y, u weight sums.
         let mut sums = vec![[0.0f64; 5]; bins];
         let index = shells.indexer();
-        for_each_pair_within(centres, domain, shells.r_max, |i, j, d| {
-            if let Some(s) = index.index(d) {
-                let (a, b) = (&orientations[i], &orientations[j]);
-                let row = &mut sums[s];
+        for_each_row(centres, domain, shells.r_max, |i, js, ds| {
+            let a = &orientations[i];
+            for (&j, &d) in js.iter().zip(ds) {
+                let j = j as usize;
+                let b = &orientations[j];
+                let row = &mut sums[index.bin(d)];
                 row[0] += 1.0;
                 row[1] += lorentz_weight(a.theta_z - b.theta_z, width);
                 row[2] += lorentz_weight(a.theta_x - b.theta_x, width);
@@ -108,17 +209,7 @@ impl Correlation {
         let pairs = (n * n.saturating_sub(1) / 2).max(1) as f64;
         let v = domain.volume();
         let col = |c: usize| normalise(sums.iter().map(|row| row[c]), &shells, v, pairs);
-        Correlation {
-            shells,
-            class,
-            width,
-            blocks: n,
-            g: col(0),
-            g_z: col(1),
-            g_x: col(2),
-            g_y: col(3),
-            g_u: col(4),
-        }
+        Correlation { shells, class, width, blocks: n, g: col(0), g_z: col(1), g_x: col(2), g_y: col(3), g_u: col(4) }
     }
 
     /// The functions of a packing's blocks, all of them or those of `class` only.

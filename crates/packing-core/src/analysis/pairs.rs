@@ -34,7 +34,12 @@ pub fn for_each_row(points: &[[f64; 3]], domain: &PeriodicBox, r_max: f64, mut r
 
 /// Calls `visit(i, j, d)` for every pair `i < j` of `points` at minimum-image distance
 /// `d < r_max`.
-pub fn for_each_pair_within(points: &[[f64; 3]], domain: &PeriodicBox, r_max: f64, mut visit: impl FnMut(usize, usize, f64)) {
+pub fn for_each_pair_within(
+    points: &[[f64; 3]],
+    domain: &PeriodicBox,
+    r_max: f64,
+    mut visit: impl FnMut(usize, usize, f64),
+) {
     for_each_row(points, domain, r_max, |i, js, ds| {
         for (&j, &d) in js.iter().zip(ds) {
             visit(i, j as usize, d);

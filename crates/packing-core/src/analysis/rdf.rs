@@ -100,7 +100,8 @@ impl Rdf {
                 for (p, &c) in pairs.iter_mut().zip(h) {
                     *p += c;
                 }
-                let unordered = if a == b { counts[a] * counts[a].saturating_sub(1) / 2 } else { counts[a] * counts[b] };
+                let unordered =
+                    if a == b { counts[a] * counts[a].saturating_sub(1) / 2 } else { counts[a] * counts[b] };
                 partials.push(PartialRdf {
                     a: a as u32,
                     b: b as u32,

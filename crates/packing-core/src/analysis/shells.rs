@@ -81,10 +81,12 @@ impl ShellIndex {
     /// The shell holding distance `d`, or `None` when `d >= L/2` (or `d` is not a number).
     #[inline(always)]
     pub fn index(&self, d: f64) -> Option<usize> {
-        if !(d < self.r_max) {
-            return None;
+        // Written so that NaN also falls outside.
+        if d < self.r_max {
+            Some(self.bin(d))
+        } else {
+            None
         }
-        Some(self.bin(d))
     }
 
     /// The shell of a distance known to be in `[0, L/2)`.

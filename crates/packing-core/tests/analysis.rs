@@ -1,0 +1,265 @@
+//! The analyses of SPEC R13–R16 against known answers: an ideal gas (`g ≈ 1`), a simple
+//! cubic lattice (exact neighbour shells), uniform angles (`w/3`, `w²/18`), identical and
+//! aligned orientations (Lorentzian weight 1), and synthetic power laws.
+
+use packing_core::analysis::export;
+use packing_core::analysis::{
+    fit_kinetics, fit_power_law, Analysis, AnalysisParams, AngleStats, Correlation, FitAxis, FitRange,
+    OrientationStats, Rdf, Shells, PAPER_LORENTZ_WIDTH, PAPER_SHELL_WIDTH,
+};
+use packing_core::kinetics::KineticsPoint;
+use packing_core::random::{stream, unit, Stream};
+use packing_core::{run, Case, ModelParams, Orientation, PeriodicBox, Powder, RunSpec, Silent};
+use std::f64::consts::{FRAC_PI_4, PI};
+
+fn uniform_points(rng: &mut Stream, n: usize, side: f64) -> Vec<[f64; 3]> {
+    (0..n).map(|_| [0.0; 3].map(|_| side * unit(rng))).collect()
+}
+
+/// Mean and standard error of the mean of each column.
+fn mean_sem(rows: &[Vec<f64>]) -> Vec<(f64, f64)> {
+    let n = rows.len() as f64;
+    (0..rows[0].len())
+        .map(|k| {
+            let m = rows.iter().map(|r| r[k]).sum::<f64>() / n;
+            let var = rows.iter().map(|r| (r[k] - m).powi(2)).sum::<f64>() / (n - 1.0);
+            (m, (var / n).sqrt())
+        })
+        .collect()
+}
+
+/// Ideal gas: 1,000 uniform points with random types 0/1, 12 seeds. Every shell from
+/// `r = 3 Δr` outward (at least ~500 pairs each per seed) has a seed mean within 4 standard
+/// errors of 1, for `g` and for each partial function; and a 10% wrong normalisation would
+/// fail (the standard errors are about 1% in those shells).
+#[test]
+fn ideal_gas_gives_g_one() {
+    let domain = PeriodicBox::new(1.0);
+    let (mut all, mut ll, mut ls, mut ss) = (Vec::new(), Vec::new(), Vec::new(), Vec::new());
+    for seed in 0..12 {
+        let mut rng = stream(100 + seed);
+        let pts = uniform_points(&mut rng, 1000, 1.0);
+        let types: Vec<u32> = (0..pts.len()).map(|_| u32::from(unit(&mut rng) < 0.3)).collect();
+        let rdf = Rdf::compute(&pts, &types, &domain, PAPER_SHELL_WIDTH);
+        assert_eq!(rdf.g.len(), 26);
+        all.push(rdf.g.clone());
+        ll.push(rdf.g_ll().unwrap().to_vec());
+        ls.push(rdf.g_ls().unwrap().to_vec());
+        ss.push(rdf.g_ss().unwrap().to_vec());
+    }
+    for (name, rows) in [("g", &all), ("g_ll", &ll), ("g_ls", &ls), ("g_ss", &ss)] {
+        for (k, (m, sem)) in mean_sem(rows).into_iter().enumerate().skip(3) {
+            assert!((m - 1.0).abs() < 4.0 * sem, "{name} shell {k}: {m} ± {sem}");
+            assert!(sem < 0.1 / 4.0 || k < 5, "{name} shell {k}: sem {sem} too large to test");
+        }
+    }
+}
+
+/// A simple cubic lattice of spacing `a = 1/8` in the unit box (exact in binary, so that no
+/// distance is rounded across `L/2`): the pairs in each shell are
+/// exactly `N/2` times the number of lattice vectors (minimum image) whose length falls in
+/// it, so the shells holding `a, a√2, a√3, 2a, …` have peaks and all others are zero.
+#[test]
+fn simple_cubic_lattice_has_peaks_at_its_neighbour_shells() {
+    let (m, a) = (8usize, 0.125);
+    let domain = PeriodicBox::new(1.0);
+    let mut pts = Vec::new();
+    for i in 0..m {
+        for j in 0..m {
+            for k in 0..m {
+                pts.push([(i as f64 + 0.5) * a, (j as f64 + 0.5) * a, (k as f64 + 0.5) * a]);
+            }
+        }
+    }
+    let types = vec![0u32; pts.len()];
+    let rdf = Rdf::compute(&pts, &types, &domain, PAPER_SHELL_WIDTH);
+    let shells = Shells::new(PAPER_SHELL_WIDTH, 1.0);
+    // Lattice vectors n a with n in [-4, 3]³ (the minimum images), counted per shell.
+    let mut expected = vec![0u64; shells.count()];
+    for x in -4i32..4 {
+        for y in -4i32..4 {
+            for z in -4i32..4 {
+                let d = a * f64::from(x * x + y * y + z * z).sqrt();
+                if d > 0.0 {
+                    if let Some(s) = shells.index(d) {
+                        expected[s] += 1;
+                    }
+                }
+            }
+        }
+    }
+    let expected: Vec<u64> = expected.iter().map(|c| c * pts.len() as u64 / 2).collect();
+    assert_eq!(rdf.pairs, expected);
+    // The neighbour shells: a (6 neighbours), a√2 (12), a√3 (8), 2a (6).
+    for (dist, neighbours) in [(a, 6.0), (a * 2f64.sqrt(), 12.0), (a * 3f64.sqrt(), 8.0), (2.0 * a, 6.0)] {
+        let s = shells.index(dist).unwrap();
+        let g = neighbours / ((pts.len() - 1) as f64 * shells.volume(s));
+        assert!((rdf.g[s] - g).abs() < 1e-9 * g, "shell {s}: {} vs {g}", rdf.g[s]);
+    }
+    let zero: Vec<usize> = (0..shells.count()).filter(|&s| rdf.g[s] == 0.0).collect();
+    // a = 6.4 Δr and a√2 = 9.05 Δr: nothing below the first neighbour, nothing between.
+    assert_eq!(&zero[..8], &[0, 1, 2, 3, 4, 5, 7, 8], "{zero:?}");
+    assert!(rdf.g[6] > 1.0 && rdf.g[9] > 1.0);
+    assert!(rdf.g_ls().is_none() && rdf.g_ss().is_none());
+    assert_eq!(rdf.g_ll().unwrap(), &rdf.g[..]);
+}
+
+/// R14: angles uniform on width `w` give `<Δθ> = w/3` and variance `w²/18` (θz on
+/// `[−π/4, π/4]`: 0.5236 and 0.1371), as a mean over 10 seeds of 2,000 blocks, within 4
+/// standard errors; and the sorted method agrees with the direct double sum.
+#[test]
+fn uniform_angles_give_a_third_of_the_width() {
+    for w in [PI / 2.0, PI / 18.0] {
+        let rows: Vec<Vec<f64>> = (0..10)
+            .map(|seed| {
+                let mut rng = stream(200 + seed);
+                let v: Vec<f64> = (0..2000).map(|_| w * (unit(&mut rng) - 0.5)).collect();
+                let s = AngleStats::of(&v).unwrap();
+                vec![s.mean_abs_delta, s.variance]
+            })
+            .collect();
+        let ms = mean_sem(&rows);
+        let (mean, var) = (ms[0], ms[1]);
+        assert!((mean.0 - w / 3.0).abs() < 4.0 * mean.1, "w {w}: <Δθ> {mean:?} vs {}", w / 3.0);
+        assert!((var.0 - w * w / 18.0).abs() < 4.0 * var.1, "w {w}: variance {var:?} vs {}", w * w / 18.0);
+        assert!(mean.1 < 0.01 * w / 3.0, "the test must resolve 1%");
+    }
+    // The SPEC's numbers for θz on [−π/4, π/4] are these two formulas.
+    let (spec_mean, spec_var) = (0.5236, 0.1371);
+    assert!((PI / 2.0 / 3.0 - spec_mean).abs() < 5e-5 && ((PI / 2.0).powi(2) / 18.0 - spec_var).abs() < 5e-5);
+
+    let mut rng = stream(7);
+    for n in [2usize, 3, 10, 517] {
+        let v: Vec<f64> = (0..n).map(|_| FRAC_PI_4 * (2.0 * unit(&mut rng) - 1.0)).collect();
+        let (a, b) = (AngleStats::of(&v).unwrap(), AngleStats::of_pairs(&v).unwrap());
+        assert_eq!(a.pairs, b.pairs);
+        assert!((a.mean_abs_delta - b.mean_abs_delta).abs() < 1e-13, "{a:?} {b:?}");
+        assert!((a.variance - b.variance).abs() < 1e-13, "{a:?} {b:?}");
+    }
+    assert!(AngleStats::of(&[0.3]).is_none());
+    let zero = AngleStats::of(&[0.0; 50]).unwrap();
+    assert_eq!((zero.mean_abs_delta, zero.variance), (0.0, 0.0), "aligned blocks: Table 5 zeros");
+}
+
+/// R15: identical orientations weigh every pair 1, so `g_z = g_x = g_y = g_u = g`; blocks
+/// rotated about x only keep `u = (1, 0, 0)`, so `g_u = g` while `g_x` (random θx, spread
+/// far beyond Γ) is far smaller.
+#[test]
+fn identical_orientations_give_the_lorentzian_maximum() {
+    let domain = PeriodicBox::new(1.0);
+    let mut rng = stream(300);
+    let pts = uniform_points(&mut rng, 800, 1.0);
+    let same = vec![Orientation { theta_x: 0.05, theta_y: -0.02, theta_z: 0.3 }; pts.len()];
+    let c = Correlation::compute(&pts, &same, &domain, PAPER_SHELL_WIDTH, PAPER_LORENTZ_WIDTH, None);
+    let rdf = Rdf::compute(&pts, &vec![0; pts.len()], &domain, PAPER_SHELL_WIDTH);
+    for (name, f) in [("g", &c.g), ("g_z", &c.g_z), ("g_x", &c.g_x), ("g_y", &c.g_y), ("g_u", &c.g_u)] {
+        for (k, (&x, &y)) in f.iter().zip(&rdf.g).enumerate() {
+            assert!((x - y).abs() <= 1e-12 * y, "{name} shell {k}: {x} vs g {y}");
+        }
+    }
+    let m = c.means();
+    assert!((m.g_u - m.g).abs() < 1e-12 && m.g > 0.9);
+
+    let tilted: Vec<Orientation> = (0..pts.len())
+        .map(|_| Orientation { theta_x: PI / 36.0 * (2.0 * unit(&mut rng) - 1.0), ..Default::default() })
+        .collect();
+    let c = Correlation::compute(&pts, &tilted, &domain, PAPER_SHELL_WIDTH, PAPER_LORENTZ_WIDTH, None);
+    for k in 0..c.g.len() {
+        assert!((c.g_u[k] - c.g[k]).abs() <= 1e-12 * c.g[k], "g_u shell {k}");
+        assert!((c.g_z[k] - c.g[k]).abs() <= 1e-12 * c.g[k], "g_z shell {k}");
+        assert!(c.g_x[k] <= 0.05 * c.g[k] + 1e-300, "g_x shell {k}: {} vs {}", c.g_x[k], c.g[k]);
+    }
+    // Uniform θx on width w = π/18: the mean weight of a pair is (π Γ / 2) / w ≈ 0.0009
+    // (Δ has density 1/w near 0, the Lorentzian integrates to π Γ / 2). Over the 160,000
+    // pairs within L/2 its relative standard deviation is about 4%; Γ for Γ/2 would double it.
+    let shells = Shells::new(PAPER_SHELL_WIDTH, 1.0);
+    let weighted = |f: &[f64]| f.iter().enumerate().map(|(k, g)| g * shells.volume(k)).sum::<f64>();
+    let ratio = weighted(&c.g_x) / weighted(&c.g);
+    let expect = PI * PAPER_LORENTZ_WIDTH / 2.0 / (PI / 18.0);
+    assert!((ratio / expect - 1.0).abs() < 0.2, "mean weight {ratio} vs {expect}");
+}
+
+/// R16: a synthetic `φ = c t^γ` with 2% log-normal noise at ten points per decade is fitted
+/// to within 0.01 of γ; points after the first class (a plateau) are left out by default,
+/// and `Between` selects by the axis.
+#[test]
+fn power_law_fit_recovers_the_exponent() {
+    let mut rng = stream(400);
+    let (gamma, c) = (0.42, 3e-4);
+    let mut pts = Vec::new();
+    for e in 0..=60 {
+        let t = 10f64.powf(f64::from(e) / 10.0).round();
+        let noise = 0.02 * (2.0 * unit(&mut rng) - 1.0) * 3f64.sqrt();
+        let phi = c * t.powf(gamma) * noise.exp();
+        pts.push(KineticsPoint { trials: t as u64, blocks: e as usize, phi_nominal: phi, time_s: 1e-4 * t });
+    }
+    let end_first = pts.last().unwrap().trials;
+    let plateau = pts.last().unwrap().phi_nominal;
+    for e in 61..=70 {
+        let t = 10f64.powf(f64::from(e) / 10.0).round() as u64;
+        pts.push(KineticsPoint { trials: t, blocks: 60, phi_nominal: plateau, time_s: 1e-4 * t as f64 });
+    }
+    let fit = fit_kinetics(&pts, FitAxis::Trials, FitRange::FirstClass, Some(end_first)).unwrap();
+    assert!((fit.gamma - gamma).abs() < 0.01, "{fit:?}");
+    assert!((fit.prefactor / c - 1.0).abs() < 0.1 && fit.r_squared > 0.99, "{fit:?}");
+    assert_eq!((fit.points, fit.t_min, fit.t_max), (61, 1.0, end_first as f64));
+    let time = fit_kinetics(&pts, FitAxis::Time, FitRange::FirstClass, Some(end_first)).unwrap();
+    assert!((time.gamma - gamma).abs() < 0.01 && (time.t_max - 1e-4 * end_first as f64).abs() < 1e-12);
+    let whole = fit_kinetics(&pts, FitAxis::Trials, FitRange::FirstClass, None).unwrap();
+    assert!(whole.gamma < gamma - 0.02, "the plateau must pull the exponent down: {whole:?}");
+    let late = fit_kinetics(&pts, FitAxis::Trials, FitRange::Between { t_min: 100.0, t_max: 1e5 }, None).unwrap();
+    assert_eq!(late.points, 31);
+    assert!((late.gamma - gamma).abs() < 0.02);
+    // Exact data, exact answer; degenerate data, no fit.
+    let xs = [1.0, 10.0, 100.0];
+    let exact = fit_power_law(&xs, &xs.map(|x: f64| 2.0 * x.powf(0.5)), FitAxis::Trials).unwrap();
+    assert!(
+        (exact.gamma - 0.5).abs() < 1e-14 && (exact.prefactor - 2.0).abs() < 1e-13 && exact.r_squared > 1.0 - 1e-12
+    );
+    assert!(fit_power_law(&[5.0, 5.0], &[1.0, 2.0], FitAxis::Trials).is_none());
+    assert!(fit_power_law(&[0.0, 1.0], &[1.0, 2.0], FitAxis::Trials).is_none(), "t = 0 is dropped");
+}
+
+/// A real (small) packing end to end, and its CSV files: headers, one row per shell or
+/// angle, the same bytes twice.
+#[test]
+fn analysis_of_a_packing_and_its_csv_files() {
+    let spec = RunSpec {
+        params: ModelParams { fail_limit: 300, ..ModelParams::default() },
+        powder: Powder::builtin("bimodal2").unwrap(),
+        case: Case::builtin("VI").unwrap(),
+    };
+    let packing = run(&spec, 5, &mut Silent).unwrap();
+    let a = Analysis::of(&packing, &AnalysisParams::default());
+    let b = Analysis::of(&packing, &AnalysisParams::default());
+    assert_eq!(a, b);
+    assert_eq!(a.rdf.counts, packing.counts());
+    let stats = a.orientation.unwrap();
+    assert!(stats.z.mean_abs_delta > 0.3 && stats.x.mean_abs_delta > 0.02);
+    assert_eq!(stats, OrientationStats::of(&packing).unwrap());
+    let only_large = Correlation::of(&packing, PAPER_SHELL_WIDTH, PAPER_LORENTZ_WIDTH, Some(0));
+    assert_eq!(only_large.blocks, packing.counts()[0]);
+
+    let text = |f: &dyn Fn(&mut Vec<u8>)| {
+        let mut v = Vec::new();
+        f(&mut v);
+        String::from_utf8(v).unwrap()
+    };
+    let rdf = text(&|v| export::write_rdf(&a.rdf, v).unwrap());
+    assert_eq!(rdf, text(&|v| export::write_rdf(&b.rdf, v).unwrap()));
+    let lines: Vec<&str> = rdf.lines().collect();
+    assert_eq!(lines[0], "shell,r_lo,r_hi,r_mid,pairs,g,g_ll,g_ls,g_ss");
+    assert_eq!(lines.len(), 1 + 26);
+    assert!(lines[26].starts_with("25,0.48828125,0.5,0.494140625,"), "{}", lines[26]);
+    let corr = text(&|v| export::write_correlation(&a.correlation, v).unwrap());
+    assert!(corr.starts_with("shell,r_lo,r_hi,r_mid,g,g_z,g_x,g_y,g_u\n") && corr.lines().count() == 27);
+    let orient = text(&|v| export::write_orientation(a.orientation.as_ref(), Some(&only_large), v).unwrap());
+    let lines: Vec<&str> = orient.lines().collect();
+    assert_eq!(lines[0], "angle,pairs,mean_abs_delta,mean_sq_delta,variance,corr_mean,corr_mean_g,corr_class");
+    assert!(lines[1].starts_with("z,") && lines[2].starts_with("x,") && lines[3].starts_with("y,"));
+    assert!(lines[4].starts_with("u,,,,,") && lines[4].ends_with(",0"), "{}", lines[4]);
+    let kin = text(&|v| export::write_kinetics(&packing.kinetics.points, v).unwrap());
+    assert!(kin.starts_with("trials,blocks,phi_nominal,time_s\n1,"));
+    assert_eq!(kin.lines().count(), 1 + packing.kinetics.points.len());
+    assert!(a.kinetics.trials.is_some_and(|f| f.gamma > 0.0 && f.gamma < 1.5));
+}

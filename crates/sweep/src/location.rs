@@ -59,8 +59,7 @@ pub fn locate(text: &str, offset: usize) -> Location {
         .match_indices('\n')
         .map(|(i, _)| i + 1)
         .filter(|&i| text[i..].trim_start().starts_with('['))
-        .filter(|&i| !text[i..].lines().next().unwrap_or("").contains('='))
-        .last()
+        .rfind(|&i| !text[i..].lines().next().unwrap_or("").contains('='))
         .unwrap_or(0);
     let region = &text[start..offset];
     let mut keys = keys_before(region);
@@ -85,6 +84,8 @@ pub fn locate(text: &str, offset: usize) -> Location {
 /// the last key inside an inline table that is still open at the end of the region.
 fn keys_before(region: &str) -> Vec<String> {
     let mut outer: Option<String> = None;
+    // Whether the last top-level statement is still open (same line, or inside brackets).
+    let mut open = false;
     let mut inner: Option<String> = None;
     let mut depth_brace = 0i32;
     let mut depth_bracket = 0i32;
@@ -117,7 +118,11 @@ fn keys_before(region: &str) -> Vec<String> {
                         break;
                     }
                 }
+                if depth_brace == 0 && depth_bracket == 0 {
+                    open = false;
+                }
             }
+            '\n' if depth_brace == 0 && depth_bracket == 0 => open = false,
             '{' => depth_brace += 1,
             '}' => {
                 depth_brace -= 1;
@@ -131,6 +136,7 @@ fn keys_before(region: &str) -> Vec<String> {
                 if let Some(k) = last_ident.take() {
                     if depth_brace == 0 && depth_bracket == 0 {
                         outer = Some(k);
+                        open = true;
                         inner = None;
                     } else if depth_brace > 0 {
                         inner = Some(k);
@@ -140,6 +146,9 @@ fn keys_before(region: &str) -> Vec<String> {
             c if !c.is_whitespace() => last_ident = None,
             _ => {}
         }
+    }
+    if !open {
+        return Vec::new();
     }
     outer.into_iter().chain(inner).collect()
 }
@@ -196,6 +205,10 @@ mod tests {
         let doc = "powders = [\"fine\", { name = \"m\", clases = [] }]\n";
         let at = doc.find("clases").unwrap();
         assert_eq!(locate(doc, at).key, "powders.clases");
+        let doc = "cases = [\"I\"]\nreplica = 3\n";
+        assert_eq!(locate(doc, doc.find("replica").unwrap()).key, "replica");
+        let doc = "cases = [\"I\",\n  \"VII\"]\n";
+        assert_eq!(locate(doc, doc.find("\"VII").unwrap()).key, "cases");
         assert_eq!(find_key(DOC, Some("defaults"), "fail_limit").unwrap().line, 3);
         assert_eq!(find_key(DOC, None, "name").unwrap().key, "name");
     }

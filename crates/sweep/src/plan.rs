@@ -9,7 +9,9 @@
 //! the seed and [`MODEL_VERSION`]: it tells a finished result from a stale one.
 
 use crate::spec::{with_value, SpecError, SweepSpec};
-use packing_core::{RunSpec, MODEL_VERSION};
+use packing_core::{ParamError, RunSpec, MODEL_VERSION};
+
+const HINT: &str = "every combination must be a valid model run (SPEC ranges); change the value or drop the combination";
 
 /// One realization of a sweep.
 #[derive(Debug, Clone)]
@@ -53,9 +55,9 @@ impl Plan {
     pub fn new(s: &SweepSpec) -> Result<Plan, SpecError> {
         let combos = axis_combinations(s);
         let mut realizations = Vec::new();
-        for powder in &s.powders {
-            for case in &s.cases {
-                for pressure in &s.pressures {
+        for (pi, powder) in s.powders.iter().enumerate() {
+            for (ci, case) in s.cases.iter().enumerate() {
+                for (qi, pressure) in s.pressures.iter().enumerate() {
                     for combo in &combos {
                         let mut params = s.defaults.clone();
                         for (axis, value) in s.axes.iter().zip(combo) {
@@ -63,8 +65,17 @@ impl Plan {
                         }
                         params.pressure = pressure.p;
                         params.validate(powder, case).map_err(|e| {
-                            let what = format!("{}-{}-{}", powder.name, case.name, pressure.name);
-                            error(s, &format!("{what}: {e}"))
+                            let message = format!("{}-{}-{}: {e}", powder.name, case.name, pressure.name);
+                            let offset = match &e {
+                                ParamError::Class { .. } | ParamError::EmptyPowder(_) => Some(s.offsets.powders[pi]),
+                                ParamError::Invalid { name, .. } if name.starts_with("theta_") => Some(s.offsets.cases[ci]),
+                                ParamError::Invalid { name: "pressure", .. } => Some(s.offsets.pressures[qi]),
+                                ParamError::Invalid { .. } => None,
+                            };
+                            match offset {
+                                Some(o) => s.error_at(o, message, HINT),
+                                None => error(s, &message),
+                            }
                         })?;
                         let spec = RunSpec { params, powder: powder.clone(), case: case.clone() };
                         let axes: Vec<String> = combo.iter().map(display_value).collect();
@@ -116,7 +127,7 @@ fn error(s: &SweepSpec, message: &str) -> SpecError {
         file: s.file.clone(),
         at,
         message: message.to_string(),
-        hint: "every combination must be a valid model run (SPEC ranges); change the value or drop the combination".into(),
+        hint: HINT.into(),
     }
 }
 

@@ -95,6 +95,26 @@ pub struct SweepSpec {
     pub pressures: Vec<PressureSetting>,
     /// Swept parameters, sorted by key.
     pub axes: Vec<Axis>,
+    /// Byte offsets of each powder, case and pressure entry in the text (for messages).
+    pub offsets: Offsets,
+}
+
+/// Where each list entry is written (byte offsets into the sweep file's text).
+#[derive(Debug, Clone, Default)]
+pub struct Offsets {
+    /// One per powder.
+    pub powders: Vec<usize>,
+    /// One per case.
+    pub cases: Vec<usize>,
+    /// One per pressure setting (0 for the implied `std`).
+    pub pressures: Vec<usize>,
+}
+
+impl SweepSpec {
+    /// An error at a byte offset of the file.
+    pub fn error_at(&self, offset: usize, message: String, hint: &str) -> SpecError {
+        Ctx { file: &self.file, text: &self.text }.at(offset, message, hint)
+    }
 }
 
 #[derive(Deserialize)]
@@ -181,7 +201,9 @@ pub fn parse(file: &Path, text: String) -> Result<SweepSpec, SpecError> {
     let raw: RawSweep = toml::from_str(&text).map_err(|e| ctx.toml_error(&e))?;
 
     let name = raw.name.get_ref().clone();
-    check_name(&name).map_err(|why| ctx.at(raw.name.span().start, format!("invalid name '{name}': {why}"), NAME_HINT))?;
+    check_name(&name, true).map_err(|why| {
+        ctx.at(raw.name.span().start, format!("invalid name '{name}': {why}"), "the sweep's name is a folder name: letters, digits, '_', '-' and '.', not starting with '.'")
+    })?;
     let replicas = *raw.replicas.get_ref();
     if replicas == 0 {
         return Err(ctx.at(raw.replicas.span().start, "replicas = 0: at least one is needed".into(), "set replicas = 1 or more"));
@@ -224,6 +246,11 @@ pub fn parse(file: &Path, text: String) -> Result<SweepSpec, SpecError> {
         Entry::Custom(p) => Ok(PressureSetting { name: p.name.clone(), p: Some(p.p) }),
     }, |p| &p.name, &["std", "press"])?;
 
+    let offsets = Offsets {
+        powders: offsets_of(&raw.powders),
+        cases: offsets_of(&raw.cases),
+        pressures: raw.pressures.as_ref().map_or(vec![0], offsets_of),
+    };
     let mut axes = Vec::new();
     for (key, values) in &raw.sweep {
         let at = values.span().start;
@@ -252,21 +279,27 @@ pub fn parse(file: &Path, text: String) -> Result<SweepSpec, SpecError> {
         cases,
         pressures,
         axes,
+        offsets,
     })
 }
 
-const NAME_HINT: &str = "names are folder and id parts: letters, digits, '_' and '.', not starting with '.'";
+fn offsets_of<T>(list: &Spanned<Vec<Spanned<T>>>) -> Vec<usize> {
+    list.get_ref().iter().map(|e| e.span().start).collect()
+}
 
-/// Whether a name can be a folder name and an id part (no '-', which separates id parts).
-pub fn check_name(name: &str) -> Result<(), &'static str> {
+const NAME_HINT: &str = "powder, case and pressure names are id parts: letters, digits, '_' and '.' ('-' separates the parts), not starting with '.'";
+
+/// Whether a name can be a folder name; an id part (`hyphen = false`) has no '-', which
+/// separates the parts of an id.
+pub fn check_name(name: &str, hyphen: bool) -> Result<(), &'static str> {
     if name.is_empty() {
         return Err("it is empty");
     }
     if name.starts_with('.') {
         return Err("it starts with '.'");
     }
-    if !name.chars().all(|c| c.is_ascii_alphanumeric() || c == '_' || c == '.') {
-        return Err("only letters, digits, '_' and '.' are allowed");
+    if !name.chars().all(|c| c.is_ascii_alphanumeric() || c == '_' || c == '.' || (hyphen && c == '-')) {
+        return Err(if hyphen { "only letters, digits, '_', '-' and '.' are allowed" } else { "only letters, digits, '_' and '.' are allowed" });
     }
     Ok(())
 }
@@ -316,9 +349,14 @@ impl Ctx<'_> {
         } else {
             "see the sweep file format in crates/sweep/README.md"
         };
+        let mut at = e.span().map(|s| (s.start, locate(self.text, s.start)));
+        // A missing field is named by the message, not by the span (which covers its table).
+        if let (Some(field), Some((start, loc))) = (message.strip_prefix("missing field `").and_then(|m| m.split('`').next()), at.as_mut()) {
+            loc.key = if *start == 0 || loc.key.is_empty() { field.to_string() } else { format!("{}.{field}", loc.key) };
+        }
         SpecError {
             file: self.file.to_path_buf(),
-            at: e.span().map(|s| locate(self.text, s.start)),
+            at: at.map(|(_, l)| l),
             message,
             hint: hint.to_string(),
         }
@@ -342,7 +380,7 @@ fn named<R, T>(
         let at = entry.span().start;
         let item = resolve(entry.get_ref()).map_err(|(m, h)| ctx.at(at, m, &h))?;
         let name = name_of(&item);
-        check_name(name).map_err(|why| ctx.at(at, format!("invalid {what} name '{name}': {why}"), NAME_HINT))?;
+        check_name(name, false).map_err(|why| ctx.at(at, format!("invalid {what} name '{name}': {why}"), NAME_HINT))?;
         if matches!(entry.get_ref(), Entry::Custom(_)) && builtins.contains(&name.as_str()) {
             return Err(ctx.at(at, format!("custom {what} named '{name}', a built-in name"), "give the custom one another name"));
         }

@@ -1,0 +1,53 @@
+//! Helpers shared by the CLI tests: the real `sweep` binary, scratch folders, small sweeps.
+#![allow(dead_code)]
+
+use assert_cmd::Command;
+use std::path::{Path, PathBuf};
+
+/// The `sweep` binary under test.
+pub fn sweep() -> Command {
+    Command::cargo_bin("sweep").expect("the sweep binary is built")
+}
+
+/// The workspace's `sweeps/` folder.
+pub fn sweeps_dir() -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("../../sweeps")
+}
+
+/// A small sweep: `powders` × I, II × std, press × `replicas`, with F = `fail_limit`.
+pub fn tiny(name: &str, powders: &str, replicas: u32, fail_limit: u64) -> String {
+    format!(
+        "name = \"{name}\"\nseed = 99\nreplicas = {replicas}\npowders = [{powders}]\ncases = [\"I\", \"II\"]\npressures = [\"std\", \"press\"]\n[defaults]\nfail_limit = {fail_limit}\n"
+    )
+}
+
+/// Writes a sweep file into `dir` and returns its path.
+pub fn write_sweep(dir: &Path, file: &str, text: &str) -> PathBuf {
+    let p = dir.join(file);
+    std::fs::write(&p, text).expect("write the sweep file");
+    p
+}
+
+/// Every file under `root` (relative paths, sorted), with the given names only.
+pub fn files_named(root: &Path, names: &[&str]) -> Vec<PathBuf> {
+    let mut out = Vec::new();
+    let mut stack = vec![root.to_path_buf()];
+    while let Some(d) = stack.pop() {
+        for e in std::fs::read_dir(&d).expect("read_dir") {
+            let p = e.expect("entry").path();
+            if p.is_dir() {
+                stack.push(p);
+            } else if names.iter().any(|n| p.file_name().is_some_and(|f| f == *n)) {
+                out.push(p.strip_prefix(root).expect("under root").to_path_buf());
+            }
+        }
+    }
+    out.sort();
+    out
+}
+
+/// A result.json without its wall-clock fields, for comparisons.
+pub fn result_without_clock(path: &Path) -> packing_core::RunResult {
+    let r: packing_core::RunResult = serde_json::from_slice(&std::fs::read(path).expect("read result")).expect("parse result");
+    r.without_wall_clock()
+}

@@ -1,0 +1,47 @@
+//! A sweep killed with SIGKILL midway and run again ends with the same summary.csv, byte for
+//! byte, as an uninterrupted run: nothing half-written looks finished.
+
+mod common;
+use common::{sweep, tiny, write_sweep};
+
+#[cfg(unix)]
+#[test]
+fn sigkill_midway_then_rerun_gives_the_same_summary() {
+    let tmp = tempfile::tempdir().unwrap();
+    let file = write_sweep(tmp.path(), "k.toml", &tiny("k", "\"bimodal1\", \"fine\"", 2, 1000));
+    sweep().arg("run").arg(&file).arg("--results").arg(tmp.path().join("whole")).assert().code(0);
+
+    let killed = tmp.path().join("killed");
+    let mut child = std::process::Command::new(assert_cmd::cargo::cargo_bin("sweep"))
+        .arg("run")
+        .arg(&file)
+        .arg("--results")
+        .arg(&killed)
+        .args(["--threads", "1"])
+        .stderr(std::process::Stdio::null())
+        .spawn()
+        .unwrap();
+    let realizations = killed.join("k/realizations");
+    let done = || {
+        std::fs::read_dir(&realizations)
+            .map(|d| d.filter(|e| e.as_ref().unwrap().path().join("done.json").exists()).count())
+            .unwrap_or(0)
+    };
+    let t0 = std::time::Instant::now();
+    while done() < 3 && t0.elapsed().as_secs() < 60 {
+        std::thread::sleep(std::time::Duration::from_millis(5));
+    }
+    child.kill().unwrap(); // SIGKILL
+    child.wait().unwrap();
+    let n = done();
+    assert!((3..16).contains(&n), "killed midway ({n} of 16 done)");
+
+    let out = sweep().arg("run").arg(&file).arg("--results").arg(&killed).output().unwrap();
+    assert_eq!(out.status.code(), Some(0));
+    let err = String::from_utf8(out.stderr).unwrap();
+    assert!(err.contains(&format!("{} to run on", 16 - n)) || n == done(), "{err}");
+    let read = |d: &str| std::fs::read(tmp.path().join(d).join("k/summary.csv")).unwrap();
+    assert_eq!(read("whole"), read("killed"));
+    let read = |d: &str| std::fs::read(tmp.path().join(d).join("k/paper_comparison.csv")).unwrap();
+    assert_eq!(read("whole"), read("killed"));
+}

@@ -1,0 +1,183 @@
+//! `sweep run`, `status` and `aggregate` on the real binary: exit codes 0, 1 and 2, resume,
+//! stale results, determinism across thread counts and shards, Ctrl-C.
+
+mod common;
+use common::{files_named, result_without_clock, sweep, tiny, write_sweep};
+use std::path::Path;
+
+fn status_line(file: &Path, results: &Path) -> String {
+    let out = sweep().arg("status").arg(file).arg("--results").arg(results).output().unwrap();
+    assert!(out.status.success());
+    String::from_utf8(out.stdout).unwrap()
+}
+
+#[test]
+fn a_sweep_runs_resumes_and_reports() {
+    let tmp = tempfile::tempdir().unwrap();
+    let file = write_sweep(tmp.path(), "a.toml", &tiny("a", "\"fine\"", 2, 500));
+    let results = tmp.path().join("res");
+    assert!(status_line(&file, &results).contains("8 realizations: 0 done, 8 pending, 0 stale, 0 failed"));
+    sweep().arg("run").arg(&file).arg("--results").arg(&results).args(["--only", "case=I"]).assert().code(0);
+    assert!(status_line(&file, &results).contains("4 done, 4 pending"));
+    let out = sweep().arg("run").arg(&file).arg("--results").arg(&results).output().unwrap();
+    assert_eq!(out.status.code(), Some(0));
+    assert!(String::from_utf8_lossy(&out.stderr).contains("4 to run on"), "resumes: runs only the rest");
+    assert!(status_line(&file, &results).contains("8 done, 0 pending, 0 stale, 0 failed"));
+    let root = results.join("a");
+    for f in ["sweep.toml", "manifest.json", "summary.csv", "timing.csv", "paper_comparison.csv"] {
+        assert!(root.join(f).is_file(), "{f}");
+    }
+    assert_eq!(std::fs::read_to_string(root.join("sweep.toml")).unwrap(), std::fs::read_to_string(&file).unwrap());
+    let r = root.join("realizations/fine-II-press-r02");
+    for f in ["result.json", "blocks.csv", "done.json"] {
+        assert!(r.join(f).is_file(), "{f}");
+    }
+    assert!(std::fs::read_to_string(r.join("blocks.csv")).unwrap().starts_with("class,nx,ny,nz,x0,y0,z0,theta_x,theta_y,theta_z"));
+    let summary = std::fs::read_to_string(root.join("summary.csv")).unwrap();
+    assert_eq!(summary.lines().count(), 5, "a header and one row per group");
+    assert!(summary.lines().nth(1).unwrap().starts_with("fine-I-std,fine,I,std,2,2,"));
+    let plan = sweep().arg("plan").arg(&file).arg("--results").arg(&results).output().unwrap();
+    let plan = String::from_utf8(plan.stdout).unwrap();
+    assert_eq!(plan.lines().filter(|l| l.ends_with("done")).count(), 8, "{plan}");
+    // The seed in the plan is the one the result carries.
+    let line = plan.lines().find(|l| l.starts_with("fine-II-press-r02")).unwrap();
+    let seed: u64 = line.split_whitespace().nth(1).unwrap().parse().unwrap();
+    assert_eq!(result_without_clock(&r.join("result.json")).seed, seed);
+}
+
+#[test]
+fn bad_flags_are_exit_code_2() {
+    let tmp = tempfile::tempdir().unwrap();
+    let file = write_sweep(tmp.path(), "a.toml", &tiny("a", "\"fine\"", 1, 500));
+    let res = tmp.path().join("res");
+    for args in [vec!["--shard", "3/2"], vec!["--shard", "x"], vec!["--threads", "0"], vec!["--only", "colour=red"]] {
+        let out = sweep().arg("run").arg(&file).arg("--results").arg(&res).args(&args).output().unwrap();
+        assert_eq!(out.status.code(), Some(2), "{args:?}");
+        assert_eq!(String::from_utf8_lossy(&out.stderr).lines().count(), 1, "{args:?}");
+    }
+    sweep().arg("run").arg(tmp.path().join("missing.toml")).assert().code(2);
+    sweep().arg("aggregate").arg(&file).arg("--results").arg(&res).assert().code(2);
+    assert!(!res.exists(), "nothing written");
+}
+
+#[test]
+fn a_failed_realization_is_recorded_and_the_others_go_on() {
+    let tmp = tempfile::tempdir().unwrap();
+    let file = write_sweep(tmp.path(), "f.toml", &tiny("f", "\"fine\"", 1, 500));
+    let results = tmp.path().join("res");
+    // An honest I/O failure: a folder where fine-I-std-r01's result.json must go.
+    let bad = results.join("f/realizations/fine-I-std-r01/result.json");
+    std::fs::create_dir_all(&bad).unwrap();
+    let out = sweep().arg("run").arg(&file).arg("--results").arg(&results).args(["--threads", "2"]).output().unwrap();
+    assert_eq!(out.status.code(), Some(1));
+    let err = String::from_utf8(out.stderr).unwrap();
+    assert!(err.contains("1 of 4 realization(s) failed") && err.contains("fine-I-std-r01"), "{err}");
+    assert!(status_line(&file, &results).contains("3 done, 0 pending, 0 stale, 1 failed"));
+    let record = std::fs::read_to_string(results.join("f/realizations/fine-I-std-r01/error.json")).unwrap();
+    assert!(record.contains("result.json"), "{record}");
+    // The summary still has the group, with nothing finished in it.
+    let summary = std::fs::read_to_string(results.join("f/summary.csv")).unwrap();
+    assert!(summary.contains("\nfine-I-std,fine,I,std,0,1,"), "{summary}");
+    // Fixed, it runs on the next attempt.
+    std::fs::remove_dir(&bad).unwrap();
+    sweep().arg("run").arg(&file).arg("--results").arg(&results).assert().code(0);
+    assert!(status_line(&file, &results).contains("4 done, 0 pending, 0 stale, 0 failed"));
+}
+
+#[test]
+fn a_changed_parameter_is_stale_and_reruns_only_when_asked() {
+    let tmp = tempfile::tempdir().unwrap();
+    let file = write_sweep(tmp.path(), "s.toml", &tiny("s", "\"fine\"", 1, 500));
+    let results = tmp.path().join("res");
+    sweep().arg("run").arg(&file).arg("--results").arg(&results).assert().code(0);
+    let done = results.join("s/realizations/fine-I-std-r01/done.json");
+    let before = std::fs::read_to_string(&done).unwrap();
+    // Same sweep, another F: every result is stale; the ids and seeds stay.
+    write_sweep(tmp.path(), "s.toml", &tiny("s", "\"fine\"", 1, 600));
+    assert!(status_line(&file, &results).contains("0 done, 0 pending, 4 stale, 0 failed"));
+    let out = sweep().arg("run").arg(&file).arg("--results").arg(&results).output().unwrap();
+    assert_eq!(out.status.code(), Some(0));
+    let err = String::from_utf8(out.stderr).unwrap();
+    assert!(err.contains("4 stale") && err.contains("--rerun-stale") && err.contains("fine-I-std-r01"), "{err}");
+    assert_eq!(std::fs::read_to_string(&done).unwrap(), before, "not re-run silently");
+    let summary = std::fs::read_to_string(results.join("s/summary.csv")).unwrap();
+    assert!(summary.contains("\nfine-I-std,fine,I,std,0,1,"), "stale results are not aggregated: {summary}");
+    sweep().arg("run").arg(&file).arg("--results").arg(&results).arg("--rerun-stale").assert().code(0);
+    assert!(status_line(&file, &results).contains("4 done, 0 pending, 0 stale"));
+    assert_ne!(std::fs::read_to_string(&done).unwrap(), before);
+    let r = result_without_clock(&results.join("s/realizations/fine-I-std-r01/result.json"));
+    assert_eq!(r.fail_limit, 600);
+}
+
+#[test]
+fn threads_and_shards_give_identical_results() {
+    let tmp = tempfile::tempdir().unwrap();
+    let file = write_sweep(tmp.path(), "d.toml", &tiny("d", "\"bimodal1\", \"fine\"", 2, 500));
+    let run = |dir: &str, extra: &[&str]| {
+        sweep().arg("run").arg(&file).arg("--results").arg(tmp.path().join(dir)).args(extra).assert().code(0);
+    };
+    run("t1", &["--threads", "1"]);
+    run("t2", &["--threads", "2"]);
+    // Two shards at once into one folder, then the aggregate.
+    let shard = |k: &str| {
+        std::process::Command::new(assert_cmd::cargo::cargo_bin("sweep"))
+            .arg("run")
+            .arg(&file)
+            .arg("--results")
+            .arg(tmp.path().join("sh"))
+            .args(["--shard", k, "--threads", "1"])
+            .stderr(std::process::Stdio::null())
+            .spawn()
+            .unwrap()
+    };
+    let (mut a, mut b) = (shard("1/2"), shard("2/2"));
+    assert!(a.wait().unwrap().success() && b.wait().unwrap().success());
+    sweep().arg("aggregate").arg(&file).arg("--results").arg(tmp.path().join("sh")).assert().code(0);
+
+    let root = |d: &str| tmp.path().join(d).join("d");
+    let names = files_named(&root("t1"), &["result.json", "blocks.csv", "done.json", "summary.csv", "paper_comparison.csv", "manifest.json", "sweep.toml"]);
+    assert_eq!(names.len(), 16 * 3 + 4);
+    for other in ["t2", "sh"] {
+        assert_eq!(files_named(&root(other), &["result.json", "blocks.csv", "done.json", "summary.csv", "paper_comparison.csv", "manifest.json", "sweep.toml"]), names);
+        for n in &names {
+            let (x, y) = (root("t1").join(n), root(other).join(n));
+            if n.ends_with("result.json") {
+                assert_eq!(result_without_clock(&x), result_without_clock(&y), "{other}/{}", n.display());
+            } else {
+                assert_eq!(std::fs::read(&x).unwrap(), std::fs::read(&y).unwrap(), "{other}/{}", n.display());
+            }
+        }
+    }
+}
+
+#[cfg(unix)]
+#[test]
+fn ctrl_c_stops_cleanly_and_says_how_to_resume() {
+    let tmp = tempfile::tempdir().unwrap();
+    // Full-size F on the slow powder: a realization takes far longer than the test waits.
+    let file = write_sweep(tmp.path(), "c.toml", &tiny("c", "\"bimodal1\"", 2, 200_000));
+    let results = tmp.path().join("res");
+    let child = std::process::Command::new(assert_cmd::cargo::cargo_bin("sweep"))
+        .arg("run")
+        .arg(&file)
+        .arg("--results")
+        .arg(&results)
+        .args(["--threads", "2"])
+        .stderr(std::process::Stdio::piped())
+        .spawn()
+        .unwrap();
+    let started = results.join("c/realizations");
+    let t0 = std::time::Instant::now();
+    while std::fs::read_dir(&started).map_or(0, |d| d.count()) < 2 && t0.elapsed().as_secs() < 20 {
+        std::thread::sleep(std::time::Duration::from_millis(20));
+    }
+    std::thread::sleep(std::time::Duration::from_millis(100));
+    let ok = std::process::Command::new("kill").args(["-INT", &child.id().to_string()]).status().unwrap();
+    assert!(ok.success());
+    let out = child.wait_with_output().unwrap();
+    assert_eq!(out.status.code(), Some(130));
+    let err = String::from_utf8(out.stderr).unwrap();
+    assert!(err.contains("interrupted") && err.contains("run the same command again to resume"), "{err}");
+    assert!(t0.elapsed().as_secs() < 30, "stopped promptly");
+    assert!(status_line(&file, &results).contains("0 failed"), "a cancelled realization is not a failure");
+}

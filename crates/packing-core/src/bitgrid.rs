@@ -4,7 +4,9 @@
 /// Reusable buffers for [`BitGrid::set_union`].
 #[derive(Debug, Clone, Default)]
 pub struct UnionScratch {
-    entries: Vec<[isize; 5]>,
+    start: Vec<usize>,
+    fill: Vec<usize>,
+    entries: Vec<[isize; 4]>,
     cuts: Vec<isize>,
     xs: Vec<(isize, isize)>,
 }
@@ -106,27 +108,46 @@ impl BitGrid {
     /// much, as the cubes of one block do: per `y` row, the boxes are cut into `z` segments
     /// and their `x` intervals merged before writing.
     pub fn set_union(&mut self, boxes: &[([isize; 3], [isize; 3])], scratch: &mut UnionScratch) {
-        let entries = &mut scratch.entries;
-        entries.clear();
-        for &(lo, hi) in boxes {
-            if (0..3).any(|a| lo[a] > hi[a]) {
-                continue;
-            }
+        let boxes_ok = || boxes.iter().filter(|(lo, hi)| (0..3).all(|a| lo[a] <= hi[a]));
+        let Some(y_min) = boxes_ok().map(|b| b.0[1]).min() else { return };
+        let y_max = boxes_ok().map(|b| b.1[1]).max().unwrap_or(y_min);
+        // Bucket the (box, y) entries by y: a counting sort, as the rows are few.
+        let rows = (y_max - y_min + 1) as usize;
+        let start = &mut scratch.start;
+        start.clear();
+        start.resize(rows + 1, 0);
+        for (lo, hi) in boxes_ok() {
             for y in lo[1]..=hi[1] {
-                entries.push([y, lo[2], hi[2], lo[0], hi[0]]);
+                start[(y - y_min) as usize + 1] += 1;
             }
         }
-        entries.sort_unstable();
-        let mut g = 0;
-        while g < entries.len() {
-            let y = entries[g][0];
-            let end = g + entries[g..].iter().take_while(|e| e[0] == y).count();
-            let group = &entries[g..end];
+        for k in 0..rows {
+            start[k + 1] += start[k];
+        }
+        let entries = &mut scratch.entries;
+        entries.clear();
+        entries.resize(start[rows], [0; 4]);
+        let fill = &mut scratch.fill;
+        fill.clear();
+        fill.extend_from_slice(&start[..rows]);
+        for (lo, hi) in boxes_ok() {
+            for y in lo[1]..=hi[1] {
+                let slot = &mut fill[(y - y_min) as usize];
+                entries[*slot] = [lo[2], hi[2], lo[0], hi[0]];
+                *slot += 1;
+            }
+        }
+        for row in 0..rows {
+            let y = y_min + row as isize;
+            let group = &entries[start[row]..start[row + 1]];
+            if group.is_empty() {
+                continue;
+            }
             let cuts = &mut scratch.cuts;
             cuts.clear();
             for e in group {
-                cuts.push(e[1]);
-                cuts.push(e[2] + 1);
+                cuts.push(e[0]);
+                cuts.push(e[1] + 1);
             }
             cuts.sort_unstable();
             cuts.dedup();
@@ -134,7 +155,7 @@ impl BitGrid {
                 let (z0, z1) = (w[0], w[1] - 1);
                 let xs = &mut scratch.xs;
                 xs.clear();
-                xs.extend(group.iter().filter(|e| e[1] <= z0 && e[2] >= z1).map(|e| (e[3], e[4])));
+                xs.extend(group.iter().filter(|e| e[0] <= z0 && e[1] >= z1).map(|e| (e[2], e[3])));
                 xs.sort_unstable();
                 let mut k = 0;
                 while k < xs.len() {
@@ -147,7 +168,6 @@ impl BitGrid {
                     self.set_box([a, y, z0], [b, y, z1]);
                 }
             }
-            g = end;
         }
     }
 

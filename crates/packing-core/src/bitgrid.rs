@@ -4,10 +4,9 @@
 /// Reusable buffers for [`BitGrid::set_union`].
 #[derive(Debug, Clone, Default)]
 pub struct UnionScratch {
+    sorted: Vec<[isize; 6]>,
     start: Vec<usize>,
     fill: Vec<usize>,
-    entries: Vec<[isize; 4]>,
-    cuts: Vec<isize>,
     xs: Vec<(isize, isize)>,
 }
 
@@ -61,113 +60,124 @@ impl BitGrid {
         if (0..3).any(|a| lo[a] > hi[a]) {
             return;
         }
-        let n = self.n as isize;
-        let span = |a: usize| -> (isize, isize) { (lo[a], hi[a].min(lo[a] + n - 1)) };
-        let (x0, x1) = span(0);
-        let (y0, y1) = span(1);
-        let (z0, z1) = span(2);
-        // The x masks are the same for every row: compute them once.
-        let mut masks: [(usize, u64); 72] = [(0, 0); 72];
-        let mut m = 0;
-        let start = x0.rem_euclid(n) as usize;
-        let len = (x1 - x0 + 1) as usize;
-        let push_range = |a: usize, b: usize, masks: &mut [(usize, u64); 72], m: &mut usize| {
-            let mut i = a;
-            while i < b {
-                let off = i % 64;
-                let take = (64 - off).min(b - i);
-                let mask = if take == 64 { u64::MAX } else { ((1u64 << take) - 1) << off };
-                masks[*m] = (i / 64, mask);
-                *m += 1;
-                i += take;
-            }
+        let n = self.n;
+        let len = |a: usize| ((hi[a] - lo[a] + 1) as usize).min(n);
+        let first = |a: usize| lo[a].rem_euclid(n as isize) as usize;
+        let (nx, ny, nz) = (len(0), len(1), len(2));
+        let (x0, y0, z0) = (first(0), first(1), first(2));
+        // The x range as at most two runs within a row, each as words with end masks.
+        let mut runs = [(0usize, 0usize, 0u64, 0u64); 2];
+        let mut count = 0;
+        let mut add_run = |a: usize, b: usize| {
+            let (wa, wb) = (a / 64, (b - 1) / 64);
+            let first_mask = u64::MAX << (a % 64);
+            let last_mask = u64::MAX >> (63 - (b - 1) % 64);
+            runs[count] = (wa, wb, first_mask, last_mask);
+            count += 1;
         };
-        if start + len <= self.n {
-            push_range(start, start + len, &mut masks, &mut m);
+        if x0 + nx <= n {
+            add_run(x0, x0 + nx);
         } else {
-            push_range(start, self.n, &mut masks, &mut m);
-            push_range(0, start + len - self.n, &mut masks, &mut m);
+            add_run(x0, n);
+            add_run(0, x0 + nx - n);
         }
-        let masks = &masks[..m];
-        for z in z0..=z1 {
-            let zr = z.rem_euclid(n) as usize * self.n;
-            for y in y0..=y1 {
-                let base = (zr + y.rem_euclid(n) as usize) * self.words_per_row;
-                for &(w, mask) in masks {
-                    let word = &mut self.bits[base + w];
-                    self.count += u64::from((mask & !*word).count_ones());
-                    *word |= mask;
+        let runs = &runs[..count];
+        let mut z = z0;
+        for _ in 0..nz {
+            let mut y = y0;
+            for _ in 0..ny {
+                let base = (z * n + y) * self.words_per_row;
+                for &(wa, wb, fm, lm) in runs {
+                    if wa == wb {
+                        self.or_word(base + wa, fm & lm);
+                    } else {
+                        self.or_word(base + wa, fm);
+                        for w in wa + 1..wb {
+                            self.or_word(base + w, u64::MAX);
+                        }
+                        self.or_word(base + wb, lm);
+                    }
+                }
+                y += 1;
+                if y == n {
+                    y = 0;
                 }
             }
+            z += 1;
+            if z == n {
+                z = 0;
+            }
         }
+    }
+
+    #[inline(always)]
+    fn or_word(&mut self, i: usize, mask: u64) {
+        let word = &mut self.bits[i];
+        self.count += u64::from((mask & !*word).count_ones());
+        *word |= mask;
     }
 
     /// Sets every cell of the union of periodic boxes `lo..=hi` (unwrapped indices; boxes
     /// meant to overlap must use the same unwrapping). Same result as calling
     /// [`BitGrid::set_box`] for each box, with far fewer row writes when the boxes overlap
-    /// much, as the cubes of one block do: per `y` row, the boxes are cut into `z` segments
-    /// and their `x` intervals merged before writing.
+    /// much, as the cubes of one block do: boxes with the same `z` range are grouped, and
+    /// in each group the `x` intervals of every `y` row are merged before writing.
     pub fn set_union(&mut self, boxes: &[([isize; 3], [isize; 3])], scratch: &mut UnionScratch) {
-        let boxes_ok = || boxes.iter().filter(|(lo, hi)| (0..3).all(|a| lo[a] <= hi[a]));
-        let Some(y_min) = boxes_ok().map(|b| b.0[1]).min() else { return };
-        let y_max = boxes_ok().map(|b| b.1[1]).max().unwrap_or(y_min);
-        // Bucket the (box, y) entries by y: a counting sort, as the rows are few.
-        let rows = (y_max - y_min + 1) as usize;
-        let start = &mut scratch.start;
-        start.clear();
-        start.resize(rows + 1, 0);
-        for (lo, hi) in boxes_ok() {
-            for y in lo[1]..=hi[1] {
-                start[(y - y_min) as usize + 1] += 1;
+        let sorted = &mut scratch.sorted;
+        sorted.clear();
+        sorted.extend(boxes.iter().filter(|(lo, hi)| (0..3).all(|a| lo[a] <= hi[a])).map(|&(lo, hi)| {
+            [lo[2], hi[2], lo[1], hi[1], lo[0], hi[0]]
+        }));
+        sorted.sort_unstable();
+        let mut g = 0;
+        while g < sorted.len() {
+            let (z0, z1) = (sorted[g][0], sorted[g][1]);
+            let end = g + sorted[g..].iter().take_while(|b| b[0] == z0 && b[1] == z1).count();
+            // Within the group, bucket (y, x interval) by y: a counting sort, as rows are few.
+            let group = &sorted[g..end];
+            let y_min = group.iter().map(|b| b[2]).min().unwrap_or(0);
+            let y_max = group.iter().map(|b| b[3]).max().unwrap_or(0);
+            let rows = (y_max - y_min + 1) as usize;
+            let start = &mut scratch.start;
+            start.clear();
+            start.resize(rows + 1, 0);
+            for b in group {
+                for y in b[2]..=b[3] {
+                    start[(y - y_min) as usize + 1] += 1;
+                }
             }
-        }
-        for k in 0..rows {
-            start[k + 1] += start[k];
-        }
-        let entries = &mut scratch.entries;
-        entries.clear();
-        entries.resize(start[rows], [0; 4]);
-        let fill = &mut scratch.fill;
-        fill.clear();
-        fill.extend_from_slice(&start[..rows]);
-        for (lo, hi) in boxes_ok() {
-            for y in lo[1]..=hi[1] {
-                let slot = &mut fill[(y - y_min) as usize];
-                entries[*slot] = [lo[2], hi[2], lo[0], hi[0]];
-                *slot += 1;
+            for k in 0..rows {
+                start[k + 1] += start[k];
             }
-        }
-        for row in 0..rows {
-            let y = y_min + row as isize;
-            let group = &entries[start[row]..start[row + 1]];
-            if group.is_empty() {
-                continue;
+            let xs = &mut scratch.xs;
+            xs.clear();
+            xs.resize(start[rows], (0, 0));
+            let fill = &mut scratch.fill;
+            fill.clear();
+            fill.extend_from_slice(&start[..rows]);
+            for b in group {
+                for y in b[2]..=b[3] {
+                    let slot = &mut fill[(y - y_min) as usize];
+                    xs[*slot] = (b[4], b[5]);
+                    *slot += 1;
+                }
             }
-            let cuts = &mut scratch.cuts;
-            cuts.clear();
-            for e in group {
-                cuts.push(e[0]);
-                cuts.push(e[1] + 1);
-            }
-            cuts.sort_unstable();
-            cuts.dedup();
-            for w in cuts.windows(2) {
-                let (z0, z1) = (w[0], w[1] - 1);
-                let xs = &mut scratch.xs;
-                xs.clear();
-                xs.extend(group.iter().filter(|e| e[0] <= z0 && e[1] >= z1).map(|e| (e[2], e[3])));
-                xs.sort_unstable();
+            for row in 0..rows {
+                let y = y_min + row as isize;
+                let line = &mut xs[start[row]..start[row + 1]];
+                line.sort_unstable();
                 let mut k = 0;
-                while k < xs.len() {
-                    let (a, mut b) = xs[k];
+                while k < line.len() {
+                    let (a, mut b) = line[k];
                     k += 1;
-                    while k < xs.len() && xs[k].0 <= b + 1 {
-                        b = b.max(xs[k].1);
+                    while k < line.len() && line[k].0 <= b + 1 {
+                        b = b.max(line[k].1);
                         k += 1;
                     }
                     self.set_box([a, y, z0], [b, y, z1]);
                 }
             }
+            g = end;
         }
     }
 

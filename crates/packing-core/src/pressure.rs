@@ -44,8 +44,13 @@ impl Simulation<'_> {
             moved.extend(self.move_offsets.iter().map(|o| {
                 self.domain.wrap3([origin[0] + o[0], origin[1] + o[1], origin[2] + o[2]])
             }));
-            let blocked = self.sieve.as_ref().is_some_and(|s| moved.iter().any(|&c| s.contains(c)))
-                || self.grid.any_conflict(&moved, id);
+            // Out of the grid while it is checked, so its own spheres are not scanned.
+            let blocked = self.sieve.as_ref().is_some_and(|s| moved.iter().any(|&c| s.contains(c))) || {
+                self.grid.remove(id, &self.centres[b]);
+                let hit = self.grid.any_conflict(&moved, id);
+                self.grid.insert(id, if hit { &self.centres[b] } else { &moved });
+                hit
+            };
             if blocked {
                 self.steps[b][axis] *= 0.5;
                 if self.steps[b][axis] < d_min {
@@ -54,8 +59,6 @@ impl Simulation<'_> {
                 }
             } else {
                 self.stats.moves += 1;
-                self.grid.remove(id, &self.centres[b]);
-                self.grid.insert(id, &moved);
                 std::mem::swap(&mut self.centres[b], &mut moved);
                 self.blocks[b].origin = origin;
             }

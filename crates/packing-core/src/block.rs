@@ -35,8 +35,10 @@ impl BlockShape {
         self.sides(r).iter().product()
     }
 
-    /// Size draw of R3: per axis `n = floor(X)`, `X ~ Normal((<l> - r) / r, σ²)`; a draw
-    /// `n < 1` is clamped to 1 or drawn again, as `rule` says.
+    /// Size draw of R3 from drawn normals: per axis `n = floor(X)`,
+    /// `X ~ Normal((<l> - r) / r, σ²)`; a draw `n < 1` is clamped to 1 or drawn again, as
+    /// `rule` says. The engines draw from the equivalent [`crate::sizes::SizeTable`]; this is
+    /// its check.
     pub fn draw(rng: &mut Stream, class: &SizeClass, r: f64, sigma2: f64, rule: SmallDraw) -> Self {
         let sd = sigma2.sqrt();
         let n = class.mean_sides.map(|l| {

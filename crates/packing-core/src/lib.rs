@@ -33,6 +33,7 @@ pub mod powder;
 mod pressure;
 pub mod random;
 pub mod rsa;
+pub mod sizes;
 pub mod voxel;
 
 pub use block::{Block, BlockShape, Orientation};

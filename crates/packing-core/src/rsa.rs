@@ -18,6 +18,7 @@ use crate::kinetics::{Kinetics, KineticsPoint};
 use crate::params::{EngineKind, ModelParams, ParamError, RedrawRule};
 use crate::powder::{Case, Powder};
 use crate::random::{self, Stream};
+use crate::sizes::SizeTable;
 use serde::{Deserialize, Serialize};
 use std::ops::ControlFlow;
 use std::time::Instant;
@@ -148,6 +149,8 @@ pub(crate) struct Simulation<'a> {
     pub(crate) active: Vec<u32>,
     pub(crate) steps: Vec<[f64; 3]>,
     pub(crate) stats: RsaStats,
+    /// The size distribution of each class (R3).
+    sizes: Vec<SizeTable>,
     /// Open sieve cells, once few are left (fast engine).
     open: Option<OpenList>,
     volume: f64,
@@ -264,6 +267,12 @@ impl<'a> Simulation<'a> {
             active: Vec::new(),
             steps: Vec::new(),
             stats: RsaStats::default(),
+            sizes: spec
+                .powder
+                .classes
+                .iter()
+                .map(|c| SizeTable::new(c, p.radius, p.sigma2, p.small_draw))
+                .collect(),
             open: None,
             volume: 0.0,
             move_offsets: Vec::new(),
@@ -290,9 +299,7 @@ impl<'a> Simulation<'a> {
     }
 
     fn draw_shape(&mut self, class: u32) -> (BlockShape, Orientation) {
-        let p = &self.spec.params;
-        let size_class = &self.spec.powder.classes[class as usize];
-        let shape = BlockShape::draw(&mut self.rng, size_class, p.radius, p.sigma2, p.small_draw);
+        let shape = self.sizes[class as usize].draw(&mut self.rng);
         let orientation = Orientation::draw(&mut self.rng, &self.spec.case.ranges);
         (shape, orientation)
     }
@@ -339,17 +346,13 @@ impl<'a> Simulation<'a> {
         };
         let [nx, ny, nz] = shape.n;
         if let Some(s) = &self.sieve {
-            // The corners first: a trial that fails mostly fails there, before the lattice
-            // is built.
-            for k in [0, nz - 1] {
-                for j in [0, ny - 1] {
-                    for i in [0, nx - 1] {
-                        if s.contains(at(i, j, k)) {
-                            self.stats.sieve_rejections += 1;
-                            return false;
-                        }
-                    }
-                }
+            // The corners first, the far one first (the first sphere has passed already): a
+            // trial that fails mostly fails there, before the lattice is built.
+            let (a, b, c) = (nx - 1, ny - 1, nz - 1);
+            let corners = [(a, b, c), (a, 0, 0), (0, b, 0), (0, 0, c), (a, b, 0), (a, 0, c), (0, b, c)];
+            if corners.iter().any(|&(i, j, k)| s.contains(at(i, j, k))) {
+                self.stats.sieve_rejections += 1;
+                return false;
             }
         }
         self.trial_centres.clear();

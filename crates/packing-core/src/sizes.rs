@@ -1,0 +1,144 @@
+//! The size draw of SPEC R3 as a table: per axis, `n = floor(X)` with
+//! `X ~ Normal(μ = (<l> - r) / r, σ²)` takes integer values with probabilities
+//! `P(n = k) = Φ((k + 1 - μ) / σ) - Φ((k - μ) / σ)`. Draws `n < 1` are clamped to 1 (their
+//! mass moves to `k = 1`) or redrawn (the distribution is conditioned on `n >= 1`).
+//!
+//! One uniform number per axis is inverted through the cumulative table, which gives exactly
+//! this distribution (to the rounding of `Φ`, about `1e-16`) at a fraction of the cost of
+//! drawing normals; [`crate::BlockShape::draw`] draws the normals themselves and is kept as
+//! the check. `Φ` comes from `libm::erfc`, so the tables are the same on every platform.
+
+use crate::block::BlockShape;
+use crate::params::SmallDraw;
+use crate::powder::SizeClass;
+use crate::random::{self, Stream};
+
+/// Tail mass below which the table is cut (far beyond any draw a run makes).
+const TAIL: f64 = 1e-17;
+
+/// The cumulative size distributions of one class, per axis.
+#[derive(Debug, Clone, PartialEq)]
+pub struct SizeTable {
+    /// `cdf[a][i] = P(n <= first[a] + i)` on axis `a`; the last entry is 1.
+    cdf: [Vec<f64>; 3],
+    first: [u32; 3],
+}
+
+fn phi(x: f64) -> f64 {
+    0.5 * libm::erfc(-x / std::f64::consts::SQRT_2)
+}
+
+impl SizeTable {
+    /// The tables of a class.
+    pub fn new(class: &SizeClass, r: f64, sigma2: f64, rule: SmallDraw) -> Self {
+        let sd = sigma2.sqrt();
+        let mut cdf: [Vec<f64>; 3] = Default::default();
+        let mut first = [1u32; 3];
+        for a in 0..3 {
+            let mu = (class.mean_sides[a] - r) / r;
+            if sd == 0.0 {
+                first[a] = mu.floor().max(1.0) as u32;
+                cdf[a] = vec![1.0];
+                continue;
+            }
+            // P(X < k) for integer k.
+            let below = |k: f64| phi((k - mu) / sd);
+            let lost = below(1.0);
+            let scale = match rule {
+                SmallDraw::Clamp => 1.0,
+                SmallDraw::Redraw => 1.0 / (1.0 - lost),
+            };
+            let mut k = 1.0f64;
+            let mut c = Vec::new();
+            loop {
+                let p = match rule {
+                    SmallDraw::Clamp => below(k + 1.0),
+                    SmallDraw::Redraw => (below(k + 1.0) - lost) * scale,
+                };
+                if 1.0 - p < TAIL || k > mu + 40.0 * sd {
+                    c.push(1.0);
+                    break;
+                }
+                c.push(p);
+                k += 1.0;
+            }
+            cdf[a] = c;
+        }
+        SizeTable { cdf, first }
+    }
+
+    /// `P(n = first + i)` on axis `a`, for tests and reports.
+    pub fn probabilities(&self, a: usize) -> Vec<(u32, f64)> {
+        let c = &self.cdf[a];
+        (0..c.len())
+            .map(|i| (self.first[a] + i as u32, c[i] - if i == 0 { 0.0 } else { c[i - 1] }))
+            .collect()
+    }
+
+    /// One size draw: a uniform number per axis, inverted through the table.
+    pub fn draw(&self, rng: &mut Stream) -> BlockShape {
+        let mut n = [0u32; 3];
+        for a in 0..3 {
+            let u = random::unit(rng);
+            let c = &self.cdf[a];
+            // The first k with u < P(n <= k); the tables are short, so a linear scan.
+            let i = c.iter().position(|&p| u < p).unwrap_or(c.len() - 1);
+            n[a] = self.first[a] + i as u32;
+        }
+        BlockShape { n }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn table_matches_drawn_normals() {
+        // The table against floor(X) of drawn normals, for both small-draw rules and a class
+        // whose draws often fall below 1.
+        for (sides, rule) in [
+            ([0.2, 0.2, 0.12], SmallDraw::Clamp),
+            ([0.06, 0.06, 0.04], SmallDraw::Clamp),
+            ([0.06, 0.06, 0.04], SmallDraw::Redraw),
+        ] {
+            let class = SizeClass { mean_sides: sides };
+            let table = SizeTable::new(&class, 0.02, 0.3, rule);
+            let mut rng = random::stream(21);
+            let n = 60_000;
+            let mut counts = std::collections::BTreeMap::<(usize, u32), usize>::new();
+            for _ in 0..n {
+                let s = BlockShape::draw(&mut rng, &class, 0.02, 0.3, rule);
+                for a in 0..3 {
+                    *counts.entry((a, s.n[a])).or_default() += 1;
+                }
+            }
+            for a in 0..3 {
+                let probs = table.probabilities(a);
+                let total: f64 = probs.iter().map(|p| p.1).sum();
+                assert!((total - 1.0).abs() < 1e-12);
+                for (k, p) in probs {
+                    let seen = *counts.get(&(a, k)).unwrap_or(&0) as f64 / n as f64;
+                    let se = (p * (1.0 - p) / n as f64).sqrt();
+                    assert!((seen - p).abs() <= 4.5 * se + 1e-4, "{sides:?} {rule:?} axis {a} n={k}: table {p}, drawn {seen}");
+                }
+            }
+            // And the table's own draws have the table's mean.
+            let mean: f64 = (0..n).map(|_| f64::from(table.draw(&mut rng).n[0])).sum::<f64>() / n as f64;
+            let expect: f64 = table.probabilities(0).iter().map(|&(k, p)| f64::from(k) * p).sum();
+            assert!((mean - expect).abs() < 0.02, "{mean} vs {expect}");
+        }
+    }
+
+    #[test]
+    fn clamp_puts_the_lost_mass_on_one() {
+        // mu = 1: half of the draws are below 1.
+        let class = SizeClass { mean_sides: [0.04, 0.04, 0.04] };
+        let t = SizeTable::new(&class, 0.02, 0.3, SmallDraw::Clamp);
+        let p1 = t.probabilities(0)[0];
+        assert_eq!(p1.0, 1);
+        assert!((p1.1 - (phi(1.0 / 0.3f64.sqrt()))).abs() < 1e-12, "{p1:?}");
+        let zero = SizeTable::new(&class, 0.02, 0.0, SmallDraw::Clamp);
+        assert_eq!(zero.probabilities(2), vec![(1, 1.0)]);
+    }
+}

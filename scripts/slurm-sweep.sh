@@ -1,0 +1,34 @@
+#!/usr/bin/env bash
+# Runs one sweep as a Slurm job array: task K of N runs shard K/N of the plan, all tasks
+# writing into one shared results folder (they never write the same realization file; the
+# shared sweep.toml and manifest.json are written atomically with identical bytes).
+#
+#   cargo build --release -p sweep
+#   sbatch --array=1-8 scripts/slurm-sweep.sh sweeps/paper-table3.toml [results]
+#   # when every task has finished (or as a dependent job):
+#   ./target/release/sweep aggregate sweeps/paper-table3.toml --results results
+#
+# Task ids must run from 1 to N (--array=1-N); N is the array's size. A task that is killed
+# (time limit, preemption) loses only its running realizations: resubmit the same array
+# (or just the failed task ids) and it resumes. Exit code 1 of a task: some of its
+# realizations failed (see realizations/<id>/error.json); 2: bad sweep file or flags.
+#SBATCH --job-name=sweep
+#SBATCH --cpus-per-task=8
+#SBATCH --time=24:00:00
+#SBATCH --output=sweep-%A_%a.log
+set -euo pipefail
+
+sweep_file=${1:?usage: sbatch --array=1-N scripts/slurm-sweep.sh SWEEP.toml [RESULTS_DIR]}
+results=${2:-results}
+: "${SLURM_ARRAY_TASK_ID:?run this with sbatch --array=1-N}"
+: "${SLURM_ARRAY_TASK_COUNT:?run this with sbatch --array=1-N}"
+if [[ "${SLURM_ARRAY_TASK_MIN:-1}" != 1 || "${SLURM_ARRAY_TASK_MAX:-$SLURM_ARRAY_TASK_COUNT}" != "$SLURM_ARRAY_TASK_COUNT" ]]; then
+  echo "error: use --array=1-N (task ids 1..N without gaps); got ${SLURM_ARRAY_TASK_MIN:-?}-${SLURM_ARRAY_TASK_MAX:-?}" >&2
+  exit 2
+fi
+
+bin=${SWEEP_BIN:-./target/release/sweep}
+exec "$bin" run "$sweep_file" \
+  --results "$results" \
+  --shard "${SLURM_ARRAY_TASK_ID}/${SLURM_ARRAY_TASK_COUNT}" \
+  --threads "${SLURM_CPUS_PER_TASK:-1}"

@@ -4,6 +4,7 @@
 /// Reusable buffers for [`BitGrid::set_union`].
 #[derive(Debug, Clone, Default)]
 pub struct UnionScratch {
+    local: Vec<u64>,
     sorted: Vec<[isize; 6]>,
     start: Vec<usize>,
     fill: Vec<usize>,
@@ -123,6 +124,85 @@ impl BitGrid {
     /// much, as the cubes of one block do: boxes with the same `z` range are grouped, and
     /// in each group the `x` intervals of every `y` row are merged before writing.
     pub fn set_union(&mut self, boxes: &[([isize; 3], [isize; 3])], scratch: &mut UnionScratch) {
+        if self.n % 64 == 0 && self.set_union_local(boxes, scratch) {
+            return;
+        }
+        self.set_union_rows(boxes, scratch);
+    }
+
+    /// [`BitGrid::set_union`] through a local bitmap over the boxes' bounds, aligned to the
+    /// grid's words (rows must be whole words): the boxes are OR-ed in locally, without
+    /// wrapping or counting, and the local rows then once into the grid. Returns `false`
+    /// (doing nothing) when the bounds are too large for a local bitmap.
+    fn set_union_local(&mut self, boxes: &[([isize; 3], [isize; 3])], scratch: &mut UnionScratch) -> bool {
+        let valid = |b: &&([isize; 3], [isize; 3])| (0..3).all(|a| b.0[a] <= b.1[a]);
+        let mut lo = [isize::MAX; 3];
+        let mut hi = [isize::MIN; 3];
+        for b in boxes.iter().filter(valid) {
+            for a in 0..3 {
+                lo[a] = lo[a].min(b.0[a]);
+                hi[a] = hi[a].max(b.1[a]);
+            }
+        }
+        if lo[0] > hi[0] {
+            return true;
+        }
+        let xbase = lo[0].div_euclid(64) * 64;
+        let wl = ((hi[0] - xbase) / 64 + 1) as usize;
+        let (ly, lz) = ((hi[1] - lo[1] + 1) as usize, (hi[2] - lo[2] + 1) as usize);
+        if wl * ly * lz > 1 << 22 {
+            return false;
+        }
+        let local = &mut scratch.local;
+        local.clear();
+        local.resize(wl * ly * lz, 0);
+        for b in boxes.iter().filter(valid) {
+            let (x0, x1) = ((b.0[0] - xbase) as usize, (b.1[0] - xbase) as usize);
+            let (wa, wb) = (x0 / 64, x1 / 64);
+            let fm = u64::MAX << (x0 % 64);
+            let lm = u64::MAX >> (63 - x1 % 64);
+            let (y0, ny) = ((b.0[1] - lo[1]) as usize, (b.1[1] - b.0[1] + 1) as usize);
+            for z in (b.0[2] - lo[2]) as usize..=(b.1[2] - lo[2]) as usize {
+                let start = (z * ly + y0) * wl;
+                // Word w of rows y0 .. y0 + ny: every wl-th word from start + w.
+                let mut column = |w: usize, mask: u64| {
+                    for word in local[start + w..].iter_mut().step_by(wl).take(ny) {
+                        *word |= mask;
+                    }
+                };
+                if wa == wb {
+                    column(wa, fm & lm);
+                } else {
+                    column(wa, fm);
+                    for w in wa + 1..wb {
+                        column(w, u64::MAX);
+                    }
+                    column(wb, lm);
+                }
+            }
+        }
+        let n = self.n as isize;
+        let wpr = self.words_per_row;
+        let w0 = (xbase / 64).rem_euclid(wpr as isize) as usize;
+        for z in 0..lz {
+            let gz = (lo[2] + z as isize).rem_euclid(n) as usize;
+            for y in 0..ly {
+                let gy = (lo[1] + y as isize).rem_euclid(n) as usize;
+                let base = (gz * self.n + gy) * wpr;
+                let row = (z * ly + y) * wl;
+                for w in 0..wl {
+                    let m = scratch.local[row + w];
+                    if m != 0 {
+                        self.or_word(base + (w0 + w) % wpr, m);
+                    }
+                }
+            }
+        }
+        true
+    }
+
+    /// [`BitGrid::set_union`] row by row, for any grid width.
+    fn set_union_rows(&mut self, boxes: &[([isize; 3], [isize; 3])], scratch: &mut UnionScratch) {
         let sorted = &mut scratch.sorted;
         sorted.clear();
         sorted.extend(boxes.iter().filter(|(lo, hi)| (0..3).all(|a| lo[a] <= hi[a])).map(|&(lo, hi)| {
@@ -255,14 +335,20 @@ mod tests {
                 let hi = lo.map(|x| x + crate::random::index(&mut rng, 12) as isize - 1);
                 boxes.push((lo, hi));
             }
-            let mut a = BitGrid::new(33);
-            let mut b = BitGrid::new(33);
-            for &(lo, hi) in &boxes {
-                a.set_box(lo, hi);
+            // A width that takes the row-by-row path and one that takes the local bitmap.
+            for n in [33, 64] {
+                let mut a = BitGrid::new(n);
+                let mut b = BitGrid::new(n);
+                for &(lo, hi) in &boxes {
+                    a.set_box(lo, hi);
+                }
+                b.set_union(&boxes, &mut UnionScratch::default());
+                assert_eq!(a.count(), b.count());
+                assert_eq!(a.bits, b.bits);
+                let mut c = BitGrid::new(n);
+                c.set_union_rows(&boxes, &mut UnionScratch::default());
+                assert_eq!(a.bits, c.bits);
             }
-            b.set_union(&boxes, &mut UnionScratch::default());
-            assert_eq!(a.count(), b.count());
-            assert_eq!(a.bits, b.bits);
         }
     }
 }

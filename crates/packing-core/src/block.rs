@@ -86,9 +86,9 @@ impl Orientation {
     /// The rotation `R = Ry(θy) · Rx(θx) · Rz(θz)` (R4), with `libm` trigonometry so the
     /// result is the same on every platform.
     pub fn matrix(&self) -> Matrix3<f64> {
-        let (sx, cx) = (libm::sin(self.theta_x), libm::cos(self.theta_x));
-        let (sy, cy) = (libm::sin(self.theta_y), libm::cos(self.theta_y));
-        let (sz, cz) = (libm::sin(self.theta_z), libm::cos(self.theta_z));
+        let (sx, cx) = libm::sincos(self.theta_x);
+        let (sy, cy) = libm::sincos(self.theta_y);
+        let (sz, cz) = libm::sincos(self.theta_z);
         #[rustfmt::skip]
         let rz = Matrix3::new(cz, -sz, 0.0,
                               sz,  cz, 0.0,

@@ -34,6 +34,7 @@ mod pressure;
 pub mod random;
 pub mod rsa;
 pub mod sizes;
+pub mod spheres;
 pub mod voxel;
 
 pub use block::{Block, BlockShape, Orientation};

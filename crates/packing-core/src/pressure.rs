@@ -11,7 +11,7 @@
 //! are dropped from the active list, and in the fast engine they join the sieve, which
 //! prefilters the moves of the others too.
 
-use crate::block::lattice_offsets;
+use crate::block::LatticeAxes;
 use crate::index::SphereIndex;
 use crate::random;
 use crate::rsa::Simulation;
@@ -39,17 +39,36 @@ impl Simulation<'_> {
             let mut origin = self.blocks[b].origin;
             origin[axis] = self.domain.wrap(origin[axis] + delta);
             let block = &self.blocks[b];
-            lattice_offsets(&block.shape, &block.orientation, r, &mut self.move_offsets);
-            moved.clear();
-            moved.extend(self.move_offsets.iter().map(|o| {
-                self.domain.wrap3([origin[0] + o[0], origin[1] + o[1], origin[2] + o[2]])
-            }));
-            // Out of the grid while it is checked, so its own spheres are not scanned.
-            let blocked = self.sieve.as_ref().is_some_and(|s| moved.iter().any(|&c| s.contains(c))) || {
-                self.grid.remove(id, &self.centres[b]);
-                let hit = self.grid.any_conflict(&moved, id);
-                self.grid.insert(id, if hit { &self.centres[b] } else { &moved });
-                hit
+            let axes = LatticeAxes::new(&block.orientation, r);
+            let domain = self.domain;
+            let at = |i, j, k| {
+                let o = axes.offset(i, j, k);
+                domain.wrap3([origin[0] + o[0], origin[1] + o[1], origin[2] + o[2]])
+            };
+            let [nx, ny, nz] = block.shape.n;
+            let (ci, cj, ck) = (nx - 1, ny - 1, nz - 1);
+            let corners = [(0, 0, 0), (ci, cj, ck), (ci, 0, 0), (0, cj, 0), (0, 0, ck), (ci, cj, 0), (ci, 0, ck), (0, cj, ck)];
+            let blocked = if self.fast {
+                // Corners first (a refused move is mostly refused there), then every sphere:
+                // against the sieve of frozen blocks, then exactly, with the mover out of the
+                // grid so its own spheres are not scanned.
+                corners.iter().any(|&(i, j, k)| {
+                    let c = at(i, j, k);
+                    self.sieve.as_ref().is_some_and(|s| s.contains(c)) || self.grid.conflicts(c, id)
+                }) || {
+                    fill_lattice(&mut moved, block.shape.n, at);
+                    self.sieve.as_ref().is_some_and(|s| moved.iter().any(|&c| s.contains(c))) || {
+                        self.grid.remove(id, &self.centres[b]);
+                        let hit = self.grid.any_conflict_batched(&moved, id, &mut self.batch);
+                        self.grid.insert(id, if hit { &self.centres[b] } else { &moved });
+                        hit
+                    }
+                }
+            } else {
+                // The reference: every moved sphere checked in lattice order, the mover
+                // staying in the grid (its own spheres are skipped by their id).
+                fill_lattice(&mut moved, block.shape.n, at);
+                self.grid.any_conflict(&moved, id)
             };
             if blocked {
                 self.steps[b][axis] *= 0.5;
@@ -58,6 +77,11 @@ impl Simulation<'_> {
                     frozen_any = true;
                 }
             } else {
+                if !self.fast {
+                    // (The fast check has put the mover back at its new place already.)
+                    self.grid.remove(id, &self.centres[b]);
+                    self.grid.insert(id, &moved);
+                }
                 self.stats.moves += 1;
                 std::mem::swap(&mut self.centres[b], &mut moved);
                 self.blocks[b].origin = origin;
@@ -76,6 +100,18 @@ impl Simulation<'_> {
             self.active = still;
         }
         self.trial_centres = moved;
+    }
+}
+
+/// The sphere centres of a lattice in block order (`i` fastest, then `j`, then `k`).
+fn fill_lattice(out: &mut Vec<[f64; 3]>, n: [u32; 3], at: impl Fn(u32, u32, u32) -> [f64; 3]) {
+    out.clear();
+    for k in 0..n[2] {
+        for j in 0..n[1] {
+            for i in 0..n[0] {
+                out.push(at(i, j, k));
+            }
+        }
     }
 }
 

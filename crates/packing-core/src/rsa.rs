@@ -13,12 +13,13 @@
 
 use crate::block::{Block, BlockShape, LatticeAxes, Orientation};
 use crate::domain::PeriodicBox;
-use crate::index::{CellGrid, Sieve, SphereIndex, NO_BLOCK};
+use crate::index::{BatchScratch, CellGrid, Sieve, SphereIndex, NO_BLOCK};
 use crate::kinetics::{Kinetics, KineticsPoint};
 use crate::params::{EngineKind, ModelParams, ParamError, RedrawRule};
 use crate::powder::{Case, Powder};
 use crate::random::{self, Stream};
 use crate::sizes::SizeTable;
+use rand::RngCore;
 use serde::{Deserialize, Serialize};
 use std::ops::ControlFlow;
 use std::time::Instant;
@@ -149,12 +150,13 @@ pub(crate) struct Simulation<'a> {
     pub(crate) active: Vec<u32>,
     pub(crate) steps: Vec<[f64; 3]>,
     pub(crate) stats: RsaStats,
+    /// Buffers of the fast engine's batched exact check.
+    pub(crate) batch: BatchScratch,
     /// The size distribution of each class (R3).
     sizes: Vec<SizeTable>,
     /// Open sieve cells, once few are left (fast engine).
     open: Option<OpenList>,
     volume: f64,
-    pub(crate) move_offsets: Vec<[f64; 3]>,
     pub(crate) trial_centres: Vec<[f64; 3]>,
 }
 
@@ -267,6 +269,7 @@ impl<'a> Simulation<'a> {
             active: Vec::new(),
             steps: Vec::new(),
             stats: RsaStats::default(),
+            batch: BatchScratch::default(),
             sizes: spec
                 .powder
                 .classes
@@ -275,7 +278,6 @@ impl<'a> Simulation<'a> {
                 .collect(),
             open: None,
             volume: 0.0,
-            move_offsets: Vec::new(),
             trial_centres: Vec::new(),
         }
     }
@@ -314,21 +316,50 @@ impl<'a> Simulation<'a> {
 
     /// One insertion trial (R8); places the block and returns `true` on success.
     fn trial(&mut self, class: u32, pending: &mut Option<(BlockShape, Orientation)>) -> bool {
-        let origin = if self.fast {
-            let origin = self.draw_position();
-            if self.sieve.as_ref().is_some_and(|s| s.contains(origin)) {
-                self.stats.sieve_rejections += 1;
-                return false;
+        if self.fast {
+            match self.open_cell_position() {
+                Some(origin) => self.trial_at(class, origin, pending),
+                None => false,
             }
-            origin
         } else {
             // The reference draws size and orientation first, as a plain reading of R8 does.
             let per_block = self.spec.params.redraw == RedrawRule::PerBlock;
             let drawn = self.shape_for(class, pending, per_block);
             *pending = Some(drawn);
-            self.draw_position()
-        };
-        self.trial_at(class, origin, pending)
+            let origin = self.draw_position();
+            self.trial_at(class, origin, pending)
+        }
+    }
+
+    /// The fast engine's first-sphere draw: a uniform position, or `None` (a failed trial)
+    /// when it falls in a marked sieve cell. With `M = 2^b` cells per side the cell is drawn
+    /// first from one random word (exactly uniform), and the position inside it only when the
+    /// cell is open; otherwise the position is drawn and looked up.
+    fn open_cell_position(&mut self) -> Option<[f64; 3]> {
+        let sieve = self.sieve.as_ref()?;
+        let m = sieve.grid().side();
+        if m.is_power_of_two() && m <= 1 << 21 {
+            let bits = m.trailing_zeros();
+            let word = self.rng.next_u64();
+            let mask = (m - 1) as u64;
+            let cell = [0, 1, 2].map(|a| ((word >> (a as u32 * bits)) & mask) as usize);
+            if sieve.grid().get(cell[0], cell[1], cell[2]) {
+                self.stats.sieve_rejections += 1;
+                return None;
+            }
+            let h = sieve.cell_side();
+            let mut p = [0.0; 3];
+            for a in 0..3 {
+                p[a] = self.domain.wrap((cell[a] as f64 + random::unit(&mut self.rng)) * h);
+            }
+            return Some(p);
+        }
+        let origin = self.draw_position();
+        if self.sieve.as_ref().is_some_and(|s| s.contains(origin)) {
+            self.stats.sieve_rejections += 1;
+            return None;
+        }
+        Some(origin)
     }
 
     /// The rest of a trial once its first sphere's position is drawn.
@@ -346,11 +377,18 @@ impl<'a> Simulation<'a> {
         };
         let [nx, ny, nz] = shape.n;
         if let Some(s) = &self.sieve {
-            // The corners first, the far one first (the first sphere has passed already): a
-            // trial that fails mostly fails there, before the lattice is built.
+            // The corners first, the far one first (the first sphere has passed already),
+            // then every other sphere of a large block: a trial that fails mostly fails
+            // there, before the whole lattice is built.
             let (a, b, c) = (nx - 1, ny - 1, nz - 1);
             let corners = [(a, b, c), (a, 0, 0), (0, b, 0), (0, 0, c), (a, b, 0), (a, 0, c), (0, b, c)];
-            if corners.iter().any(|&(i, j, k)| s.contains(at(i, j, k))) {
+            let mut doomed = corners.iter().any(|&(i, j, k)| s.contains(at(i, j, k)));
+            if !doomed && shape.sphere_count() >= 27 {
+                doomed = (0..nz).step_by(2).any(|k| {
+                    (0..ny).step_by(2).any(|j| (0..nx).step_by(2).any(|i| s.contains(at(i, j, k))))
+                });
+            }
+            if doomed {
                 self.stats.sieve_rejections += 1;
                 return false;
             }
@@ -368,7 +406,12 @@ impl<'a> Simulation<'a> {
                 }
             }
         }
-        if self.grid.any_conflict(&self.trial_centres, NO_BLOCK) {
+        let conflict = if self.fast {
+            self.grid.any_conflict_batched(&self.trial_centres, NO_BLOCK, &mut self.batch)
+        } else {
+            self.grid.any_conflict(&self.trial_centres, NO_BLOCK)
+        };
+        if conflict {
             return false;
         }
         *pending = None;

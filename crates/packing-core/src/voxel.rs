@@ -120,7 +120,7 @@ impl VoxelGrid {
             }
             (a, b)
         };
-        let mut boxes = Vec::with_capacity(block.shape.sphere_count());
+        let mut boxes: Vec<([isize; 3], [isize; 3])> = Vec::with_capacity(block.shape.sphere_count());
         for j in 0..ny {
             for i in 0..nx {
                 if vertical {
@@ -130,10 +130,22 @@ impl VoxelGrid {
                     let p1 = [o[0] + d1[0], o[1] + d1[1], o[2] + d1[2]];
                     boxes.push(claim(self, p0, p1));
                 } else {
+                    // Consecutive spheres of a column whose cubes claim the same x and y
+                    // ranges form one box: their z ranges overlap (they are r apart).
+                    let column_start = boxes.len();
                     for k in 0..nz {
                         let d = axes.offset(i, j, k);
                         let p = [o[0] + d[0], o[1] + d[1], o[2] + d[2]];
-                        boxes.push(claim(self, p, p));
+                        let (lo, hi) = claim(self, p, p);
+                        if let Some(last) = boxes[column_start..].last_mut() {
+                            let same_xy = last.0[..2] == lo[..2] && last.1[..2] == hi[..2];
+                            if same_xy && lo[2] <= last.1[2] + 1 && hi[2] >= last.0[2] - 1 {
+                                last.0[2] = last.0[2].min(lo[2]);
+                                last.1[2] = last.1[2].max(hi[2]);
+                                continue;
+                            }
+                        }
+                        boxes.push((lo, hi));
                     }
                 }
             }

@@ -66,6 +66,66 @@ impl CellGrid {
     }
 }
 
+/// Reusable buffers for [`CellGrid::any_conflict_batched`].
+#[derive(Debug, Clone, Default)]
+pub struct BatchScratch {
+    by_cell: Vec<(u32, u32)>,
+    near: Vec<[f64; 3]>,
+}
+
+impl CellGrid {
+    /// Whether any of `centres` conflicts (R6) with an indexed sphere not of block `ignore`:
+    /// the same answer as [`SphereIndex::any_conflict`], with the spheres grouped by cell so
+    /// that the foreign spheres around a cell are gathered once for all the spheres in it
+    /// (a block's spheres share few cells). The fast engine's exact check.
+    pub fn any_conflict_batched(&self, centres: &[[f64; 3]], ignore: u32, scratch: &mut BatchScratch) -> bool {
+        if centres.len() < 8 {
+            return self.any_conflict(centres, ignore);
+        }
+        let m = self.cells_per_side;
+        let by_cell = &mut scratch.by_cell;
+        by_cell.clear();
+        by_cell.extend(centres.iter().enumerate().map(|(i, p)| {
+            (self.flat([self.cell_of(p[0]), self.cell_of(p[1]), self.cell_of(p[2])]) as u32, i as u32)
+        }));
+        by_cell.sort_unstable();
+        let d = self.reach;
+        let mut g = 0;
+        while g < by_cell.len() {
+            let cell = by_cell[g].0 as usize;
+            let end = g + by_cell[g..].iter().take_while(|e| e.0 as usize == cell).count();
+            let (cx, cy, cz) = (cell % m, (cell / m) % m, cell / (m * m));
+            let near = &mut scratch.near;
+            near.clear();
+            let span = m.min(3);
+            for dz in 0..span {
+                let z = (cz + m - 1 + dz) % m;
+                for dy in 0..span {
+                    let y = (cy + m - 1 + dy) % m;
+                    for dx in 0..span {
+                        let x = (cx + m - 1 + dx) % m;
+                        near.extend(self.cells[(z * m + y) * m + x].iter().filter(|e| e.block != ignore).map(|e| e.p));
+                    }
+                }
+            }
+            if !near.is_empty() {
+                for &(_, i) in &by_cell[g..end] {
+                    let p = centres[i as usize];
+                    if near.iter().any(|q| {
+                        self.domain.min_image(q[0] - p[0]).abs() <= d
+                            && self.domain.min_image(q[1] - p[1]).abs() <= d
+                            && self.domain.min_image(q[2] - p[2]).abs() <= d
+                    }) {
+                        return true;
+                    }
+                }
+            }
+            g = end;
+        }
+        false
+    }
+}
+
 impl SphereIndex for CellGrid {
     fn insert(&mut self, block: u32, centres: &[[f64; 3]]) {
         for &p in centres {

@@ -12,7 +12,7 @@ mod grid;
 mod sieve;
 
 pub use brute::BruteForce;
-pub use grid::CellGrid;
+pub use grid::{BatchScratch, CellGrid};
 pub use sieve::Sieve;
 
 /// Block id meaning "ignore no block".

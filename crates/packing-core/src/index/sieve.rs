@@ -25,7 +25,6 @@ pub struct Sieve {
     h: f64,
     reach: f64,
     boxes: Vec<([isize; 3], [isize; 3])>,
-    singles: Vec<([isize; 3], [isize; 3])>,
     scratch: UnionScratch,
 }
 
@@ -40,7 +39,6 @@ impl Sieve {
             h: domain.side() / m,
             reach,
             boxes: Vec::new(),
-            singles: Vec::new(),
             scratch: UnionScratch::default(),
         }
     }
@@ -95,34 +93,30 @@ impl Sieve {
         let axes = LatticeAxes::new(&block.orientation, r);
         let [nx, ny, nz] = block.shape.n;
         let o = block.origin;
+        // A reach spans at least 2D/h - 2 cells and consecutive spheres of a column are at
+        // most r apart (r/h + 1 cells of shift): the ranges chain when 2D - r >= 4h.
+        let chain = 2.0 * self.reach - r >= 4.0 * self.h;
         self.boxes.clear();
         for j in 0..ny {
             for i in 0..nx {
-                let mut column = ([isize::MIN; 3], [isize::MAX; 3]);
-                let mut contiguous = true;
-                let mut last_hi = isize::MIN;
-                for k in 0..nz {
-                    let d = axes.offset(i, j, k);
-                    let (lo, hi) = self.reach_cells([o[0] + d[0], o[1] + d[1], o[2] + d[2]]);
-                    self.singles.push((lo, hi));
-                    for a in 0..2 {
-                        column.0[a] = column.0[a].max(lo[a]);
-                        column.1[a] = column.1[a].min(hi[a]);
-                    }
-                    if k == 0 {
-                        column.0[2] = lo[2];
-                    } else if lo[2] > last_hi + 1 || hi[2] < last_hi {
-                        contiguous = false;
-                    }
-                    last_hi = hi[2];
-                    column.1[2] = hi[2];
-                }
-                if contiguous {
-                    self.boxes.push(column);
+                // A column's spheres drift linearly in k, so their cell ranges move
+                // monotonically: the intersection in x, y is that of the two end spheres;
+                // the z ranges chain without gaps when consecutive spheres are closer (in
+                // cells) than a range is long, checked once in `chain`.
+                let d0 = axes.offset(i, j, 0);
+                let d1 = axes.offset(i, j, nz - 1);
+                let (lo0, hi0) = self.reach_cells([o[0] + d0[0], o[1] + d0[1], o[2] + d0[2]]);
+                let (lo1, hi1) = self.reach_cells([o[0] + d1[0], o[1] + d1[1], o[2] + d1[2]]);
+                if chain {
+                    let lo = [lo0[0].max(lo1[0]), lo0[1].max(lo1[1]), lo0[2].min(lo1[2])];
+                    let hi = [hi0[0].min(hi1[0]), hi0[1].min(hi1[1]), hi0[2].max(hi1[2])];
+                    self.boxes.push((lo, hi));
                 } else {
-                    self.boxes.extend_from_slice(&self.singles);
+                    for k in 0..nz {
+                        let d = axes.offset(i, j, k);
+                        self.boxes.push(self.reach_cells([o[0] + d[0], o[1] + d[1], o[2] + d[2]]));
+                    }
                 }
-                self.singles.clear();
             }
         }
         self.grid.set_union(&self.boxes, &mut self.scratch);

@@ -26,6 +26,8 @@ pub enum Command {
     Status(SweepArgs),
     /// Write summary.csv, timing.csv and paper_comparison.csv from the finished realizations.
     Aggregate(AggregateArgs),
+    /// Write report.md (the paper's tables and figures) into a sweep's results folder.
+    Report(ReportArgs),
 }
 
 /// The sweep file and its results folder (every sweep subcommand).
@@ -87,6 +89,17 @@ pub struct AggregateArgs {
     /// Sweep file and results folder.
     #[command(flatten)]
     pub sweep: SweepArgs,
+    /// Folder of the paper's reference tables (default: the workspace's ../shared/reference).
+    #[arg(long, value_name = "DIR")]
+    pub reference: Option<PathBuf>,
+}
+
+/// `sweep report`.
+#[derive(Debug, Args)]
+pub struct ReportArgs {
+    /// A sweep's results folder, e.g. results/paper-table3.
+    #[arg(value_name = "RESULTS_DIR")]
+    pub dir: PathBuf,
     /// Folder of the paper's reference tables (default: the workspace's ../shared/reference).
     #[arg(long, value_name = "DIR")]
     pub reference: Option<PathBuf>,

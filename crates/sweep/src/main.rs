@@ -4,7 +4,8 @@
 //! - `single`: one realization into a folder ([`single`]);
 //! - `plan`, `status`: a sweep file's realizations and their state ([`status`]);
 //! - `run`: a sweep's pending realizations on all cores, resumable ([`runner`]);
-//! - `aggregate`: summaries and the paper comparison ([`aggregate`], [`paper`]).
+//! - `aggregate`: summaries and the paper comparison ([`aggregate`], [`paper`]);
+//! - `report`: the paper's tables and figures from a results folder ([`report`]).
 
 mod aggregate;
 mod cli;
@@ -15,6 +16,7 @@ mod output;
 mod paper;
 mod plan;
 mod progress;
+mod report;
 mod runner;
 mod select;
 mod single;
@@ -32,6 +34,7 @@ fn main() -> ExitCode {
         cli::Command::Run(args) => runner::main(args),
         cli::Command::Status(args) => status::status(args),
         cli::Command::Aggregate(args) => aggregate::main(args),
+        cli::Command::Report(args) => report::main(args),
     };
     match outcome {
         Ok(()) => ExitCode::SUCCESS,

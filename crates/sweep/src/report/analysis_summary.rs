@@ -1,0 +1,277 @@
+//! The analyses of SPEC R13–R16 run on every finished replica (from its `blocks.csv` and
+//! `result.json`) and summarised over the replicas of each group, written next to
+//! `summary.csv`:
+//!
+//! - `rdf_summary.csv`: `g, g_ll, g_ls, g_ss` (R13) per shell, mean ± sem over replicas;
+//! - `correlation_summary.csv`: `g, g_z, g_x, g_y, g_u` (R15) per shell, mean ± sem;
+//! - `orientation_summary.csv`: per angle `z, x, y` the R14 `<Δθ>` and variance (Table 5),
+//!   and for `z, x, y, u` the mean over the shells of the R15 function (the paper's red
+//!   line), each mean ± sem over replicas;
+//! - `kinetics_summary.csv`: the exponent `γ` of `φ ~ t^γ` (R16) against trials and against
+//!   wall time, mean ± sem over replicas, with the mean `R²` and fit range.
+//!
+//! Settings are the paper's: `Δr = 5/256`, `Γ = 1e-4`, the fit over the first class
+//! ([`FitRange::FirstClass`]). The RDF uses the SPEC's `ρ₂ = N₂ / V` (see
+//! [`packing_core::analysis::rdf`]). As in the paper, R15 omits the small blocks of
+//! `bimodal1` (class 0 only); every other powder uses all blocks. Table 5 (R14) always uses
+//! all blocks. Mean, sem: [`Stats`] (sample std over `√n`; empty sem for one replica). Rows
+//! come in plan order of groups, then function, then shell outward, and the sums run over
+//! replicas in replica order, so the same results give the same bytes — except the
+//! wall-time fit, which is as variable as the clock.
+
+use super::data::{GroupData, Replica};
+use crate::aggregate::{identity, num, write_csv, Stats, Table};
+use crate::plan::Plan;
+use packing_core::analysis::{
+    fit_kinetics, Correlation, FitAxis, FitRange, OrientationStats, PowerLawFit, Rdf, Shells, PAPER_LORENTZ_WIDTH,
+    PAPER_SHELL_WIDTH,
+};
+use packing_core::{Orientation, PeriodicBox};
+use std::path::Path;
+
+/// Names of the RDFs, in file order.
+pub const RDF_FUNCTIONS: [&str; 4] = ["g", "g_ll", "g_ls", "g_ss"];
+/// Names of the orientational correlation functions, in file order.
+pub const CORR_FUNCTIONS: [&str; 5] = ["g", "g_z", "g_x", "g_y", "g_u"];
+
+/// One function of `r` summarised over replicas.
+pub struct Curve {
+    /// Function name (`g_ll`, `g_z`, …).
+    pub name: &'static str,
+    /// Shell midpoints.
+    pub r_mid: Vec<f64>,
+    /// Per shell, the statistics over the replicas that have the function.
+    pub bins: Vec<Option<Stats>>,
+}
+
+impl Curve {
+    /// Whether any replica had the function.
+    pub fn present(&self) -> bool {
+        self.bins.iter().any(Option::is_some)
+    }
+}
+
+/// R14 statistics of one angle (`z`, `x`, `y`) over replicas.
+pub struct AngleSummary {
+    /// `<Δθ>` (radians).
+    pub mean_abs_delta: Option<Stats>,
+    /// `<Δθ²> − <Δθ>²` (radians²).
+    pub variance: Option<Stats>,
+}
+
+/// R16 fits of one axis over replicas.
+pub struct FitSummary {
+    /// What `φ` is fitted against.
+    pub axis: FitAxis,
+    /// Each replica's fit (`None` where it could not be fitted), replica order.
+    pub fits: Vec<Option<PowerLawFit>>,
+    /// `γ` over the replicas with a fit.
+    pub gamma: Option<Stats>,
+    /// `R²` over the replicas with a fit.
+    pub r_squared: Option<Stats>,
+}
+
+/// Everything the report shows about one group's analyses.
+pub struct GroupAnalysis {
+    /// R13 curves, in [`RDF_FUNCTIONS`] order.
+    pub rdf: Vec<Curve>,
+    /// R15 curves, in [`CORR_FUNCTIONS`] order.
+    pub corr: Vec<Curve>,
+    /// The class R15 was restricted to.
+    pub corr_class: Option<u32>,
+    /// Means over the shells of the R15 functions, in [`CORR_FUNCTIONS`] order.
+    pub corr_means: Vec<Option<Stats>>,
+    /// R14, angles `z, x, y`.
+    pub angles: Vec<AngleSummary>,
+    /// R16 against trials, then against time.
+    pub fits: [FitSummary; 2],
+}
+
+/// The class R15 is restricted to for a powder (the paper omits bimodal1's small blocks).
+pub fn correlation_class(powder: &str) -> Option<u32> {
+    (powder == "bimodal1").then_some(0)
+}
+
+struct ReplicaAnalysis {
+    rdf: Rdf,
+    corr: Correlation,
+    orientation: Option<OrientationStats>,
+}
+
+fn analyse(rep: &Replica, corr_class: Option<u32>) -> ReplicaAnalysis {
+    let domain = PeriodicBox::new(rep.result.domain);
+    let centres: Vec<[f64; 3]> = rep.blocks.iter().map(|b| [b.cx, b.cy, b.cz]).collect();
+    let types: Vec<u32> = rep.blocks.iter().map(|b| b.class).collect();
+    let orientations: Vec<Orientation> = rep.blocks.iter().map(|b| b.block().orientation).collect();
+    let rdf = Rdf::compute(&centres, &types, &domain, PAPER_SHELL_WIDTH);
+    let (cc, co): (Vec<[f64; 3]>, Vec<Orientation>) = centres
+        .iter()
+        .zip(&orientations)
+        .zip(&types)
+        .filter(|(_, &t)| corr_class.is_none_or(|c| t == c))
+        .map(|((c, o), _)| (*c, *o))
+        .unzip();
+    let corr = Correlation::compute(&cc, &co, &domain, PAPER_SHELL_WIDTH, PAPER_LORENTZ_WIDTH, corr_class);
+    ReplicaAnalysis { rdf, corr, orientation: OrientationStats::compute(&orientations) }
+}
+
+fn curve(name: &'static str, shells: &Shells, per_replica: &[Option<&[f64]>]) -> Curve {
+    let bins = shells.count();
+    let r_mid = (0..bins).map(|k| 0.5 * (shells.r_lo(k) + shells.r_hi(k))).collect();
+    let bins = (0..bins)
+        .map(|k| {
+            let xs: Vec<f64> = per_replica.iter().flatten().map(|v| v[k]).collect();
+            Stats::of(&xs)
+        })
+        .collect();
+    Curve { name, r_mid, bins }
+}
+
+fn fit_summary(group: &GroupData, axis: FitAxis) -> FitSummary {
+    let fits: Vec<Option<PowerLawFit>> = group
+        .replicas
+        .iter()
+        .map(|r| fit_kinetics(&r.result.kinetics, axis, FitRange::FirstClass, r.result.trials_per_class.first().copied()))
+        .collect();
+    let gamma: Vec<f64> = fits.iter().flatten().map(|f| f.gamma).collect();
+    let r2: Vec<f64> = fits.iter().flatten().map(|f| f.r_squared).collect();
+    FitSummary { axis, gamma: Stats::of(&gamma), r_squared: Stats::of(&r2), fits }
+}
+
+impl GroupAnalysis {
+    /// Runs the analyses on every replica of `group` and summarises them.
+    pub fn of(group: &GroupData) -> GroupAnalysis {
+        let corr_class = correlation_class(&group.first.powder);
+        let each: Vec<ReplicaAnalysis> = group.replicas.iter().map(|r| analyse(r, corr_class)).collect();
+        let side = group.first.spec.params.domain;
+        let shells = Shells::new(PAPER_SHELL_WIDTH, side);
+        let rdf = RDF_FUNCTIONS
+            .iter()
+            .map(|&name| {
+                let v: Vec<Option<&[f64]>> = each
+                    .iter()
+                    .map(|a| match name {
+                        "g" => Some(a.rdf.g.as_slice()),
+                        "g_ll" => a.rdf.g_ll(),
+                        "g_ls" => a.rdf.g_ls(),
+                        _ => a.rdf.g_ss(),
+                    })
+                    .collect();
+                curve(name, &shells, &v)
+            })
+            .collect();
+        let pick = |c: &Correlation, k: usize| -> Vec<f64> {
+            [&c.g, &c.g_z, &c.g_x, &c.g_y, &c.g_u][k].clone()
+        };
+        let with_pairs: Vec<&ReplicaAnalysis> = each.iter().filter(|a| a.corr.blocks >= 2).collect();
+        let corr = CORR_FUNCTIONS
+            .iter()
+            .enumerate()
+            .map(|(k, &name)| {
+                let owned: Vec<Vec<f64>> = with_pairs.iter().map(|a| pick(&a.corr, k)).collect();
+                let v: Vec<Option<&[f64]>> = owned.iter().map(|x| Some(x.as_slice())).collect();
+                curve(name, &shells, &v)
+            })
+            .collect();
+        let corr_means = (0..CORR_FUNCTIONS.len())
+            .map(|k| {
+                let xs: Vec<f64> = with_pairs
+                    .iter()
+                    .map(|a| {
+                        let m = a.corr.means();
+                        [m.g, m.g_z, m.g_x, m.g_y, m.g_u][k]
+                    })
+                    .collect();
+                Stats::of(&xs)
+            })
+            .collect();
+        let angles = (0..3)
+            .map(|k| {
+                let of = |f: fn(&packing_core::analysis::AngleStats) -> f64| {
+                    let xs: Vec<f64> =
+                        each.iter().filter_map(|a| a.orientation.as_ref()).map(|o| f([&o.z, &o.x, &o.y][k])).collect();
+                    Stats::of(&xs)
+                };
+                AngleSummary { mean_abs_delta: of(|s| s.mean_abs_delta), variance: of(|s| s.variance) }
+            })
+            .collect();
+        let fits = [fit_summary(group, FitAxis::Trials), fit_summary(group, FitAxis::Time)];
+        GroupAnalysis { rdf, corr, corr_class, corr_means, angles, fits }
+    }
+}
+
+fn stat_cells(s: Option<Stats>) -> [String; 2] {
+    [num(s.map(|s| s.mean)), num(s.and_then(|s| s.sem))]
+}
+
+/// Writes the four summary files into `root`.
+pub fn write(root: &Path, plan: &Plan, groups: &[GroupData], analyses: &[GroupAnalysis]) -> anyhow::Result<()> {
+    let (id_header, _) = identity(plan, &plan.realizations[0]);
+    let header = |extra: &[&str]| -> Vec<String> {
+        let mut h = id_header.clone();
+        h.extend(extra.iter().map(|s| s.to_string()));
+        h
+    };
+    let mut rdf = Table { header: header(&["function", "shell", "r_mid", "n", "mean", "sem"]), rows: Vec::new() };
+    let mut corr =
+        Table { header: header(&["class", "function", "shell", "r_mid", "n", "mean", "sem"]), rows: Vec::new() };
+    let mut orient = Table {
+        header: header(&[
+            "angle",
+            "n",
+            "mean_abs_delta_mean",
+            "mean_abs_delta_sem",
+            "variance_mean",
+            "variance_sem",
+            "corr_mean_mean",
+            "corr_mean_sem",
+        ]),
+        rows: Vec::new(),
+    };
+    let mut kin = Table {
+        header: header(&["axis", "n", "gamma_mean", "gamma_sem", "gamma_min", "gamma_max", "r_squared_mean"]),
+        rows: Vec::new(),
+    };
+    for (g, a) in groups.iter().zip(analyses).filter(|(g, _)| !g.replicas.is_empty()) {
+        let (_, id) = identity(plan, g.first);
+        let class = a.corr_class.map(|c| c.to_string()).unwrap_or_default();
+        for (table, curves, lead) in [(&mut rdf, &a.rdf, None), (&mut corr, &a.corr, Some(&class))] {
+            for c in curves.iter().filter(|c| c.present()) {
+                for (k, s) in c.bins.iter().enumerate() {
+                    let mut row = id.clone();
+                    row.extend(lead.cloned());
+                    row.extend([c.name.to_string(), k.to_string(), num(Some(c.r_mid[k]))]);
+                    row.push(s.map(|s| s.n).unwrap_or(0).to_string());
+                    row.extend(stat_cells(*s));
+                    table.rows.push(row);
+                }
+            }
+        }
+        for (k, angle) in ["z", "x", "y", "u"].iter().enumerate() {
+            let stats = a.angles.get(k);
+            let n = stats.and_then(|s| s.mean_abs_delta).map(|s| s.n).or(a.corr_means[k + 1].map(|s| s.n)).unwrap_or(0);
+            let mut row = id.clone();
+            row.extend([angle.to_string(), n.to_string()]);
+            row.extend(stat_cells(stats.and_then(|s| s.mean_abs_delta)));
+            row.extend(stat_cells(stats.and_then(|s| s.variance)));
+            row.extend(stat_cells(a.corr_means[k + 1]));
+            orient.rows.push(row);
+        }
+        for f in &a.fits {
+            let mut row = id.clone();
+            let axis = match f.axis {
+                FitAxis::Trials => "trials",
+                FitAxis::Time => "time",
+            };
+            row.extend([axis.to_string(), f.gamma.map(|s| s.n).unwrap_or(0).to_string()]);
+            row.extend(stat_cells(f.gamma));
+            row.extend([num(f.gamma.map(|s| s.min)), num(f.gamma.map(|s| s.max)), num(f.r_squared.map(|s| s.mean))]);
+            kin.rows.push(row);
+        }
+    }
+    write_csv(&root.join("rdf_summary.csv"), rdf)?;
+    write_csv(&root.join("correlation_summary.csv"), corr)?;
+    write_csv(&root.join("orientation_summary.csv"), orient)?;
+    write_csv(&root.join("kinetics_summary.csv"), kin)?;
+    Ok(())
+}

@@ -1,0 +1,76 @@
+//! A sweep's results folder read back for the report: the plan (from the folder's copy of
+//! the sweep file) and, per group in plan order, the finished replicas with their
+//! `result.json` and `blocks.csv`. Only realizations that are *done* with the plan's
+//! parameters enter (see [`crate::layout`]); stale, failed and pending ones are counted.
+
+use crate::layout::{Counts, Layout, Status};
+use crate::plan::{Plan, Realization};
+use anyhow::Context;
+use packing_core::io::read_blocks;
+use packing_core::{BlockRow, RunResult};
+use std::path::Path;
+
+/// One finished realization.
+pub struct Replica {
+    /// Realization id.
+    pub id: String,
+    /// Its result record.
+    pub result: RunResult,
+    /// Its block table.
+    pub blocks: Vec<BlockRow>,
+    /// Filler shape from result.json's `shape` field (`"blocks"` when absent).
+    pub shape: String,
+}
+
+/// The finished replicas of one group (every identity field but the replica).
+pub struct GroupData<'a> {
+    /// The group's first realization (identity fields, resolved spec).
+    pub first: &'a Realization,
+    /// Finished replicas, in replica order.
+    pub replicas: Vec<Replica>,
+}
+
+/// Reads the plan from `<dir>/sweep.toml`.
+pub fn plan_of(dir: &Path) -> anyhow::Result<Plan> {
+    let file = dir.join("sweep.toml");
+    anyhow::ensure!(
+        file.is_file(),
+        "invalid RESULTS_DIR = {}: no sweep.toml there, so it is not a sweep's results folder \
+         (give e.g. results/paper-table3, written by `sweep run`)",
+        dir.display()
+    );
+    let (_, plan) = crate::plan::load(&file)?;
+    anyhow::ensure!(
+        dir.join("realizations").is_dir(),
+        "invalid RESULTS_DIR = {}: no realizations/ folder (run `sweep run` first)",
+        dir.display()
+    );
+    Ok(plan)
+}
+
+/// The groups of `plan` in plan order with their finished replicas, and the status counts.
+pub fn groups<'a>(layout: &Layout, plan: &'a Plan) -> anyhow::Result<(Vec<GroupData<'a>>, Counts)> {
+    let mut groups: Vec<GroupData> = Vec::new();
+    let mut counts = Counts::default();
+    for r in &plan.realizations {
+        if groups.last().is_none_or(|g| g.first.group != r.group) {
+            groups.push(GroupData { first: r, replicas: Vec::new() });
+        }
+        let status = layout.status_of(r);
+        counts.add(status);
+        if status != Status::Done {
+            continue;
+        }
+        let dir = layout.dir(&r.id);
+        let path = dir.join("result.json");
+        let text = std::fs::read_to_string(&path).with_context(|| format!("{}: cannot read", path.display()))?;
+        let result: RunResult = serde_json::from_str(&text).with_context(|| format!("{}: unreadable result", path.display()))?;
+        let raw: serde_json::Value = serde_json::from_str(&text)?;
+        let shape = raw.get("shape").and_then(|s| s.as_str()).unwrap_or("blocks").to_string();
+        let path = dir.join("blocks.csv");
+        let file = std::fs::File::open(&path).with_context(|| format!("{}: cannot read", path.display()))?;
+        let blocks = read_blocks(std::io::BufReader::new(file)).with_context(|| format!("{}: bad block table", path.display()))?;
+        groups.last_mut().expect("a group").replicas.push(Replica { id: r.id.clone(), result, blocks, shape });
+    }
+    Ok((groups, counts))
+}

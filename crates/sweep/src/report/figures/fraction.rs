@@ -1,0 +1,180 @@
+//! Fig. 6: packing fraction against the volume ratio of the powder's classes (SPEC's powder
+//! table: bimodal1 33.3, bimodal2 8, bimodal3 3.1, granular 1; `fine` and custom powders
+//! have no ratio and are left out), one series per case, mean ± sem over replicas (bars),
+//! with pressure ("press") when the folder has it, else without. Inset: Δφ = φ_press −
+//! φ_std per case, its bar `√(sem_press² + sem_std²)`. Values from `summary.csv`.
+
+use super::style::{self, case_colour, volume_ratio, FONT};
+use super::{named, DrawResult, Figure};
+use crate::report::tables::Rows;
+use plotters::coord::Shift;
+use plotters::prelude::*;
+use std::collections::BTreeMap;
+use std::path::Path;
+
+/// A point with its error bar.
+#[derive(Clone, Copy)]
+struct Point {
+    x: f64,
+    y: f64,
+    e: f64,
+}
+
+fn get(r: &BTreeMap<String, String>, k: &str) -> Option<f64> {
+    r.get(k).and_then(|s| s.parse().ok())
+}
+
+/// Writes `fig6_phi_vs_volume_ratio.png`.
+pub fn draw(root: &Path, summary: &Rows) -> anyhow::Result<Option<Figure>> {
+    // (case, pressure) -> points, over the powders with a volume ratio.
+    let mut by: BTreeMap<(usize, String, String), Vec<Point>> = BTreeMap::new();
+    for r in summary.iter().filter(|r| get(r, "n").is_some_and(|n| n > 0.0)) {
+        let Some(x) = volume_ratio(&r["powder"]) else { continue };
+        let (Some(m), e) = (get(r, "phi_touched_mean"), get(r, "phi_touched_sem")) else { continue };
+        let key = (style::case_rank(&r["case"]), r["case"].clone(), r["pressure"].clone());
+        by.entry(key).or_default().push(Point { x, y: 100.0 * m, e: 100.0 * e.unwrap_or(0.0) });
+    }
+    if by.is_empty() {
+        return Ok(None);
+    }
+    let main_pressure = if by.keys().any(|k| k.2 == "press") { "press" } else { "std" };
+    let cases: Vec<String> = {
+        let mut c: Vec<(usize, String)> = by.keys().map(|k| (k.0, k.1.clone())).collect();
+        c.dedup();
+        c.into_iter().map(|c| c.1).collect()
+    };
+    let series: Vec<(String, Vec<Point>)> = cases
+        .iter()
+        .filter_map(|c| by.iter().find(|(k, _)| &k.1 == c && k.2 == main_pressure).map(|(_, v)| (c.clone(), sorted(v))))
+        .collect();
+    let inset: Vec<(String, Vec<Point>)> = cases
+        .iter()
+        .filter_map(|c| {
+            let find = |p: &str| by.iter().find(|(k, _)| &k.1 == c && k.2 == p).map(|(_, v)| v.clone());
+            let (press, std) = (find("press")?, find("std")?);
+            let d: Vec<Point> = press
+                .iter()
+                .filter_map(|p| std.iter().find(|s| s.x == p.x).map(|s| Point { x: p.x, y: p.y - s.y, e: p.e.hypot(s.e) }))
+                .collect();
+            (!d.is_empty()).then(|| (c.clone(), sorted(&d)))
+        })
+        .collect();
+    let file = "fig6_phi_vs_volume_ratio.png";
+    let path = root.join(file);
+    named(&path, plot(&path, &series, &inset, &cases, main_pressure))?;
+    let mut caption = format!(
+        "Packing fraction φ (touched voxels, %) against the volume ratio of the large to the small blocks \
+         (bimodal1 33.3, bimodal2 8, bimodal3 3.1, granular 1; log scale), {}, one series per case, \
+         mean ± sem over replicas.",
+        if main_pressure == "press" { "with pressure" } else { "without pressure (the folder has no press groups)" }
+    );
+    if inset.is_empty() {
+        caption.push_str(" No inset: the folder lacks std/press pairs.");
+    } else {
+        caption.push_str(" Inset: Δφ = φ_press − φ_std (points) per case.");
+    }
+    Ok(Some(Figure { file: file.into(), title: "Fig. 6: packing fraction against volume ratio".into(), caption }))
+}
+
+fn sorted(v: &[Point]) -> Vec<Point> {
+    let mut v = v.to_vec();
+    v.sort_by(|a, b| a.x.total_cmp(&b.x));
+    v
+}
+
+fn range(series: &[(String, Vec<Point>)], pad: f64) -> (f64, f64) {
+    let lo = series.iter().flat_map(|s| s.1.iter().map(|p| p.y - p.e)).fold(f64::INFINITY, f64::min);
+    let hi = series.iter().flat_map(|s| s.1.iter().map(|p| p.y + p.e)).fold(f64::NEG_INFINITY, f64::max);
+    let span = (hi - lo).max(2.0);
+    (lo - pad * span, hi + pad * span)
+}
+
+fn panel<DB: DrawingBackend>(
+    area: &DrawingArea<DB, Shift>,
+    series: &[(String, Vec<Point>)],
+    cases: &[String],
+    y_desc: &str,
+    big: bool,
+    legend: bool,
+) -> DrawResult<()>
+where
+    DB::ErrorType: 'static,
+{
+    let (y0, y1) = range(series, if legend { 0.35 } else { 0.15 });
+    let (label, tick) = if big { (style::LABEL, style::TICK) } else { (style::TICK, style::TICK - 2) };
+    let mut chart = ChartBuilder::on(area)
+        .margin(if big { 20 } else { 8 })
+        .x_label_area_size(if big { 50 } else { 38 })
+        .y_label_area_size(if big { 70 } else { 56 })
+        .build_cartesian_2d((0.7f64..50.0).log_scale(), y0..y1)?;
+    chart
+        .configure_mesh()
+        .x_desc("volume ratio (large : small)")
+        .y_desc(y_desc)
+        .label_style((FONT, tick))
+        .axis_desc_style((FONT, label))
+        .x_label_formatter(&|x| format!("{x}"))
+        .y_label_formatter(&|y| format!("{y:.1}"))
+        .light_line_style(WHITE.mix(0.0))
+        .draw()?;
+    for (case, pts) in series {
+        let k = style::case_rank(case).min(7);
+        let colour = case_colour(case, cases);
+        chart.draw_series(pts.iter().map(|p| PathElement::new(vec![(p.x, p.y - p.e), (p.x, p.y + p.e)], colour.stroke_width(2))))?;
+        chart.draw_series(LineSeries::new(pts.iter().map(|p| (p.x, p.y)), colour.mix(0.6).stroke_width(1)))?;
+        // One of four glyphs (×, •, ▲, □) per case, also in the legend.
+        macro_rules! glyphs {
+            ($shape:expr) => {{
+                let s = chart.draw_series(pts.iter().map(|p| EmptyElement::at((p.x, p.y)) + $shape))?;
+                if legend {
+                    s.label(format!("case {case}")).legend(move |(x, y)| EmptyElement::at((x + 10, y)) + $shape);
+                }
+            }};
+        }
+        match k % 4 {
+            0 => glyphs!(Cross::new((0, 0), 6, colour.stroke_width(3))),
+            1 => glyphs!(Circle::new((0, 0), 6, colour.filled())),
+            2 => glyphs!(TriangleMarker::new((0, 0), 8, colour.filled())),
+            _ => glyphs!(Rectangle::new([(-5, -5), (5, 5)], colour.stroke_width(3))),
+        }
+    }
+    if legend {
+        chart
+            .configure_series_labels()
+            .position(SeriesLabelPosition::UpperLeft)
+            .background_style(WHITE.mix(0.9))
+            .border_style(BLACK.mix(0.5))
+            .label_font((FONT, style::LEGEND))
+            .draw()?;
+    } else {
+        chart.draw_series(LineSeries::new([(0.7, 0.0), (50.0, 0.0)], BLACK.mix(0.4)))?;
+    }
+    Ok(())
+}
+
+fn plot(
+    path: &Path,
+    series: &[(String, Vec<Point>)],
+    inset: &[(String, Vec<Point>)],
+    cases: &[String],
+    pressure: &str,
+) -> DrawResult<()> {
+    style::init();
+    let root = BitMapBackend::new(path, (1000, 760)).into_drawing_area();
+    root.fill(&WHITE)?;
+    let title = format!("Packing fraction against volume ratio ({pressure})");
+    let main = root.titled(&title, (FONT, style::TITLE))?;
+    panel(&main, series, cases, "packing fraction φ (%)", true, true)?;
+    if !inset.is_empty() {
+        // Lower right: large ratios have the high fractions, so this corner stays clear.
+        let (w, h) = main.dim_in_pixel();
+        let (iw, ih) = (w * 40 / 100, h * 38 / 100);
+        let area = main.shrink((w - iw - 40, h - ih - 80), (iw, ih));
+        area.fill(&WHITE)?;
+        let frame = area.margin(1, 1, 1, 1);
+        frame.draw(&Rectangle::new([(0, 0), (iw as i32 - 3, ih as i32 - 3)], BLACK.mix(0.4)))?;
+        panel(&frame, inset, cases, "Δφ = φ_press − φ_std (points)", false, false)?;
+    }
+    root.present()?;
+    Ok(())
+}

@@ -1,0 +1,237 @@
+//! Fig. 8 (RDF panels, SPEC R13) and Fig. 9 (orientational correlation panels with the mean
+//! over the shells, SPEC R15), one PNG per powder. Each curve is the mean over replicas per
+//! shell (shell midpoints, `Δr = 5/256`, up to `L/2`), its band ± sem; the values are those
+//! of `rdf_summary.csv` and `correlation_summary.csv`.
+//!
+//! - Fig. 8: rows `g_ll, g_ls, g_ss` (bimodal) or `g` (monomodal), columns std / press,
+//!   one curve per case; the dashed grey line is the ideal gas `g = 1`.
+//! - Fig. 9: rows are the cases, columns `g_x, g_y, g_z, g_u`, one curve per pressure; the
+//!   dashed line of the curve's colour is its mean over the shells (the paper's red line).
+//!   bimodal1 uses its large blocks only, as the paper does.
+
+use super::style::{self, case_colour, FONT, SERIES};
+use super::{named, DrawResult, Figure};
+use crate::report::analysis_summary::{Curve, GroupAnalysis};
+use crate::report::data::GroupData;
+use plotters::coord::Shift;
+use plotters::prelude::*;
+use std::path::Path;
+
+/// One curve of a panel.
+struct Line<'a> {
+    label: String,
+    colour: RGBColor,
+    curve: &'a Curve,
+    mean: Option<f64>,
+}
+
+fn panel<DB: DrawingBackend>(
+    area: &DrawingArea<DB, Shift>,
+    caption: &str,
+    y_desc: &str,
+    lines: &[Line],
+    ideal_gas: bool,
+    legend: bool,
+) -> DrawResult<()>
+where
+    DB::ErrorType: 'static,
+{
+    let r_max = lines.iter().flat_map(|l| l.curve.r_mid.last()).fold(0.5f64, |a, &b| a.max(b));
+    let top = lines
+        .iter()
+        .flat_map(|l| l.curve.bins.iter().flatten().map(|s| s.mean + s.sem.unwrap_or(0.0)))
+        .fold(if ideal_gas { 1.0f64 } else { 0.0 }, f64::max);
+    let top = if top > 0.0 { top * if legend { 1.35 } else { 1.1 } } else { 1.0 };
+    let mut chart = ChartBuilder::on(area)
+        .caption(caption, (FONT, style::CAPTION))
+        .margin(12)
+        .x_label_area_size(45)
+        .y_label_area_size(62)
+        .build_cartesian_2d(0.0..r_max, 0.0..top)?;
+    chart
+        .configure_mesh()
+        .x_desc("distance r (domain units, L = 1)")
+        .y_desc(y_desc)
+        .label_style((FONT, style::TICK))
+        .axis_desc_style((FONT, style::LABEL - 2))
+        .x_labels(6)
+        .y_labels(6)
+        .y_label_formatter(&|y| if top < 0.05 { format!("{y:.1e}") } else { format!("{y:.2}") })
+        .light_line_style(BLACK.mix(0.05))
+        .draw()?;
+    if ideal_gas {
+        chart.draw_series(DashedLineSeries::new([(0.0, 1.0), (r_max, 1.0)], 6, 4, BLACK.mix(0.35).stroke_width(1)))?;
+    }
+    for l in lines {
+        let pts: Vec<(f64, f64, f64)> = l
+            .curve
+            .r_mid
+            .iter()
+            .zip(&l.curve.bins)
+            .filter_map(|(&r, s)| s.map(|s| (r, s.mean, s.sem.unwrap_or(0.0))))
+            .collect();
+        if pts.is_empty() {
+            continue;
+        }
+        let mut band: Vec<(f64, f64)> = pts.iter().map(|p| (p.0, p.1 + p.2)).collect();
+        band.extend(pts.iter().rev().map(|p| (p.0, (p.1 - p.2).max(0.0))));
+        chart.draw_series(std::iter::once(Polygon::new(band, l.colour.mix(0.2).filled())))?;
+        let colour = l.colour;
+        chart
+            .draw_series(LineSeries::new(pts.iter().map(|p| (p.0, p.1)), colour.stroke_width(2)))?
+            .label(&l.label)
+            .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 22, y)], colour.stroke_width(3)));
+        if let Some(m) = l.mean {
+            chart.draw_series(DashedLineSeries::new([(0.0, m), (r_max, m)], 10, 6, colour.stroke_width(2)))?;
+        }
+    }
+    if legend {
+        chart
+            .configure_series_labels()
+            .position(SeriesLabelPosition::UpperRight)
+            .background_style(WHITE.mix(0.9))
+            .border_style(BLACK.mix(0.5))
+            .label_font((FONT, style::LEGEND))
+            .draw()?;
+    }
+    Ok(())
+}
+
+fn powders(groups: &[GroupData]) -> Vec<String> {
+    let mut p: Vec<String> = Vec::new();
+    for g in groups.iter().filter(|g| !g.replicas.is_empty()) {
+        if !p.contains(&g.first.powder) {
+            p.push(g.first.powder.clone());
+        }
+    }
+    p
+}
+
+fn ordered<T: Clone + PartialEq>(items: impl Iterator<Item = T>) -> Vec<T> {
+    let mut v: Vec<T> = Vec::new();
+    for x in items {
+        if !v.contains(&x) {
+            v.push(x);
+        }
+    }
+    v
+}
+
+fn function_desc(name: &str) -> &'static str {
+    match name {
+        "g" => "g: all blocks",
+        "g_ll" => "g_ll: large around large",
+        "g_ls" => "g_ls: small around large",
+        "g_ss" => "g_ss: small around small",
+        "g_x" => "g_x",
+        "g_y" => "g_y",
+        "g_z" => "g_z",
+        _ => "g_u",
+    }
+}
+
+/// Writes `fig8_rdf_<powder>.png` for every powder of the folder.
+pub fn draw_rdf(root: &Path, groups: &[GroupData], analyses: &[GroupAnalysis]) -> anyhow::Result<Vec<Figure>> {
+    let mut figs = Vec::new();
+    for powder in powders(groups) {
+        let mine: Vec<(&GroupData, &GroupAnalysis)> =
+            groups.iter().zip(analyses).filter(|(g, _)| g.first.powder == powder && !g.replicas.is_empty()).collect();
+        let monomodal = mine[0].0.first.spec.powder.is_monomodal();
+        let functions: Vec<&str> = if monomodal { vec!["g"] } else { vec!["g_ll", "g_ls", "g_ss"] };
+        let pressures = ordered(mine.iter().map(|(g, _)| g.first.pressure.clone()));
+        let mut cases = ordered(mine.iter().map(|(g, _)| g.first.case.clone()));
+        cases.sort_by_key(|c| style::case_rank(c));
+        let file = format!("fig8_rdf_{powder}.png");
+        let path = root.join(&file);
+        let (w, h) = (680 * pressures.len() as u32, 420 * functions.len() as u32 + 50);
+        named(&path, (|| -> DrawResult<()> {
+            style::init();
+            let area = BitMapBackend::new(&path, (w, h)).into_drawing_area();
+            area.fill(&WHITE)?;
+            let area = area.titled(&format!("Radial distribution functions, {powder}"), (FONT, style::TITLE))?;
+            let cells = area.split_evenly((functions.len(), pressures.len()));
+            for (fi, f) in functions.iter().enumerate() {
+                for (pi, p) in pressures.iter().enumerate() {
+                    let lines: Vec<Line> = cases
+                        .iter()
+                        .filter_map(|c| {
+                            let (_, a) = mine.iter().find(|(g, _)| &g.first.case == c && &g.first.pressure == p)?;
+                            let curve = a.rdf.iter().find(|x| x.name == *f).filter(|x| x.present())?;
+                            Some(Line { label: format!("case {c}"), colour: case_colour(c, &cases), curve, mean: None })
+                        })
+                        .collect();
+                    let cap = format!("{}, {p}", function_desc(f));
+                    panel(&cells[fi * pressures.len() + pi], &cap, &format!("{f}(r)"), &lines, true, fi == 0 && pi == 0)?;
+                }
+            }
+            area.present()?;
+            Ok(())
+        })())?;
+        figs.push(Figure {
+            file,
+            title: format!("Fig. 8: radial distribution functions, {powder}"),
+            caption: format!(
+                "RDFs of the centres of mass (SPEC R13, Δr = 5/256, ρ₂ = N₂/V) for {powder}: {} per row, \
+                 {} per column, one curve per case; mean over replicas with a ± sem band. Dashed grey: the ideal gas g = 1.",
+                functions.join(", "),
+                pressures.join(" / ")
+            ),
+        });
+    }
+    Ok(figs)
+}
+
+/// Writes `fig9_correlation_<powder>.png` for every powder of the folder.
+pub fn draw_correlation(root: &Path, groups: &[GroupData], analyses: &[GroupAnalysis]) -> anyhow::Result<Vec<Figure>> {
+    const SHOWN: [(&str, usize); 4] = [("g_x", 2), ("g_y", 3), ("g_z", 1), ("g_u", 4)];
+    let mut figs = Vec::new();
+    for powder in powders(groups) {
+        let mine: Vec<(&GroupData, &GroupAnalysis)> =
+            groups.iter().zip(analyses).filter(|(g, _)| g.first.powder == powder && !g.replicas.is_empty()).collect();
+        let pressures = ordered(mine.iter().map(|(g, _)| g.first.pressure.clone()));
+        let mut cases = ordered(mine.iter().map(|(g, _)| g.first.case.clone()));
+        cases.sort_by_key(|c| style::case_rank(c));
+        let class = mine[0].1.corr_class;
+        let file = format!("fig9_correlation_{powder}.png");
+        let path = root.join(&file);
+        let (w, h) = (4 * 460, 340 * cases.len() as u32 + 50);
+        named(&path, (|| -> DrawResult<()> {
+            style::init();
+            let area = BitMapBackend::new(&path, (w, h)).into_drawing_area();
+            area.fill(&WHITE)?;
+            let which = if class.is_some() { " (large blocks only)" } else { "" };
+            let area = area.titled(&format!("Orientational correlation functions, {powder}{which}"), (FONT, style::TITLE))?;
+            let cells = area.split_evenly((cases.len(), SHOWN.len()));
+            for (ci, c) in cases.iter().enumerate() {
+                for (fi, (f, k)) in SHOWN.iter().enumerate() {
+                    let lines: Vec<Line> = pressures
+                        .iter()
+                        .enumerate()
+                        .filter_map(|(pi, p)| {
+                            let (_, a) = mine.iter().find(|(g, _)| &g.first.case == c && &g.first.pressure == p)?;
+                            let curve = a.corr.iter().find(|x| x.name == *f).filter(|x| x.present())?;
+                            let colour = SERIES[if p == "std" { 0 } else if p == "press" { 1 } else { 2 + pi % 5 }];
+                            Some(Line { label: p.clone(), colour, curve, mean: a.corr_means[*k].map(|s| s.mean) })
+                        })
+                        .collect();
+                    panel(&cells[ci * SHOWN.len() + fi], &format!("{}, case {c}", function_desc(f)), &format!("{f}(r)"), &lines, false, ci == 0 && fi == 0)?;
+                }
+            }
+            area.present()?;
+            Ok(())
+        })())?;
+        figs.push(Figure {
+            file,
+            title: format!("Fig. 9: orientational correlation functions, {powder}"),
+            caption: format!(
+                "g_x, g_y, g_z, g_u (SPEC R15, Lorentzian Γ = 1e-4, Δr = 5/256) for {powder}{}: one row per case, \
+                 one curve per pressure ({}), mean over replicas with a ± sem band; the dashed line of the same colour \
+                 is the mean over the shells (the paper's red line; `orientation_summary.csv`, `corr_mean_*`). \
+                 Aligned angles give the Lorentzian's maximum, so there g_k equals g; random angles give g_k near 0.",
+                if class.is_some() { ", large blocks only (as in the paper)" } else { "" },
+                pressures.join(", ")
+            ),
+        });
+    }
+    Ok(figs)
+}

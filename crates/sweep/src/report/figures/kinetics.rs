@@ -1,0 +1,124 @@
+//! Fig. 7: packing fraction against wall time, log-log, with the power-law fit `φ = c t^γ`
+//! (SPEC R16) of each group's first finished replica over the first class. One curve per
+//! powder and pressure (std solid, press dashed), for the aligned case I as in the paper
+//! (the folder's first case when it has no case I). φ is the nominal fraction the kinetics
+//! record holds ([`packing_core::kinetics`]); the legend gives γ mean ± sem over replicas.
+
+use super::style::{self, FONT, SERIES};
+use super::{named, DrawResult, Figure};
+use crate::report::analysis_summary::GroupAnalysis;
+use crate::report::data::GroupData;
+use crate::report::tables::pm;
+use plotters::prelude::*;
+use std::path::Path;
+
+struct Curve {
+    label: String,
+    colour: RGBColor,
+    dashed: bool,
+    points: Vec<(f64, f64)>,
+    fit: Option<(f64, f64, f64, f64)>, // c, γ, t_min, t_max
+}
+
+/// Writes `fig7_kinetics.png`.
+pub fn draw(root: &Path, groups: &[GroupData], analyses: &[GroupAnalysis]) -> anyhow::Result<Option<Figure>> {
+    let done: Vec<(&GroupData, &GroupAnalysis)> = groups.iter().zip(analyses).filter(|(g, _)| !g.replicas.is_empty()).collect();
+    let Some(case) = done.iter().map(|(g, _)| g.first.case.clone()).min_by_key(|c| style::case_rank(c)) else {
+        return Ok(None);
+    };
+    let mut powders: Vec<String> = Vec::new();
+    let mut curves = Vec::new();
+    for (g, a) in done.iter().filter(|(g, _)| g.first.case == case) {
+        if !powders.contains(&g.first.powder) {
+            powders.push(g.first.powder.clone());
+        }
+        let colour = SERIES[powders.iter().position(|p| *p == g.first.powder).unwrap_or(0) % SERIES.len()];
+        let rep = &g.replicas[0];
+        let points: Vec<(f64, f64)> =
+            rep.result.kinetics.iter().filter(|p| p.time_s > 0.0 && p.phi_nominal > 0.0).map(|p| (p.time_s, 100.0 * p.phi_nominal)).collect();
+        if points.len() < 2 {
+            continue;
+        }
+        let fit = a.fits[1].fits[0].map(|f| (100.0 * f.prefactor, f.gamma, f.t_min, f.t_max));
+        let gamma = a.fits[1].gamma;
+        let label = format!(
+            "{} {}: γ = {}",
+            g.first.powder,
+            g.first.pressure,
+            pm(gamma.map(|s| s.mean), gamma.and_then(|s| s.sem), 1.0, 3)
+        );
+        curves.push(Curve { label, colour, dashed: g.first.pressure != "std", points, fit });
+    }
+    if curves.is_empty() {
+        return Ok(None);
+    }
+    let file = "fig7_kinetics.png";
+    let path = root.join(file);
+    named(&path, plot(&path, &curves, &case))?;
+    Ok(Some(Figure {
+        file: file.into(),
+        title: "Fig. 7: packing fraction against time".into(),
+        caption: format!(
+            "Nominal packing fraction φ (%) against wall-clock time (s), log-log, case {case}: std solid, press dashed \
+             (first replica of each group). Thin black lines: the power-law fits φ = c t^γ over the first class \
+             (large blocks); the legend's γ is the mean ± sem over replicas (`kinetics_summary.csv`, axis `time`). \
+             Times depend on the machine."
+        ),
+    }))
+}
+
+fn plot(path: &Path, curves: &[Curve], case: &str) -> DrawResult<()> {
+    style::init();
+    let root = BitMapBackend::new(path, (1000, 720)).into_drawing_area();
+    root.fill(&WHITE)?;
+    let all = curves.iter().flat_map(|c| c.points.iter());
+    let (mut t0, mut t1, mut y0, mut y1) = (f64::INFINITY, 0.0f64, f64::INFINITY, 0.0f64);
+    for &(t, y) in all {
+        (t0, t1, y0, y1) = (t0.min(t), t1.max(t), y0.min(y), y1.max(y));
+    }
+    let mut chart = ChartBuilder::on(&root)
+        .caption(format!("Packing fraction against time (case {case})"), (FONT, style::TITLE))
+        .margin(20)
+        .x_label_area_size(55)
+        .y_label_area_size(75)
+        .build_cartesian_2d((t0 / 1.5..t1 * 1.5).log_scale(), (y0 / 1.5..y1 * 2.5).log_scale())?;
+    chart
+        .configure_mesh()
+        .x_desc("wall-clock time t (s)")
+        .y_desc("packing fraction φ (%)")
+        .label_style((FONT, style::TICK))
+        .axis_desc_style((FONT, style::LABEL))
+        .x_label_formatter(&|x| format!("{x:.0e}"))
+        .y_label_formatter(&|y| if *y >= 1.0 { format!("{y:.0}") } else { format!("{y:.2}") })
+        .light_line_style(BLACK.mix(0.05))
+        .draw()?;
+    for c in curves {
+        let style = c.colour.stroke_width(2);
+        let s = if c.dashed {
+            chart.draw_series(DashedLineSeries::new(c.points.iter().copied(), 8, 5, style))?
+        } else {
+            chart.draw_series(LineSeries::new(c.points.iter().copied(), style))?
+        };
+        let (colour, dashed) = (c.colour, c.dashed);
+        s.label(&c.label).legend(move |(x, y)| {
+            let gap = if dashed { 6 } else { 0 };
+            EmptyElement::at((x, y))
+                + PathElement::new(vec![(0, 0), (8, 0)], colour.stroke_width(2))
+                + PathElement::new(vec![(8 + gap, 0), (22, 0)], colour.stroke_width(2))
+        });
+        chart.draw_series(c.points.iter().map(|&p| Circle::new(p, 3, c.colour.filled())))?;
+        if let Some((a, gamma, lo, hi)) = c.fit {
+            let pts: Vec<(f64, f64)> = (0..=20).map(|k| lo * (hi / lo).powf(k as f64 / 20.0)).map(|t| (t, a * t.powf(gamma))).collect();
+            chart.draw_series(LineSeries::new(pts, BLACK.mix(0.8).stroke_width(1)))?;
+        }
+    }
+    chart
+        .configure_series_labels()
+        .position(SeriesLabelPosition::UpperLeft)
+        .background_style(WHITE.mix(0.9))
+        .border_style(BLACK.mix(0.5))
+        .label_font((FONT, style::LEGEND))
+        .draw()?;
+    root.present()?;
+    Ok(())
+}

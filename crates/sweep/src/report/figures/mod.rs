@@ -1,0 +1,37 @@
+//! The report's PNG figures (plotters, bitmap backend), one file per figure of the paper:
+//!
+//! - [`fraction`]: φ against the volume ratio, with the Δφ = φ_press − φ_std inset (Fig. 6);
+//! - [`kinetics`]: φ against wall time, log-log, with the power-law fits (Fig. 7);
+//! - [`functions`]: RDF panels (Fig. 8) and orientational correlation panels (Fig. 9);
+//! - [`slices`]: xy sections of the voxel grid coloured by class (Fig. 4);
+//! - [`view3d`]: an isometric rendering of one packing (Fig. 5).
+//!
+//! Text uses DejaVu Sans embedded in the binary (`assets/fonts`, Bitstream Vera licence),
+//! registered with plotters' `ab_glyph` feature: no system font, fontconfig or freetype is
+//! needed, so figures render the same on any machine. Each function writes its PNG and
+//! returns a caption for report.md, or `None` when the folder has no data for it.
+
+pub mod fraction;
+pub mod functions;
+pub mod kinetics;
+pub mod slices;
+pub mod style;
+pub mod view3d;
+
+/// A figure written into the results folder.
+pub struct Figure {
+    /// File name inside the results folder.
+    pub file: String,
+    /// Title used as the image's alt text.
+    pub title: String,
+    /// What it shows (Markdown, one paragraph).
+    pub caption: String,
+}
+
+/// The error type of the drawing code (plotters' errors are generic over the backend).
+pub type DrawResult<T> = Result<T, Box<dyn std::error::Error>>;
+
+/// Turns a drawing error into an error naming the file.
+pub fn named<T>(file: &std::path::Path, r: DrawResult<T>) -> anyhow::Result<T> {
+    r.map_err(|e| anyhow::anyhow!("{}: cannot draw: {e}", file.display()))
+}

@@ -1,0 +1,142 @@
+//! Assembles `report.md`: what the folder holds, the paper's Tables 3–6 beside ours, the
+//! kinetics exponents, and the figures with their captions.
+
+use super::analysis_summary::GroupAnalysis;
+use super::data::GroupData;
+use super::figures::{self, Figure};
+use super::tables::{self, Paper};
+use crate::layout::Counts;
+use crate::plan::Plan;
+use std::collections::HashMap;
+use std::fmt::Write;
+use std::path::Path;
+
+/// Parameters of a group that differ from the paper's (pressure aside), as `key = value`.
+fn non_paper(group: &GroupData) -> Vec<String> {
+    let p = &group.first.spec.params;
+    let paper = packing_core::ModelParams { pressure: p.pressure, ..packing_core::ModelParams::default() };
+    let (Ok(serde_json::Value::Object(a)), Ok(serde_json::Value::Object(b))) =
+        (serde_json::to_value(p), serde_json::to_value(&paper))
+    else {
+        return Vec::new();
+    };
+    a.iter().filter(|(k, v)| b.get(*k) != Some(v)).map(|(k, v)| format!("{k} = {v}")).collect()
+}
+
+/// The text of report.md; draws the figures into `dir` on the way.
+pub fn build(
+    dir: &Path,
+    plan: &Plan,
+    groups: &[GroupData],
+    analyses: &[GroupAnalysis],
+    counts: &Counts,
+    reference: &Path,
+) -> anyhow::Result<String> {
+    let summary = tables::read_rows(&dir.join("summary.csv"))?;
+    let orientation = tables::read_rows(&dir.join("orientation_summary.csv"))?;
+    let mut notes = Vec::new();
+    let paper = Paper::load(reference, &mut notes);
+    let spheres: Vec<String> =
+        groups.iter().filter(|g| g.replicas.first().is_some_and(|r| r.shape == "spheres")).map(|g| g.first.group.clone()).collect();
+    let monomodal: HashMap<String, bool> =
+        groups.iter().map(|g| (g.first.group.clone(), g.first.spec.powder.is_monomodal())).collect();
+
+    let mut out = String::new();
+    let w = &mut out;
+    let _ = writeln!(w, "# Report: sweep `{}`\n", plan.name);
+    let _ = writeln!(
+        w,
+        "Realizations: {} done, {} pending, {} stale, {} failed (of {} planned, in {} groups); model `{}`. \
+         Only finished realizations enter. Remake with `sweep report {}`.\n",
+        counts.done,
+        counts.pending,
+        counts.stale,
+        counts.failed,
+        plan.realizations.len(),
+        groups.len(),
+        packing_core::MODEL_VERSION,
+        dir.display()
+    );
+    let mut differing: Vec<String> = groups.iter().filter(|g| !g.replicas.is_empty()).flat_map(non_paper).collect();
+    differing.sort();
+    differing.dedup();
+    if differing.is_empty() {
+        let _ = writeln!(w, "Every group runs with the paper's settings (SPEC), so the comparison with the paper is a reproduction test.\n");
+    } else {
+        let _ = writeln!(
+            w,
+            "**Not the paper's settings**: {}. The differences to the paper below are then no test of the model.\n",
+            differing.join(", ")
+        );
+    }
+    let _ = writeln!(
+        w,
+        "Ours: mean ± sem (standard error of the mean) over the n finished replicas of each group \
+         (no ± for n = 1). The paper's values are single realizations with about ±1 point of scatter \
+         of their own. Packing fractions and densities count touched voxels (SPEC R11), in percent.\n"
+    );
+    for n in &notes {
+        let _ = writeln!(w, "Note: {n}.\n");
+    }
+
+    let _ = writeln!(w, "## Table 3: packing fraction\n\nφ (%) per group; `summary.csv` columns `phi_touched_mean`, `phi_touched_sem`.\n");
+    let _ = writeln!(w, "{}", tables::table3(&summary, &paper, &spheres));
+    let _ = writeln!(
+        w,
+        "## Table 4: blocks and density per type\n\nBlocks and touched density (%) of each type; `summary.csv` columns \
+         `count_<class>_*`, `density_touched_<class>_*` (monomodal powders: `count_total_*`, `phi_touched_*`).\n"
+    );
+    let _ = writeln!(w, "{}", tables::table4(&summary, &paper, &monomodal, &spheres));
+    let _ = writeln!(
+        w,
+        "## Table 5: orientation differences\n\n⟨Δθ⟩ over all pairs of blocks (rad) and its variance (rad²), SPEC R14; \
+         `orientation_summary.csv`. For angles uniform on a width w: ⟨Δθ⟩ = w/3, variance w²/18 \
+         (θz on [−π/4, π/4]: 0.5236 and 0.1371).\n"
+    );
+    let _ = writeln!(w, "{}", tables::table5(&orientation, &paper, &spheres));
+    let _ = writeln!(w, "## Table 6: spherical fillers\n\nφ (%) of sphere packings (SPEC R17); `summary.csv`.\n");
+    if spheres.is_empty() {
+        let _ = writeln!(w, "This folder has no results with spherical fillers; the paper's values for reference:\n");
+    }
+    let _ = writeln!(w, "{}", tables::table6(&summary, &paper, &spheres));
+
+    let _ = writeln!(
+        w,
+        "## Kinetics exponent γ\n\nγ of φ ~ t^γ (SPEC R16), least squares in log-log over the first class's \
+         trials (from the first φ > 0 to the end of the large blocks); `kinetics_summary.csv`. Against trials \
+         the value is deterministic; against wall time it varies with the machine.\n"
+    );
+    let _ = writeln!(w, "| group | n | γ (trials) | γ (time) | R² (time) |\n| --- | --- | --- | --- | --- |");
+    for (g, a) in groups.iter().zip(analyses).filter(|(g, _)| !g.replicas.is_empty()) {
+        let [t, s] = &a.fits;
+        let _ = writeln!(
+            w,
+            "| {} | {} | {} | {} | {} |",
+            g.first.group,
+            g.replicas.len(),
+            tables::pm(t.gamma.map(|s| s.mean), t.gamma.and_then(|s| s.sem), 1.0, 3),
+            tables::pm(s.gamma.map(|s| s.mean), s.gamma.and_then(|s| s.sem), 1.0, 3),
+            tables::pm(s.r_squared.map(|s| s.mean), None, 1.0, 3),
+        );
+    }
+    let _ = writeln!(w);
+
+    let _ = writeln!(w, "## Figures\n");
+    let mut figs: Vec<Figure> = Vec::new();
+    figs.extend(figures::slices::draw(dir, groups)?);
+    figs.extend(figures::view3d::draw(dir, groups)?);
+    figs.extend(figures::fraction::draw(dir, &summary)?);
+    figs.extend(figures::kinetics::draw(dir, groups, analyses)?);
+    figs.extend(figures::functions::draw_rdf(dir, groups, analyses)?);
+    figs.extend(figures::functions::draw_correlation(dir, groups, analyses)?);
+    for f in &figs {
+        let _ = writeln!(w, "### {}\n\n![{}]({})\n\n{}\n", f.title, f.title, f.file, f.caption);
+    }
+    let _ = writeln!(
+        w,
+        "## Files\n\n`summary.csv` (φ, counts, densities, trials per group), `paper_comparison.csv`, `timing.csv` \
+         (from `sweep aggregate`); `rdf_summary.csv`, `correlation_summary.csv`, `orientation_summary.csv`, \
+         `kinetics_summary.csv` (from this report: per shell or angle, mean and sem over replicas)."
+    );
+    Ok(out)
+}

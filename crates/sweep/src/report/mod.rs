@@ -1,0 +1,48 @@
+//! `sweep report RESULTS_DIR`: the paper's tables and figures from a sweep's results folder
+//! (e.g. `results/paper-table3`), written into that folder:
+//!
+//! ```text
+//! report.md                       Tables 3–6 (ours ± sem beside the paper's) and the figures
+//! rdf_summary.csv  correlation_summary.csv  orientation_summary.csv  kinetics_summary.csv
+//! fig4_slices.png  fig5_3d.png  fig6_phi_vs_volume_ratio.png  fig7_kinetics.png
+//! fig8_rdf_<powder>.png  fig9_correlation_<powder>.png
+//! ```
+//!
+//! The pipeline: read the plan from the folder's `sweep.toml` and the finished replicas
+//! ([`data`]); write `summary.csv` if `sweep aggregate` has not ([`crate::aggregate`]); run
+//! the analyses on every replica and write their summaries ([`analysis_summary`]); draw the
+//! figures ([`figures`]); assemble `report.md` from the summaries ([`tables`], [`markdown`]).
+
+pub mod analysis_summary;
+pub mod data;
+pub mod figures;
+pub mod markdown;
+pub mod tables;
+
+use crate::cli::ReportArgs;
+use crate::error::{self, Failure};
+use crate::layout::Layout;
+use crate::output::write_atomic;
+use analysis_summary::GroupAnalysis;
+
+/// Runs `sweep report`.
+pub fn main(args: &ReportArgs) -> Result<(), Failure> {
+    let plan = data::plan_of(&args.dir).map_err(error::input)?;
+    run(&args.dir, &plan, args.reference.as_deref()).map_err(error::run)
+}
+
+fn run(dir: &std::path::Path, plan: &crate::plan::Plan, reference: Option<&std::path::Path>) -> anyhow::Result<()> {
+    let layout = Layout { root: dir.to_path_buf() };
+    let (groups, counts) = data::groups(&layout, plan)?;
+    anyhow::ensure!(counts.done > 0, "{}: no finished realization to report on (run `sweep run` first)", dir.display());
+    if !dir.join("summary.csv").is_file() {
+        crate::aggregate::main_for(&layout, plan, reference)?;
+    }
+    let analyses: Vec<GroupAnalysis> = groups.iter().map(GroupAnalysis::of).collect();
+    analysis_summary::write(dir, plan, &groups, &analyses)?;
+    let reference = reference.map(std::path::Path::to_path_buf).unwrap_or_else(crate::paper::default_reference);
+    let text = markdown::build(dir, plan, &groups, &analyses, &counts, &reference)?;
+    write_atomic(&dir.join("report.md"), |w| Ok(std::io::Write::write_all(w, text.as_bytes())?))?;
+    eprintln!("report of {} realization(s) -> {}", counts.done, dir.join("report.md").display());
+    Ok(())
+}

@@ -1,0 +1,222 @@
+//! The paper's Tables 3–6 as Markdown: ours (mean ± sem over replicas) beside the paper's
+//! value and the difference `ours − paper`, one row per group of the results folder.
+//!
+//! Every number of ours is read from the summaries written beside the report, so the report
+//! and the CSV files never disagree: Tables 3, 4 and 6 from `summary.csv`
+//! ([`crate::aggregate`]), Table 5 from `orientation_summary.csv`
+//! ([`super::analysis_summary`]). Units: φ and densities in percent of the domain volume
+//! (touched-voxel convention, the paper's), `<Δθ>` in radians, its variance in radians².
+//! Types as in `paper_comparison.csv` ([`crate::paper`]): `large` is class 0 and `small`
+//! class 1 of a bimodal powder; a monomodal powder's blocks are all one type, the one the
+//! paper lists (large for granular, small for fine), whose density is then `φ` itself.
+
+use anyhow::Context;
+use std::collections::{BTreeMap, HashMap};
+use std::fmt::Write;
+use std::path::Path;
+
+/// A CSV file as rows of column → cell.
+pub type Rows = Vec<BTreeMap<String, String>>;
+
+/// Reads a CSV file with a header into rows.
+pub fn read_rows(path: &Path) -> anyhow::Result<Rows> {
+    let mut r = csv::Reader::from_path(path).with_context(|| format!("cannot read {}", path.display()))?;
+    let header: Vec<String> = r.headers()?.iter().map(String::from).collect();
+    let mut rows = Vec::new();
+    for rec in r.records() {
+        let rec = rec.with_context(|| format!("{}: bad row", path.display()))?;
+        rows.push(header.iter().cloned().zip(rec.iter().map(String::from)).collect());
+    }
+    Ok(rows)
+}
+
+fn get(row: &BTreeMap<String, String>, key: &str) -> Option<f64> {
+    row.get(key).and_then(|s| s.parse().ok())
+}
+
+/// The paper's tables (`reference/*.csv`), keyed by their identity columns.
+#[derive(Default)]
+pub struct Paper {
+    /// Table 3: (powder, case, pressure) → φ (%).
+    pub table3: HashMap<(String, String, String), f64>,
+    /// Table 4: (powder, case, pressure, type) → (count, density %).
+    pub table4: HashMap<(String, String, String, String), (f64, Option<f64>)>,
+    /// Table 5: (powder, case, pressure, angle) → (`<Δθ>`, variance).
+    pub table5: HashMap<(String, String, String, String), (f64, f64)>,
+    /// Table 6: (powder, pressure) → φ (%).
+    pub table6: HashMap<(String, String), f64>,
+}
+
+impl Paper {
+    /// Reads the four tables from `dir`; a missing file leaves its table empty and a note.
+    pub fn load(dir: &Path, notes: &mut Vec<String>) -> Paper {
+        let mut p = Paper::default();
+        let mut read = |name: &str| match read_rows(&dir.join(name)) {
+            Ok(rows) => rows,
+            Err(e) => {
+                notes.push(format!("the paper's {name} is not available ({e:#}); give --reference DIR"));
+                Vec::new()
+            }
+        };
+        let s = |r: &BTreeMap<String, String>, k: &str| r.get(k).cloned().unwrap_or_default();
+        for r in read("paper_table3_packing_fraction.csv") {
+            if let Some(v) = get(&r, "phi_percent") {
+                p.table3.insert((s(&r, "powder"), s(&r, "case"), s(&r, "pressure")), v);
+            }
+        }
+        for r in read("paper_table4_particles.csv") {
+            if let Some(c) = get(&r, "count") {
+                p.table4.insert((s(&r, "powder"), s(&r, "case"), s(&r, "pressure"), s(&r, "type")), (c, get(&r, "density_percent")));
+            }
+        }
+        for r in read("paper_table5_angles.csv") {
+            if let (Some(m), Some(v)) = (get(&r, "mean_abs_delta"), get(&r, "variance")) {
+                p.table5.insert((s(&r, "powder"), s(&r, "case"), s(&r, "pressure"), s(&r, "angle")), (m, v));
+            }
+        }
+        for r in read("paper_table6_spheres.csv") {
+            if let Some(v) = get(&r, "phi_percent") {
+                p.table6.insert((s(&r, "powder"), s(&r, "pressure")), v);
+            }
+        }
+        p
+    }
+}
+
+/// `mean ± sem` with `digits` decimals after scaling by `scale` (no `±` for one replica).
+pub fn pm(mean: Option<f64>, sem: Option<f64>, scale: f64, digits: usize) -> String {
+    match (mean, sem) {
+        (Some(m), Some(e)) => format!("{:.digits$} ± {:.digits$}", scale * m, scale * e),
+        (Some(m), None) => format!("{:.digits$}", scale * m),
+        _ => "—".into(),
+    }
+}
+
+fn diff(ours: Option<f64>, paper: Option<f64>, scale: f64, digits: usize) -> String {
+    match (ours, paper) {
+        (Some(o), Some(p)) => format!("{:+.digits$}", scale * o - p),
+        _ => "—".into(),
+    }
+}
+
+fn paper_cell(p: Option<f64>, digits: usize) -> String {
+    p.map(|p| format!("{p:.digits$}")).unwrap_or_else(|| "—".into())
+}
+
+fn head(out: &mut String, cols: &[&str]) {
+    let _ = writeln!(out, "| {} |", cols.join(" | "));
+    let _ = writeln!(out, "|{}", cols.iter().map(|_| " --- |").collect::<String>());
+}
+
+fn key3(r: &BTreeMap<String, String>) -> (String, String, String) {
+    let s = |k: &str| r.get(k).cloned().unwrap_or_default();
+    (s("powder"), s("case"), s("pressure"))
+}
+
+fn finished(r: &BTreeMap<String, String>) -> bool {
+    get(r, "n").is_some_and(|n| n > 0.0)
+}
+
+/// Table 3: packing fraction (%) per group of block fillers.
+pub fn table3(summary: &Rows, paper: &Paper, spheres: &[String]) -> String {
+    let mut out = String::new();
+    head(&mut out, &["group", "n", "φ ours (%)", "φ paper (%)", "ours − paper (points)"]);
+    for r in summary.iter().filter(|r| finished(r) && !spheres.contains(&r["group"])) {
+        let (m, e) = (get(r, "phi_touched_mean"), get(r, "phi_touched_sem"));
+        let p = paper.table3.get(&key3(r)).copied();
+        let _ = writeln!(out, "| {} | {} | {} | {} | {} |", r["group"], r["n"], pm(m, e, 100.0, 2), paper_cell(p, 1), diff(m, p, 100.0, 2));
+    }
+    out
+}
+
+/// Table 4: blocks and touched density (%) per type and group.
+pub fn table4(summary: &Rows, paper: &Paper, monomodal: &HashMap<String, bool>, spheres: &[String]) -> String {
+    let mut out = String::new();
+    head(
+        &mut out,
+        &["group", "type", "n", "blocks ours", "blocks paper", "Δ blocks", "density ours (%)", "density paper (%)", "Δ density (points)"],
+    );
+    for r in summary.iter().filter(|r| finished(r) && !spheres.contains(&r["group"])) {
+        let (powder, case, pressure) = key3(r);
+        let key = |t: &str| (powder.clone(), case.clone(), pressure.clone(), t.to_string());
+        let (large, small) = (paper.table4.get(&key("large")).copied(), paper.table4.get(&key("small")).copied());
+        // (type, count column, density column, paper value)
+        let mut rows: Vec<(&str, &str, &str, Option<(f64, Option<f64>)>)> = Vec::new();
+        if monomodal.get(&r["group"]).copied().unwrap_or(false) {
+            let kind = if large.is_some_and(|l| l.0 == 0.0) || powder == "fine" { "small" } else { "large" };
+            rows.push((kind, "count_total", "phi_touched", if kind == "small" { small } else { large }));
+        } else {
+            rows.push(("large", "count_0", "density_touched_0", large));
+            if r.contains_key("count_1_mean") && !r["count_1_mean"].is_empty() {
+                rows.push(("small", "count_1", "density_touched_1", small));
+            }
+        }
+        for (kind, count, density, p) in rows {
+            let (cm, ce) = (get(r, &format!("{count}_mean")), get(r, &format!("{count}_sem")));
+            let (dm, de) = (get(r, &format!("{density}_mean")), get(r, &format!("{density}_sem")));
+            let (pc, pd) = (p.map(|p| p.0), p.and_then(|p| p.1));
+            let _ = writeln!(
+                out,
+                "| {} | {kind} | {} | {} | {} | {} | {} | {} | {} |",
+                r["group"],
+                r["n"],
+                pm(cm, ce, 1.0, 1),
+                paper_cell(pc, 0),
+                diff(cm, pc, 1.0, 1),
+                pm(dm, de, 100.0, 2),
+                paper_cell(pd, 1),
+                diff(dm, pd, 100.0, 2)
+            );
+        }
+    }
+    out
+}
+
+/// Table 5: `<Δθ>` (rad) and its variance (rad²) per angle and group.
+pub fn table5(orientation: &Rows, paper: &Paper, spheres: &[String]) -> String {
+    let mut out = String::new();
+    head(&mut out, &["group", "angle", "n", "⟨Δθ⟩ ours (rad)", "⟨Δθ⟩ paper", "Δ", "variance ours (rad²)", "variance paper", "Δ"]);
+    for r in orientation.iter().filter(|r| finished(r) && r["angle"] != "u" && !spheres.contains(&r["group"])) {
+        let (powder, case, pressure) = key3(r);
+        let p = paper.table5.get(&(powder, case, pressure, r["angle"].clone())).copied();
+        let (mm, me) = (get(r, "mean_abs_delta_mean"), get(r, "mean_abs_delta_sem"));
+        let (vm, ve) = (get(r, "variance_mean"), get(r, "variance_sem"));
+        let _ = writeln!(
+            out,
+            "| {} | θ{} | {} | {} | {} | {} | {} | {} | {} |",
+            r["group"],
+            r["angle"],
+            r["n"],
+            pm(mm, me, 1.0, 4),
+            paper_cell(p.map(|p| p.0), 4),
+            diff(mm, p.map(|p| p.0), 1.0, 4),
+            pm(vm, ve, 1.0, 4),
+            paper_cell(p.map(|p| p.1), 4),
+            diff(vm, p.map(|p| p.1), 1.0, 4)
+        );
+    }
+    out
+}
+
+/// Table 6: packing fraction (%) of spherical fillers; the paper's values alone when the
+/// folder has no sphere results.
+pub fn table6(summary: &Rows, paper: &Paper, spheres: &[String]) -> String {
+    let mut out = String::new();
+    head(&mut out, &["group", "n", "φ ours (%)", "φ paper (%)", "ours − paper (points)"]);
+    let mut any = false;
+    for r in summary.iter().filter(|r| finished(r) && spheres.contains(&r["group"])) {
+        any = true;
+        let (powder, _, pressure) = key3(r);
+        let (m, e) = (get(r, "phi_touched_mean"), get(r, "phi_touched_sem"));
+        let p = paper.table6.get(&(powder, pressure)).copied();
+        let _ = writeln!(out, "| {} | {} | {} | {} | {} |", r["group"], r["n"], pm(m, e, 100.0, 2), paper_cell(p, 1), diff(m, p, 100.0, 2));
+    }
+    if !any {
+        let mut keys: Vec<_> = paper.table6.iter().collect();
+        keys.sort_by(|a, b| (&a.0 .1, &a.0 .0).cmp(&(&b.0 .1, &b.0 .0)));
+        for ((powder, pressure), v) in keys {
+            let _ = writeln!(out, "| {powder}-{pressure} (paper only) | 0 | — | {v:.1} | — |");
+        }
+    }
+    out
+}

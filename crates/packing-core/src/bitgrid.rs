@@ -11,13 +11,12 @@ pub struct UnionScratch {
     xs: Vec<(isize, isize)>,
 }
 
-/// A periodic `n³` bitmap with a running count of set bits.
+/// A periodic `n³` bitmap.
 #[derive(Debug, Clone)]
 pub struct BitGrid {
     n: usize,
     words_per_row: usize,
     bits: Vec<u64>,
-    count: u64,
 }
 
 impl BitGrid {
@@ -25,7 +24,7 @@ impl BitGrid {
     pub fn new(n: usize) -> Self {
         let n = n.max(1);
         let words_per_row = n.div_ceil(64);
-        Self { n, words_per_row, bits: vec![0; words_per_row * n * n], count: 0 }
+        Self { n, words_per_row, bits: vec![0; words_per_row * n * n] }
     }
 
     /// Cells per side.
@@ -33,9 +32,9 @@ impl BitGrid {
         self.n
     }
 
-    /// Bits set.
+    /// Bits set, counted over the whole bitmap (`n³ / 64` words: call it rarely).
     pub fn count(&self) -> u64 {
-        self.count
+        self.bits.iter().map(|w| u64::from(w.count_ones())).sum()
     }
 
     /// Total cells `n³`.
@@ -113,9 +112,7 @@ impl BitGrid {
 
     #[inline(always)]
     fn or_word(&mut self, i: usize, mask: u64) {
-        let word = &mut self.bits[i];
-        self.count += u64::from((mask & !*word).count_ones());
-        *word |= mask;
+        self.bits[i] |= mask;
     }
 
     /// Sets every cell of the union of periodic boxes `lo..=hi` (unwrapped indices; boxes
@@ -166,8 +163,10 @@ impl BitGrid {
                 let start = (z * ly + y0) * wl;
                 // Word w of rows y0 .. y0 + ny: every wl-th word from start + w.
                 let mut column = |w: usize, mask: u64| {
-                    for word in local[start + w..].iter_mut().step_by(wl).take(ny) {
-                        *word |= mask;
+                    let mut i = start + w;
+                    for _ in 0..ny {
+                        local[i] |= mask;
+                        i += wl;
                     }
                 };
                 if wa == wb {
@@ -181,21 +180,35 @@ impl BitGrid {
                 }
             }
         }
-        let n = self.n as isize;
+        let n = self.n;
         let wpr = self.words_per_row;
         let w0 = (xbase / 64).rem_euclid(wpr as isize) as usize;
-        for z in 0..lz {
-            let gz = (lo[2] + z as isize).rem_euclid(n) as usize;
-            for y in 0..ly {
-                let gy = (lo[1] + y as isize).rem_euclid(n) as usize;
-                let base = (gz * self.n + gy) * wpr;
-                let row = (z * ly + y) * wl;
-                for w in 0..wl {
-                    let m = scratch.local[row + w];
+        let y_first = lo[1].rem_euclid(n as isize) as usize;
+        let mut gz = lo[2].rem_euclid(n as isize) as usize;
+        let mut rows = scratch.local.chunks_exact(wl);
+        for _ in 0..lz {
+            let mut gy = y_first;
+            for _ in 0..ly {
+                let base = (gz * n + gy) * wpr;
+                let row = rows.next().unwrap_or(&[]);
+                let mut w = w0;
+                for &m in row {
                     if m != 0 {
-                        self.or_word(base + (w0 + w) % wpr, m);
+                        self.or_word(base + w, m);
+                    }
+                    w += 1;
+                    if w == wpr {
+                        w = 0;
                     }
                 }
+                gy += 1;
+                if gy == n {
+                    gy = 0;
+                }
+            }
+            gz += 1;
+            if gz == n {
+                gz = 0;
             }
         }
         true

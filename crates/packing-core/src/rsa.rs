@@ -156,6 +156,10 @@ pub(crate) struct Simulation<'a> {
     sizes: Vec<SizeTable>,
     /// Open sieve cells, once few are left (fast engine).
     open: Option<OpenList>,
+    /// First-sphere checks and rejections since the open fraction was last judged.
+    window: (u64, u64),
+    /// Whether the open list went stale and is to be rebuilt at the next trial.
+    rebuild_open: bool,
     volume: f64,
     pub(crate) trial_centres: Vec<[f64; 3]>,
 }
@@ -166,6 +170,9 @@ const PROGRESS_EVERY: u64 = 1 << 16;
 /// Below this fraction of open sieve cells the fast engine keeps a list of them and skips
 /// the doomed trials in between (the list then holds at most `M³ / 32` entries).
 const OPEN_LIST_BELOW: f64 = 1.0 / 32.0;
+
+/// First-sphere checks over which the open fraction is judged.
+const OPEN_WINDOW: u64 = 8192;
 
 /// Sieve cells that were open when the list was built (a superset of the open ones, as
 /// marks are never removed), and how many picks found a cell closed since.
@@ -277,6 +284,8 @@ impl<'a> Simulation<'a> {
                 .map(|c| SizeTable::new(c, p.radius, p.sigma2, p.small_draw))
                 .collect(),
             open: None,
+            window: (0, 0),
+            rebuild_open: false,
             volume: 0.0,
             trial_centres: Vec::new(),
         }
@@ -343,7 +352,9 @@ impl<'a> Simulation<'a> {
             let word = self.rng.next_u64();
             let mask = (m - 1) as u64;
             let cell = [0, 1, 2].map(|a| ((word >> (a as u32 * bits)) & mask) as usize);
+            self.window.0 += 1;
             if sieve.grid().get(cell[0], cell[1], cell[2]) {
+                self.window.1 += 1;
                 self.stats.sieve_rejections += 1;
                 return None;
             }
@@ -355,7 +366,9 @@ impl<'a> Simulation<'a> {
             return Some(p);
         }
         let origin = self.draw_position();
+        self.window.0 += 1;
         if self.sieve.as_ref().is_some_and(|s| s.contains(origin)) {
+            self.window.1 += 1;
             self.stats.sieve_rejections += 1;
             return None;
         }
@@ -427,12 +440,29 @@ impl<'a> Simulation<'a> {
         }
         let Some(sieve) = &self.sieve else { return false };
         if self.open.is_none() {
-            let open_fraction = 1.0 - sieve.marked_fraction();
-            if open_fraction >= OPEN_LIST_BELOW || sieve.grid().cells() > u64::from(u32::MAX) {
+            // Judge the open fraction by the first-sphere rejections seen lately (counting
+            // the bitmap's bits would cost more than the trials it could save), or rebuild
+            // at once a list that went stale.
+            let seen = self.window.0;
+            if !self.rebuild_open {
+                if seen < OPEN_WINDOW {
+                    return false;
+                }
+                let open_rate = 1.0 - self.window.1 as f64 / seen as f64;
+                self.window = (0, 0);
+                if open_rate >= OPEN_LIST_BELOW {
+                    return false;
+                }
+            }
+            self.rebuild_open = false;
+            if sieve.grid().cells() > u64::from(u32::MAX) {
                 return false;
             }
             let mut cells = Vec::new();
             sieve.grid().clear_cells(&mut cells);
+            if cells.len() as f64 > 2.0 * OPEN_LIST_BELOW * sieve.grid().cells() as f64 {
+                return false; // the estimate was off: not worth keeping
+            }
             self.open = Some(OpenList { cells, stale: 0 });
         }
         true
@@ -474,7 +504,8 @@ impl<'a> Simulation<'a> {
             self.stats.sieve_rejections += 1;
             open.stale += 1;
             if open.stale * 2 > open.cells.len() {
-                self.open = None; // rebuilt at the next trial
+                self.open = None;
+                self.rebuild_open = true; // at the next trial
             }
             return None;
         }

@@ -54,7 +54,7 @@ impl VoxelGrid {
         Self { grid: BitGrid::new(n), inv_h: n as f64 / side, scratch: UnionScratch::default() }
     }
 
-    /// Voxels set so far.
+    /// Voxels set so far (counted over the whole grid).
     pub fn count(&self) -> u64 {
         self.grid.count()
     }

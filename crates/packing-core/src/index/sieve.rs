@@ -58,7 +58,8 @@ impl Sieve {
         self.grid.bytes()
     }
 
-    /// Fraction of cells marked (the probability that a uniform point is rejected).
+    /// Fraction of cells marked (the probability that a uniform point is rejected), counted
+    /// over the whole bitmap.
     pub fn marked_fraction(&self) -> f64 {
         self.grid.count() as f64 / self.grid.cells() as f64
     }

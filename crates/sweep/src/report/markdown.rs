@@ -91,9 +91,23 @@ pub fn build(
         w,
         "## Table 5: orientation differences\n\n⟨Δθ⟩ over all pairs of blocks (rad) and its variance (rad²), SPEC R14; \
          `orientation_summary.csv`. For angles uniform on a width w: ⟨Δθ⟩ = w/3, variance w²/18 \
-         (θz on [−π/4, π/4]: 0.5236 and 0.1371).\n"
+         (θz on [−π/4, π/4]: 0.5236 and 0.1371). Angles whose range is zero in a case are left out \
+         (0 by construction, and 0 in the paper).\n"
     );
-    let _ = writeln!(w, "{}", tables::table5(&orientation, &paper, &spheres));
+    let zero_range: HashMap<String, Vec<&str>> = groups
+        .iter()
+        .map(|g| {
+            let a = g.first.spec.case.ranges;
+            let zero = [("z", a.theta_z), ("x", a.theta_x), ("y", a.theta_y)].into_iter().filter(|x| x.1 == 0.0).map(|x| x.0);
+            (g.first.group.clone(), zero.collect())
+        })
+        .collect();
+    let table5 = tables::table5(&orientation, &paper, &zero_range, &spheres);
+    if table5.lines().count() <= 2 {
+        let _ = writeln!(w, "Every group here has aligned angles only (⟨Δθ⟩ = 0, as in the paper).\n");
+    } else {
+        let _ = writeln!(w, "{table5}");
+    }
     let _ = writeln!(w, "## Table 6: spherical fillers\n\nφ (%) of sphere packings (SPEC R17); `summary.csv`.\n");
     if spheres.is_empty() {
         let _ = writeln!(w, "This folder has no results with spherical fillers; the paper's values for reference:\n");

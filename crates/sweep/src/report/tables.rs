@@ -45,6 +45,8 @@ pub struct Paper {
     pub table5: HashMap<(String, String, String, String), (f64, f64)>,
     /// Table 6: (powder, pressure) → φ (%).
     pub table6: HashMap<(String, String), f64>,
+    /// Table 6's keys in file order.
+    pub table6_order: Vec<(String, String)>,
 }
 
 impl Paper {
@@ -77,6 +79,7 @@ impl Paper {
         for r in read("paper_table6_spheres.csv") {
             if let Some(v) = get(&r, "phi_percent") {
                 p.table6.insert((s(&r, "powder"), s(&r, "pressure")), v);
+                p.table6_order.push((s(&r, "powder"), s(&r, "pressure")));
             }
         }
         p
@@ -172,13 +175,19 @@ pub fn table4(summary: &Rows, paper: &Paper, monomodal: &HashMap<String, bool>, 
     out
 }
 
-/// Table 5: `<Δθ>` (rad) and its variance (rad²) per angle and group.
-pub fn table5(orientation: &Rows, paper: &Paper, spheres: &[String]) -> String {
+/// Table 5: `<Δθ>` (rad) and its variance (rad²) per angle and group. An angle whose range
+/// is zero in the group's case (`zero_range`: group → angles) is left out when the paper's
+/// value is zero too: both are 0 by construction.
+pub fn table5(orientation: &Rows, paper: &Paper, zero_range: &HashMap<String, Vec<&str>>, spheres: &[String]) -> String {
     let mut out = String::new();
     head(&mut out, &["group", "angle", "n", "⟨Δθ⟩ ours (rad)", "⟨Δθ⟩ paper", "Δ", "variance ours (rad²)", "variance paper", "Δ"]);
     for r in orientation.iter().filter(|r| finished(r) && r["angle"] != "u" && !spheres.contains(&r["group"])) {
         let (powder, case, pressure) = key3(r);
         let p = paper.table5.get(&(powder, case, pressure, r["angle"].clone())).copied();
+        let trivial = zero_range.get(&r["group"]).is_some_and(|z| z.contains(&r["angle"].as_str()));
+        if trivial && p.is_none_or(|p| p == (0.0, 0.0)) {
+            continue;
+        }
         let (mm, me) = (get(r, "mean_abs_delta_mean"), get(r, "mean_abs_delta_sem"));
         let (vm, ve) = (get(r, "variance_mean"), get(r, "variance_sem"));
         let _ = writeln!(
@@ -212,9 +221,8 @@ pub fn table6(summary: &Rows, paper: &Paper, spheres: &[String]) -> String {
         let _ = writeln!(out, "| {} | {} | {} | {} | {} |", r["group"], r["n"], pm(m, e, 100.0, 2), paper_cell(p, 1), diff(m, p, 100.0, 2));
     }
     if !any {
-        let mut keys: Vec<_> = paper.table6.iter().collect();
-        keys.sort_by(|a, b| (&a.0 .1, &a.0 .0).cmp(&(&b.0 .1, &b.0 .0)));
-        for ((powder, pressure), v) in keys {
+        for (powder, pressure) in &paper.table6_order {
+            let v = paper.table6[&(powder.clone(), pressure.clone())];
             let _ = writeln!(out, "| {powder}-{pressure} (paper only) | 0 | — | {v:.1} | — |");
         }
     }

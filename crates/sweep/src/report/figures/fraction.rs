@@ -2,7 +2,7 @@
 //! table: bimodal1 33.3, bimodal2 8, bimodal3 3.1, granular 1; `fine` and custom powders
 //! have no ratio and are left out), one series per case, mean ± sem over replicas (bars),
 //! with pressure ("press") when the folder has it, else without. Inset: Δφ = φ_press −
-//! φ_std per case, its bar `√(sem_press² + sem_std²)`. Values from `summary.csv`.
+//! φ_std per case (a side panel, so that it never hides a point), its bar `√(sem_press² + sem_std²)`. Values from `summary.csv`.
 
 use super::style::{self, case_colour, volume_ratio, FONT};
 use super::{named, DrawResult, Figure};
@@ -71,9 +71,18 @@ pub fn draw(root: &Path, summary: &Rows) -> anyhow::Result<Option<Figure>> {
     if inset.is_empty() {
         caption.push_str(" No inset: the folder lacks std/press pairs.");
     } else {
-        caption.push_str(" Inset: Δφ = φ_press − φ_std (points) per case.");
+        caption.push_str(" Right (the paper's inset): Δφ = φ_press − φ_std (points) per case, bars combining both sems.");
     }
     Ok(Some(Figure { file: file.into(), title: "Fig. 6: packing fraction against volume ratio".into(), caption }))
+}
+
+/// The tick label of a built-in powder's volume ratio.
+fn ratio_label(x: f64) -> String {
+    let name = ["bimodal1", "bimodal2", "bimodal3", "granular"].into_iter().find(|p| volume_ratio(p) == Some(x));
+    match name {
+        Some(p) => format!("{x} ({p})"),
+        None => format!("{x}"),
+    }
 }
 
 fn sorted(v: &[Point]) -> Vec<Point> {
@@ -106,14 +115,14 @@ where
         .margin(if big { 20 } else { 8 })
         .x_label_area_size(if big { 50 } else { 38 })
         .y_label_area_size(if big { 70 } else { 56 })
-        .build_cartesian_2d((0.7f64..50.0).log_scale(), y0..y1)?;
+        .build_cartesian_2d((0.7f64..50.0).log_scale().with_key_points(vec![1.0, 3.1, 8.0, 33.3]), y0..y1)?;
     chart
         .configure_mesh()
         .x_desc("volume ratio (large : small)")
         .y_desc(y_desc)
         .label_style((FONT, tick))
         .axis_desc_style((FONT, label))
-        .x_label_formatter(&|x| format!("{x}"))
+        .x_label_formatter(&|x| if big { ratio_label(*x) } else { format!("{x}") })
         .y_label_formatter(&|y| format!("{y:.1}"))
         .light_line_style(WHITE.mix(0.0))
         .draw()?;
@@ -160,20 +169,18 @@ fn plot(
     pressure: &str,
 ) -> DrawResult<()> {
     style::init();
-    let root = BitMapBackend::new(path, (1000, 760)).into_drawing_area();
+    let width = if inset.is_empty() { 1000 } else { 1500 };
+    let root = BitMapBackend::new(path, (width, 760)).into_drawing_area();
     root.fill(&WHITE)?;
     let title = format!("Packing fraction against volume ratio ({pressure})");
-    let main = root.titled(&title, (FONT, style::TITLE))?;
+    let body = root.titled(&title, (FONT, style::TITLE))?;
+    // The paper's inset as a side panel, so that it never hides a point.
+    let (main, side) = body.split_horizontally(1000);
     panel(&main, series, cases, "packing fraction φ (%)", true, true)?;
     if !inset.is_empty() {
-        // Lower right: large ratios have the high fractions, so this corner stays clear.
-        let (w, h) = main.dim_in_pixel();
-        let (iw, ih) = (w * 40 / 100, h * 38 / 100);
-        let area = main.shrink((w - iw - 40, h - ih - 80), (iw, ih));
-        area.fill(&WHITE)?;
-        let frame = area.margin(1, 1, 1, 1);
-        frame.draw(&Rectangle::new([(0, 0), (iw as i32 - 3, ih as i32 - 3)], BLACK.mix(0.4)))?;
-        panel(&frame, inset, cases, "Δφ = φ_press − φ_std (points)", false, false)?;
+        let side = side.margin(60, 120, 10, 10);
+        side.draw(&Text::new("Δφ = φ_press − φ_std", (70, 0), (FONT, style::CAPTION).into_font()))?;
+        panel(&side.margin(30, 0, 0, 0), inset, cases, "Δφ (points)", false, false)?;
     }
     root.present()?;
     Ok(())

@@ -46,7 +46,7 @@ where
         .caption(caption, (FONT, style::CAPTION))
         .margin(12)
         .x_label_area_size(45)
-        .y_label_area_size(62)
+        .y_label_area_size(if top < 0.05 { 78 } else { 62 })
         .build_cartesian_2d(0.0..r_max, 0.0..top)?;
     chart
         .configure_mesh()
@@ -56,7 +56,7 @@ where
         .axis_desc_style((FONT, style::LABEL - 2))
         .x_labels(6)
         .y_labels(6)
-        .y_label_formatter(&|y| if top < 0.05 { format!("{y:.1e}") } else { format!("{y:.2}") })
+        .y_label_formatter(&|y| if *y == 0.0 { "0".into() } else if top < 0.05 { format!("{y:.0e}") } else { format!("{y:.2}") })
         .light_line_style(BLACK.mix(0.05))
         .draw()?;
     if ideal_gas {
@@ -82,13 +82,20 @@ where
             .label(&l.label)
             .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 22, y)], colour.stroke_width(3)));
         if let Some(m) = l.mean {
-            chart.draw_series(DashedLineSeries::new([(0.0, m), (r_max, m)], 10, 6, colour.stroke_width(2)))?;
+            chart
+                .draw_series(DashedLineSeries::new([(0.0, m), (r_max, m)], 10, 6, colour.stroke_width(2)))?
+                .label(format!("{}: mean over shells", l.label))
+                .legend(move |(x, y)| {
+                    EmptyElement::at((x, y))
+                        + PathElement::new(vec![(0, 0), (9, 0)], colour.stroke_width(2))
+                        + PathElement::new(vec![(14, 0), (22, 0)], colour.stroke_width(2))
+                });
         }
     }
     if legend {
         chart
             .configure_series_labels()
-            .position(SeriesLabelPosition::UpperRight)
+            .position(if ideal_gas { SeriesLabelPosition::UpperRight } else { SeriesLabelPosition::LowerRight })
             .background_style(WHITE.mix(0.9))
             .border_style(BLACK.mix(0.5))
             .label_font((FONT, style::LEGEND))

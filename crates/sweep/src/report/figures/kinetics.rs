@@ -107,9 +107,17 @@ fn plot(path: &Path, curves: &[Curve], case: &str) -> DrawResult<()> {
                 + PathElement::new(vec![(8 + gap, 0), (22, 0)], colour.stroke_width(2))
         });
         chart.draw_series(c.points.iter().map(|&p| Circle::new(p, 3, c.colour.filled())))?;
+    }
+    let mut fit_label = false;
+    for c in curves {
         if let Some((a, gamma, lo, hi)) = c.fit {
             let pts: Vec<(f64, f64)> = (0..=20).map(|k| lo * (hi / lo).powf(k as f64 / 20.0)).map(|t| (t, a * t.powf(gamma))).collect();
-            chart.draw_series(LineSeries::new(pts, BLACK.mix(0.8).stroke_width(1)))?;
+            let s = chart.draw_series(LineSeries::new(pts, BLACK.mix(0.8).stroke_width(1)))?;
+            if !fit_label {
+                fit_label = true;
+                s.label("power-law fits φ = c t^γ (first class)")
+                    .legend(|(x, y)| PathElement::new(vec![(x, y), (x + 22, y)], BLACK.mix(0.8).stroke_width(1)));
+            }
         }
     }
     chart

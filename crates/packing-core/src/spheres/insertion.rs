@@ -75,88 +75,88 @@ pub fn run_spheres(spec: &SphereSpec, seed: u64, observer: &mut dyn Observer) ->
 }
 
 impl SphereSim<'_> {
-/// The insertion loop (R8).
-pub(super) fn run(mut self, observer: &mut dyn Observer) -> Result<SpherePacking, RunError> {
-    let spec = self.spec;
-    let seed = self.seed;
-    let sim = &mut self;
-    let start = Instant::now();
-    let mut kinetics = Kinetics::new();
-    let fail_limit = spec.resolved_fail_limit();
-    let per_block = spec.params.redraw == RedrawRule::PerBlock;
-    let pressure = spec.params.pressure.is_some();
-    let classes = spec.powder.classes.len();
-    let mut next_report = PROGRESS_EVERY;
-    for class in 0..classes {
-        sim.start_class(class);
-        let (mut fails, mut placed) = (0u64, 0usize);
-        let class_start = sim.stats.trials;
-        let mut pending: Option<f64> = None;
-        while fails < fail_limit {
-            let trial = if sim.can_skip() {
-                let skipped = sim.skip_doomed(fail_limit - fails);
-                fails += skipped;
-                sim.stats.trials += skipped;
-                sim.stats.sieve_rejections += skipped;
-                if fails >= fail_limit {
-                    kinetics.record_until(sim.stats.trials, sim.spheres.len(), sim.phi(), start);
-                    break;
-                }
-                sim.stats.trials += 1;
-                sim.open_trial()
-            } else {
-                sim.stats.trials += 1;
-                let d = match pending {
-                    Some(d) => d,
-                    None => sim.tables[class].draw(&mut sim.rng),
-                };
-                Some((sim.draw_position(), d))
-            };
-            let placed_now = match trial {
-                Some((p, d)) if sim.check(p, d, u32::MAX) == Verdict::Free => {
-                    sim.place(Sphere { class: class as u32, diameter: d, centre: p });
-                    true
-                }
-                Some((_, d)) => {
-                    if per_block {
-                        pending = Some(d);
+    /// The insertion loop (R8).
+    pub(super) fn run(mut self, observer: &mut dyn Observer) -> Result<SpherePacking, RunError> {
+        let spec = self.spec;
+        let seed = self.seed;
+        let sim = &mut self;
+        let start = Instant::now();
+        let mut kinetics = Kinetics::new();
+        let fail_limit = spec.resolved_fail_limit();
+        let per_block = spec.params.redraw == RedrawRule::PerBlock;
+        let pressure = spec.params.pressure.is_some();
+        let classes = spec.powder.classes.len();
+        let mut next_report = PROGRESS_EVERY;
+        for class in 0..classes {
+            sim.start_class(class);
+            let (mut fails, mut placed) = (0u64, 0usize);
+            let class_start = sim.stats.trials;
+            let mut pending: Option<f64> = None;
+            while fails < fail_limit {
+                let trial = if sim.can_skip() {
+                    let skipped = sim.skip_doomed(fail_limit - fails);
+                    fails += skipped;
+                    sim.stats.trials += skipped;
+                    sim.stats.sieve_rejections += skipped;
+                    if fails >= fail_limit {
+                        kinetics.record_until(sim.stats.trials, sim.spheres.len(), sim.phi(), start);
+                        break;
                     }
-                    false
+                    sim.stats.trials += 1;
+                    sim.open_trial()
+                } else {
+                    sim.stats.trials += 1;
+                    let d = match pending {
+                        Some(d) => d,
+                        None => sim.tables[class].draw(&mut sim.rng),
+                    };
+                    Some((sim.draw_position(), d))
+                };
+                let placed_now = match trial {
+                    Some((p, d)) if sim.check(p, d, u32::MAX) == Verdict::Free => {
+                        sim.place(Sphere { class: class as u32, diameter: d, centre: p });
+                        true
+                    }
+                    Some((_, d)) => {
+                        if per_block {
+                            pending = Some(d);
+                        }
+                        false
+                    }
+                    None => false,
+                };
+                if placed_now {
+                    pending = None;
+                    fails = 0;
+                    placed += 1;
+                } else {
+                    fails += 1;
+                    if pressure && !sim.active.is_empty() {
+                        sim.sweep();
+                    }
                 }
-                None => false,
-            };
-            if placed_now {
-                pending = None;
-                fails = 0;
-                placed += 1;
-            } else {
-                fails += 1;
-                if pressure && !sim.active.is_empty() {
-                    sim.sweep();
+                kinetics.record_until(sim.stats.trials, sim.spheres.len(), sim.phi(), start);
+                if sim.stats.trials >= next_report {
+                    next_report = sim.stats.trials + PROGRESS_EVERY;
+                    if observer.progress(&sim.progress(class, placed, fails, fail_limit, false)).is_break() {
+                        return Err(RunError::Cancelled);
+                    }
                 }
             }
-            kinetics.record_until(sim.stats.trials, sim.spheres.len(), sim.phi(), start);
-            if sim.stats.trials >= next_report {
-                next_report = sim.stats.trials + PROGRESS_EVERY;
-                if observer.progress(&sim.progress(class, placed, fails, fail_limit, false)).is_break() {
-                    return Err(RunError::Cancelled);
-                }
+            sim.stats.trials_per_class.push(sim.stats.trials - class_start);
+            kinetics.push(KineticsPoint {
+                trials: sim.stats.trials,
+                blocks: sim.spheres.len(),
+                phi_nominal: sim.phi(),
+                time_s: start.elapsed().as_secs_f64(),
+            });
+            if observer.progress(&sim.progress(class, placed, fails, fail_limit, true)).is_break() {
+                return Err(RunError::Cancelled);
             }
         }
-        sim.stats.trials_per_class.push(sim.stats.trials - class_start);
-        kinetics.push(KineticsPoint {
-            trials: sim.stats.trials,
-            blocks: sim.spheres.len(),
-            phi_nominal: sim.phi(),
-            time_s: start.elapsed().as_secs_f64(),
-        });
-        if observer.progress(&sim.progress(class, placed, fails, fail_limit, true)).is_break() {
-            return Err(RunError::Cancelled);
-        }
+        sim.stats.elapsed_s = start.elapsed().as_secs_f64();
+        Ok(SpherePacking { spec: spec.clone(), seed, spheres: self.spheres, stats: self.stats, kinetics })
     }
-    sim.stats.elapsed_s = start.elapsed().as_secs_f64();
-    Ok(SpherePacking { spec: spec.clone(), seed, spheres: self.spheres, stats: self.stats, kinetics })
-}
 }
 
 impl<'a> SphereSim<'a> {
@@ -165,7 +165,8 @@ impl<'a> SphereSim<'a> {
         let domain = PeriodicBox::new(p.domain);
         let d_min = p.d_min();
         let tables = spec.diameter_tables();
-        let grids = tables.iter().map(|t| SphereGrid::new(domain, d_min, t.upper_quantile(GRID_KEY_TAIL) + d_min)).collect();
+        let grids =
+            tables.iter().map(|t| SphereGrid::new(domain, d_min, t.upper_quantile(GRID_KEY_TAIL) + d_min)).collect();
         // Cells of about d_min / 2 (the voxels by default), at most 512 per side.
         let m = ((2.0 * p.domain / d_min).ceil() as usize).clamp(16, 512);
         let prefilter = (p.engine == EngineKind::Fast).then(|| Prefilter::new(domain, d_min, m, &[]));

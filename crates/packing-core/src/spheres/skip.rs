@@ -7,7 +7,7 @@
 //! open ones, as marks are never removed), the trial surely fails when its centre is not in
 //! a listed cell: probability `q = Σ_t P_t (1 - |L_t| / M³)`. While no trial succeeds the
 //! state does not change (no sweep runs: no sphere is active), so the number of such trials
-//! before the next other one is geometric, `P(k) = (1 - q)^k q`. That trial is drawn from the
+//! before the next other one is geometric, `P(k) = q^k (1 - q)`. That trial is drawn from the
 //! conditional distribution: tier `t` with weight `P_t |L_t| / M³` (a diameter below every
 //! tier with weight `P_none`, centred anywhere), a listed cell uniformly, a centre uniform in
 //! it and a diameter from the tier's conditional distribution; then checked in full. A
@@ -109,12 +109,12 @@ impl SphereSim<'_> {
         if pass <= 0.0 {
             return cap;
         }
-        let q = 1.0 - pass;
-        if q <= 0.0 {
+        if pass >= 1.0 {
             return 0;
         }
+        // The number of doomed trials before one that is not: P(k) = q^k (1 - q).
         let u = 1.0 - random::unit(&mut self.rng); // in (0, 1]
-        let k = (libm::log(u) / libm::log1p(-q)).floor();
+        let k = (libm::log(u) / libm::log1p(-pass)).floor();
         if k >= cap as f64 {
             cap
         } else {

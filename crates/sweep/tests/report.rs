@@ -1,0 +1,167 @@
+//! `sweep report` on the smoke sweep's results, with the real binary: the report and its
+//! figures are written, the figures are real PNGs, and every number of ours in report.md's
+//! tables is the number of the summary it came from (`summary.csv` for Tables 3 and 4,
+//! `orientation_summary.csv` for Table 5), at the printed precision.
+
+mod common;
+
+use common::{sweep, sweeps_dir};
+use std::collections::BTreeMap;
+use std::path::Path;
+
+type Row = BTreeMap<String, String>;
+
+fn csv_rows(path: &Path) -> Vec<Row> {
+    let mut r = csv::Reader::from_path(path).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
+    let header: Vec<String> = r.headers().unwrap().iter().map(String::from).collect();
+    r.records().map(|rec| header.iter().cloned().zip(rec.unwrap().iter().map(String::from)).collect()).collect()
+}
+
+/// The body rows of the Markdown table under the heading that starts with `heading`.
+fn md_table(md: &str, heading: &str) -> Vec<Vec<String>> {
+    let start = md.find(heading).unwrap_or_else(|| panic!("no section {heading}"));
+    let lines: Vec<&str> = md[start..].lines().skip(1).skip_while(|l| !l.starts_with('|')).take_while(|l| l.starts_with('|')).collect();
+    assert!(lines.len() >= 2, "{heading}: no table");
+    lines[2..].iter().map(|l| l.trim_matches('|').split('|').map(|c| c.trim().to_string()).collect()).collect()
+}
+
+/// `"12.34 ± 0.56"` → (12.34, Some(0.56)); `"12.34"` → (12.34, None).
+fn pm(cell: &str) -> (f64, Option<f64>) {
+    let mut it = cell.split('±').map(|s| s.trim().parse::<f64>().unwrap_or_else(|_| panic!("not a number: {cell}")));
+    (it.next().unwrap(), it.next())
+}
+
+fn num(row: &Row, key: &str) -> f64 {
+    row.get(key).unwrap_or_else(|| panic!("no column {key}")).parse().unwrap_or_else(|_| panic!("{key}: not a number"))
+}
+
+/// `printed` is `value` rounded to `digits` decimals.
+fn same(printed: f64, value: f64, digits: i32, what: &str) {
+    let tol = 0.5 * 10f64.powi(-digits) + 1e-9 * value.abs().max(1.0);
+    assert!((printed - value).abs() <= tol, "{what}: report has {printed}, summary has {value}");
+}
+
+fn check_pm(cell: &str, row: &Row, col: &str, scale: f64, digits: i32, what: &str) {
+    let (m, e) = pm(cell);
+    same(m, scale * num(row, &format!("{col}_mean")), digits, what);
+    let sem = row[&format!("{col}_sem")].parse::<f64>().ok();
+    match (e, sem) {
+        (Some(e), Some(s)) => same(e, scale * s, digits, what),
+        (None, None) => {}
+        other => panic!("{what}: sem printed/present mismatch {other:?}"),
+    }
+}
+
+fn png_size(path: &Path) -> (u32, u32) {
+    let bytes = std::fs::read(path).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
+    assert!(bytes.len() > 20_000, "{}: only {} bytes", path.display(), bytes.len());
+    assert_eq!(&bytes[..8], b"\x89PNG\r\n\x1a\n", "{}: not a PNG", path.display());
+    assert_eq!(&bytes[12..16], b"IHDR", "{}: no IHDR", path.display());
+    let be = |i: usize| u32::from_be_bytes(bytes[i..i + 4].try_into().unwrap());
+    (be(16), be(20))
+}
+
+#[test]
+fn report_of_the_smoke_sweep_holds_the_summaries_numbers() {
+    let tmp = tempfile::tempdir().unwrap();
+    sweep().arg("run").arg(sweeps_dir().join("smoke.toml")).arg("--results").arg(tmp.path()).assert().code(0);
+    let dir = tmp.path().join("smoke");
+    sweep().arg("report").arg(&dir).assert().code(0);
+
+    let md = std::fs::read_to_string(dir.join("report.md")).expect("report.md written");
+    // Every figure the report links exists and is a real, non-trivial PNG.
+    let linked: Vec<&str> = md.match_indices("](").map(|(i, _)| &md[i + 2..i + 2 + md[i + 2..].find(')').unwrap()]).collect();
+    for f in [
+        "fig4_slices.png",
+        "fig5_3d.png",
+        "fig6_phi_vs_volume_ratio.png",
+        "fig7_kinetics.png",
+        "fig8_rdf_bimodal1.png",
+        "fig8_rdf_fine.png",
+        "fig9_correlation_bimodal1.png",
+        "fig9_correlation_fine.png",
+    ] {
+        assert!(linked.contains(&f), "report.md does not show {f}");
+    }
+    for f in &linked {
+        let (w, h) = png_size(&dir.join(f));
+        assert!(w >= 600 && h >= 400, "{f}: {w}x{h}");
+    }
+
+    let summary = csv_rows(&dir.join("summary.csv"));
+    let by_group = |g: &str| summary.iter().find(|r| r["group"] == g).unwrap_or_else(|| panic!("no summary row {g}")).clone();
+    let paper3 = csv_rows(&common::sweeps_dir().join("../../shared/reference/paper_table3_packing_fraction.csv"));
+
+    // Table 3: one row per finished group, φ (%) = 100 × phi_touched, the paper's value, and
+    // the difference of the two.
+    let t3 = md_table(&md, "## Table 3");
+    assert_eq!(t3.len(), summary.len(), "one Table 3 row per group");
+    for row in &t3 {
+        let s = by_group(&row[0]);
+        assert_eq!(row[1], s["n"]);
+        check_pm(&row[2], &s, "phi_touched", 100.0, 2, &format!("Table 3 {}", row[0]));
+        let p = paper3
+            .iter()
+            .find(|p| p["powder"] == s["powder"] && p["case"] == s["case"] && p["pressure"] == s["pressure"])
+            .expect("the smoke groups are in the paper");
+        same(row[3].parse().unwrap(), num(p, "phi_percent"), 1, "Table 3 paper");
+        same(row[4].parse().unwrap(), pm(&row[2]).0 - num(p, "phi_percent"), 2, "Table 3 difference");
+    }
+
+    // Table 4: counts and densities per type from the class columns (monomodal: totals).
+    let t4 = md_table(&md, "## Table 4");
+    assert_eq!(t4.len(), 2 * 4 + 4, "bimodal1: large and small; fine: one type");
+    for row in &t4 {
+        let s = by_group(&row[0]);
+        let what = format!("Table 4 {} {}", row[0], row[1]);
+        let (count, density) = match (s["powder"].as_str(), row[1].as_str()) {
+            ("fine", "small") => ("count_total", "phi_touched"),
+            ("bimodal1", "large") => ("count_0", "density_touched_0"),
+            ("bimodal1", "small") => ("count_1", "density_touched_1"),
+            other => panic!("unexpected type {other:?}"),
+        };
+        check_pm(&row[3], &s, count, 1.0, 1, &what);
+        check_pm(&row[6], &s, density, 100.0, 2, &what);
+    }
+
+    // Table 5: the non-trivial angles (θz of case II) from orientation_summary.csv.
+    let orientation = csv_rows(&dir.join("orientation_summary.csv"));
+    let t5 = md_table(&md, "## Table 5");
+    assert_eq!(t5.len(), 4, "θz of the four case-II groups");
+    for row in &t5 {
+        let angle = row[1].trim_start_matches('θ');
+        let s = orientation.iter().find(|r| r["group"] == row[0] && r["angle"] == angle).expect("orientation row");
+        check_pm(&row[3], s, "mean_abs_delta", 1.0, 4, "Table 5 <Δθ>");
+        check_pm(&row[6], s, "variance", 1.0, 4, "Table 5 variance");
+        // Uniform angles on [-π/4, π/4]: <Δθ> = π/6, variance (π/2)²/18, within a few sem.
+        let (m, e) = pm(&row[3]);
+        assert!((m - std::f64::consts::PI / 6.0).abs() < 0.03 + 4.0 * e.unwrap_or(0.0), "<Δθz> = {m}");
+    }
+
+    // The analysis summaries: present, every group, fixed order, the same bytes on a re-run.
+    let files = ["rdf_summary.csv", "correlation_summary.csv", "orientation_summary.csv", "kinetics_summary.csv"];
+    let before: Vec<Vec<u8>> = files.iter().map(|f| std::fs::read(dir.join(f)).unwrap()).collect();
+    let rdf = csv_rows(&dir.join("rdf_summary.csv"));
+    for g in summary.iter().map(|r| &r["group"]) {
+        assert!(rdf.iter().any(|r| &r["group"] == g && r["function"] == "g"), "rdf_summary.csv lacks {g}");
+    }
+    assert!(rdf.iter().filter(|r| r["group"] == "bimodal1-I-std").any(|r| r["function"] == "g_ls"));
+    let kinetics = csv_rows(&dir.join("kinetics_summary.csv"));
+    assert_eq!(kinetics.len(), 2 * summary.len(), "trials and time fits per group");
+    for k in &kinetics {
+        let gamma = num(k, "gamma_mean");
+        assert!(gamma > 0.0 && gamma < 3.0, "{}: γ = {gamma}", k["group"]);
+    }
+    sweep().arg("report").arg(&dir).assert().code(0);
+    for (f, b) in files.iter().zip(&before) {
+        assert_eq!(&std::fs::read(dir.join(f)).unwrap(), b, "{f} changed on a re-run");
+    }
+}
+
+#[test]
+fn report_of_a_folder_that_is_no_sweep_is_bad_input() {
+    let tmp = tempfile::tempdir().unwrap();
+    let out = sweep().arg("report").arg(tmp.path()).assert().code(2);
+    let err = String::from_utf8_lossy(&out.get_output().stderr).to_string();
+    assert!(err.contains("not a sweep's results folder"), "{err}");
+}

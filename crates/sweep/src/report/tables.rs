@@ -34,15 +34,20 @@ fn get(row: &BTreeMap<String, String>, key: &str) -> Option<f64> {
     row.get(key).and_then(|s| s.parse().ok())
 }
 
+/// (powder, case, pressure, type or angle): a row of the paper's Tables 4 and 5.
+pub type Key4 = (String, String, String, String);
+/// A Table 4 entry: blocks and density (%, absent for some rows).
+pub type CountDensity = (f64, Option<f64>);
+
 /// The paper's tables (`reference/*.csv`), keyed by their identity columns.
 #[derive(Default)]
 pub struct Paper {
     /// Table 3: (powder, case, pressure) → φ (%).
     pub table3: HashMap<(String, String, String), f64>,
     /// Table 4: (powder, case, pressure, type) → (count, density %).
-    pub table4: HashMap<(String, String, String, String), (f64, Option<f64>)>,
+    pub table4: HashMap<Key4, CountDensity>,
     /// Table 5: (powder, case, pressure, angle) → (`<Δθ>`, variance).
-    pub table5: HashMap<(String, String, String, String), (f64, f64)>,
+    pub table5: HashMap<Key4, (f64, f64)>,
     /// Table 6: (powder, pressure) → φ (%).
     pub table6: HashMap<(String, String), f64>,
     /// Table 6's keys in file order.
@@ -144,7 +149,7 @@ pub fn table4(summary: &Rows, paper: &Paper, monomodal: &HashMap<String, bool>, 
         let key = |t: &str| (powder.clone(), case.clone(), pressure.clone(), t.to_string());
         let (large, small) = (paper.table4.get(&key("large")).copied(), paper.table4.get(&key("small")).copied());
         // (type, count column, density column, paper value)
-        let mut rows: Vec<(&str, &str, &str, Option<(f64, Option<f64>)>)> = Vec::new();
+        let mut rows: Vec<(&str, &str, &str, Option<CountDensity>)> = Vec::new();
         if monomodal.get(&r["group"]).copied().unwrap_or(false) {
             let kind = if large.is_some_and(|l| l.0 == 0.0) || powder == "fine" { "small" } else { "large" };
             rows.push((kind, "count_total", "phi_touched", if kind == "small" { small } else { large }));

@@ -56,7 +56,7 @@ where
         .axis_desc_style((FONT, style::LABEL - 2))
         .x_labels(6)
         .y_labels(6)
-        .y_label_formatter(&|y| if *y == 0.0 { "0".into() } else if top < 0.05 { format!("{y:.0e}") } else { format!("{y:.2}") })
+        .y_label_formatter(&|y| if *y == 0.0 { "0".into() } else if top < 0.05 { format!("{y:.1e}") } else { format!("{y:.2}") })
         .light_line_style(BLACK.mix(0.05))
         .draw()?;
     if ideal_gas {

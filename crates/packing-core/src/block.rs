@@ -130,14 +130,19 @@ pub struct Block {
 pub struct LatticeAxes(pub [[f64; 3]; 3]);
 
 impl LatticeAxes {
-    /// The axes of an orientation for spacing `r`.
+    /// The axes of an orientation for spacing `r`: the columns of `r R`, `R = Ry Rx Rz`,
+    /// written out (the same products as [`Orientation::matrix`], without the matrix
+    /// library's general multiplication).
     pub fn new(orientation: &Orientation, r: f64) -> Self {
         if orientation.is_identity() {
             return LatticeAxes([[r, 0.0, 0.0], [0.0, r, 0.0], [0.0, 0.0, r]]);
         }
-        let m = orientation.matrix() * r;
-        let col = |k: usize| [m[(0, k)], m[(1, k)], m[(2, k)]];
-        LatticeAxes([col(0), col(1), col(2)])
+        let (sx, cx) = libm::sincos(orientation.theta_x);
+        let (sy, cy) = libm::sincos(orientation.theta_y);
+        let (sz, cz) = libm::sincos(orientation.theta_z);
+        // Rx Rz = [[cz, -sz, 0], [cx sz, cx cz, -sx], [sx sz, sx cz, cx]]; then Ry on the left.
+        let col = |a: f64, b: f64, c: f64| [r * (cy * a + sy * c), r * b, r * (cy * c - sy * a)];
+        LatticeAxes([col(cz, cx * sz, sx * sz), col(-sz, cx * cz, sx * cz), col(0.0, -sx, cx)])
     }
 
     /// The offset `R · (i r, j r, k r)` of sphere `(i, j, k)` from the first sphere.
@@ -212,6 +217,20 @@ mod tests {
         let ey = m * Vector3::new(0.0, 1.0, 0.0);
         // y -> (Rz) -x -> (Rx) -x.
         assert!(close([ey.x, ey.y, ey.z], [-1.0, 0.0, 0.0]));
+    }
+
+    #[test]
+    fn lattice_axes_are_the_matrix_columns() {
+        let mut rng = random::stream(2);
+        for _ in 0..100 {
+            let o = Orientation::draw(&mut rng, &AngleRanges { theta_x: 1.0, theta_y: 2.0, theta_z: 3.0 });
+            let m = o.matrix() * 0.02;
+            let axes = LatticeAxes::new(&o, 0.02);
+            for k in 0..3 {
+                let c = [m[(0, k)], m[(1, k)], m[(2, k)]];
+                assert!(close(axes.0[k], c), "{o:?} column {k}: {:?} vs {c:?}", axes.0[k]);
+            }
+        }
     }
 
     #[test]

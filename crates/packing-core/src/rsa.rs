@@ -420,7 +420,12 @@ impl<'a> Simulation<'a> {
             }
         }
         let conflict = if self.fast {
-            self.grid.any_conflict_batched(&self.trial_centres, NO_BLOCK, &mut self.batch)
+            // The corners one by one (a conflict there ends the check at once), then all.
+            let n = self.trial_centres.len();
+            let corner_hit = [n - 1, nx as usize - 1, 0]
+                .iter()
+                .any(|&i| self.grid.conflicts(self.trial_centres[i], NO_BLOCK));
+            corner_hit || self.grid.any_conflict_batched(&self.trial_centres, NO_BLOCK, &mut self.batch)
         } else {
             self.grid.any_conflict(&self.trial_centres, NO_BLOCK)
         };

@@ -22,7 +22,13 @@ pub struct SizeTable {
     /// `cdf[a][i] = P(n <= first[a] + i)` on axis `a`; the last entry is 1.
     cdf: [Vec<f64>; 3],
     first: [u32; 3],
+    /// Guide tables: `guide[a][j]` is the first `i` with `cdf[a][i] > j / GUIDE`, where the
+    /// search for a uniform `u` in `[j / GUIDE, (j + 1) / GUIDE)` can start.
+    guide: [Vec<u16>; 3],
 }
+
+/// Entries of each guide table.
+const GUIDE: usize = 64;
 
 fn phi(x: f64) -> f64 {
     0.5 * libm::erfc(-x / std::f64::consts::SQRT_2)
@@ -64,7 +70,16 @@ impl SizeTable {
             }
             cdf[a] = c;
         }
-        SizeTable { cdf, first }
+        let guide = [0, 1, 2].map(|a| {
+            let c = &cdf[a];
+            (0..GUIDE)
+                .map(|j| {
+                    let u = j as f64 / GUIDE as f64;
+                    c.iter().position(|&p| p > u).unwrap_or(c.len() - 1) as u16
+                })
+                .collect()
+        });
+        SizeTable { cdf, first, guide }
     }
 
     /// `P(n = first + i)` on axis `a`, for tests and reports.
@@ -81,8 +96,9 @@ impl SizeTable {
         for a in 0..3 {
             let u = random::unit(rng);
             let c = &self.cdf[a];
-            // The first k with u < P(n <= k); the tables are short, so a linear scan.
-            let i = c.iter().position(|&p| u < p).unwrap_or(c.len() - 1);
+            // The first k with u < P(n <= k), searched from the guide table's entry.
+            let start = self.guide[a][((u * GUIDE as f64) as usize).min(GUIDE - 1)] as usize;
+            let i = c[start..].iter().position(|&p| u < p).map_or(c.len() - 1, |k| start + k);
             n[a] = self.first[a] + i as u32;
         }
         BlockShape { n }

@@ -98,24 +98,51 @@ impl CellGrid {
             let near = &mut scratch.near;
             near.clear();
             let span = m.min(3);
+            // With three or more cells per side, a neighbour across a face is shifted by
+            // one period, so plain differences are the minimum images.
+            let l = self.domain.side();
+            let shift = |c: usize, d: usize| -> f64 {
+                if m < 3 {
+                    0.0
+                } else if c == 0 && d == 0 {
+                    -l
+                } else if c == m - 1 && d == 2 {
+                    l
+                } else {
+                    0.0
+                }
+            };
             for dz in 0..span {
                 let z = (cz + m - 1 + dz) % m;
+                let sz = shift(cz, dz);
                 for dy in 0..span {
                     let y = (cy + m - 1 + dy) % m;
+                    let sy = shift(cy, dy);
                     for dx in 0..span {
                         let x = (cx + m - 1 + dx) % m;
-                        near.extend(self.cells[(z * m + y) * m + x].iter().filter(|e| e.block != ignore).map(|e| e.p));
+                        let sx = shift(cx, dx);
+                        near.extend(
+                            self.cells[(z * m + y) * m + x]
+                                .iter()
+                                .filter(|e| e.block != ignore)
+                                .map(|e| [e.p[0] + sx, e.p[1] + sy, e.p[2] + sz]),
+                        );
                     }
                 }
             }
             if !near.is_empty() {
                 for &(_, i) in &by_cell[g..end] {
                     let p = centres[i as usize];
-                    if near.iter().any(|q| {
-                        self.domain.min_image(q[0] - p[0]).abs() <= d
-                            && self.domain.min_image(q[1] - p[1]).abs() <= d
-                            && self.domain.min_image(q[2] - p[2]).abs() <= d
-                    }) {
+                    let hit = if m < 3 {
+                        near.iter().any(|q| {
+                            self.domain.min_image(q[0] - p[0]).abs() <= d
+                                && self.domain.min_image(q[1] - p[1]).abs() <= d
+                                && self.domain.min_image(q[2] - p[2]).abs() <= d
+                        })
+                    } else {
+                        near.iter().any(|q| (q[0] - p[0]).abs() <= d && (q[1] - p[1]).abs() <= d && (q[2] - p[2]).abs() <= d)
+                    };
+                    if hit {
                         return true;
                     }
                 }

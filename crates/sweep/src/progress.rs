@@ -112,8 +112,8 @@ impl SweepProgress {
             (Some((m, overall)), Some(b)) => {
                 b.finish_and_clear();
                 m.remove(&b);
-                let _ = m.println(text);
                 overall.inc(1);
+                let _ = m.println(text);
             }
             _ => eprintln!("{text}"),
         }
@@ -121,8 +121,9 @@ impl SweepProgress {
 
     /// Removes the bars.
     pub fn clear(&self) {
-        if let Some((_, overall)) = &self.multi {
+        if let Some((m, overall)) = &self.multi {
             overall.finish_and_clear();
+            let _ = m.clear();
         }
     }
 }

@@ -8,7 +8,7 @@ use common::{sweep, tiny, write_sweep};
 #[test]
 fn sigkill_midway_then_rerun_gives_the_same_summary() {
     let tmp = tempfile::tempdir().unwrap();
-    let file = write_sweep(tmp.path(), "k.toml", &tiny("k", "\"bimodal1\", \"fine\"", 2, 1000));
+    let file = write_sweep(tmp.path(), "k.toml", &tiny("k", "\"bimodal1\", \"fine\"", 3, 2000));
     sweep().arg("run").arg(&file).arg("--results").arg(tmp.path().join("whole")).assert().code(0);
 
     let killed = tmp.path().join("killed");
@@ -34,14 +34,15 @@ fn sigkill_midway_then_rerun_gives_the_same_summary() {
     child.kill().unwrap(); // SIGKILL
     child.wait().unwrap();
     let n = done();
-    assert!((3..16).contains(&n), "killed midway ({n} of 16 done)");
+    assert!((3..24).contains(&n), "killed midway ({n} of 24 done)");
 
     let out = sweep().arg("run").arg(&file).arg("--results").arg(&killed).output().unwrap();
     assert_eq!(out.status.code(), Some(0));
     let err = String::from_utf8(out.stderr).unwrap();
-    assert!(err.contains(&format!("{} to run on", 16 - n)) || n == done(), "{err}");
+    assert!(err.contains(&format!("{} to run on", 24 - n)) || n == done(), "{err}");
     let read = |d: &str| std::fs::read(tmp.path().join(d).join("k/summary.csv")).unwrap();
     assert_eq!(read("whole"), read("killed"));
-    let read = |d: &str| std::fs::read(tmp.path().join(d).join("k/paper_comparison.csv")).unwrap();
+    // Written only where the paper's reference tables are found.
+    let read = |d: &str| std::fs::read(tmp.path().join(d).join("k/paper_comparison.csv")).ok();
     assert_eq!(read("whole"), read("killed"));
 }

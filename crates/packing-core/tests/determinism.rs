@@ -109,9 +109,9 @@ fn wall_clock_fields_are_the_only_ones_cleared() {
 /// change must be deliberate: bump `MODEL_VERSION` in `src/io.rs` (results of a seed have
 /// changed), check the packings against the other tests, and update both the version below
 /// and the hashes in the same commit.
-const PINNED_VERSION: &str = "packing-core 0.1.0 model 1";
-const PIN_FAST: u64 = 0xac2e_c10a_030e_a255;
-const PIN_REFERENCE: u64 = 0xe1b4_7cdd_c413_88e1;
+const PINNED_VERSION: &str = "packing-core 0.1.0 model 2";
+const PIN_FAST: u64 = 0x2bf1_99a4_6586_a0c6;
+const PIN_REFERENCE: u64 = 0xa4d9_6194_96b0_105c;
 
 #[test]
 fn pinned_fingerprint() {

@@ -232,7 +232,7 @@ pub fn write(root: &Path, plan: &Plan, groups: &[GroupData], analyses: &[GroupAn
         header: header(&["axis", "n", "gamma_mean", "gamma_sem", "gamma_min", "gamma_max", "r_squared_mean"]),
         rows: Vec::new(),
     };
-    for (g, a) in groups.iter().zip(analyses).filter(|(g, _)| !g.replicas.is_empty()) {
+    for (g, a) in groups.iter().zip(analyses).filter(|(g, _)| g.has_blocks()) {
         let (_, id) = identity(plan, g.first);
         let class = a.corr_class.map(|c| c.to_string()).unwrap_or_default();
         for (table, curves, lead) in [(&mut rdf, &a.rdf, None), (&mut corr, &a.corr, Some(&class))] {

@@ -16,7 +16,7 @@ pub struct Replica {
     pub id: String,
     /// Its result record.
     pub result: RunResult,
-    /// Its block table.
+    /// Its block table (empty for sphere fillers).
     pub blocks: Vec<BlockRow>,
     /// Filler shape from result.json's `shape` field (`"blocks"` when absent).
     pub shape: String,
@@ -28,6 +28,14 @@ pub struct GroupData<'a> {
     pub first: &'a Realization,
     /// Finished replicas, in replica order.
     pub replicas: Vec<Replica>,
+}
+
+impl GroupData<'_> {
+    /// Whether the group has finished replicas of block fillers (what the block analyses
+    /// and pictures need).
+    pub fn has_blocks(&self) -> bool {
+        self.replicas.first().is_some_and(|r| r.shape == "blocks")
+    }
 }
 
 /// Reads the plan from `<dir>/sweep.toml`.
@@ -64,12 +72,27 @@ pub fn groups<'a>(layout: &Layout, plan: &'a Plan) -> anyhow::Result<(Vec<GroupD
         let dir = layout.dir(&r.id);
         let path = dir.join("result.json");
         let text = std::fs::read_to_string(&path).with_context(|| format!("{}: cannot read", path.display()))?;
-        let result: RunResult = serde_json::from_str(&text).with_context(|| format!("{}: unreadable result", path.display()))?;
-        let raw: serde_json::Value = serde_json::from_str(&text)?;
+        let mut raw: serde_json::Value =
+            serde_json::from_str(&text).with_context(|| format!("{}: unreadable result", path.display()))?;
         let shape = raw.get("shape").and_then(|s| s.as_str()).unwrap_or("blocks").to_string();
-        let path = dir.join("blocks.csv");
-        let file = std::fs::File::open(&path).with_context(|| format!("{}: cannot read", path.display()))?;
-        let blocks = read_blocks(std::io::BufReader::new(file)).with_context(|| format!("{}: bad block table", path.display()))?;
+        if shape != "blocks" {
+            // A sphere record (SPEC R17) has no angles: fill the block record's fields it lacks,
+            // and leave the block table empty (the block analyses and pictures skip it).
+            if let Some(o) = raw.as_object_mut() {
+                o.entry("case").or_insert_with(|| serde_json::json!(r.case));
+                o.entry("angle_ranges").or_insert_with(|| serde_json::json!({"theta_x": 0.0, "theta_y": 0.0, "theta_z": 0.0}));
+                let prefilter = o.get("prefilter_rejections").cloned().unwrap_or(serde_json::json!(0));
+                o.entry("sieve_rejections").or_insert(prefilter);
+            }
+        }
+        let result: RunResult = serde_json::from_value(raw).with_context(|| format!("{}: unreadable result", path.display()))?;
+        let blocks = if shape == "blocks" {
+            let path = dir.join("blocks.csv");
+            let file = std::fs::File::open(&path).with_context(|| format!("{}: cannot read", path.display()))?;
+            read_blocks(std::io::BufReader::new(file)).with_context(|| format!("{}: bad block table", path.display()))?
+        } else {
+            Vec::new()
+        };
         groups.last_mut().expect("a group").replicas.push(Replica { id: r.id.clone(), result, blocks, shape });
     }
     Ok((groups, counts))

@@ -34,7 +34,15 @@ pub fn main(args: &ReportArgs) -> Result<(), Failure> {
 fn run(dir: &std::path::Path, plan: &crate::plan::Plan, reference: Option<&std::path::Path>) -> anyhow::Result<()> {
     let layout = Layout { root: dir.to_path_buf() };
     let (groups, counts) = data::groups(&layout, plan)?;
-    anyhow::ensure!(counts.done > 0, "{}: no finished realization to report on (run `sweep run` first)", dir.display());
+    anyhow::ensure!(
+        counts.done > 0,
+        "{}: no finished realization to report on ({} pending, {} stale, {} failed; run `sweep run` first, \
+         with --rerun-stale for results made by other parameters or another model version)",
+        dir.display(),
+        counts.pending,
+        counts.stale,
+        counts.failed
+    );
     if !dir.join("summary.csv").is_file() {
         crate::aggregate::main_for(&layout, plan, reference)?;
     }

@@ -106,7 +106,7 @@ where
 
 fn powders(groups: &[GroupData]) -> Vec<String> {
     let mut p: Vec<String> = Vec::new();
-    for g in groups.iter().filter(|g| !g.replicas.is_empty()) {
+    for g in groups.iter().filter(|g| g.has_blocks()) {
         if !p.contains(&g.first.powder) {
             p.push(g.first.powder.clone());
         }
@@ -142,7 +142,7 @@ pub fn draw_rdf(root: &Path, groups: &[GroupData], analyses: &[GroupAnalysis]) -
     let mut figs = Vec::new();
     for powder in powders(groups) {
         let mine: Vec<(&GroupData, &GroupAnalysis)> =
-            groups.iter().zip(analyses).filter(|(g, _)| g.first.powder == powder && !g.replicas.is_empty()).collect();
+            groups.iter().zip(analyses).filter(|(g, _)| g.first.powder == powder && g.has_blocks()).collect();
         let monomodal = mine[0].0.first.spec.powder.is_monomodal();
         let functions: Vec<&str> = if monomodal { vec!["g"] } else { vec!["g_ll", "g_ls", "g_ss"] };
         let pressures = ordered(mine.iter().map(|(g, _)| g.first.pressure.clone()));
@@ -194,7 +194,7 @@ pub fn draw_correlation(root: &Path, groups: &[GroupData], analyses: &[GroupAnal
     let mut figs = Vec::new();
     for powder in powders(groups) {
         let mine: Vec<(&GroupData, &GroupAnalysis)> =
-            groups.iter().zip(analyses).filter(|(g, _)| g.first.powder == powder && !g.replicas.is_empty()).collect();
+            groups.iter().zip(analyses).filter(|(g, _)| g.first.powder == powder && g.has_blocks()).collect();
         let pressures = ordered(mine.iter().map(|(g, _)| g.first.pressure.clone()));
         let mut cases = ordered(mine.iter().map(|(g, _)| g.first.case.clone()));
         cases.sort_by_key(|c| style::case_rank(c));

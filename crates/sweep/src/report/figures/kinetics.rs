@@ -22,7 +22,7 @@ struct Curve {
 
 /// Writes `fig7_kinetics.png`.
 pub fn draw(root: &Path, groups: &[GroupData], analyses: &[GroupAnalysis]) -> anyhow::Result<Option<Figure>> {
-    let done: Vec<(&GroupData, &GroupAnalysis)> = groups.iter().zip(analyses).filter(|(g, _)| !g.replicas.is_empty()).collect();
+    let done: Vec<(&GroupData, &GroupAnalysis)> = groups.iter().zip(analyses).filter(|(g, _)| g.has_blocks()).collect();
     let Some(case) = done.iter().map(|(g, _)| g.first.case.clone()).min_by_key(|c| style::case_rank(c)) else {
         return Ok(None);
     };

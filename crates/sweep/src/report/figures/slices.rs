@@ -45,7 +45,7 @@ fn slice(rep: &Replica, n: usize, k: usize) -> Vec<Option<usize>> {
 
 /// Picks the groups shown: (powder, pressure) and up to four cases.
 pub fn pick<'a, 'b>(groups: &'b [GroupData<'a>]) -> Vec<&'b GroupData<'a>> {
-    let done: Vec<&GroupData> = groups.iter().filter(|g| !g.replicas.is_empty()).collect();
+    let done: Vec<&GroupData> = groups.iter().filter(|g| g.has_blocks()).collect();
     let Some(first) = done.first() else { return Vec::new() };
     let powder = if done.iter().any(|g| g.first.powder == "bimodal1") { "bimodal1" } else { first.first.powder.as_str() };
     let pressure = if done.iter().any(|g| g.first.powder == powder && g.first.pressure == "press") {

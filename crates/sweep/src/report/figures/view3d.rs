@@ -149,7 +149,7 @@ fn render(rep: &Replica) -> Canvas {
 
 /// Picks the packing to show.
 fn pick<'a, 'b>(groups: &'b [GroupData<'a>]) -> Option<&'b GroupData<'a>> {
-    let done = || groups.iter().filter(|g| !g.replicas.is_empty());
+    let done = || groups.iter().filter(|g| g.has_blocks());
     let is = |g: &GroupData, powder: Option<&str>| {
         powder.is_none_or(|p| g.first.powder == p) && g.first.case == "I" && g.first.pressure == "press"
     };

@@ -16,7 +16,7 @@ pub struct Cli {
 /// The subcommands.
 #[derive(Debug, Subcommand)]
 pub enum Command {
-    /// Run one realization and write blocks.csv and result.json into a folder.
+    /// Run one realization and write blocks.csv, result.json and the analyses into a folder.
     Single(SingleArgs),
     /// List a sweep's realizations: id, seed and status.
     Plan(PlanArgs),
@@ -132,6 +132,29 @@ pub struct SingleArgs {
     /// Model parameter overrides.
     #[command(flatten)]
     pub model: ModelArgs,
+    /// Which analysis files to write.
+    #[command(flatten)]
+    pub analysis: AnalysisArgs,
+}
+
+/// The analysis files of `sweep single` (all written by default, with the paper's settings).
+#[derive(Debug, Args, Default, Clone)]
+pub struct AnalysisArgs {
+    /// Do not write rdf.csv (R13).
+    #[arg(long)]
+    pub no_rdf: bool,
+    /// Do not compute R15: no correlation.csv, no R15 means in orientation.csv.
+    #[arg(long)]
+    pub no_correlation: bool,
+    /// Do not write orientation.csv (R14).
+    #[arg(long)]
+    pub no_orientation: bool,
+    /// Do not write kinetics.csv (R16 samples).
+    #[arg(long)]
+    pub no_kinetics: bool,
+    /// The blocks of R15: "paper" (class 0 for bimodal1, else all), "all", or a class index.
+    #[arg(long, value_name = "paper|all|K", default_value = "paper")]
+    pub correlation_class: String,
 }
 
 /// Overrides of the model's parameters (defaults: the paper's settings).

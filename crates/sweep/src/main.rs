@@ -8,6 +8,7 @@
 //! - `report`: the paper's tables and figures from a results folder ([`report`]).
 
 mod aggregate;
+mod analyses;
 mod cli;
 mod error;
 mod layout;

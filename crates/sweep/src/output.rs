@@ -1,9 +1,13 @@
 //! Atomic file output: write to a temporary file in the target's folder, fsync, rename.
 //! A process killed at any point leaves either the old file or the complete new one.
 
+use crate::analyses::{AnalysisOutputs, FILES};
 use anyhow::Context;
+use packing_core::analysis::{export, Correlation, OrientationStats, Rdf};
+use packing_core::rsa::Packing;
 use std::io::Write;
 use std::path::Path;
+use std::time::Instant;
 
 /// Writes `path` atomically with what `fill` writes.
 pub fn write_atomic(path: &Path, fill: impl FnOnce(&mut dyn Write) -> anyhow::Result<()>) -> anyhow::Result<()> {
@@ -46,12 +50,55 @@ pub fn write_json<T: serde::Serialize>(path: &Path, value: &T) -> anyhow::Result
     })
 }
 
-/// Writes a finished realization's `blocks.csv` and `result.json` into `dir` (the output
-/// contract of `sweep single`, shared by `sweep run`), each atomically, and returns the record.
-pub fn write_realization(dir: &Path, packing: &packing_core::rsa::Packing) -> anyhow::Result<packing_core::RunResult> {
+/// What [`write_realization`] wrote.
+pub struct Written {
+    /// The result record.
+    pub result: packing_core::RunResult,
+    /// Wall-clock seconds of the analyses (computing and writing them).
+    pub analysis_s: f64,
+}
+
+/// Writes a finished realization into `dir` (the output contract of `sweep single`, shared by
+/// `sweep run`), each file atomically: `blocks.csv`, the analysis files `outputs` asks for
+/// ([`crate::analyses`]), then `result.json`. An analysis file switched off is removed if an
+/// earlier run left one, so the folder always shows the current settings.
+pub fn write_realization(dir: &Path, packing: &Packing, outputs: &AnalysisOutputs) -> anyhow::Result<Written> {
     let fractions = packing_core::Fractions::of(packing);
     let result = packing_core::RunResult::new(packing, &fractions);
     write_atomic(&dir.join("blocks.csv"), |w| Ok(packing_core::io::write_blocks(packing, w)?))?;
+    let start = Instant::now();
+    let p = &outputs.params;
+    if outputs.rdf {
+        let rdf = Rdf::of(packing, p.shell_width);
+        write_atomic(&dir.join("rdf.csv"), |w| Ok(export::write_rdf(&rdf, w)?))?;
+    }
+    let corr = outputs.correlation.then(|| Correlation::of(packing, p.shell_width, p.lorentz_width, p.correlation_class));
+    if let Some(c) = &corr {
+        write_atomic(&dir.join("correlation.csv"), |w| Ok(export::write_correlation(c, w)?))?;
+    }
+    if outputs.orientation {
+        let stats = OrientationStats::of(packing);
+        write_atomic(&dir.join("orientation.csv"), |w| Ok(export::write_orientation(stats.as_ref(), corr.as_ref(), w)?))?;
+    }
+    if outputs.kinetics {
+        write_atomic(&dir.join("kinetics.csv"), |w| Ok(export::write_kinetics(&packing.kinetics.points, w)?))?;
+    }
+    remove_switched_off(dir, outputs)?;
+    let analysis_s = start.elapsed().as_secs_f64();
     write_json(&dir.join("result.json"), &result)?;
-    Ok(result)
+    Ok(Written { result, analysis_s })
+}
+
+/// Removes the analysis files `outputs` does not write.
+fn remove_switched_off(dir: &Path, outputs: &AnalysisOutputs) -> anyhow::Result<()> {
+    for file in FILES.iter().filter(|f| !outputs.writes(f)) {
+        let path = dir.join(file);
+        match std::fs::remove_file(&path) {
+            Err(e) if e.kind() != std::io::ErrorKind::NotFound => {
+                return Err(e).with_context(|| format!("{}: cannot remove the switched-off analysis file", path.display()))
+            }
+            _ => {}
+        }
+    }
+    Ok(())
 }

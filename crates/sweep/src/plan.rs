@@ -6,8 +6,10 @@
 //! (`fine-I-std-3fa2c1-r01`), and its seed is the first 8 bytes of
 //! `blake3("sweep seed v1", master seed, id)`. Adding a powder, a case or a replica leaves
 //! every other id and seed unchanged. The parameter hash covers the resolved [`RunSpec`],
-//! the seed and [`MODEL_VERSION`]: it tells a finished result from a stale one.
+//! the seed, [`MODEL_VERSION`] and the resolved analysis outputs ([`AnalysisOutputs`]): it
+//! tells a finished result from a stale one.
 
+use crate::analyses::{AnalysisOutputs, CorrelationClass};
 use crate::spec::{with_value, SpecError, SweepSpec};
 use packing_core::{ParamError, RunSpec, MODEL_VERSION};
 
@@ -34,7 +36,9 @@ pub struct Realization {
     pub seed: u64,
     /// What runs.
     pub spec: RunSpec,
-    /// Hash of the resolved parameters, seed and model version (16 hex digits).
+    /// The analysis files it writes, and their settings.
+    pub analysis: AnalysisOutputs,
+    /// Hash of the resolved parameters, seed, model version and analysis outputs (16 hex digits).
     pub params_hash: String,
 }
 
@@ -77,6 +81,8 @@ impl Plan {
                                 None => error(s, &message),
                             }
                         })?;
+                        check_analysis(s, &params, powder)?;
+                        let analysis = s.analysis.resolve(powder);
                         let spec = RunSpec { params, powder: powder.clone(), case: case.clone() };
                         let axes: Vec<String> = combo.iter().map(display_value).collect();
                         let mut group = format!("{}-{}-{}", powder.name, case.name, pressure.name);
@@ -87,7 +93,7 @@ impl Plan {
                         for replica in 1..=s.replicas {
                             let id = format!("{group}-r{replica:02}");
                             let seed = seed_of(s.seed, &id);
-                            let params_hash = params_hash(&spec, seed);
+                            let params_hash = params_hash(&spec, &analysis, seed);
                             realizations.push(Realization {
                                 id,
                                 group: group.clone(),
@@ -98,6 +104,7 @@ impl Plan {
                                 replica,
                                 seed,
                                 spec: spec.clone(),
+                                analysis,
                                 params_hash,
                             });
                         }
@@ -129,6 +136,24 @@ fn error(s: &SweepSpec, message: &str) -> SpecError {
         message: message.to_string(),
         hint: HINT.into(),
     }
+}
+
+/// Checks the `[analysis]` table against one realization's domain and powder.
+fn check_analysis(s: &SweepSpec, params: &packing_core::ModelParams, powder: &packing_core::Powder) -> Result<(), SpecError> {
+    s.analysis.validate(params.domain).map_err(|(key, m)| {
+        s.error_at_key("analysis", key, m, "Δr must fit the RDF's range L/2 and Γ must be positive; remove the key for the paper's value")
+    })?;
+    if let CorrelationClass::Class(k) = s.analysis.correlation_class {
+        if k as usize >= powder.classes.len() {
+            return Err(s.error_at_key(
+                "analysis",
+                "correlation_class",
+                format!("invalid correlation_class = {k}: powder '{}' has {} class(es) (0-based)", powder.name, powder.classes.len()),
+                "give a class index every powder has, \"all\", or \"paper\" (class 0 for bimodal1, else all)",
+            ));
+        }
+    }
+    Ok(())
 }
 
 /// Every combination of the swept values (one empty combination without axes).
@@ -167,14 +192,16 @@ pub fn seed_of(master: u64, id: &str) -> u64 {
     u64::from_le_bytes(bytes)
 }
 
-/// The parameter hash: resolved spec, seed and model version.
-pub fn params_hash(spec: &RunSpec, seed: u64) -> String {
+/// The parameter hash: resolved spec, seed, model version and analysis outputs.
+pub fn params_hash(spec: &RunSpec, analysis: &AnalysisOutputs, seed: u64) -> String {
     let json = serde_json::to_string(spec).expect("a RunSpec serializes");
     let mut h = blake3::Hasher::new();
     h.update(MODEL_VERSION.as_bytes());
     h.update(b"\0");
     h.update(&seed.to_le_bytes());
     h.update(json.as_bytes());
+    h.update(b"\0analysis\0");
+    h.update(serde_json::to_string(analysis).expect("analysis outputs serialize").as_bytes());
     h.finalize().to_hex()[..16].to_string()
 }
 

@@ -13,7 +13,7 @@
 use crate::cli::RunArgs;
 use crate::error::{self, Failure};
 use crate::layout::{read_json, Done, Failed, Layout, Manifest, Status};
-use crate::output::{write_atomic, write_json, write_realization};
+use crate::output::{write_atomic, write_json, write_realization, Written};
 use crate::plan::{Plan, Realization};
 use crate::progress::SweepProgress;
 use crate::select::select;
@@ -130,7 +130,7 @@ fn run_one(layout: &Layout, r: &Realization, stop: &AtomicBool, progress: &Sweep
     }
     let mut line = progress.start(&r.id, stop);
     let dir = layout.dir(&r.id);
-    let attempt = (|| -> anyhow::Result<Option<RunResult>> {
+    let attempt = (|| -> anyhow::Result<Option<Written>> {
         std::fs::create_dir_all(&dir).with_context(|| format!("cannot create {}", dir.display()))?;
         clear_previous(&dir)?;
         let packing = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| run(&r.spec, r.seed, &mut line)))
@@ -140,20 +140,21 @@ fn run_one(layout: &Layout, r: &Realization, stop: &AtomicBool, progress: &Sweep
             Err(RunError::Cancelled) => return Ok(None),
             Err(e) => return Err(e.into()),
         };
-        let result = write_realization(&dir, &packing)?;
+        let written = write_realization(&dir, &packing, &r.analysis)?;
         let done = Done { id: r.id.clone(), seed: r.seed, params_hash: r.params_hash.clone(), version: MODEL_VERSION.into() };
         write_json(&dir.join("done.json"), &done)?;
-        Ok(Some(result))
+        Ok(Some(written))
     })();
     match attempt {
-        Ok(Some(res)) => {
+        Ok(Some(Written { result: res, analysis_s })) => {
             let counts: Vec<String> = res.counts.iter().map(usize::to_string).collect();
             let msg = format!(
-                "done {}: phi {:.2}%, blocks {}, {:.1} s",
+                "done {}: phi {:.2}%, blocks {}, {:.1} s (analyses {:.2} s)",
                 r.id,
                 100.0 * res.phi_touched,
                 counts.join("+"),
-                res.elapsed_s
+                res.elapsed_s,
+                analysis_s
             );
             progress.finish(line, &msg);
             Outcome::Done

@@ -1,7 +1,9 @@
 //! `sweep single`: resolve the flags into a [`RunSpec`], run one realization with a
-//! progress display, and write `blocks.csv` and `result.json` atomically.
+//! progress display, and write `blocks.csv`, the analysis files ([`crate::analyses`]) and
+//! `result.json` atomically.
 
-use crate::cli::{EngineArg, ModelArgs, RedrawArg, SingleArgs, SmallDrawArg};
+use crate::analyses::{AnalysisSettings, CorrelationClass};
+use crate::cli::{AnalysisArgs, EngineArg, ModelArgs, RedrawArg, SingleArgs, SmallDrawArg};
 use crate::error::{self, Failure};
 use crate::output::{prepare_dir, write_realization};
 use crate::progress::SingleProgress;
@@ -15,6 +17,9 @@ use packing_core::{
 pub fn main(args: &SingleArgs) -> Result<(), Failure> {
     let spec = resolve(args).map_err(error::input)?;
     spec.params.validate(&spec.powder, &spec.case).map_err(error::input)?;
+    let analysis = analysis_settings(&args.analysis).map_err(error::input)?;
+    analysis.validate(spec.params.domain).map_err(|(_, m)| error::input(anyhow!(m)))?;
+    let outputs = analysis.resolve(&spec.powder);
     prepare_dir(&args.out).map_err(error::input)?;
 
     let mut progress = SingleProgress::new(&spec);
@@ -24,15 +29,17 @@ pub fn main(args: &SingleArgs) -> Result<(), Failure> {
         Err(e) => return Err(error::run(e)),
     };
     progress.finish();
-    let result = write_realization(&args.out, &packing).map_err(error::run)?;
+    let written = write_realization(&args.out, &packing, &outputs).map_err(error::run)?;
+    let result = &written.result;
     eprintln!(
-        "{} blocks {:?}, phi touched {:.2}% centre {:.2}%, {} trials, {:.2} s -> {}",
+        "{} blocks {:?}, phi touched {:.2}% centre {:.2}%, {} trials, {:.2} s, analyses {:.3} s -> {}",
         packing.blocks.len(),
         result.counts,
         100.0 * result.phi_touched,
         100.0 * result.phi_centre,
         result.trials,
         result.elapsed_s,
+        written.analysis_s,
         args.out.display()
     );
     Ok(())
@@ -65,6 +72,20 @@ pub fn resolve(args: &SingleArgs) -> anyhow::Result<RunSpec> {
         params.pressure = Some(triple(p).with_context(|| format!("invalid --pressure = {p}"))?);
     }
     Ok(RunSpec { params, powder, case })
+}
+
+/// The analysis settings the flags describe (the paper's widths).
+pub fn analysis_settings(a: &AnalysisArgs) -> anyhow::Result<AnalysisSettings> {
+    let correlation_class = CorrelationClass::parse(&a.correlation_class)
+        .map_err(|e| anyhow!("invalid --correlation-class = {}: {e}", a.correlation_class))?;
+    Ok(AnalysisSettings {
+        rdf: !a.no_rdf,
+        correlation: !a.no_correlation,
+        orientation: !a.no_orientation,
+        kinetics: !a.no_kinetics,
+        correlation_class,
+        ..AnalysisSettings::default()
+    })
 }
 
 /// Applies the command-line overrides to a parameter set.

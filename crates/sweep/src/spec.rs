@@ -11,11 +11,14 @@
 //! fail_limit = 200000
 //! [sweep]                        # any ModelParams field as a list of values to sweep over
 //! redraw = ["per_trial", "per_block"]
+//! [analysis]                     # which analysis files to write (crate::analyses)
+//! rdf = false
 //! ```
 //!
 //! Every error names the file, line, column and key, with a hint; [`load`] returns nothing
 //! runnable unless the whole file is valid.
 
+use crate::analyses::AnalysisSettings;
 use crate::location::{find_key, locate, Location};
 use packing_core::powder::{CASE_NAMES, POWDER_NAMES};
 use packing_core::{AngleRanges, Case, ModelParams, Powder, SizeClass, PRESS};
@@ -95,6 +98,8 @@ pub struct SweepSpec {
     pub pressures: Vec<PressureSetting>,
     /// Swept parameters, sorted by key.
     pub axes: Vec<Axis>,
+    /// The `[analysis]` table (defaults: every file, the paper's settings).
+    pub analysis: AnalysisSettings,
     /// Byte offsets of each powder, case and pressure entry in the text (for messages).
     pub offsets: Offsets,
 }
@@ -111,6 +116,12 @@ pub struct Offsets {
 }
 
 impl SweepSpec {
+    /// An error at a key of a table (`[analysis]`, `[defaults]`, ...), or at the file when the
+    /// key is not written.
+    pub fn error_at_key(&self, table: &str, key: &str, message: String, hint: &str) -> SpecError {
+        Ctx { file: &self.file, text: &self.text }.key(table, key, None, message, hint)
+    }
+
     /// An error at a byte offset of the file.
     pub fn error_at(&self, offset: usize, message: String, hint: &str) -> SpecError {
         Ctx { file: &self.file, text: &self.text }.at(offset, message, hint)
@@ -130,6 +141,8 @@ struct RawSweep {
     pressures: Option<Spanned<Vec<Spanned<Entry<RawPressure>>>>>,
     #[serde(default)]
     sweep: BTreeMap<String, Spanned<Vec<toml::Value>>>,
+    #[serde(default)]
+    analysis: AnalysisSettings,
 }
 
 /// A built-in name or a custom table.
@@ -279,6 +292,7 @@ pub fn parse(file: &Path, text: String) -> Result<SweepSpec, SpecError> {
         cases,
         pressures,
         axes,
+        analysis: raw.analysis,
         offsets,
     })
 }
@@ -344,7 +358,7 @@ impl Ctx<'_> {
             "every sweep file needs name, seed, replicas, powders and cases"
         } else if message.contains("invalid type") || message.contains("invalid length") {
             "check the value's type (numbers unquoted, names in quotes, vectors as [x, y, z])"
-        } else if message.contains("unknown variant") {
+        } else if message.contains("unknown variant") || message.contains("invalid value") {
             "use one of the listed values"
         } else {
             "see the sweep file format in crates/sweep/README.md"

@@ -1,0 +1,226 @@
+//! Which analyses of SPEC R13–R16 a realization writes next to its result, and with which
+//! settings: the `[analysis]` table of a sweep file (and the `--no-*` flags of
+//! `sweep single`), resolved per realization into [`AnalysisOutputs`].
+//!
+//! ```toml
+//! [analysis]
+//! rdf = true                  # rdf.csv         (R13)
+//! correlation = true          # correlation.csv (R15) and the R15 means in orientation.csv
+//! orientation = true          # orientation.csv (R14)
+//! kinetics = true             # kinetics.csv    (R16 samples)
+//! shell_width = 0.01953125    # Δr of R13 and R15, domain units (default 5/256)
+//! lorentz_width = 1e-4        # Γ of R15, radians
+//! correlation_class = "paper" # "paper" (default), "all", or a class index (0-based)
+//! ```
+//!
+//! `correlation_class = "paper"` follows the paper, which omits bimodal1's small blocks from
+//! R15: class 0 for the built-in `bimodal1`, all blocks for every other powder — the same rule
+//! `sweep report` applies ([`crate::report::analysis_summary::correlation_class`]). The
+//! resolved outputs enter the parameter hash ([`crate::plan::params_hash`]), so changing
+//! them makes the results stale. Sphere fillers have no orientations: they write `rdf.csv`
+//! (of the sphere centres, by class) and `kinetics.csv` only.
+
+use packing_core::analysis::{AnalysisParams, PAPER_LORENTZ_WIDTH, PAPER_SHELL_WIDTH};
+use packing_core::Powder;
+use serde::de::{self, Visitor};
+use serde::{Deserialize, Deserializer, Serialize, Serializer};
+use std::fmt;
+
+/// The blocks R15 is computed on.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum CorrelationClass {
+    /// The paper's choice: class 0 for bimodal1, all blocks otherwise.
+    #[default]
+    Paper,
+    /// All blocks.
+    All,
+    /// One class (0-based index).
+    Class(u32),
+}
+
+impl CorrelationClass {
+    /// The class R15 is restricted to for `powder` (`None`: all blocks).
+    pub fn for_powder(self, powder: &Powder) -> Option<u32> {
+        match self {
+            CorrelationClass::Paper => crate::report::analysis_summary::correlation_class(&powder.name),
+            CorrelationClass::All => None,
+            CorrelationClass::Class(k) => Some(k),
+        }
+    }
+
+    /// Parses `paper`, `all` or a class index (the `--correlation-class` flag).
+    pub fn parse(s: &str) -> Result<Self, String> {
+        match s {
+            "paper" => Ok(CorrelationClass::Paper),
+            "all" => Ok(CorrelationClass::All),
+            k => k.parse().map(CorrelationClass::Class).map_err(|_| format!("'{k}' is not paper, all or a class index")),
+        }
+    }
+}
+
+impl Serialize for CorrelationClass {
+    fn serialize<S: Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
+        match self {
+            CorrelationClass::Paper => s.serialize_str("paper"),
+            CorrelationClass::All => s.serialize_str("all"),
+            CorrelationClass::Class(k) => s.serialize_u32(*k),
+        }
+    }
+}
+
+impl<'de> Deserialize<'de> for CorrelationClass {
+    fn deserialize<D: Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
+        struct V;
+        impl Visitor<'_> for V {
+            type Value = CorrelationClass;
+            fn expecting(&self, f: &mut fmt::Formatter) -> fmt::Result {
+                f.write_str("\"paper\", \"all\" or a class index (0, 1, ...)")
+            }
+            fn visit_str<E: de::Error>(self, v: &str) -> Result<Self::Value, E> {
+                match v {
+                    "paper" => Ok(CorrelationClass::Paper),
+                    "all" => Ok(CorrelationClass::All),
+                    _ => Err(E::invalid_value(de::Unexpected::Str(v), &self)),
+                }
+            }
+            fn visit_i64<E: de::Error>(self, v: i64) -> Result<Self::Value, E> {
+                u32::try_from(v).map(CorrelationClass::Class).map_err(|_| E::invalid_value(de::Unexpected::Signed(v), &self))
+            }
+            fn visit_u64<E: de::Error>(self, v: u64) -> Result<Self::Value, E> {
+                u32::try_from(v).map(CorrelationClass::Class).map_err(|_| E::invalid_value(de::Unexpected::Unsigned(v), &self))
+            }
+        }
+        d.deserialize_any(V)
+    }
+}
+
+/// The `[analysis]` table of a sweep file (every key optional; the defaults write everything
+/// with the paper's settings).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct AnalysisSettings {
+    /// Write `rdf.csv`.
+    pub rdf: bool,
+    /// Compute R15: write `correlation.csv` and the R15 means in `orientation.csv`.
+    pub correlation: bool,
+    /// Write `orientation.csv`.
+    pub orientation: bool,
+    /// Write `kinetics.csv`.
+    pub kinetics: bool,
+    /// Shell width `Δr` (domain units).
+    pub shell_width: f64,
+    /// Lorentzian width `Γ` (radians).
+    pub lorentz_width: f64,
+    /// The blocks of R15.
+    pub correlation_class: CorrelationClass,
+}
+
+impl Default for AnalysisSettings {
+    fn default() -> Self {
+        AnalysisSettings {
+            rdf: true,
+            correlation: true,
+            orientation: true,
+            kinetics: true,
+            shell_width: PAPER_SHELL_WIDTH,
+            lorentz_width: PAPER_LORENTZ_WIDTH,
+            correlation_class: CorrelationClass::Paper,
+        }
+    }
+}
+
+impl AnalysisSettings {
+    /// Checks the widths against a domain of side `domain`: `0 < Δr <= L/2`, `Γ > 0`, finite.
+    pub fn validate(&self, domain: f64) -> Result<(), (&'static str, String)> {
+        let dr = self.shell_width;
+        if !(dr.is_finite() && dr > 0.0 && dr <= 0.5 * domain) {
+            return Err(("shell_width", format!("invalid shell_width = {dr}: must be positive and at most L/2 = {}", 0.5 * domain)));
+        }
+        let w = self.lorentz_width;
+        if !(w.is_finite() && w > 0.0) {
+            return Err(("lorentz_width", format!("invalid lorentz_width = {w}: must be positive and finite")));
+        }
+        Ok(())
+    }
+
+    /// What a block realization of `powder` writes.
+    pub fn resolve(&self, powder: &Powder) -> AnalysisOutputs {
+        AnalysisOutputs {
+            rdf: self.rdf,
+            correlation: self.correlation,
+            orientation: self.orientation,
+            kinetics: self.kinetics,
+            params: AnalysisParams {
+                shell_width: self.shell_width,
+                lorentz_width: self.lorentz_width,
+                correlation_class: self.correlation_class.for_powder(powder),
+                ..AnalysisParams::default()
+            },
+        }
+    }
+
+    /// What a sphere realization writes: `rdf.csv` and `kinetics.csv` (no orientations).
+    pub fn resolve_spheres(&self) -> AnalysisOutputs {
+        AnalysisOutputs {
+            rdf: self.rdf,
+            correlation: false,
+            orientation: false,
+            kinetics: self.kinetics,
+            params: AnalysisParams {
+                shell_width: self.shell_width,
+                lorentz_width: PAPER_LORENTZ_WIDTH,
+                correlation_class: None,
+                ..AnalysisParams::default()
+            },
+        }
+    }
+}
+
+/// The analysis files one realization writes, and their settings (part of its parameter hash).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct AnalysisOutputs {
+    /// `rdf.csv`.
+    pub rdf: bool,
+    /// `correlation.csv` (and R15 means in `orientation.csv`).
+    pub correlation: bool,
+    /// `orientation.csv`.
+    pub orientation: bool,
+    /// `kinetics.csv`.
+    pub kinetics: bool,
+    /// The settings, with the correlation class resolved for the powder.
+    pub params: AnalysisParams,
+}
+
+/// The analysis files, in writing order.
+pub const FILES: [&str; 4] = ["rdf.csv", "correlation.csv", "orientation.csv", "kinetics.csv"];
+
+impl AnalysisOutputs {
+    /// Whether `file` (one of [`FILES`]) is written.
+    pub fn writes(&self, file: &str) -> bool {
+        match file {
+            "rdf.csv" => self.rdf,
+            "correlation.csv" => self.correlation,
+            "orientation.csv" => self.orientation,
+            "kinetics.csv" => self.kinetics,
+            _ => false,
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_paper_rule_restricts_bimodal1_only() {
+        let s = AnalysisSettings::default();
+        assert_eq!(s.resolve(&Powder::builtin("bimodal1").unwrap()).params.correlation_class, Some(0));
+        assert_eq!(s.resolve(&Powder::builtin("bimodal2").unwrap()).params.correlation_class, None);
+        let all = AnalysisSettings { correlation_class: CorrelationClass::All, ..s };
+        assert_eq!(all.resolve(&Powder::builtin("bimodal1").unwrap()).params.correlation_class, None);
+        let t: AnalysisSettings = toml::from_str("correlation_class = 1\nrdf = false").unwrap();
+        assert_eq!((t.correlation_class, t.rdf, t.kinetics), (CorrelationClass::Class(1), false, true));
+        assert!(toml::from_str::<AnalysisSettings>("correlation_class = \"large\"").is_err());
+        assert_eq!(CorrelationClass::parse("2"), Ok(CorrelationClass::Class(2)));
+    }
+}

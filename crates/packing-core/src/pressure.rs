@@ -45,25 +45,30 @@ impl Simulation<'_> {
                 let o = axes.offset(i, j, k);
                 domain.wrap3([origin[0] + o[0], origin[1] + o[1], origin[2] + o[2]])
             };
-            let [nx, ny, nz] = block.shape.n;
-            let (ci, cj, ck) = (nx - 1, ny - 1, nz - 1);
-            let corners = [(0, 0, 0), (ci, cj, ck), (ci, 0, 0), (0, cj, 0), (0, 0, ck), (ci, cj, 0), (ci, 0, ck), (0, cj, ck)];
             let blocked = if self.fast {
-                // Corners first (a refused move is mostly refused there), then every sphere:
-                // against the sieve of frozen blocks, then exactly, with the mover out of the
-                // grid so its own spheres are not scanned.
-                corners.iter().any(|&(i, j, k)| {
-                    let c = at(i, j, k);
-                    self.sieve.as_ref().is_some_and(|s| s.contains(c)) || self.grid.conflicts(c, id)
-                }) || {
-                    fill_lattice(&mut moved, block.shape.n, at);
-                    self.sieve.as_ref().is_some_and(|s| moved.iter().any(|&c| s.contains(c))) || {
-                        self.grid.remove(id, &self.centres[b]);
-                        let hit = self.grid.any_conflict_batched(&moved, id, &mut self.batch);
-                        self.grid.insert(id, if hit { &self.centres[b] } else { &moved });
-                        hit
+                // Corners first against the sieve of frozen blocks, then (a large block) exactly
+                // one by one (a refused move is mostly refused there), then every sphere:
+                // against the sieve, then exactly, with the mover out of the grid so its own
+                // spheres are not scanned.
+                let (corners, len) = corners(block.shape.n);
+                let corners = &corners[..len];
+                let sieve = self.sieve.as_ref();
+                let few = block.shape.sphere_count() <= 8;
+                corners.iter().any(|&(i, j, k)| sieve.is_some_and(|s| s.contains(at(i, j, k))))
+                    || (!few && corners.iter().any(|&(i, j, k)| self.grid.conflicts_shifted(at(i, j, k), id)))
+                    || {
+                        fill_lattice(&mut moved, block.shape.n, at);
+                        if few {
+                            moved.iter().any(|&c| self.grid.conflicts_shifted(c, id))
+                        } else {
+                            sieve.is_some_and(|s| moved.iter().any(|&c| s.contains(c))) || {
+                                self.grid.remove(id, &self.centres[b]);
+                                let hit = self.grid.any_conflict_batched(&moved, id, &mut self.batch);
+                                self.grid.insert(id, if hit { &self.centres[b] } else { &moved });
+                                hit
+                            }
+                        }
                     }
-                }
             } else {
                 // The reference: every moved sphere checked in lattice order, the mover
                 // staying in the grid (its own spheres are skipped by their id).
@@ -77,8 +82,8 @@ impl Simulation<'_> {
                     frozen_any = true;
                 }
             } else {
-                if !self.fast {
-                    // (The fast check has put the mover back at its new place already.)
+                if !self.fast || self.blocks[b].shape.sphere_count() <= 8 {
+                    // (The fast check of a large block put it back at its new place already.)
                     self.grid.remove(id, &self.centres[b]);
                     self.grid.insert(id, &moved);
                 }
@@ -101,6 +106,21 @@ impl Simulation<'_> {
         }
         self.trial_centres = moved;
     }
+}
+
+/// The distinct corner spheres `(i, j, k)` of a lattice of `n` spheres per axis, the first
+/// sphere and the far corner first, as an array and its length.
+pub(crate) fn corners(n: [u32; 3]) -> ([(u32, u32, u32); 8], usize) {
+    let (a, b, c) = (n[0] - 1, n[1] - 1, n[2] - 1);
+    let mut out = [(0, 0, 0); 8];
+    let mut len = 0;
+    for x in [(0, 0, 0), (a, b, c), (a, 0, 0), (0, b, 0), (0, 0, c), (a, b, 0), (a, 0, c), (0, b, c)] {
+        if !out[..len].contains(&x) {
+            out[len] = x;
+            len += 1;
+        }
+    }
+    (out, len)
 }
 
 /// The sphere centres of a lattice in block order (`i` fastest, then `j`, then `k`).

@@ -393,9 +393,8 @@ impl<'a> Simulation<'a> {
             // The corners first, the far one first (the first sphere has passed already),
             // then every other sphere of a large block: a trial that fails mostly fails
             // there, before the whole lattice is built.
-            let (a, b, c) = (nx - 1, ny - 1, nz - 1);
-            let corners = [(a, b, c), (a, 0, 0), (0, b, 0), (0, 0, c), (a, b, 0), (a, 0, c), (0, b, c)];
-            let mut doomed = corners.iter().any(|&(i, j, k)| s.contains(at(i, j, k)));
+            let (corners, len) = crate::pressure::corners(shape.n);
+            let mut doomed = corners[1..len].iter().any(|&(i, j, k)| s.contains(at(i, j, k)));
             if !doomed && shape.sphere_count() >= 27 {
                 doomed = (0..nz).step_by(2).any(|k| {
                     (0..ny).step_by(2).any(|j| (0..nx).step_by(2).any(|i| s.contains(at(i, j, k))))
@@ -422,9 +421,8 @@ impl<'a> Simulation<'a> {
         let conflict = if self.fast {
             // The corners one by one (a conflict there ends the check at once), then all.
             let n = self.trial_centres.len();
-            let corner_hit = [n - 1, nx as usize - 1, 0]
-                .iter()
-                .any(|&i| self.grid.conflicts(self.trial_centres[i], NO_BLOCK));
+            let corner_hit = n > 8
+                && [n - 1, nx as usize - 1, 0].iter().any(|&i| self.grid.conflicts_shifted(self.trial_centres[i], NO_BLOCK));
             corner_hit || self.grid.any_conflict_batched(&self.trial_centres, NO_BLOCK, &mut self.batch)
         } else {
             self.grid.any_conflict(&self.trial_centres, NO_BLOCK)

@@ -11,6 +11,7 @@
 //!   computations; a plain loop over the 4.5 million pairs of a 3,000-block packing takes
 //!   a few milliseconds.
 
+use super::shells::Shells;
 use crate::domain::PeriodicBox;
 
 /// Calls `row(i, js, ds)` for every point `i` with the partners `j > i` at minimum-image
@@ -45,6 +46,50 @@ pub fn for_each_pair_within(
             visit(i, j as usize, d);
         }
     });
+}
+
+/// Calls `row(i, bins)` for every point `i` but the last, with `bins[t]` the shell
+/// ([`ShellIndex::bin`](super::shells::ShellIndex::bin)) of partner `j = i + 1 + t`, or `shells.count()` when its
+/// minimum-image distance is `d >= L/2` (outside every shell).
+///
+/// The shells of R13 and R15 reach `L/2`, where every pair is a candidate (about 52% are
+/// kept), so this is the all-pairs method over contiguous structure-of-arrays coordinates:
+/// the distance, its square root and its shell are computed in a branch-free loop that the
+/// compiler vectorises, with the same arithmetic as [`for_each_row`], hence bit-identical
+/// distances and the same shell as [`Shells::index`] of them.
+pub fn for_each_binned_row(points: &[[f64; 3]], domain: &PeriodicBox, shells: &Shells, mut row: impl FnMut(usize, &[u32])) {
+    assert!(points.len() < u32::MAX as usize, "point indices must fit in u32");
+    let w = Wrapped::new(points, domain);
+    let n = points.len();
+    let (l, h) = (domain.side(), 0.5 * domain.side());
+    let (dr, r_max) = (shells.dr, shells.r_max);
+    let outside = shells.count() as u32;
+    let last = f64::from(outside - 1);
+    let mut bins = vec![0u32; n];
+    for i in 0..n.saturating_sub(1) {
+        let (xi, yi, zi) = (w.x[i], w.y[i], w.z[i]);
+        let m = n - i - 1;
+        let out = &mut bins[..m];
+        let (xs, ys, zs) = (&w.x[i + 1..], &w.y[i + 1..], &w.z[i + 1..]);
+        for (((b, &xj), &yj), &zj) in out.iter_mut().zip(xs).zip(ys).zip(zs) {
+            let dx = image(xj - xi, l, h);
+            let dy = image(yj - yi, l, h);
+            let dz = image(zj - zi, l, h);
+            let d = (dx * dx + dy * dy + dz * dz).sqrt();
+            // `floor(min(q, last)) = min(floor(q), last)` for the integer `last`: the shell of
+            // `ShellIndex::bin`, as an `i32` conversion that vectorises.
+            let k = (d / dr).min(last) as i32 as u32;
+            *b = if d < r_max { k } else { outside };
+        }
+        row(i, out);
+    }
+}
+
+/// The minimum image of a difference of two coordinates in `[0, L)` (`h = L/2`): the same
+/// value as `PeriodicBox::min_image` for such inputs, as a select instead of a division.
+#[inline(always)]
+fn image(d: f64, l: f64, h: f64) -> f64 {
+    d - if d >= h { l } else { 0.0 } + if d < -h { l } else { 0.0 }
 }
 
 /// Coordinates wrapped into `[0, L)`, one array per axis.
@@ -84,9 +129,7 @@ impl Rows {
     #[inline]
     fn push(&mut self, w: &Wrapped, i: usize, candidates: impl Iterator<Item = u32>) {
         let (l, h) = (self.l, self.h);
-        // The minimum image of a difference of two coordinates in `[0, L)`: the same value
-        // as `PeriodicBox::min_image` for such inputs, as a select instead of a division.
-        let image = |d: f64| d - if d >= h { l } else { 0.0 } + if d < -h { l } else { 0.0 };
+        let image = |d: f64| image(d, l, h);
         let (xi, yi, zi) = (w.x[i], w.y[i], w.z[i]);
         let mut k = self.len;
         for j in candidates {

@@ -20,7 +20,7 @@
 //! handled). A partial function is absent when it has no pairs to count (a type with no
 //! block, or a single block of a same-type function).
 
-use super::pairs::for_each_row;
+use super::pairs::for_each_binned_row;
 use super::shells::Shells;
 use crate::domain::PeriodicBox;
 use crate::rsa::Packing;
@@ -72,17 +72,27 @@ impl Rdf {
         for &t in types {
             counts[t as usize] += 1;
         }
-        // hist[lane][(a * k + b) * bins + shell] with a <= b; consecutive pairs count into
-        // different lanes so that increments of one shell do not wait on each other.
-        let stride = k * k * bins;
+        // hist[lane][(a * k + b) * (bins + 1) + shell] with a <= b, shell `bins` collecting
+        // the pairs beyond L/2; consecutive pairs count into different lanes so that
+        // increments of one shell do not wait on each other.
+        let row_len = bins + 1;
+        let stride = k * k * row_len;
+        // offset[ti * k + tj]: the start of the histogram of the types (min, max).
+        let offset: Vec<usize> =
+            (0..k * k).map(|c| ((c / k).min(c % k) * k + (c / k).max(c % k)) * row_len).collect();
         let mut lanes = vec![0u64; LANES * stride];
-        let index = shells.indexer();
-        for_each_row(centres, domain, shells.r_max, |i, js, ds| {
-            let ti = types[i] as usize;
-            for (t, (&j, &d)) in js.iter().zip(ds).enumerate() {
-                let tj = types[j as usize] as usize;
-                let (a, b) = (ti.min(tj), ti.max(tj));
-                lanes[(t % LANES) * stride + (a * k + b) * bins + index.bin(d)] += 1;
+        for_each_binned_row(centres, domain, &shells, |i, shell| {
+            let off = &offset[types[i] as usize * k..][..k];
+            let tj = &types[i + 1..];
+            let mut quads = shell.chunks_exact(LANES).zip(tj.chunks_exact(LANES));
+            for (s4, t4) in &mut quads {
+                for lane in 0..LANES {
+                    lanes[lane * stride + off[t4[lane] as usize] + s4[lane] as usize] += 1;
+                }
+            }
+            let rest = shell.len() / LANES * LANES;
+            for (lane, (&s, &t)) in shell[rest..].iter().zip(&tj[rest..]).enumerate() {
+                lanes[lane * stride + off[t as usize] + s as usize] += 1;
             }
         });
         let mut hist = vec![0u64; stride];
@@ -91,6 +101,8 @@ impl Rdf {
                 *h += c;
             }
         }
+        // Drop the beyond-L/2 shell of each pair of types.
+        let hist: Vec<u64> = hist.chunks_exact(row_len).flat_map(|h| h[..bins].iter().copied()).collect();
         let v = domain.volume();
         let mut pairs = vec![0u64; bins];
         let mut partials = Vec::new();

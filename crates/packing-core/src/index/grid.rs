@@ -74,13 +74,65 @@ pub struct BatchScratch {
 }
 
 impl CellGrid {
+    /// Whether a sphere at `p` conflicts (R6) with an indexed sphere not of block `ignore`:
+    /// the same answer as [`SphereIndex::conflicts`], with each neighbour cell across a
+    /// periodic face shifted by one period instead of a minimum image per sphere (three or
+    /// more cells per side; otherwise the plain query). The fast engine's single-sphere check.
+    #[inline]
+    pub fn conflicts_shifted(&self, p: [f64; 3], ignore: u32) -> bool {
+        let m = self.cells_per_side;
+        if m < 3 {
+            return self.conflicts(p, ignore);
+        }
+        let l = self.domain.side();
+        let d = self.reach;
+        // Per axis: the first cell (unwrapped), the count, and the period shift of each.
+        let span = |x: f64| -> (isize, usize) {
+            let lo = ((x - d) * self.inv_width).floor() as isize;
+            let hi = ((x + d) * self.inv_width).floor() as isize;
+            (lo, (hi - lo + 1) as usize)
+        };
+        let wrap = |c: isize| -> (usize, f64) {
+            if c < 0 {
+                ((c + m as isize) as usize, -l)
+            } else if c >= m as isize {
+                ((c - m as isize) as usize, l)
+            } else {
+                (c as usize, 0.0)
+            }
+        };
+        let (x0, nx) = span(p[0]);
+        let (y0, ny) = span(p[1]);
+        let (z0, nz) = span(p[2]);
+        for dz in 0..nz as isize {
+            let (cz, sz) = wrap(z0 + dz);
+            for dy in 0..ny as isize {
+                let (cy, sy) = wrap(y0 + dy);
+                let row = (cz * m + cy) * m;
+                for dx in 0..nx as isize {
+                    let (cx, sx) = wrap(x0 + dx);
+                    for e in &self.cells[row + cx] {
+                        if e.block != ignore
+                            && (e.p[0] + sx - p[0]).abs() <= d
+                            && (e.p[1] + sy - p[1]).abs() <= d
+                            && (e.p[2] + sz - p[2]).abs() <= d
+                        {
+                            return true;
+                        }
+                    }
+                }
+            }
+        }
+        false
+    }
+
     /// Whether any of `centres` conflicts (R6) with an indexed sphere not of block `ignore`:
     /// the same answer as [`SphereIndex::any_conflict`], with the spheres grouped by cell so
     /// that the foreign spheres around a cell are gathered once for all the spheres in it
     /// (a block's spheres share few cells). The fast engine's exact check.
     pub fn any_conflict_batched(&self, centres: &[[f64; 3]], ignore: u32, scratch: &mut BatchScratch) -> bool {
         if centres.len() < 8 {
-            return self.any_conflict(centres, ignore);
+            return centres.iter().any(|&p| self.conflicts_shifted(p, ignore));
         }
         let m = self.cells_per_side;
         let by_cell = &mut scratch.by_cell;

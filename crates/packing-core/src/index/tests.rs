@@ -58,6 +58,7 @@ fn cell_grid_matches_brute_force() {
                 let ignore = if unit(&mut rng) < 0.5 { NO_BLOCK } else { random::index(&mut rng, config.len()) as u32 };
                 let want = brute.conflicts(p, ignore);
                 assert_eq!(grid.conflicts(p, ignore), want, "side {side} seed {seed} p {p:?} ignore {ignore}");
+                assert_eq!(grid.conflicts_shifted(p, ignore), want, "shifted: side {side} seed {seed} p {p:?}");
                 // A batch of 12 probes around p, batched against one by one.
                 let batch: Vec<[f64; 3]> = (0..12).map(|k| domain.wrap3([p[0] + 0.01 * k as f64, p[1], p[2] - 0.013 * k as f64])).collect();
                 let one_by_one = batch.iter().any(|&q| brute.conflicts(q, ignore));

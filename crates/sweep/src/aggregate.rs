@@ -11,10 +11,9 @@
 
 use crate::cli::AggregateArgs;
 use crate::error::{self, Failure};
-use crate::layout::{read_json, Layout, Status};
+use crate::layout::{read_result, Layout, Status};
 use crate::output::write_atomic;
 use crate::plan::{Plan, Realization};
-use anyhow::Context;
 use packing_core::RunResult;
 use std::path::Path;
 
@@ -69,8 +68,7 @@ fn collect<'a>(layout: &Layout, plan: &'a Plan) -> anyhow::Result<Vec<Group<'a>>
         let g = groups.last_mut().expect("a group");
         g.planned += 1;
         if layout.status_of(r) == Status::Done {
-            let path = layout.dir(&r.id).join("result.json");
-            let result: RunResult = read_json(&path).with_context(|| format!("{}: unreadable result", path.display()))?;
+            let (result, _) = read_result(&layout.dir(&r.id).join("result.json"), &r.case)?;
             g.results.push(result);
         }
     }
@@ -188,11 +186,18 @@ pub fn num(x: Option<f64>) -> String {
     x.map(|x| format!("{x}")).unwrap_or_default()
 }
 
-/// The identity columns of a group: group, powder, case, pressure, swept parameters.
+/// The identity columns of a group: group, shape, powder, case (`-` for spheres), pressure,
+/// swept parameters.
 pub fn identity(plan: &Plan, first: &Realization) -> (Vec<String>, Vec<String>) {
-    let mut header: Vec<String> = ["group", "powder", "case", "pressure"].map(String::from).to_vec();
+    let mut header: Vec<String> = ["group", "shape", "powder", "case", "pressure"].map(String::from).to_vec();
     header.extend(plan.axis_keys.iter().cloned());
-    let mut row = vec![first.group.clone(), first.powder.clone(), first.case.clone(), first.pressure.clone()];
+    let mut row = vec![
+        first.group.clone(),
+        first.shape.word().to_string(),
+        first.powder.clone(),
+        first.case.clone(),
+        first.pressure.clone(),
+    ];
     row.extend(first.axes.iter().cloned());
     (header, row)
 }

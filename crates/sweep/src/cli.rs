@@ -16,7 +16,7 @@ pub struct Cli {
 /// The subcommands.
 #[derive(Debug, Subcommand)]
 pub enum Command {
-    /// Run one realization and write blocks.csv, result.json and the analyses into a folder.
+    /// Run one realization and write blocks.csv (spheres.csv), result.json and the analyses into a folder.
     Single(SingleArgs),
     /// List a sweep's realizations: id, seed and status.
     Plan(PlanArgs),
@@ -43,8 +43,8 @@ pub struct SweepArgs {
 /// Which realizations of the plan to act on.
 #[derive(Debug, Args, Clone, Default)]
 pub struct Selection {
-    /// Only realizations matching every comma-separated term: `key=value` on powder, case,
-    /// pressure, replica or group (exact), or a substring of the id.
+    /// Only realizations matching every comma-separated term: `key=value` on powder, shape,
+    /// case, pressure, replica or group (exact), or a substring of the id.
     #[arg(long, value_name = "FILTER")]
     pub only: Option<String>,
     /// Shard K of N (1-based): every N-th realization of the plan, starting at the K-th.
@@ -114,9 +114,13 @@ pub struct SingleArgs {
     /// A custom size class "lx,ly,lz" (mean sides); repeat for more classes, in order.
     #[arg(long = "class", value_name = "LX,LY,LZ")]
     pub classes: Vec<String>,
-    /// Orientation case: I, II, III, IV, V, VI.
-    #[arg(long = "case", default_value = "I")]
-    pub case: String,
+    /// Filler shape: the paper's blocks, or spheres (SPEC R17; no case, F = 2,000,000
+    /// unless --fail-limit is given).
+    #[arg(long, value_enum, default_value = "blocks")]
+    pub shape: ShapeArg,
+    /// Orientation case: I, II, III, IV, V, VI (default I; blocks only).
+    #[arg(long = "case")]
+    pub case: Option<String>,
     /// Custom angle half-widths "theta_x,theta_y,theta_z" in radians (overrides --case).
     #[arg(long, value_name = "TX,TY,TZ")]
     pub angles: Option<String>,
@@ -193,6 +197,15 @@ pub struct ModelArgs {
     /// Insertion engine.
     #[arg(long, value_enum)]
     pub engine: Option<EngineArg>,
+}
+
+/// `--shape`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
+pub enum ShapeArg {
+    /// Blocks (the paper's fillers).
+    Blocks,
+    /// Spheres (the paper's Table 6).
+    Spheres,
 }
 
 /// `--small-draw`.

@@ -77,6 +77,8 @@ pub struct ManifestEntry<'a> {
     pub id: &'a str,
     /// Group (id without the replica).
     pub group: &'a str,
+    /// Filler shape (`blocks` or `spheres`).
+    pub shape: &'a str,
     /// Powder name.
     pub powder: &'a str,
     /// Case name.
@@ -119,6 +121,7 @@ impl<'a> Manifest<'a> {
                 .map(|r| ManifestEntry {
                     id: &r.id,
                     group: &r.group,
+                    shape: r.shape.word(),
                     powder: &r.powder,
                     case: &r.case,
                     pressure: &r.pressure,
@@ -172,6 +175,32 @@ impl Layout {
 pub fn read_json<T: for<'de> Deserialize<'de>>(path: &Path) -> Option<T> {
     let bytes = std::fs::read(path).ok()?;
     serde_json::from_slice(&bytes).ok()
+}
+
+/// Reads a realization's `result.json` as a block [`RunResult`]; a sphere record
+/// (`"shape": "spheres"`, SPEC R17) gets the block record's fields it lacks (`case` as
+/// given, zero angle ranges, `sieve_rejections` = its `prefilter_rejections`), so the
+/// summaries read both alike. Returns the record and its shape (`"blocks"` when absent).
+pub fn read_result(path: &Path, case: &str) -> anyhow::Result<(packing_core::RunResult, String)> {
+    use anyhow::Context;
+    let text = std::fs::read_to_string(path).with_context(|| format!("{}: cannot read", path.display()))?;
+    let raw: serde_json::Value = serde_json::from_str(&text).with_context(|| format!("{}: unreadable result", path.display()))?;
+    as_run_result(raw, case).with_context(|| format!("{}: unreadable result", path.display()))
+}
+
+/// A result record (block or sphere, as JSON) as a block [`packing_core::RunResult`]; see
+/// [`read_result`].
+pub fn as_run_result(mut raw: serde_json::Value, case: &str) -> anyhow::Result<(packing_core::RunResult, String)> {
+    let shape = raw.get("shape").and_then(|s| s.as_str()).unwrap_or("blocks").to_string();
+    if shape != "blocks" {
+        if let Some(o) = raw.as_object_mut() {
+            o.entry("case").or_insert_with(|| serde_json::json!(case));
+            o.entry("angle_ranges").or_insert_with(|| serde_json::json!({"theta_x": 0.0, "theta_y": 0.0, "theta_z": 0.0}));
+            let prefilter = o.get("prefilter_rejections").cloned().unwrap_or(serde_json::json!(0));
+            o.entry("sieve_rejections").or_insert(prefilter);
+        }
+    }
+    Ok((serde_json::from_value(raw)?, shape))
 }
 
 /// Counts of each status.

@@ -5,6 +5,7 @@ use crate::analyses::{AnalysisOutputs, FILES};
 use anyhow::Context;
 use packing_core::analysis::{export, Correlation, OrientationStats, Rdf};
 use packing_core::rsa::Packing;
+use packing_core::spheres::{SphereFractions, SpherePacking, SphereResult};
 use std::io::Write;
 use std::path::Path;
 use std::time::Instant;
@@ -101,4 +102,29 @@ fn remove_switched_off(dir: &Path, outputs: &AnalysisOutputs) -> anyhow::Result<
         }
     }
     Ok(())
+}
+
+/// Writes a finished sphere realization (SPEC R17) into `dir`, each file atomically:
+/// `spheres.csv`, `rdf.csv` (R13 of the sphere centres, by class) and `kinetics.csv` when
+/// `outputs` asks for them, then `result.json` (a [`SphereResult`]). The returned record is
+/// the sphere record read as a block one ([`crate::layout::as_run_result`]).
+pub fn write_sphere_realization(dir: &Path, packing: &SpherePacking, outputs: &AnalysisOutputs) -> anyhow::Result<Written> {
+    let fractions = SphereFractions::of(packing);
+    let record = SphereResult::new(packing, &fractions);
+    write_atomic(&dir.join("spheres.csv"), |w| Ok(packing_core::spheres::write_spheres(packing, w)?))?;
+    let start = Instant::now();
+    if outputs.rdf {
+        let centres: Vec<[f64; 3]> = packing.spheres.iter().map(|s| s.centre).collect();
+        let classes: Vec<u32> = packing.spheres.iter().map(|s| s.class).collect();
+        let rdf = Rdf::compute(&centres, &classes, &packing.domain(), outputs.params.shell_width);
+        write_atomic(&dir.join("rdf.csv"), |w| Ok(export::write_rdf(&rdf, w)?))?;
+    }
+    if outputs.kinetics {
+        write_atomic(&dir.join("kinetics.csv"), |w| Ok(export::write_kinetics(&packing.kinetics.points, w)?))?;
+    }
+    remove_switched_off(dir, outputs)?;
+    let analysis_s = start.elapsed().as_secs_f64();
+    write_json(&dir.join("result.json"), &record)?;
+    let (result, _) = crate::layout::as_run_result(serde_json::to_value(&record)?, crate::plan::NO_CASE)?;
+    Ok(Written { result, analysis_s })
 }

@@ -1,5 +1,9 @@
 //! `paper_comparison.csv`: our group means against the paper's Table 3 (packing fraction,
-//! percent, touched convention) and Table 4 (blocks and touched density per type).
+//! percent, touched convention) and Table 4 (blocks and touched density per type) for block
+//! groups, and Table 6 (packing fraction of spherical fillers) for sphere groups, matched by
+//! powder and pressure (`paper_table6_spheres.csv`; without that file sphere groups are
+//! left out). A sphere group has the paper's settings when every parameter is the paper's
+//! and its `F` is 2,000,000.
 //!
 //! A group is covered when its powder, case and pressure are the paper's by name (built-in
 //! names cannot be reused for custom data, see [`crate::spec`]). `paper_settings` says whether
@@ -13,6 +17,8 @@
 
 use crate::aggregate::{identity, Group, Stats, Table};
 use crate::plan::Plan;
+use crate::spec::Shape;
+use packing_core::spheres::SPHERE_FAIL_LIMIT;
 use anyhow::Context;
 use packing_core::{ModelParams, RunResult};
 use serde::Deserialize;
@@ -49,6 +55,14 @@ type Key = (String, String, String);
 pub struct Reference {
     table3: HashMap<Key, f64>,
     table4: HashMap<(Key, String), (f64, Option<f64>)>,
+    table6: HashMap<(String, String), f64>,
+}
+
+#[derive(Deserialize)]
+struct Row6 {
+    powder: String,
+    pressure: String,
+    phi_percent: f64,
 }
 
 impl Reference {
@@ -68,7 +82,16 @@ impl Reference {
             let row: Row4 = row.with_context(|| format!("{}: bad row", p4.display()))?;
             table4.insert(((row.powder, row.case, row.pressure), row.kind), (row.count, row.density_percent));
         }
-        Ok(Reference { table3, table4 })
+        let mut table6 = HashMap::new();
+        let p6 = dir.join("paper_table6_spheres.csv");
+        if p6.is_file() {
+            let mut r = csv::Reader::from_path(&p6).with_context(|| format!("cannot read {}", p6.display()))?;
+            for row in r.deserialize() {
+                let row: Row6 = row.with_context(|| format!("{}: bad row", p6.display()))?;
+                table6.insert((row.powder, row.pressure), row.phi_percent);
+            }
+        }
+        Ok(Reference { table3, table4, table6 })
     }
 }
 
@@ -80,8 +103,15 @@ pub fn rows(plan: &Plan, groups: &[Group], reference: &Reference) -> Table {
     for g in groups.iter().filter(|g| !g.results.is_empty()) {
         let r = g.first;
         let key: Key = (r.powder.clone(), r.case.clone(), r.pressure.clone());
-        let Some(&phi) = reference.table3.get(&key) else { continue };
-        let paper_settings = r.spec.params == ModelParams { pressure: r.spec.params.pressure, ..ModelParams::default() };
+        let spheres = r.shape == Shape::Spheres;
+        let phi = if spheres {
+            reference.table6.get(&(r.powder.clone(), r.pressure.clone()))
+        } else {
+            reference.table3.get(&key)
+        };
+        let Some(&phi) = phi else { continue };
+        let fail_limit = if spheres { SPHERE_FAIL_LIMIT } else { ModelParams::default().fail_limit };
+        let paper_settings = r.spec.params == ModelParams { pressure: r.spec.params.pressure, fail_limit, ..ModelParams::default() };
         let (_, id) = identity(plan, r);
         let mut push = |table: &str, quantity: &str, kind: &str, paper: Option<f64>, ours: &dyn Fn(&RunResult) -> f64| {
             let Some(paper) = paper else { return };
@@ -95,6 +125,10 @@ pub fn rows(plan: &Plan, groups: &[Group], reference: &Reference) -> Table {
             row.push(z.map(|z| format!("{z:.2}")).unwrap_or_default());
             rows.push(row);
         };
+        if spheres {
+            push("6", "phi_percent", "", Some(phi), &|x| 100.0 * x.phi_touched);
+            continue;
+        }
         push("3", "phi_percent", "", Some(phi), &|x| 100.0 * x.phi_touched);
         let monomodal = r.spec.powder.is_monomodal();
         let large = reference.table4.get(&(key.clone(), "large".into())).copied();

@@ -1,5 +1,7 @@
-//! Expansion of a sweep file into realizations: powders × cases × pressures × swept
-//! parameters × replicas, in that order (file order within each).
+//! Expansion of a sweep file into realizations: powders × shapes (blocks × cases, then
+//! spheres without cases) × pressures × swept parameters × replicas, in that order (file
+//! order within each). A sphere realization's id has `sph` where a block's has its case
+//! (`fine-sph-press-r01`), and its case column is `-`.
 //!
 //! Identity, not position: a realization's id is `<powder>-<case>-<pressure>-r<NN>`, with a
 //! 6-hex-digit hash of the swept values before the replica when `[sweep]` has keys
@@ -10,8 +12,9 @@
 //! tells a finished result from a stale one.
 
 use crate::analyses::{AnalysisOutputs, CorrelationClass};
-use crate::spec::{with_value, SpecError, SweepSpec};
-use packing_core::{ParamError, RunSpec, MODEL_VERSION};
+use crate::spec::{with_value, Shape, SpecError, SweepSpec, SPHERE_ID_PART};
+use packing_core::spheres::{SphereSpec, SPHERE_MODEL_VERSION};
+use packing_core::{Case, ParamError, RunSpec, MODEL_VERSION};
 
 const HINT: &str = "every combination must be a valid model run (SPEC ranges); change the value or drop the combination";
 
@@ -24,7 +27,9 @@ pub struct Realization {
     pub group: String,
     /// Powder name.
     pub powder: String,
-    /// Case name.
+    /// Filler shape.
+    pub shape: Shape,
+    /// Case name ([`NO_CASE`] for spheres).
     pub case: String,
     /// Pressure setting name.
     pub pressure: String,
@@ -34,12 +39,31 @@ pub struct Realization {
     pub replica: u32,
     /// The seed.
     pub seed: u64,
-    /// What runs.
+    /// What runs. For spheres, `spec.case` is the aligned case I (unused) and
+    /// `spec.params.fail_limit` is the spheres' `F` ([`Realization::sphere_spec`]).
     pub spec: RunSpec,
     /// The analysis files it writes, and their settings.
     pub analysis: AnalysisOutputs,
     /// Hash of the resolved parameters, seed, model version and analysis outputs (16 hex digits).
     pub params_hash: String,
+}
+
+/// The case column of a sphere realization: cases do not apply to spheres.
+pub const NO_CASE: &str = "-";
+
+impl Realization {
+    /// What a sphere realization runs (its `F` is `spec.params.fail_limit`).
+    pub fn sphere_spec(&self) -> SphereSpec {
+        SphereSpec { params: self.spec.params.clone(), powder: self.spec.powder.clone(), fail_limit: self.spec.params.fail_limit }
+    }
+
+    /// The parameter hash: see [`params_hash`] and [`sphere_params_hash`].
+    fn hash(&self) -> String {
+        match self.shape {
+            Shape::Blocks => params_hash(&self.spec, &self.analysis, self.seed),
+            Shape::Spheres => sphere_params_hash(&self.sphere_spec(), &self.analysis, self.seed),
+        }
+    }
 }
 
 /// All realizations of a sweep, in plan order.
@@ -58,9 +82,22 @@ impl Plan {
     /// anything runs.
     pub fn new(s: &SweepSpec) -> Result<Plan, SpecError> {
         let combos = axis_combinations(s);
+        let aligned = Case::builtin("I").expect("case I is built in");
         let mut realizations = Vec::new();
         for (pi, powder) in s.powders.iter().enumerate() {
-            for (ci, case) in s.cases.iter().enumerate() {
+            // (shape, case index, case) in plan order: blocks × cases, then spheres (no case).
+            let mut slots: Vec<(Shape, Option<usize>, &Case)> = Vec::new();
+            for &shape in &s.shapes {
+                match shape {
+                    Shape::Blocks => slots.extend(s.cases.iter().enumerate().map(|(ci, c)| (shape, Some(ci), c))),
+                    Shape::Spheres => slots.push((shape, None, &aligned)),
+                }
+            }
+            for &(shape, ci, case) in &slots {
+                let (case_name, id_part) = match ci {
+                    Some(_) => (case.name.clone(), case.name.clone()),
+                    None => (NO_CASE.to_string(), SPHERE_ID_PART.to_string()),
+                };
                 for (qi, pressure) in s.pressures.iter().enumerate() {
                     for combo in &combos {
                         let mut params = s.defaults.clone();
@@ -68,11 +105,18 @@ impl Plan {
                             params = with_value(&params, &axis.key, value).map_err(|e| error(s, &e))?;
                         }
                         params.pressure = pressure.p;
-                        params.validate(powder, case).map_err(|e| {
-                            let message = format!("{}-{}-{}: {e}", powder.name, case.name, pressure.name);
+                        if shape == Shape::Spheres {
+                            params.fail_limit = s.sphere_fail_limit;
+                        }
+                        let checked = match shape {
+                            Shape::Blocks => params.validate(powder, case),
+                            Shape::Spheres => SphereSpec { params: params.clone(), powder: powder.clone(), fail_limit: params.fail_limit }.validate(),
+                        };
+                        checked.map_err(|e| {
+                            let message = format!("{}-{id_part}-{}: {e}", powder.name, pressure.name);
                             let offset = match &e {
                                 ParamError::Class { .. } | ParamError::EmptyPowder(_) => Some(s.offsets.powders[pi]),
-                                ParamError::Invalid { name, .. } if name.starts_with("theta_") => Some(s.offsets.cases[ci]),
+                                ParamError::Invalid { name, .. } if name.starts_with("theta_") => ci.map(|ci| s.offsets.cases[ci]),
                                 ParamError::Invalid { name: "pressure", .. } => Some(s.offsets.pressures[qi]),
                                 ParamError::Invalid { .. } => None,
                             };
@@ -82,10 +126,13 @@ impl Plan {
                             }
                         })?;
                         check_analysis(s, &params, powder)?;
-                        let analysis = s.analysis.resolve(powder);
+                        let analysis = match shape {
+                            Shape::Blocks => s.analysis.resolve(powder),
+                            Shape::Spheres => s.analysis.resolve_spheres(),
+                        };
                         let spec = RunSpec { params, powder: powder.clone(), case: case.clone() };
                         let axes: Vec<String> = combo.iter().map(display_value).collect();
-                        let mut group = format!("{}-{}-{}", powder.name, case.name, pressure.name);
+                        let mut group = format!("{}-{id_part}-{}", powder.name, pressure.name);
                         if !s.axes.is_empty() {
                             let canon: String = s.axes.iter().zip(combo).map(|(a, v)| format!("{}={v};", a.key)).collect();
                             group = format!("{group}-{}", &blake3::hash(canon.as_bytes()).to_hex()[..6]);
@@ -93,20 +140,22 @@ impl Plan {
                         for replica in 1..=s.replicas {
                             let id = format!("{group}-r{replica:02}");
                             let seed = seed_of(s.seed, &id);
-                            let params_hash = params_hash(&spec, &analysis, seed);
-                            realizations.push(Realization {
+                            let mut r = Realization {
                                 id,
                                 group: group.clone(),
+                                shape,
                                 powder: powder.name.clone(),
-                                case: case.name.clone(),
+                                case: case_name.clone(),
                                 pressure: pressure.name.clone(),
                                 axes: axes.clone(),
                                 replica,
                                 seed,
                                 spec: spec.clone(),
                                 analysis,
-                                params_hash,
-                            });
+                                params_hash: String::new(),
+                            };
+                            r.params_hash = r.hash();
+                            realizations.push(r);
                         }
                     }
                 }
@@ -205,6 +254,19 @@ pub fn params_hash(spec: &RunSpec, analysis: &AnalysisOutputs, seed: u64) -> Str
     h.finalize().to_hex()[..16].to_string()
 }
 
+/// The parameter hash of a sphere realization: resolved [`SphereSpec`], seed,
+/// [`SPHERE_MODEL_VERSION`] and analysis outputs.
+pub fn sphere_params_hash(spec: &SphereSpec, analysis: &AnalysisOutputs, seed: u64) -> String {
+    let mut h = blake3::Hasher::new();
+    h.update(SPHERE_MODEL_VERSION.as_bytes());
+    h.update(b"\0");
+    h.update(&seed.to_le_bytes());
+    h.update(serde_json::to_string(spec).expect("a SphereSpec serializes").as_bytes());
+    h.update(b"\0analysis\0");
+    h.update(serde_json::to_string(analysis).expect("analysis outputs serialize").as_bytes());
+    h.finalize().to_hex()[..16].to_string()
+}
+
 /// Reads a sweep file and expands it; nothing is valid unless all of it is.
 pub fn load(file: &std::path::Path) -> Result<(SweepSpec, Plan), SpecError> {
     let spec = crate::spec::load(file)?;
@@ -246,6 +308,25 @@ mod tests {
         assert_eq!(r.spec.params.fail_limit, 1000);
         assert_eq!(r.axes, vec!["1000".to_string()]);
         assert_ne!(p.realizations[0].group, r.group);
+    }
+
+    #[test]
+    fn spheres_have_no_cases_and_their_own_fail_limit() {
+        let p = plan("name='a'\nseed=1\nreplicas=1\nshape=['blocks','spheres']\npowders=['fine']\ncases=['I','II']\n[defaults]\nfail_limit=500\n");
+        let ids: Vec<&str> = p.realizations.iter().map(|r| r.id.as_str()).collect();
+        assert_eq!(ids, ["fine-I-std-r01", "fine-II-std-r01", "fine-sph-std-r01"]);
+        let s = &p.realizations[2];
+        assert_eq!((s.shape, s.case.as_str()), (Shape::Spheres, NO_CASE));
+        assert_eq!(s.sphere_spec().fail_limit, packing_core::spheres::SPHERE_FAIL_LIMIT);
+        assert_eq!(p.realizations[0].spec.params.fail_limit, 500);
+        assert!(!s.analysis.correlation && !s.analysis.orientation && s.analysis.rdf);
+        // Blocks' seeds and hashes do not depend on whether spheres are planned too.
+        let b = plan("name='a'\nseed=1\nreplicas=1\npowders=['fine']\ncases=['I','II']\n[defaults]\nfail_limit=500\n");
+        assert_eq!((b.realizations[0].seed, &b.realizations[0].params_hash), (p.realizations[0].seed, &p.realizations[0].params_hash));
+        let own = plan("name='a'\nseed=1\nreplicas=1\nshape='spheres'\npowders=['fine']\n[spheres]\nfail_limit=900\n");
+        assert_eq!(own.realizations[0].sphere_spec().fail_limit, 900);
+        assert_eq!(own.realizations[0].seed, s.seed);
+        assert_ne!(own.realizations[0].params_hash, s.params_hash);
     }
 
     #[test]

@@ -14,12 +14,16 @@ pub struct SingleProgress {
 impl SingleProgress {
     /// A display for one realization of `spec`.
     pub fn new(spec: &RunSpec) -> Self {
-        let label = format!(
+        Self::labelled(format!(
             "{} {} {}",
             spec.powder.name,
             spec.case.name,
             if spec.params.pressure.is_some() { "press" } else { "std" }
-        );
+        ))
+    }
+
+    /// A display whose lines start with `label`.
+    pub fn labelled(label: String) -> Self {
         let bar = std::io::stderr().is_terminal().then(|| {
             let b = ProgressBar::new_spinner();
             b.set_style(ProgressStyle::with_template("{spinner} [{elapsed_precise}] {msg}").expect("valid template"));

@@ -12,13 +12,15 @@
 
 use crate::cli::RunArgs;
 use crate::error::{self, Failure};
-use crate::layout::{read_json, Done, Failed, Layout, Manifest, Status};
-use crate::output::{write_atomic, write_json, write_realization, Written};
+use crate::layout::{read_result, Done, Failed, Layout, Manifest, Status};
+use crate::output::{write_atomic, write_json, write_realization, write_sphere_realization, Written};
 use crate::plan::{Plan, Realization};
 use crate::progress::SweepProgress;
 use crate::select::select;
 use anyhow::{anyhow, Context};
-use packing_core::{run, RunError, RunResult, MODEL_VERSION};
+use crate::spec::Shape;
+use packing_core::spheres::{run_spheres, SPHERE_MODEL_VERSION};
+use packing_core::{run, RunError, MODEL_VERSION};
 use rayon::prelude::*;
 use std::path::Path;
 use std::sync::atomic::{AtomicBool, Ordering};
@@ -48,7 +50,7 @@ pub fn main(args: &RunArgs) -> Result<(), Failure> {
     let mut already = 0;
     for r in chosen {
         match layout.status_of(r) {
-            Status::Done if read_json::<RunResult>(&layout.dir(&r.id).join("result.json")).is_some() => already += 1,
+            Status::Done if read_result(&layout.dir(&r.id).join("result.json"), &r.case).is_ok() => already += 1,
             Status::Stale if !args.rerun_stale => stale.push(r),
             _ => todo.push(r),
         }
@@ -133,15 +135,23 @@ fn run_one(layout: &Layout, r: &Realization, stop: &AtomicBool, progress: &Sweep
     let attempt = (|| -> anyhow::Result<Option<Written>> {
         std::fs::create_dir_all(&dir).with_context(|| format!("cannot create {}", dir.display()))?;
         clear_previous(&dir)?;
-        let packing = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| run(&r.spec, r.seed, &mut line)))
-            .map_err(|p| anyhow!("the model panicked: {}", panic_message(&p)))?;
-        let packing = match packing {
-            Ok(p) => p,
-            Err(RunError::Cancelled) => return Ok(None),
-            Err(e) => return Err(e.into()),
+        let written = match r.shape {
+            Shape::Blocks => {
+                let packing = guarded(|| run(&r.spec, r.seed, &mut line))?;
+                let Some(packing) = packing else { return Ok(None) };
+                write_realization(&dir, &packing, &r.analysis)?
+            }
+            Shape::Spheres => {
+                let packing = guarded(|| run_spheres(&r.sphere_spec(), r.seed, &mut line))?;
+                let Some(packing) = packing else { return Ok(None) };
+                write_sphere_realization(&dir, &packing, &r.analysis)?
+            }
         };
-        let written = write_realization(&dir, &packing, &r.analysis)?;
-        let done = Done { id: r.id.clone(), seed: r.seed, params_hash: r.params_hash.clone(), version: MODEL_VERSION.into() };
+        let version = match r.shape {
+            Shape::Blocks => MODEL_VERSION,
+            Shape::Spheres => SPHERE_MODEL_VERSION,
+        };
+        let done = Done { id: r.id.clone(), seed: r.seed, params_hash: r.params_hash.clone(), version: version.into() };
         write_json(&dir.join("done.json"), &done)?;
         Ok(Some(written))
     })();
@@ -174,6 +184,16 @@ fn run_one(layout: &Layout, r: &Realization, stop: &AtomicBool, progress: &Sweep
             progress.finish(line, &format!("FAILED {}: {error}", r.id));
             Outcome::Failed(error)
         }
+    }
+}
+
+/// Runs the model, turning a panic into an error and a cancellation into `None`.
+fn guarded<T>(f: impl FnOnce() -> Result<T, RunError>) -> anyhow::Result<Option<T>> {
+    match std::panic::catch_unwind(std::panic::AssertUnwindSafe(f)) {
+        Err(p) => Err(anyhow!("the model panicked: {}", panic_message(&p))),
+        Ok(Ok(x)) => Ok(Some(x)),
+        Ok(Err(RunError::Cancelled)) => Ok(None),
+        Ok(Err(e)) => Err(e.into()),
     }
 }
 

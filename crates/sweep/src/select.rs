@@ -43,6 +43,7 @@ impl Term {
             Term::Substring(s) => r.id.contains(s.as_str()),
             Term::Field(k, v) => match k.as_str() {
                 "powder" => &r.powder == v,
+                "shape" => r.shape.word() == v,
                 "case" => &r.case == v,
                 "pressure" => &r.pressure == v,
                 "group" => &r.group == v,
@@ -59,8 +60,8 @@ fn parse_filter(filter: &str) -> anyhow::Result<Vec<Term>> {
         match t.split_once('=') {
             Some((k, v)) => {
                 let k = k.trim();
-                if !["powder", "case", "pressure", "group", "replica"].contains(&k) {
-                    bail!("invalid --only = {filter}: unknown field '{k}' (use powder, case, pressure, group or replica, or an id substring)");
+                if !["powder", "shape", "case", "pressure", "group", "replica"].contains(&k) {
+                    bail!("invalid --only = {filter}: unknown field '{k}' (use powder, shape, case, pressure, group or replica, or an id substring)");
                 }
                 terms.push(Term::Field(k.to_string(), v.trim().to_string()));
             }

@@ -3,11 +3,12 @@
 //! `result.json` atomically.
 
 use crate::analyses::{AnalysisSettings, CorrelationClass};
-use crate::cli::{AnalysisArgs, EngineArg, ModelArgs, RedrawArg, SingleArgs, SmallDrawArg};
+use crate::cli::{AnalysisArgs, EngineArg, ModelArgs, RedrawArg, ShapeArg, SingleArgs, SmallDrawArg};
 use crate::error::{self, Failure};
-use crate::output::{prepare_dir, write_realization};
+use crate::output::{prepare_dir, write_realization, write_sphere_realization};
 use crate::progress::SingleProgress;
 use anyhow::{anyhow, Context};
+use packing_core::spheres::{run_spheres, SphereSpec, SPHERE_FAIL_LIMIT};
 use packing_core::{
     run, AngleRanges, Case, EngineKind, ModelParams, Powder, RedrawRule, RunError, RunSpec,
     SizeClass, SmallDraw,
@@ -15,6 +16,9 @@ use packing_core::{
 
 /// Runs `sweep single`.
 pub fn main(args: &SingleArgs) -> Result<(), Failure> {
+    if args.shape == ShapeArg::Spheres {
+        return spheres(args);
+    }
     let spec = resolve(args).map_err(error::input)?;
     spec.params.validate(&spec.powder, &spec.case).map_err(error::input)?;
     let analysis = analysis_settings(&args.analysis).map_err(error::input)?;
@@ -45,6 +49,45 @@ pub fn main(args: &SingleArgs) -> Result<(), Failure> {
     Ok(())
 }
 
+/// `sweep single --shape spheres`: one sphere realization (SPEC R17) into `spheres.csv`,
+/// `rdf.csv`, `kinetics.csv` and `result.json`.
+fn spheres(args: &SingleArgs) -> Result<(), Failure> {
+    if args.case.is_some() || args.angles.is_some() {
+        return Err(error::input(anyhow!("invalid --case/--angles with --shape spheres: cases do not apply to spheres")));
+    }
+    let spec = resolve(args).map_err(error::input)?;
+    let fail_limit = args.model.fail_limit.unwrap_or(SPHERE_FAIL_LIMIT);
+    let spec = SphereSpec { params: ModelParams { fail_limit, ..spec.params }, powder: spec.powder, fail_limit };
+    spec.validate().map_err(error::input)?;
+    let analysis = analysis_settings(&args.analysis).map_err(error::input)?;
+    analysis.validate(spec.params.domain).map_err(|(_, m)| error::input(anyhow!(m)))?;
+    prepare_dir(&args.out).map_err(error::input)?;
+
+    let pressure = if spec.params.pressure.is_some() { "press" } else { "std" };
+    let mut progress = SingleProgress::labelled(format!("{} spheres {pressure}", spec.powder.name));
+    let packing = match run_spheres(&spec, args.seed, &mut progress) {
+        Ok(p) => p,
+        Err(RunError::Params(e)) => return Err(error::input(e)),
+        Err(e) => return Err(error::run(e)),
+    };
+    progress.finish();
+    let written = write_sphere_realization(&args.out, &packing, &analysis.resolve_spheres()).map_err(error::run)?;
+    let result = &written.result;
+    eprintln!(
+        "{} spheres {:?}, phi touched {:.2}% centre {:.2}% exact {:.2}%, {} trials, {:.2} s, analyses {:.3} s -> {}",
+        packing.spheres.len(),
+        result.counts,
+        100.0 * result.phi_touched,
+        100.0 * result.phi_centre,
+        100.0 * result.phi_exact.unwrap_or(0.0),
+        result.trials,
+        result.elapsed_s,
+        written.analysis_s,
+        args.out.display()
+    );
+    Ok(())
+}
+
 /// The run the flags describe (not yet validated against the model's ranges).
 pub fn resolve(args: &SingleArgs) -> anyhow::Result<RunSpec> {
     let powder = if args.classes.is_empty() {
@@ -64,8 +107,10 @@ pub fn resolve(args: &SingleArgs) -> anyhow::Result<RunSpec> {
             let [theta_x, theta_y, theta_z] = triple(a).with_context(|| format!("invalid --angles = {a}"))?;
             Case { name: "custom".into(), ranges: AngleRanges { theta_x, theta_y, theta_z } }
         }
-        None => Case::builtin(&args.case)
-            .ok_or_else(|| anyhow!("invalid --case = {}: not one of I, II, III, IV, V, VI", args.case))?,
+        None => {
+            let name = args.case.as_deref().unwrap_or("I");
+            Case::builtin(name).ok_or_else(|| anyhow!("invalid --case = {name}: not one of I, II, III, IV, V, VI"))?
+        }
     };
     let mut params = apply(ModelParams::default(), &args.model);
     if let Some(p) = &args.pressure {

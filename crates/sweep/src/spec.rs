@@ -15,6 +15,10 @@
 //! rdf = false
 //! ```
 //!
+//! `shape = "spheres"` (or `shape = ["blocks", "spheres"]`) adds sphere fillers (SPEC R17):
+//! powders × pressures × `[sweep]` values × replicas, without cases (`cases` is then only
+//! needed for blocks); `[spheres] fail_limit` is their `F` (default 2,000,000).
+//!
 //! Every error names the file, line, column and key, with a hint; [`load`] returns nothing
 //! runnable unless the whole file is valid.
 
@@ -66,6 +70,30 @@ pub struct PressureSetting {
     pub p: Option<[f64; 3]>,
 }
 
+/// The filler shape of a realization.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Shape {
+    /// The paper's blocks (R1–R12).
+    Blocks,
+    /// Spherical fillers (R17).
+    Spheres,
+}
+
+impl Shape {
+    /// `blocks` or `spheres`.
+    pub fn word(self) -> &'static str {
+        match self {
+            Shape::Blocks => "blocks",
+            Shape::Spheres => "spheres",
+        }
+    }
+}
+
+/// The id part that stands for the case in a sphere realization's id (`fine-sph-press-r01`);
+/// no custom case may take it.
+pub const SPHERE_ID_PART: &str = "sph";
+
 /// A model parameter swept over a list of values.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Axis {
@@ -92,7 +120,11 @@ pub struct SweepSpec {
     pub defaults: ModelParams,
     /// Powders, in file order.
     pub powders: Vec<Powder>,
-    /// Cases, in file order.
+    /// Filler shapes, in file order (default: blocks).
+    pub shapes: Vec<Shape>,
+    /// Consecutive failures that end a sphere class (`[spheres] fail_limit`).
+    pub sphere_fail_limit: u64,
+    /// Cases, in file order (empty when only spheres run).
     pub cases: Vec<Case>,
     /// Pressure settings, in file order.
     pub pressures: Vec<PressureSetting>,
@@ -137,12 +169,46 @@ struct RawSweep {
     #[serde(default)]
     defaults: Option<Spanned<ModelParams>>,
     powders: Spanned<Vec<Spanned<Entry<RawPowder>>>>,
-    cases: Spanned<Vec<Spanned<Entry<RawCase>>>>,
+    #[serde(default)]
+    shape: Option<Spanned<OneOrMany<Shape>>>,
+    cases: Option<Spanned<Vec<Spanned<Entry<RawCase>>>>>,
     pressures: Option<Spanned<Vec<Spanned<Entry<RawPressure>>>>>,
     #[serde(default)]
     sweep: BTreeMap<String, Spanned<Vec<toml::Value>>>,
     #[serde(default)]
     analysis: AnalysisSettings,
+    spheres: Option<Spanned<RawSpheres>>,
+}
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct RawSpheres {
+    fail_limit: u64,
+}
+
+/// A single value (written as a string) or a list of them.
+enum OneOrMany<T> {
+    One(T),
+    Many(Vec<T>),
+}
+
+impl<'de, T: Deserialize<'de>> Deserialize<'de> for OneOrMany<T> {
+    fn deserialize<D: Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
+        struct V<T>(std::marker::PhantomData<T>);
+        impl<'de, T: Deserialize<'de>> Visitor<'de> for V<T> {
+            type Value = OneOrMany<T>;
+            fn expecting(&self, f: &mut fmt::Formatter) -> fmt::Result {
+                f.write_str("a name or a list of names")
+            }
+            fn visit_str<E: de::Error>(self, v: &str) -> Result<Self::Value, E> {
+                T::deserialize(de::value::StrDeserializer::<E>::new(v)).map(OneOrMany::One)
+            }
+            fn visit_seq<A: de::SeqAccess<'de>>(self, seq: A) -> Result<Self::Value, A::Error> {
+                Vec::<T>::deserialize(de::value::SeqAccessDeserializer::new(seq)).map(OneOrMany::Many)
+            }
+        }
+        d.deserialize_any(V(std::marker::PhantomData))
+    }
 }
 
 /// A built-in name or a custom table.
@@ -242,7 +308,52 @@ pub fn parse(file: &Path, text: String) -> Result<SweepSpec, SpecError> {
             classes: p.classes.iter().map(|&mean_sides| SizeClass { mean_sides }).collect(),
         }),
     }, |p| &p.name, &POWDER_NAMES)?;
-    let cases = named(&ctx, &raw.cases, "case", |e| match e {
+    let shapes = match &raw.shape {
+        None => vec![Shape::Blocks],
+        Some(sp) => {
+            let list = match sp.get_ref() {
+                OneOrMany::One(s) => vec![*s],
+                OneOrMany::Many(v) => v.clone(),
+            };
+            let at = sp.span().start;
+            if list.is_empty() {
+                return Err(ctx.at(at, "the list of shapes is empty".into(), "write shape = \"blocks\", \"spheres\" or [\"blocks\", \"spheres\"]"));
+            }
+            if list.iter().enumerate().any(|(i, s)| list[..i].contains(s)) {
+                return Err(ctx.at(at, "a shape is listed twice".into(), "list each shape once"));
+            }
+            list
+        }
+    };
+    let blocks = shapes.contains(&Shape::Blocks);
+    let spheres = shapes.contains(&Shape::Spheres);
+    let sphere_fail_limit = match &raw.spheres {
+        Some(t) if !spheres => {
+            return Err(ctx.at(t.span().start, "[spheres] is set but no sphere realizations are planned".into(), "add shape = \"spheres\" (or [\"blocks\", \"spheres\"]), or remove [spheres]"));
+        }
+        Some(t) if t.get_ref().fail_limit == 0 => {
+            return Err(ctx.key("spheres", "fail_limit", None, "invalid fail_limit = 0: at least one failure must end a class".into(), "set [spheres] fail_limit = 1 or more (the paper's is 2000000)"));
+        }
+        Some(t) => t.get_ref().fail_limit,
+        None => packing_core::spheres::SPHERE_FAIL_LIMIT,
+    };
+    let no_cases = Spanned::new(0..0, Vec::new());
+    let raw_cases = match (&raw.cases, blocks) {
+        (Some(c), true) => c,
+        (None, true) => {
+            return Err(SpecError {
+                file: file.to_path_buf(),
+                at: Some(Location { line: 1, column: 1, key: "cases".into() }),
+                message: "missing field `cases`".into(),
+                hint: "block sweeps need cases, e.g. cases = [\"I\", \"II\"] (sphere-only sweeps, shape = \"spheres\", need none)".into(),
+            });
+        }
+        (Some(c), false) => {
+            return Err(ctx.at(c.span().start, "cases do not apply to spheres, and this sweep has only spheres".into(), "remove cases, or add \"blocks\" to shape"));
+        }
+        (None, false) => &no_cases,
+    };
+    let cases = if blocks { named(&ctx, raw_cases, "case", |e| match e {
         Entry::Name(n) => Case::builtin(n).ok_or_else(|| {
             (format!("unknown case '{n}'"), format!("built-in cases are {}; or write {{ name = \"...\", theta_x = ..., theta_y = ..., theta_z = ... }} (radians)", CASE_NAMES.join(", ")))
         }),
@@ -250,7 +361,10 @@ pub fn parse(file: &Path, text: String) -> Result<SweepSpec, SpecError> {
             name: c.name.clone(),
             ranges: AngleRanges { theta_x: c.theta_x, theta_y: c.theta_y, theta_z: c.theta_z },
         }),
-    }, |c| &c.name, &CASE_NAMES)?;
+    }, |c| &c.name, &CASE_NAMES)? } else { Vec::new() };
+    if let Some(i) = cases.iter().position(|c| c.name == SPHERE_ID_PART) {
+        return Err(ctx.at(raw_cases.get_ref()[i].span().start, format!("case named '{SPHERE_ID_PART}', the id part of sphere realizations"), "give the case another name"));
+    }
     let std_only = Spanned::new(0..0, vec![Spanned::new(0..0, Entry::Name("std".to_string()))]);
     let pressures = named(&ctx, raw.pressures.as_ref().unwrap_or(&std_only), "pressure", |e| match e {
         Entry::Name(n) => builtin_pressure(n).ok_or_else(|| {
@@ -261,7 +375,7 @@ pub fn parse(file: &Path, text: String) -> Result<SweepSpec, SpecError> {
 
     let offsets = Offsets {
         powders: offsets_of(&raw.powders),
-        cases: offsets_of(&raw.cases),
+        cases: offsets_of(raw_cases),
         pressures: raw.pressures.as_ref().map_or(vec![0], offsets_of),
     };
     let mut axes = Vec::new();
@@ -289,6 +403,8 @@ pub fn parse(file: &Path, text: String) -> Result<SweepSpec, SpecError> {
         replicas,
         defaults,
         powders,
+        shapes,
+        sphere_fail_limit,
         cases,
         pressures,
         axes,
@@ -355,7 +471,7 @@ impl Ctx<'_> {
         let hint = if message.contains("unknown field") {
             "check the spelling; the keys are listed in crates/sweep/README.md"
         } else if message.contains("missing field") {
-            "every sweep file needs name, seed, replicas, powders and cases"
+            "every sweep file needs name, seed, replicas and powders, and cases for blocks"
         } else if message.contains("invalid type") || message.contains("invalid length") {
             "check the value's type (numbers unquoted, names in quotes, vectors as [x, y, z])"
         } else if message.contains("unknown variant") || message.contains("invalid value") {

@@ -35,7 +35,7 @@ fn a_sweep_runs_resumes_and_reports() {
     assert!(std::fs::read_to_string(r.join("blocks.csv")).unwrap().starts_with("class,nx,ny,nz,x0,y0,z0,theta_x,theta_y,theta_z"));
     let summary = std::fs::read_to_string(root.join("summary.csv")).unwrap();
     assert_eq!(summary.lines().count(), 5, "a header and one row per group");
-    assert!(summary.lines().nth(1).unwrap().starts_with("fine-I-std,fine,I,std,2,2,"));
+    assert!(summary.lines().nth(1).unwrap().starts_with("fine-I-std,blocks,fine,I,std,2,2,"));
     let plan = sweep().arg("plan").arg(&file).arg("--results").arg(&results).output().unwrap();
     let plan = String::from_utf8(plan.stdout).unwrap();
     assert_eq!(plan.lines().filter(|l| l.ends_with("done")).count(), 8, "{plan}");
@@ -77,7 +77,7 @@ fn a_failed_realization_is_recorded_and_the_others_go_on() {
     assert!(record.contains("result.json"), "{record}");
     // The summary still has the group, with nothing finished in it.
     let summary = std::fs::read_to_string(results.join("f/summary.csv")).unwrap();
-    assert!(summary.contains("\nfine-I-std,fine,I,std,0,1,"), "{summary}");
+    assert!(summary.contains("\nfine-I-std,blocks,fine,I,std,0,1,"), "{summary}");
     // Fixed, it runs on the next attempt.
     std::fs::remove_dir(&bad).unwrap();
     sweep().arg("run").arg(&file).arg("--results").arg(&results).assert().code(0);
@@ -101,7 +101,7 @@ fn a_changed_parameter_is_stale_and_reruns_only_when_asked() {
     assert!(err.contains("4 stale") && err.contains("--rerun-stale") && err.contains("fine-I-std-r01"), "{err}");
     assert_eq!(std::fs::read_to_string(&done).unwrap(), before, "not re-run silently");
     let summary = std::fs::read_to_string(results.join("s/summary.csv")).unwrap();
-    assert!(summary.contains("\nfine-I-std,fine,I,std,0,1,"), "stale results are not aggregated: {summary}");
+    assert!(summary.contains("\nfine-I-std,blocks,fine,I,std,0,1,"), "stale results are not aggregated: {summary}");
     sweep().arg("run").arg(&file).arg("--results").arg(&results).arg("--rerun-stale").assert().code(0);
     assert!(status_line(&file, &results).contains("4 done, 0 pending, 0 stale"));
     assert_ne!(std::fs::read_to_string(&done).unwrap(), before);

@@ -12,7 +12,7 @@ fn smoke_sweep_summary_and_paper_comparison() {
     sweep().arg("run").arg(sweeps_dir().join("smoke.toml")).arg("--results").arg(tmp.path()).assert().code(0);
     let read = |f: &str| std::fs::read_to_string(tmp.path().join("smoke").join(f)).unwrap();
     let timing = read("timing.csv");
-    assert!(timing.starts_with("group,powder,case,pressure,n,elapsed_s_mean"), "{timing}");
+    assert!(timing.starts_with("group,shape,powder,case,pressure,n,elapsed_s_mean"), "{timing}");
     insta::assert_snapshot!("smoke_summary_csv", read("summary.csv"));
     insta::assert_snapshot!("smoke_paper_comparison_csv", read("paper_comparison.csv"));
 }

@@ -142,7 +142,9 @@ impl GroupAnalysis {
     /// Runs the analyses on every replica of `group` and summarises them.
     pub fn of(group: &GroupData) -> GroupAnalysis {
         let corr_class = correlation_class(&group.first.powder);
-        let each: Vec<ReplicaAnalysis> = group.replicas.iter().map(|r| analyse(r, corr_class)).collect();
+        // Block fillers only: a sphere replica has no blocks (and an empty point set has no RDF).
+        let each: Vec<ReplicaAnalysis> =
+            group.replicas.iter().filter(|r| r.shape == "blocks" && !r.blocks.is_empty()).map(|r| analyse(r, corr_class)).collect();
         let side = group.first.spec.params.domain;
         let shells = Shells::new(PAPER_SHELL_WIDTH, side);
         let rdf = RDF_FUNCTIONS

@@ -70,22 +70,7 @@ pub fn groups<'a>(layout: &Layout, plan: &'a Plan) -> anyhow::Result<(Vec<GroupD
             continue;
         }
         let dir = layout.dir(&r.id);
-        let path = dir.join("result.json");
-        let text = std::fs::read_to_string(&path).with_context(|| format!("{}: cannot read", path.display()))?;
-        let mut raw: serde_json::Value =
-            serde_json::from_str(&text).with_context(|| format!("{}: unreadable result", path.display()))?;
-        let shape = raw.get("shape").and_then(|s| s.as_str()).unwrap_or("blocks").to_string();
-        if shape != "blocks" {
-            // A sphere record (SPEC R17) has no angles: fill the block record's fields it lacks,
-            // and leave the block table empty (the block analyses and pictures skip it).
-            if let Some(o) = raw.as_object_mut() {
-                o.entry("case").or_insert_with(|| serde_json::json!(r.case));
-                o.entry("angle_ranges").or_insert_with(|| serde_json::json!({"theta_x": 0.0, "theta_y": 0.0, "theta_z": 0.0}));
-                let prefilter = o.get("prefilter_rejections").cloned().unwrap_or(serde_json::json!(0));
-                o.entry("sieve_rejections").or_insert(prefilter);
-            }
-        }
-        let result: RunResult = serde_json::from_value(raw).with_context(|| format!("{}: unreadable result", path.display()))?;
+        let (result, shape) = crate::layout::read_result(&dir.join("result.json"), &r.case)?;
         let blocks = if shape == "blocks" {
             let path = dir.join("blocks.csv");
             let file = std::fs::File::open(&path).with_context(|| format!("{}: cannot read", path.display()))?;

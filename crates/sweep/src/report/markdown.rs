@@ -14,13 +14,21 @@ use std::path::Path;
 /// Parameters of a group that differ from the paper's (pressure aside), as `key = value`.
 fn non_paper(group: &GroupData) -> Vec<String> {
     let p = &group.first.spec.params;
-    let paper = packing_core::ModelParams { pressure: p.pressure, ..packing_core::ModelParams::default() };
+    let mut paper = packing_core::ModelParams { pressure: p.pressure, ..packing_core::ModelParams::default() };
+    if group.first.shape == crate::spec::Shape::Spheres {
+        // A sphere realization's F is the spheres' (the paper's is 2,000,000).
+        paper.fail_limit = packing_core::spheres::SPHERE_FAIL_LIMIT;
+    }
     let (Ok(serde_json::Value::Object(a)), Ok(serde_json::Value::Object(b))) =
         (serde_json::to_value(p), serde_json::to_value(&paper))
     else {
         return Vec::new();
     };
-    a.iter().filter(|(k, v)| b.get(*k) != Some(v)).map(|(k, v)| format!("{k} = {v}")).collect()
+    let spheres = group.first.shape == crate::spec::Shape::Spheres;
+    a.iter()
+        .filter(|(k, v)| b.get(*k) != Some(v))
+        .map(|(k, v)| if spheres && k == "fail_limit" { format!("[spheres] fail_limit = {v}") } else { format!("{k} = {v}") })
+        .collect()
 }
 
 /// The text of report.md; draws the figures into `dir` on the way.

@@ -1,0 +1,130 @@
+//! Spherical fillers (SPEC R17) on the real binary: `sweep single --shape spheres`, and a
+//! sweep of blocks and spheres through run → aggregate → report, whose Table 6 holds the
+//! numbers of `summary.csv` and the paper's Table 6.
+
+mod common;
+use common::{sweep, write_sweep};
+use std::collections::BTreeMap;
+use std::path::Path;
+
+type Row = BTreeMap<String, String>;
+
+fn csv_rows(path: &Path) -> Vec<Row> {
+    let mut r = csv::Reader::from_path(path).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
+    let header: Vec<String> = r.headers().unwrap().iter().map(String::from).collect();
+    r.records().map(|rec| header.iter().cloned().zip(rec.unwrap().iter().map(String::from)).collect()).collect()
+}
+
+fn num(row: &Row, key: &str) -> f64 {
+    row.get(key).unwrap_or_else(|| panic!("no column {key}")).parse().unwrap_or_else(|_| panic!("{key}: not a number"))
+}
+
+/// The body rows of the Markdown table under the heading that starts with `heading`.
+fn md_table(md: &str, heading: &str) -> Vec<Vec<String>> {
+    let start = md.find(heading).unwrap_or_else(|| panic!("no section {heading}"));
+    let lines: Vec<&str> = md[start..].lines().skip(1).skip_while(|l| !l.starts_with('|')).take_while(|l| l.starts_with('|')).collect();
+    lines[2..].iter().map(|l| l.trim_matches('|').split('|').map(|c| c.trim().to_string()).collect()).collect()
+}
+
+fn names(dir: &Path) -> Vec<String> {
+    let mut v: Vec<String> = std::fs::read_dir(dir).unwrap().map(|e| e.unwrap().file_name().to_string_lossy().into_owned()).collect();
+    v.sort();
+    v
+}
+
+#[test]
+fn single_writes_a_sphere_realization() {
+    let tmp = tempfile::tempdir().unwrap();
+    let out = tmp.path().join("s");
+    sweep()
+        .args(["single", "--shape", "spheres", "--powder", "bimodal1", "--pressure", "--fail-limit", "300", "--seed", "4", "--out"])
+        .arg(&out)
+        .assert()
+        .code(0);
+    assert_eq!(names(&out), ["kinetics.csv", "rdf.csv", "result.json", "spheres.csv"]);
+    assert!(std::fs::read_to_string(out.join("spheres.csv")).unwrap().starts_with("class,diameter,x,y,z\n"));
+    let r: serde_json::Value = serde_json::from_slice(&std::fs::read(out.join("result.json")).unwrap()).unwrap();
+    assert_eq!((r["shape"].as_str(), r["fail_limit"].as_u64(), r["seed"].as_u64()), (Some("spheres"), Some(300), Some(4)));
+    assert!(r["pressure"].is_array());
+    // Cases do not apply to spheres.
+    sweep().args(["single", "--shape", "spheres", "--case", "II", "--out"]).arg(tmp.path().join("x")).assert().code(2);
+}
+
+#[test]
+fn blocks_and_spheres_run_aggregate_and_fill_table_6() {
+    let tmp = tempfile::tempdir().unwrap();
+    let file = write_sweep(
+        tmp.path(),
+        "sph.toml",
+        "name = \"sph\"\nseed = 7\nreplicas = 2\nshape = [\"blocks\", \"spheres\"]\npowders = [\"bimodal1\", \"fine\"]\n\
+         cases = [\"I\"]\npressures = [\"std\", \"press\"]\n[defaults]\nfail_limit = 300\n[spheres]\nfail_limit = 300\n",
+    );
+    let results = tmp.path().join("res");
+    sweep().arg("run").arg(&file).arg("--results").arg(&results).assert().code(0);
+    let dir = results.join("sph");
+
+    // A sphere realization: no case in its id, its own files, its own F.
+    let r = dir.join("realizations/fine-sph-press-r02");
+    assert_eq!(names(&r), ["done.json", "kinetics.csv", "rdf.csv", "result.json", "spheres.csv"]);
+    let record: serde_json::Value = serde_json::from_slice(&std::fs::read(r.join("result.json")).unwrap()).unwrap();
+    assert_eq!(record["fail_limit"].as_u64(), Some(300));
+
+    // summary.csv: a shape column, "-" for the case of spheres; plan order.
+    let summary = csv_rows(&dir.join("summary.csv"));
+    let groups: Vec<(&str, &str, &str)> =
+        summary.iter().map(|r| (r["group"].as_str(), r["shape"].as_str(), r["case"].as_str())).collect();
+    assert_eq!(
+        groups,
+        [
+            ("bimodal1-I-std", "blocks", "I"),
+            ("bimodal1-I-press", "blocks", "I"),
+            ("bimodal1-sph-std", "spheres", "-"),
+            ("bimodal1-sph-press", "spheres", "-"),
+            ("fine-I-std", "blocks", "I"),
+            ("fine-I-press", "blocks", "I"),
+            ("fine-sph-std", "spheres", "-"),
+            ("fine-sph-press", "spheres", "-"),
+        ]
+    );
+    for s in summary.iter().filter(|s| s["shape"] == "spheres") {
+        assert_eq!(s["n"], "2");
+        let exact = num(s, "phi_exact_mean");
+        assert!(exact > 0.1 && num(s, "phi_touched_mean") > exact, "{}", s["group"]);
+    }
+
+    // paper_comparison.csv: Table 6 for the sphere groups, Table 3 and 4 for the blocks.
+    let cmp = csv_rows(&dir.join("paper_comparison.csv"));
+    let paper6 = csv_rows(&common::sweeps_dir().join("../../shared/reference/paper_table6_spheres.csv"));
+    let paper6_of = |s: &Row| {
+        let p = paper6.iter().find(|p| p["powder"] == s["powder"] && p["pressure"] == s["pressure"]).expect("in Table 6");
+        num(p, "phi_percent")
+    };
+    for s in summary.iter().filter(|s| s["shape"] == "spheres") {
+        let rows: Vec<&Row> = cmp.iter().filter(|c| c["group"] == s["group"]).collect();
+        assert_eq!(rows.len(), 1, "{}", s["group"]);
+        assert_eq!((rows[0]["table"].as_str(), rows[0]["paper_settings"].as_str()), ("6", "false"));
+        assert!((num(rows[0], "paper") - paper6_of(s)).abs() < 1e-9);
+        assert!((num(rows[0], "mean") - 100.0 * num(s, "phi_touched_mean")).abs() < 1e-3);
+    }
+    assert!(cmp.iter().filter(|c| c["shape"] == "blocks").all(|c| c["table"] == "3" || c["table"] == "4"));
+
+    // The report: Table 6 has the sphere groups with summary.csv's numbers; Table 3 the blocks.
+    sweep().arg("report").arg(&dir).assert().code(0);
+    let md = std::fs::read_to_string(dir.join("report.md")).unwrap();
+    let t6 = md_table(&md, "## Table 6");
+    let spheres: Vec<&Row> = summary.iter().filter(|s| s["shape"] == "spheres").collect();
+    assert_eq!(t6.len(), spheres.len(), "{md}");
+    for (row, s) in t6.iter().zip(&spheres) {
+        assert_eq!(row[0], s["group"]);
+        assert_eq!(row[1], s["n"]);
+        let (mean, sem) = row[2].split_once('±').expect("mean ± sem");
+        assert_eq!(mean.trim(), format!("{:.2}", 100.0 * num(s, "phi_touched_mean")));
+        assert_eq!(sem.trim(), format!("{:.2}", 100.0 * num(s, "phi_touched_sem")));
+        assert_eq!(row[3], format!("{:.1}", paper6_of(s)));
+        assert_eq!(row[4], format!("{:+.2}", 100.0 * num(s, "phi_touched_mean") - paper6_of(s)));
+    }
+    let t3 = md_table(&md, "## Table 3");
+    let blocks: Vec<&str> = summary.iter().filter(|s| s["shape"] == "blocks").map(|s| s["group"].as_str()).collect();
+    assert_eq!(t3.iter().map(|r| r[0].as_str()).collect::<Vec<_>>(), blocks);
+    assert!(md.contains("[spheres] fail_limit = 300"), "the report says the spheres' F is not the paper's");
+}

@@ -263,3 +263,111 @@ fn analysis_of_a_packing_and_its_csv_files() {
     assert_eq!(kin.lines().count(), 1 + packing.kinetics.points.len());
     assert!(a.kinetics.trials.is_some_and(|f| f.gamma > 0.0 && f.gamma < 1.5));
 }
+
+/// The straightforward computation of R13 and R15 (every pair, the box's own distance, the
+/// public shell index and weights), the oracle of the optimised pair loops: pair counts per
+/// shell of each pair of types, and the unweighted and weighted sums of R15.
+struct Reference {
+    /// `counts[a * k + b][shell]`, `a <= b`.
+    counts: Vec<Vec<u64>>,
+    /// Per shell: count, then the z, x, y, u weight sums.
+    sums: Vec<[f64; 5]>,
+}
+
+impl Reference {
+    fn of(points: &[[f64; 3]], types: &[u32], orientations: &[Orientation], domain: &PeriodicBox, dr: f64) -> Self {
+        use packing_core::analysis::correlation::{angle_between, lorentz_weight};
+        let shells = Shells::new(dr, domain.side());
+        let k = types.iter().max().map_or(0, |&t| t as usize + 1);
+        let mut counts = vec![vec![0u64; shells.count()]; k * k];
+        let mut sums = vec![[0.0f64; 5]; shells.count()];
+        let p: Vec<[f64; 3]> = points.iter().map(|&p| domain.wrap3(p)).collect();
+        for i in 0..p.len() {
+            for j in i + 1..p.len() {
+                let Some(s) = shells.index(domain.distance(p[i], p[j])) else { continue };
+                let (a, b) = (types[i].min(types[j]) as usize, types[i].max(types[j]) as usize);
+                counts[a * k + b][s] += 1;
+                let (oi, oj) = (orientations[i], orientations[j]);
+                let w = |d: f64| lorentz_weight(d, PAPER_LORENTZ_WIDTH);
+                let row = &mut sums[s];
+                row[0] += 1.0;
+                row[1] += w(oi.theta_z - oj.theta_z);
+                row[2] += w(oi.theta_x - oj.theta_x);
+                row[3] += w(oi.theta_y - oj.theta_y);
+                row[4] += w(angle_between(oi.axis_u(), oj.axis_u()));
+            }
+        }
+        Reference { counts, sums }
+    }
+}
+
+/// The optimised R13 and R15 against [`Reference`] on random configurations: several types,
+/// blocks rotated about all axes, about z only, identical, or drawn from a few orientations
+/// (many exactly equal angles), in boxes of two sizes. The RDF is exact (same shells, same
+/// counts, same normalised values); the weight sums agree to 1e-12 per shell (the order of
+/// summation differs).
+#[test]
+fn optimised_pair_loops_match_the_reference() {
+    for seed in 0..12u64 {
+        let mut rng = stream(500 + seed);
+        let side = if seed % 3 == 2 { 2.0 } else { 1.0 };
+        let dr = if seed % 4 == 3 { 0.037 } else { PAPER_SHELL_WIDTH };
+        let domain = PeriodicBox::new(side);
+        let n = 300 + 60 * seed as usize;
+        // Some points outside the box: the functions wrap them.
+        let pts: Vec<[f64; 3]> = (0..n).map(|_| [0.0; 3].map(|_| side * (1.4 * unit(&mut rng) - 0.2))).collect();
+        let kinds = 1 + (seed % 3) as u32;
+        let types: Vec<u32> = (0..n).map(|_| ((unit(&mut rng) * f64::from(kinds)) as u32).min(kinds - 1)).collect();
+        let mut angle = |w: f64| w * (2.0 * unit(&mut rng) - 1.0);
+        let few: Vec<Orientation> = (0..4)
+            .map(|_| Orientation { theta_x: angle(PI / 36.0), theta_y: angle(PI / 36.0), theta_z: angle(FRAC_PI_4) })
+            .collect();
+        let orientations: Vec<Orientation> = (0..n)
+            .map(|t| match seed % 4 {
+                0 => Orientation { theta_x: angle(PI / 36.0), theta_y: angle(PI / 36.0), theta_z: angle(FRAC_PI_4) },
+                1 => Orientation { theta_z: angle(FRAC_PI_4), ..Default::default() },
+                2 => few[0],
+                _ => few[t % few.len()],
+            })
+            .collect();
+        let reference = Reference::of(&pts, &types, &orientations, &domain, dr);
+        let shells = Shells::new(dr, side);
+        let v = domain.volume();
+        let g_of = |h: &[f64], pairs: f64| -> Vec<f64> {
+            h.iter().enumerate().map(|(s, &c)| v * c / (pairs * shells.volume(s))).collect()
+        };
+
+        let rdf = Rdf::compute(&pts, &types, &domain, dr);
+        let k = kinds as usize;
+        let mut all = vec![0u64; shells.count()];
+        for a in 0..k {
+            for b in 0..k {
+                let expected = &reference.counts[a * k + b];
+                if a > b {
+                    assert!(expected.iter().all(|&c| c == 0));
+                    continue;
+                }
+                let partial = rdf.partials.iter().find(|p| (p.a, p.b) == (a as u32, b as u32)).unwrap();
+                assert_eq!(&partial.pairs, expected, "seed {seed}: pairs of types ({a}, {b})");
+                all.iter_mut().zip(expected).for_each(|(s, &c)| *s += c);
+            }
+        }
+        assert_eq!(rdf.pairs, all, "seed {seed}");
+        let pairs = (n * (n - 1) / 2) as f64;
+        let counts: Vec<f64> = reference.sums.iter().map(|r| r[0]).collect();
+        assert_eq!(rdf.g, g_of(&counts, pairs), "seed {seed}: g exactly");
+
+        let c = Correlation::compute(&pts, &orientations, &domain, dr, PAPER_LORENTZ_WIDTH, None);
+        assert_eq!(c.g, rdf.g, "seed {seed}");
+        for (col, f) in [(1, &c.g_z), (2, &c.g_x), (3, &c.g_y), (4, &c.g_u)] {
+            let sums: Vec<f64> = reference.sums.iter().map(|r| r[col]).collect();
+            let expected = g_of(&sums, pairs);
+            for (s, (&x, &y)) in f.iter().zip(&expected).enumerate() {
+                assert!((x - y).abs() <= 1e-12 * y.abs(), "seed {seed}, column {col}, shell {s}: {x} vs {y}");
+            }
+            if seed % 4 == 2 || (seed % 4 == 1 && col != 1 && col != 4) {
+                assert_eq!(f, &c.g, "seed {seed}, column {col}: identical angles weigh exactly 1");
+            }
+        }
+    }
+}

@@ -22,9 +22,9 @@
 //! to restrict the blocks to; the pure [`Correlation::compute`] takes whatever blocks it is
 //! given.
 
-use super::pairs::for_each_row;
+use super::pairs::for_each_squared_row;
 use super::rdf::normalise;
-use super::shells::Shells;
+use super::shells::{Shells, SquaredShellIndex};
 use crate::block::Orientation;
 use crate::domain::PeriodicBox;
 use crate::rsa::Packing;
@@ -36,12 +36,37 @@ pub const PAPER_LORENTZ_WIDTH: f64 = 1e-4;
 /// The Lorentzian weight `(Γ/2)² / (Δ² + (Γ/2)²)` of an angle difference `delta`.
 #[inline]
 pub fn lorentz_weight(delta: f64, width: f64) -> f64 {
-    let h2 = 0.25 * width * width;
+    lorentz_weight_h2(delta, 0.25 * width * width)
+}
+
+/// [`lorentz_weight`] with `h2 = (Γ/2)²` computed once.
+#[inline(always)]
+fn lorentz_weight_h2(delta: f64, h2: f64) -> f64 {
     h2 / (delta * delta + h2)
 }
 
+/// Histogram copies that consecutive pairs add into.
+const LANES: usize = 4;
+
+/// Adds `value(t)` to shell `ks[t]` of lane `t % LANES` of `hist` (lanes of `row_len`).
+#[inline(always)]
+fn scatter<T: Copy + std::ops::AddAssign>(hist: &mut [T], row_len: usize, ks: &[u32], value: impl Fn(usize) -> T) {
+    let hist = &mut hist[..LANES * row_len];
+    let mut quads = ks.chunks_exact(LANES);
+    let mut t = 0;
+    for k4 in &mut quads {
+        for lane in 0..LANES {
+            hist[lane * row_len + k4[lane] as usize] += value(t + lane);
+        }
+        t += LANES;
+    }
+    for (lane, &k) in quads.remainder().iter().enumerate() {
+        hist[lane * row_len + k as usize] += value(t + lane);
+    }
+}
+
 /// The angle between two unit vectors, in `[0, π]`: `atan2(|u × v|, u · v)`.
-#[inline]
+#[inline(always)]
 pub fn angle_between(u: [f64; 3], v: [f64; 3]) -> f64 {
     let c = [u[1] * v[2] - u[2] * v[1], u[2] * v[0] - u[0] * v[2], u[0] * v[1] - u[1] * v[0]];
     let cross = (c[0] * c[0] + c[1] * c[1] + c[2] * c[2]).sqrt();
@@ -188,27 +213,74 @@ impl Correlation {
         assert_eq!(centres.len(), orientations.len(), "one orientation per centre");
         let shells = Shells::new(dr, domain.side());
         let bins = shells.count();
+        let n = centres.len();
+        let h2 = 0.25 * width * width;
+        // Structure of arrays: the three angles, then the components of `u`.
+        let angles: [Vec<f64>; 3] = [
+            orientations.iter().map(|o| o.theta_z).collect(),
+            orientations.iter().map(|o| o.theta_x).collect(),
+            orientations.iter().map(|o| o.theta_y).collect(),
+        ];
         let u: Vec<[f64; 3]> = orientations.iter().map(Orientation::axis_u).collect();
-        // Per shell: unweighted count, then the z, x, y, u weight sums.
-        let mut sums = vec![[0.0f64; 5]; bins];
-        let index = shells.indexer();
-        for_each_row(centres, domain, shells.r_max, |i, js, ds| {
-            let a = &orientations[i];
-            for (&j, &d) in js.iter().zip(ds) {
-                let j = j as usize;
-                let b = &orientations[j];
-                let row = &mut sums[index.bin(d)];
-                row[0] += 1.0;
-                row[1] += lorentz_weight(a.theta_z - b.theta_z, width);
-                row[2] += lorentz_weight(a.theta_x - b.theta_x, width);
-                row[3] += lorentz_weight(a.theta_y - b.theta_y, width);
-                row[4] += lorentz_weight(angle_between(u[i], u[j]), width);
+        let u_soa: [Vec<f64>; 3] = [0, 1, 2].map(|c| u.iter().map(|v| v[c]).collect());
+        // A channel whose values are all equal weighs every pair exactly 1 (`Δ = 0`, or
+        // `u_i × u_j = 0` with `u_i · u_j > 0`): its sums are the counts, exactly.
+        let varies = |v: &[f64]| v.iter().any(|&x| x != v[0]);
+        let angle_varies = [0, 1, 2].map(|c| varies(&angles[c]));
+        let u_varies = (0..3).any(|c| varies(&u_soa[c]));
+        // Per lane: the pair counts and the z, x, y, u weight sums of each shell (and one
+        // beyond L/2); consecutive pairs go to different lanes.
+        let row_len = bins + 1;
+        let mut counts = vec![0u64; LANES * row_len];
+        let mut sums = vec![vec![0.0f64; LANES * row_len]; 4];
+        let index = SquaredShellIndex::new(&shells);
+        // The partners within L/2 of the current row, their shells, gathered values, weights.
+        let (mut js, mut ks) = (vec![0u32; n], vec![0u32; n]);
+        let mut vals = [vec![0.0f64; n], vec![0.0f64; n], vec![0.0f64; n]];
+        let mut w = vec![0.0f64; n];
+        for_each_squared_row(centres, domain, |i, r2| {
+            let mut m = 0;
+            for (t, &r) in r2.iter().enumerate() {
+                let k = index.bin(r);
+                js[m] = (i + 1 + t) as u32;
+                ks[m] = k;
+                m += usize::from((k as usize) < bins);
+            }
+            let (js, ks) = (&js[..m], &ks[..m]);
+            scatter(&mut counts, row_len, ks, |_| 1u64);
+            for c in (0..3).filter(|&c| angle_varies[c]) {
+                let (a, v) = (angles[c][i], &mut vals[0][..m]);
+                for (x, &j) in v.iter_mut().zip(js) {
+                    *x = angles[c][j as usize];
+                }
+                for (w, &b) in w[..m].iter_mut().zip(v.iter()) {
+                    *w = lorentz_weight_h2(a - b, h2);
+                }
+                scatter(&mut sums[c], row_len, ks, |t| w[t]);
+            }
+            if u_varies {
+                for (c, v) in vals.iter_mut().enumerate() {
+                    for (x, &j) in v[..m].iter_mut().zip(js) {
+                        *x = u_soa[c][j as usize];
+                    }
+                }
+                let ui = u[i];
+                let (vx, vy, vz) = (&vals[0][..m], &vals[1][..m], &vals[2][..m]);
+                for (((w, &x), &y), &z) in w[..m].iter_mut().zip(vx).zip(vy).zip(vz) {
+                    *w = lorentz_weight_h2(angle_between(ui, [x, y, z]), h2);
+                }
+                scatter(&mut sums[3], row_len, ks, |t| w[t]);
             }
         });
-        let n = centres.len();
+        let fold = |lanes: &[f64]| -> Vec<f64> {
+            (0..bins).map(|k| (0..LANES).map(|l| lanes[l * row_len + k]).sum()).collect()
+        };
+        let count: Vec<f64> = (0..bins).map(|k| (0..LANES).map(|l| counts[l * row_len + k]).sum::<u64>() as f64).collect();
+        let sum = |c: usize, varies: bool| if varies { fold(&sums[c]) } else { count.clone() };
+        let columns = [count.clone(), sum(0, angle_varies[0]), sum(1, angle_varies[1]), sum(2, angle_varies[2]), sum(3, u_varies)];
         let pairs = (n * n.saturating_sub(1) / 2).max(1) as f64;
         let v = domain.volume();
-        let col = |c: usize| normalise(sums.iter().map(|row| row[c]), &shells, v, pairs);
+        let col = |c: usize| normalise(columns[c].iter().copied(), &shells, v, pairs);
         Correlation { shells, class, width, blocks: n, g: col(0), g_z: col(1), g_x: col(2), g_y: col(3), g_u: col(4) }
     }
 

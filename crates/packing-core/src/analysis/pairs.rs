@@ -11,7 +11,6 @@
 //!   computations; a plain loop over the 4.5 million pairs of a 3,000-block packing takes
 //!   a few milliseconds.
 
-use super::shells::Shells;
 use crate::domain::PeriodicBox;
 
 /// Calls `row(i, js, ds)` for every point `i` with the partners `j > i` at minimum-image
@@ -48,40 +47,46 @@ pub fn for_each_pair_within(
     });
 }
 
-/// Calls `row(i, bins)` for every point `i` but the last, with `bins[t]` the shell
-/// ([`ShellIndex::bin`](super::shells::ShellIndex::bin)) of partner `j = i + 1 + t`, or `shells.count()` when its
-/// minimum-image distance is `d >= L/2` (outside every shell).
+/// Calls `row(i, r2)` for every point `i` but the last, with `r2[t]` the squared
+/// minimum-image distance to partner `j = i + 1 + t`: every pair, for cutoffs near `L/2`.
 ///
-/// The shells of R13 and R15 reach `L/2`, where every pair is a candidate (about 52% are
-/// kept), so this is the all-pairs method over contiguous structure-of-arrays coordinates:
-/// the distance, its square root and its shell are computed in a branch-free loop that the
-/// compiler vectorises, with the same arithmetic as [`for_each_row`], hence bit-identical
-/// distances and the same shell as [`Shells::index`] of them.
-pub fn for_each_binned_row(points: &[[f64; 3]], domain: &PeriodicBox, shells: &Shells, mut row: impl FnMut(usize, &[u32])) {
-    assert!(points.len() < u32::MAX as usize, "point indices must fit in u32");
+/// The shells of R13 and R15 reach `L/2`, where a cell list cannot help (about 52% of all
+/// pairs are closer), so this is the all-pairs method over contiguous structure-of-arrays
+/// coordinates, in a branch-free loop that the compiler vectorises. The squared distances
+/// are bit-identical to those of [`for_each_row`] (whose distances are their square roots),
+/// so that [`SquaredShellIndex`](super::shells::SquaredShellIndex) puts every pair in the
+/// same shell as [`Shells::index`](super::shells::Shells::index) of its distance.
+pub fn for_each_squared_row(points: &[[f64; 3]], domain: &PeriodicBox, mut row: impl FnMut(usize, &[f64])) {
     let w = Wrapped::new(points, domain);
     let n = points.len();
-    let (l, h) = (domain.side(), 0.5 * domain.side());
-    let (dr, r_max) = (shells.dr, shells.r_max);
-    let outside = shells.count() as u32;
-    let last = f64::from(outside - 1);
-    let mut bins = vec![0u32; n];
+    let l = domain.side();
+    let mut r2 = vec![0.0f64; n];
     for i in 0..n.saturating_sub(1) {
         let (xi, yi, zi) = (w.x[i], w.y[i], w.z[i]);
-        let m = n - i - 1;
-        let out = &mut bins[..m];
+        let out = &mut r2[..n - i - 1];
         let (xs, ys, zs) = (&w.x[i + 1..], &w.y[i + 1..], &w.z[i + 1..]);
-        for (((b, &xj), &yj), &zj) in out.iter_mut().zip(xs).zip(ys).zip(zs) {
-            let dx = image(xj - xi, l, h);
-            let dy = image(yj - yi, l, h);
-            let dz = image(zj - zi, l, h);
-            let d = (dx * dx + dy * dy + dz * dz).sqrt();
-            // `floor(min(q, last)) = min(floor(q), last)` for the integer `last`: the shell of
-            // `ShellIndex::bin`, as an `i32` conversion that vectorises.
-            let k = (d / dr).min(last) as i32 as u32;
-            *b = if d < r_max { k } else { outside };
+        for (((r, &xj), &yj), &zj) in out.iter_mut().zip(xs).zip(ys).zip(zs) {
+            let dx = image_abs(xj - xi, l);
+            let dy = image_abs(yj - yi, l);
+            let dz = image_abs(zj - zi, l);
+            *r = dx * dx + dy * dy + dz * dz;
         }
         row(i, out);
+    }
+}
+
+/// `|image(d)|` for a difference `d` of two coordinates in `[0, L)`: `min(|d|, L − |d|)`.
+/// The same value: for `|d| > L/2` the image is `d ∓ L`, whose magnitude is the correctly
+/// rounded `L − |d|`; at `|d| = L/2` both are `L/2` (exact); below, `L − |d| > |d|`.
+#[inline(always)]
+fn image_abs(d: f64, l: f64) -> f64 {
+    let a = d.abs();
+    let b = l - a;
+    // Not `f64::min`, whose NaN handling costs a blend (no NaN can occur here).
+    if b < a {
+        b
+    } else {
+        a
     }
 }
 
@@ -252,6 +257,33 @@ mod tests {
                 assert_eq!(a, c, "seed {seed}, r_max {r_max}: all pairs against the definition");
                 assert_eq!(a, b, "seed {seed}, r_max {r_max}: cell list against all pairs");
             }
+        }
+    }
+
+    /// The vectorised squared distances are those of the row buffers, bit for bit, and their
+    /// roots those of the box's own minimum image (of the wrapped points).
+    #[test]
+    fn squared_rows_match_the_row_buffers() {
+        for (side, seed) in [(1.0, 1u64), (2.0, 2), (0.37, 3)] {
+            let domain = PeriodicBox::new(side);
+            let mut rng = stream(seed);
+            // Some points outside the box, some on the half-box edges.
+            let mut pts: Vec<[f64; 3]> =
+                (0..300).map(|_| [0.0; 3].map(|_| side * (3.0 * unit(&mut rng) - 1.0))).collect();
+            pts.push([0.0; 3]);
+            pts.push([0.5 * side, 0.0, 0.5 * side]);
+            pts.push([side, -0.5 * side, 0.25 * side]);
+            let w = Wrapped::new(&pts, &domain);
+            let mut rows = Rows::new(pts.len(), &domain, f64::INFINITY);
+            for_each_squared_row(&pts, &domain, |i, r2| {
+                rows.fill(&w, i, (i + 1) as u32..pts.len() as u32);
+                assert_eq!(rows.len, r2.len());
+                for (t, &x) in r2.iter().enumerate() {
+                    assert_eq!(x.to_bits(), rows.ds[t].to_bits(), "side {side}, pair {i}, {}", i + 1 + t);
+                    let (a, b) = (domain.wrap3(pts[i]), domain.wrap3(pts[i + 1 + t]));
+                    assert_eq!(x.sqrt().to_bits(), domain.distance(a, b).to_bits());
+                }
+            });
         }
     }
 }

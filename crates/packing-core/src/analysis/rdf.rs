@@ -20,8 +20,8 @@
 //! handled). A partial function is absent when it has no pairs to count (a type with no
 //! block, or a single block of a same-type function).
 
-use super::pairs::for_each_binned_row;
-use super::shells::Shells;
+use super::pairs::for_each_squared_row;
+use super::shells::{Shells, SquaredShellIndex};
 use crate::domain::PeriodicBox;
 use crate::rsa::Packing;
 use serde::{Deserialize, Serialize};
@@ -81,18 +81,19 @@ impl Rdf {
         let offset: Vec<usize> =
             (0..k * k).map(|c| ((c / k).min(c % k) * k + (c / k).max(c % k)) * row_len).collect();
         let mut lanes = vec![0u64; LANES * stride];
-        for_each_binned_row(centres, domain, &shells, |i, shell| {
+        let index = SquaredShellIndex::new(&shells);
+        for_each_squared_row(centres, domain, |i, r2| {
             let off = &offset[types[i] as usize * k..][..k];
             let tj = &types[i + 1..];
-            let mut quads = shell.chunks_exact(LANES).zip(tj.chunks_exact(LANES));
-            for (s4, t4) in &mut quads {
+            let mut quads = r2.chunks_exact(LANES).zip(tj.chunks_exact(LANES));
+            for (r4, t4) in &mut quads {
                 for lane in 0..LANES {
-                    lanes[lane * stride + off[t4[lane] as usize] + s4[lane] as usize] += 1;
+                    lanes[lane * stride + off[t4[lane] as usize] + index.bin(r4[lane]) as usize] += 1;
                 }
             }
-            let rest = shell.len() / LANES * LANES;
-            for (lane, (&s, &t)) in shell[rest..].iter().zip(&tj[rest..]).enumerate() {
-                lanes[lane * stride + off[t as usize] + s as usize] += 1;
+            let rest = r2.len() / LANES * LANES;
+            for (lane, (&r, &t)) in r2[rest..].iter().zip(&tj[rest..]).enumerate() {
+                lanes[lane * stride + off[t as usize] + index.bin(r) as usize] += 1;
             }
         });
         let mut hist = vec![0u64; stride];

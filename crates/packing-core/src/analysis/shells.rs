@@ -97,6 +97,83 @@ impl ShellIndex {
     }
 }
 
+/// The shell of a *squared* distance, exactly [`Shells::index`] of its square root, without
+/// the square root and the division.
+///
+/// `r² ↦ shell of √r²` is monotone, so it is fixed by the thresholds `T_k`, the smallest
+/// `r²` (as `f64`) whose shell is at least `k` (found by bisection on the bit patterns, which
+/// order non-negative floats), `T_count` being the first `r²` with `√r² >= L/2`. A lookup
+/// table on the leading bits of `r²` (exponent and a few mantissa bits, so that each cell
+/// holds at most one threshold) gives a first guess that one comparison with the next
+/// threshold corrects; if no such table is small enough, the correction is a loop.
+#[derive(Debug, Clone)]
+pub struct SquaredShellIndex {
+    /// `thresholds[k]` for `k = 1..=count` (bits), `thresholds[0] = 0`, then `u64::MAX`.
+    thresholds: Vec<u64>,
+    /// The shell of the smallest `r²` of each table cell.
+    first: Vec<u32>,
+    shift: u32,
+    base: u64,
+    /// Every cell holds at most one threshold.
+    single: bool,
+}
+
+impl SquaredShellIndex {
+    /// The table for `shells`.
+    pub fn new(shells: &Shells) -> Self {
+        let index = shells.indexer();
+        let count = shells.count() as u32;
+        // The definition: the shell of `√r²`, `count` outside.
+        let shell = |bits: u64| index.index(f64::from_bits(bits).sqrt()).map_or(count, |k| k as u32);
+        let inf = f64::INFINITY.to_bits();
+        let mut thresholds = vec![0u64];
+        for k in 1..=count {
+            // The smallest bits in [0, inf] with shell >= k (shell(inf) = count >= k).
+            let (mut lo, mut hi) = (0u64, inf);
+            while lo < hi {
+                let mid = lo + (hi - lo) / 2;
+                if shell(mid) >= k {
+                    hi = mid;
+                } else {
+                    lo = mid + 1;
+                }
+            }
+            thresholds.push(lo);
+        }
+        thresholds.push(u64::MAX);
+        let build = |mantissa_bits: u32| {
+            let shift = 52 - mantissa_bits;
+            let base = thresholds[1] >> shift;
+            let len = ((thresholds[count as usize] >> shift) - base + 2) as usize;
+            let mut first = Vec::with_capacity(len);
+            let mut single = true;
+            for c in 0..len as u64 {
+                let lo = if c == 0 { 0 } else { (base + c) << shift };
+                let hi = if c + 1 == len as u64 { inf } else { ((base + c + 1) << shift) - 1 };
+                first.push(shell(lo));
+                single &= shell(hi) <= shell(lo) + 1;
+            }
+            SquaredShellIndex { thresholds: thresholds.clone(), first, shift, base, single }
+        };
+        (3..=12).map(build).find(|t| t.single && t.first.len() <= 1 << 16).unwrap_or_else(|| build(12))
+    }
+
+    /// The shell of the distance `√r2` for a non-negative `r2`, or `count` when `√r2 >= L/2`.
+    #[inline(always)]
+    pub fn bin(&self, r2: f64) -> u32 {
+        let bits = r2.to_bits();
+        let c = ((bits >> self.shift).saturating_sub(self.base) as usize).min(self.first.len() - 1);
+        let mut k = self.first[c];
+        k += u32::from(bits >= self.thresholds[k as usize + 1]);
+        if !self.single {
+            while bits >= self.thresholds[k as usize + 1] {
+                k += 1;
+            }
+        }
+        k
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -115,5 +192,35 @@ mod tests {
         assert_eq!(s.index(f64::NAN), None);
         // An exact multiple gives no sliver shell.
         assert_eq!(Shells::new(0.1, 1.0).count(), 5);
+    }
+
+    /// The table's shell of `r²` is the shell of `√r²`, around every threshold and at random,
+    /// for the paper's shells and for others (fine shells force the loop).
+    #[test]
+    fn squared_index_matches_the_shell_of_the_root() {
+        use crate::random::{stream, unit};
+        let mut rng = stream(11);
+        for (dr, side) in [(PAPER_SHELL_WIDTH, 1.0), (0.1, 1.0), (0.013, 2.7), (1e-4, 1.0), (0.7, 1.0), (0.01, 0.3)] {
+            let shells = Shells::new(dr, side);
+            let t = SquaredShellIndex::new(&shells);
+            let count = shells.count() as u32;
+            let def = |r2: f64| shells.index(r2.sqrt()).map_or(count, |k| k as u32);
+            let mut probes = vec![0.0, f64::MIN_POSITIVE, 1e-300, 3.0 * side * side, f64::INFINITY];
+            for &th in &t.thresholds[1..t.thresholds.len() - 1] {
+                for off in -3i64..=3 {
+                    probes.push(f64::from_bits((th as i64 + off).max(0) as u64));
+                }
+            }
+            for _ in 0..20_000 {
+                let r = 0.75 * side * unit(&mut rng);
+                probes.push(r * r);
+            }
+            for r2 in probes {
+                assert_eq!(t.bin(r2), def(r2), "dr {dr}, side {side}, r2 {r2:e}");
+            }
+            if dr == PAPER_SHELL_WIDTH {
+                assert!(t.single && t.first.len() < 1000, "{} cells", t.first.len());
+            }
+        }
     }
 }

@@ -107,6 +107,7 @@ pub struct ReportArgs {
 
 /// `sweep single`: one realization.
 #[derive(Debug, Args)]
+#[command(allow_negative_numbers = true)]
 pub struct SingleArgs {
     /// Powder: bimodal1, bimodal2, bimodal3, granular, fine, or a name for --class lists.
     #[arg(long, default_value = "bimodal1")]

@@ -1,0 +1,62 @@
+//! `sweep single` on the real binary: the output contract's header, and bad input (issue 2):
+//! exit code 2, one line naming the parameter and the value, nothing written.
+
+mod common;
+use common::sweep;
+
+#[test]
+fn blocks_csv_header_and_result_fields() {
+    let tmp = tempfile::tempdir().unwrap();
+    let out = tmp.path().join("r");
+    sweep()
+        .args(["single", "--powder", "bimodal1", "--case", "I", "--pressure", "--seed", "7", "--fail-limit", "300", "--out"])
+        .arg(&out)
+        .assert()
+        .code(0);
+    let blocks = std::fs::read_to_string(out.join("blocks.csv")).unwrap();
+    assert!(blocks.starts_with("class,nx,ny,nz,x0,y0,z0,theta_x,theta_y,theta_z"), "{}", &blocks[..80]);
+    let result: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(out.join("result.json")).unwrap()).unwrap();
+    for key in [
+        "phi_touched", "phi_centre", "phi_exact", "counts", "densities_touched", "trials", "moves", "elapsed_s", "seed",
+        "radius", "domain", "voxels", "d_min", "fail_limit", "classes", "angle_ranges", "pressure", "version",
+    ] {
+        assert!(result.get(key).is_some(), "result.json lacks {key}");
+    }
+    assert_eq!(result["pressure"], serde_json::json!([1.0, 1.0, 1.0]), "a bare --pressure is the paper's p = 1");
+    assert_eq!(result["seed"], 7);
+    assert!(result["phi_exact"].is_number(), "case I is aligned: phi_exact is computed");
+}
+
+#[test]
+fn bad_input_exits_2_naming_the_parameter_and_writes_nothing() {
+    let cases: [(&[&str], &str); 7] = [
+        (&["--radius", "-0.02"], "radius = -0.02"),
+        (&["--radius", "0"], "radius = 0"),
+        (&["--fail-limit", "0"], "fail_limit = 0"),
+        (&["--powder", "bimodal4"], "--powder = bimodal4"),
+        (&["--case", "VII"], "--case = VII"),
+        (&["--angles", "inf,0,0"], "theta_x = inf"),
+        (&["--class", "1.2,0.1,0.1"], "lx = 1.2"),
+    ];
+    for (args, expected) in cases {
+        let tmp = tempfile::tempdir().unwrap();
+        let out = tmp.path().join("never");
+        let assert = sweep().arg("single").args(args).arg("--out").arg(&out).assert().code(2);
+        let stderr = String::from_utf8_lossy(&assert.get_output().stderr).to_string();
+        assert!(stderr.contains(expected), "{args:?}: expected '{expected}' in: {stderr}");
+        assert_eq!(stderr.trim().lines().count(), 1, "{args:?}: one line, got: {stderr}");
+        assert!(!out.exists(), "{args:?}: nothing may be written");
+    }
+}
+
+#[test]
+fn missing_or_unwritable_output_folder_exits_2() {
+    let tmp = tempfile::tempdir().unwrap();
+    let deep = tmp.path().join("no").join("such").join("dir");
+    let assert = sweep().args(["single", "--powder", "fine", "--out"]).arg(&deep).assert().code(2);
+    assert!(String::from_utf8_lossy(&assert.get_output().stderr).contains("does not exist"));
+    // A regular file where the folder should be.
+    let file = tmp.path().join("file");
+    std::fs::write(&file, "x").unwrap();
+    sweep().args(["single", "--powder", "fine", "--out"]).arg(&file).assert().code(2);
+}

@@ -4,6 +4,9 @@
 //! benches isolate the pieces: the exact conflict query, the sieve lookup and marking, voxel
 //! marking, and a reduced realization with each engine.
 
+// criterion_group!/criterion_main! generate undocumented items.
+#![allow(missing_docs)]
+
 use criterion::{black_box, criterion_group, criterion_main, Criterion};
 use packing_core::index::{BatchScratch, CellGrid, Sieve, SphereIndex, NO_BLOCK};
 use packing_core::random::{stream, unit};

@@ -92,15 +92,15 @@ impl SizeTable {
 
     /// One size draw: a uniform number per axis, inverted through the table.
     pub fn draw(&self, rng: &mut Stream) -> BlockShape {
-        let mut n = [0u32; 3];
-        for a in 0..3 {
+        // Axes in order x, y, z: one uniform each (the order is part of the stream's use).
+        let n = [0, 1, 2].map(|a| {
             let u = random::unit(rng);
             let c = &self.cdf[a];
             // The first k with u < P(n <= k), searched from the guide table's entry.
             let start = self.guide[a][((u * GUIDE as f64) as usize).min(GUIDE - 1)] as usize;
             let i = c[start..].iter().position(|&p| u < p).map_or(c.len() - 1, |k| start + k);
-            n[a] = self.first[a] + i as u32;
-        }
+            self.first[a] + i as u32
+        });
         BlockShape { n }
     }
 }

@@ -79,6 +79,56 @@ pub fn angle_between(u: [f64; 3], v: [f64; 3]) -> f64 {
     }
 }
 
+/// [`lorentz_weight_h2`] of [`angle_between`]`(u, v)` with two divisions instead of five:
+/// the argument of the `atan` is reduced straight from the cross and dot products
+/// (`t = c/|d|`, `(c − |d|)/(c + |d|)` or `−|d|/c`), and the last two divisions (the Cephes
+/// `p/q` and the Lorentzian) are merged: with `α = (a q + t z p)/q`,
+/// `w = h² q² / ((a q + t z p)² + h² q²)`. Rounding differs from the two-step form by a few
+/// ulp of `α` (no cancellation: `q > 190`, and `t z p / q` is at most a tenth of `t`), which
+/// changes `w` by at most about twice that relatively (tested against the exact form).
+#[allow(clippy::excessive_precision)]
+#[inline(always)]
+fn u_weight(u: [f64; 3], v: [f64; 3], h2: f64) -> f64 {
+    use std::f64::consts::{FRAC_PI_2, FRAC_PI_4, PI};
+    const P: [f64; 5] = [
+        -8.750608600031904122785e-1,
+        -1.615753718733365076637e1,
+        -7.500855792314704667340e1,
+        -1.228866684490136173410e2,
+        -6.485021904942025371773e1,
+    ];
+    const Q: [f64; 5] = [
+        2.485846490142306297962e1,
+        1.650270098316988542046e2,
+        4.328810604912902668951e2,
+        4.853903996359136964868e2,
+        1.945506571482613964425e2,
+    ];
+    let c = [u[1] * v[2] - u[2] * v[1], u[2] * v[0] - u[0] * v[2], u[0] * v[1] - u[1] * v[0]];
+    let cross = (c[0] * c[0] + c[1] * c[1] + c[2] * c[2]).sqrt();
+    let dot = u[0] * v[0] + u[1] * v[1] + u[2] * v[2];
+    let e = dot.abs();
+    // x = cross / e against tan(3π/8) and 0.66, without the division.
+    let big = cross > 2.414_213_562_373_095_048_80 * e;
+    let mid = cross > 0.66 * e;
+    let (num, den, y0) = if big {
+        (-e, cross, FRAC_PI_2)
+    } else if mid {
+        (cross - e, cross + e, FRAC_PI_4)
+    } else {
+        (cross, e, 0.0)
+    };
+    let t = num / den;
+    let z = t * t;
+    let p = (((P[0] * z + P[1]) * z + P[2]) * z + P[3]) * z + P[4];
+    let q = ((((z + Q[0]) * z + Q[1]) * z + Q[2]) * z + Q[3]) * z + Q[4];
+    // atan = y0 + t + t z p / q; the angle is π − atan when the dot product is negative.
+    let (a0, s) = if dot < 0.0 { (PI - y0, -1.0) } else { (y0, 1.0) };
+    let aq = (a0 + s * t) * q + s * (t * (z * p));
+    let hq = h2 * (q * q);
+    hq / (aq * aq + hq)
+}
+
 /// `atan(x)` for `x >= 0` (including `+∞`), by the Cephes rational approximation (within a
 /// few ulp of `libm::atan`, tested): plain arithmetic with selects instead of branches, so
 /// that the R15 pair loop does not stall on mispredicted range reductions.
@@ -129,6 +179,7 @@ fn atan_nonneg(x: f64) -> f64 {
 mod tests {
     use super::*;
     use crate::random::{stream, unit};
+    use std::f64::consts::PI;
 
     #[test]
     fn fast_atan_matches_libm() {
@@ -148,6 +199,42 @@ mod tests {
         }
         assert!(worst < 4.0 * f64::EPSILON, "worst relative error {worst:e}");
         assert_eq!(atan_nonneg(f64::INFINITY), std::f64::consts::FRAC_PI_2);
+    }
+
+    /// The merged-division weight of `u` against the two-step one, relatively, over angles
+    /// from 0 to π (nearly parallel and antiparallel vectors, the reduction edges, random).
+    #[test]
+    fn merged_u_weight_matches_the_two_step_one() {
+        let mut rng = stream(12);
+        let h2 = 0.25 * PAPER_LORENTZ_WIDTH * PAPER_LORENTZ_WIDTH;
+        let mut worst = 0.0f64;
+        for k in 0..200_000 {
+            let u = Orientation { theta_x: 3.0 * unit(&mut rng) - 1.5, theta_y: 3.0 * unit(&mut rng) - 1.5, theta_z: 6.0 * unit(&mut rng) - 3.0 }.axis_u();
+            // A rotation of u by an angle log-uniform in [1e-9, π] (or about the edges).
+            let a = match k % 4 {
+                0 => 10f64.powf(-9.0 + 9.5 * unit(&mut rng)).min(PI),
+                1 => 0.66f64.atan() + 1e-6 * (unit(&mut rng) - 0.5),
+                2 => 2.414_213_562_373_095f64.atan() + 1e-6 * (unit(&mut rng) - 0.5),
+                _ => PI * unit(&mut rng),
+            };
+            let a = if k % 8 >= 4 { PI - a } else { a };
+            let o = Orientation { theta_z: a, ..Default::default() };
+            // v: u rotated by `a` in the plane of u and a perpendicular vector.
+            let p = o.axis_u();
+            let w = [u[1] * 0.3 - u[2] * 0.7, u[2] * 0.2 - u[0] * 0.3, u[0] * 0.7 - u[1] * 0.2];
+            let nw = (w[0] * w[0] + w[1] * w[1] + w[2] * w[2]).sqrt();
+            let w = w.map(|x| x / nw);
+            let v = [0, 1, 2].map(|c| p[0] * u[c] + p[1] * w[c]);
+            let (fast, exact) = (u_weight(u, v, h2), lorentz_weight_h2(angle_between(u, v), h2));
+            worst = worst.max((fast - exact).abs() / exact);
+        }
+        assert!(worst < 64.0 * f64::EPSILON, "worst relative error {worst:e}");
+        let x = [1.0, 0.0, 0.0];
+        assert_eq!(u_weight(x, x, h2), 1.0);
+        for (v, a) in [([0.0, 1.0, 0.0], std::f64::consts::FRAC_PI_2), ([-1.0, 0.0, 0.0], PI)] {
+            let (fast, exact) = (u_weight(x, v, h2), lorentz_weight_h2(a, h2));
+            assert!((fast - exact).abs() <= 4.0 * f64::EPSILON * exact, "{fast:e} vs {exact:e}");
+        }
     }
 
     #[test]
@@ -233,18 +320,21 @@ impl Correlation {
         let row_len = bins + 1;
         let mut counts = vec![0u64; LANES * row_len];
         let mut sums = vec![vec![0.0f64; LANES * row_len]; 4];
-        let index = SquaredShellIndex::new(&shells);
         // The partners within L/2 of the current row, their shells, gathered values, weights.
         let (mut js, mut ks) = (vec![0u32; n], vec![0u32; n]);
         let mut vals = [vec![0.0f64; n], vec![0.0f64; n], vec![0.0f64; n]];
         let mut w = vec![0.0f64; n];
+        let index = SquaredShellIndex::new(&shells);
+        let cut = index.cutoff();
         for_each_squared_row(centres, domain, |i, r2| {
+            // The partners within L/2 (exactly: `r² < cutoff` is `√r² < L/2`), then their shells.
             let mut m = 0;
             for (t, &r) in r2.iter().enumerate() {
-                let k = index.bin(r);
                 js[m] = (i + 1 + t) as u32;
-                ks[m] = k;
-                m += usize::from((k as usize) < bins);
+                m += usize::from(r < cut);
+            }
+            for (k, &j) in ks[..m].iter_mut().zip(&js[..m]) {
+                *k = index.bin(r2[j as usize - i - 1]);
             }
             let (js, ks) = (&js[..m], &ks[..m]);
             scatter(&mut counts, row_len, ks, |_| 1u64);
@@ -267,7 +357,7 @@ impl Correlation {
                 let ui = u[i];
                 let (vx, vy, vz) = (&vals[0][..m], &vals[1][..m], &vals[2][..m]);
                 for (((w, &x), &y), &z) in w[..m].iter_mut().zip(vx).zip(vy).zip(vz) {
-                    *w = lorentz_weight_h2(angle_between(ui, [x, y, z]), h2);
+                    *w = u_weight(ui, [x, y, z], h2);
                 }
                 scatter(&mut sums[3], row_len, ks, |t| w[t]);
             }

@@ -112,6 +112,8 @@ pub struct SquaredShellIndex {
     thresholds: Vec<u64>,
     /// The shell of the smallest `r²` of each table cell.
     first: Vec<u32>,
+    /// The threshold after it, `thresholds[first[c] + 1]` (bits).
+    next: Vec<u64>,
     shift: u32,
     base: u64,
     /// Every cell holds at most one threshold.
@@ -153,9 +155,16 @@ impl SquaredShellIndex {
                 first.push(shell(lo));
                 single &= shell(hi) <= shell(lo) + 1;
             }
-            SquaredShellIndex { thresholds: thresholds.clone(), first, shift, base, single }
+            let next = first.iter().map(|&k| thresholds[k as usize + 1]).collect();
+            SquaredShellIndex { thresholds: thresholds.clone(), first, next, shift, base, single }
         };
         (3..=12).map(build).find(|t| t.single && t.first.len() <= 1 << 16).unwrap_or_else(|| build(12))
+    }
+
+    /// The smallest `r²` with `√r² >= L/2`: `r² < cutoff()` exactly when the distance is in
+    /// a shell.
+    pub fn cutoff(&self) -> f64 {
+        f64::from_bits(self.thresholds[self.thresholds.len() - 2])
     }
 
     /// The shell of the distance `√r2` for a non-negative `r2`, or `count` when `√r2 >= L/2`.
@@ -163,8 +172,7 @@ impl SquaredShellIndex {
     pub fn bin(&self, r2: f64) -> u32 {
         let bits = r2.to_bits();
         let c = ((bits >> self.shift).saturating_sub(self.base) as usize).min(self.first.len() - 1);
-        let mut k = self.first[c];
-        k += u32::from(bits >= self.thresholds[k as usize + 1]);
+        let mut k = self.first[c] + u32::from(bits >= self.next[c]);
         if !self.single {
             while bits >= self.thresholds[k as usize + 1] {
                 k += 1;
@@ -217,6 +225,7 @@ mod tests {
             }
             for r2 in probes {
                 assert_eq!(t.bin(r2), def(r2), "dr {dr}, side {side}, r2 {r2:e}");
+                assert_eq!(r2 < t.cutoff(), def(r2) < count, "dr {dr}, side {side}, r2 {r2:e}");
             }
             if dr == PAPER_SHELL_WIDTH {
                 assert!(t.single && t.first.len() < 1000, "{} cells", t.first.len());

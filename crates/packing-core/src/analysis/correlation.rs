@@ -326,7 +326,21 @@ impl Correlation {
         let mut w = vec![0.0f64; n];
         let index = SquaredShellIndex::new(&shells);
         let cut = index.cutoff();
+        let any_varies = angle_varies.iter().any(|&v| v) || u_varies;
         for_each_squared_row(centres, domain, |i, r2| {
+            if !any_varies {
+                // Every weight is 1: only the counts, straight from the squared distances.
+                let mut quads = r2.chunks_exact(LANES);
+                for r4 in &mut quads {
+                    for lane in 0..LANES {
+                        counts[lane * row_len + index.bin(r4[lane]) as usize] += 1;
+                    }
+                }
+                for (lane, &r) in quads.remainder().iter().enumerate() {
+                    counts[lane * row_len + index.bin(r) as usize] += 1;
+                }
+                return;
+            }
             // The partners within L/2 (exactly: `r² < cutoff` is `√r² < L/2`), then their shells.
             let mut m = 0;
             for (t, &r) in r2.iter().enumerate() {

@@ -121,6 +121,14 @@ impl BitGrid {
     /// much, as the cubes of one block do: boxes with the same `z` range are grouped, and
     /// in each group the `x` intervals of every `y` row are merged before writing.
     pub fn set_union(&mut self, boxes: &[([isize; 3], [isize; 3])], scratch: &mut UnionScratch) {
+        // A few boxes are written directly: a local bitmap would cost more to clear and merge
+        // than their overlap saves.
+        if boxes.len() <= 8 {
+            for &(lo, hi) in boxes {
+                self.set_box(lo, hi);
+            }
+            return;
+        }
         if self.n % 64 == 0 && self.set_union_local(boxes, scratch) {
             return;
         }

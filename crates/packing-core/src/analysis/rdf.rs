@@ -97,7 +97,8 @@ impl Rdf {
             }
         });
         let mut hist = vec![0u64; stride];
-        for lane in lanes.chunks_exact(stride) {
+        // (No points: no types, no histograms, and `stride` is 0.)
+        for lane in lanes.chunks_exact(stride.max(1)) {
             for (h, &c) in hist.iter_mut().zip(lane) {
                 *h += c;
             }
@@ -168,4 +169,22 @@ pub fn centres_and_classes(packing: &Packing) -> (Vec<[f64; 3]>, Vec<u32>) {
     let domain = packing.domain();
     let r = packing.spec.params.radius;
     packing.blocks.iter().map(|b| (b.centre_of_mass(r, &domain), b.class)).unzip()
+}
+
+#[cfg(test)]
+mod empty_tests {
+    use super::*;
+
+    #[test]
+    fn no_points_give_no_pairs_and_no_panic() {
+        let domain = PeriodicBox::new(1.0);
+        let rdf = Rdf::compute(&[], &[], &domain, 5.0 / 256.0);
+        assert!(rdf.counts.is_empty());
+        assert!(rdf.pairs.iter().all(|&p| p == 0));
+        let none = super::super::correlation::Correlation::compute(&[], &[], &domain, 5.0 / 256.0, 1e-4, None);
+        assert!(none.g.iter().all(|g| !g.is_finite() || *g == 0.0));
+        let one = Rdf::compute(&[[0.5, 0.5, 0.5]], &[0], &domain, 5.0 / 256.0);
+        assert_eq!(one.counts, vec![1]);
+        assert!(one.pairs.iter().all(|&p| p == 0));
+    }
 }

@@ -124,7 +124,9 @@ fn uniform_angles_give_a_third_of_the_width() {
         assert!((var.0 - w * w / 18.0).abs() < 4.0 * var.1, "w {w}: variance {var:?} vs {}", w * w / 18.0);
         assert!(mean.1 < 0.01 * w / 3.0, "the test must resolve 1%");
     }
-    // The SPEC's numbers for θz on [−π/4, π/4] are these two formulas.
+    // The SPEC's numbers for θz on [−π/4, π/4] are these two formulas (0.5236 is the SPEC's
+    // printed value, which clippy takes for an approximate π/6).
+    #[allow(clippy::approx_constant)]
     let (spec_mean, spec_var) = (0.5236, 0.1371);
     assert!((PI / 2.0 / 3.0 - spec_mean).abs() < 5e-5 && ((PI / 2.0).powi(2) / 18.0 - spec_var).abs() < 5e-5);
 

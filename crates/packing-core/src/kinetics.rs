@@ -40,18 +40,6 @@ impl Kinetics {
         Self { points: Vec::new(), next: 1, decile: 0 }
     }
 
-    /// Whether a sample is due at trial count `t` (advances the schedule when it is).
-    #[inline]
-    pub fn due(&mut self, t: u64) -> bool {
-        if t < self.next {
-            return false;
-        }
-        while self.next <= t {
-            self.advance();
-        }
-        true
-    }
-
     /// Records a sample for every scheduled trial count up to `t` (the state is the same at
     /// each of them: trials skipped in one go change nothing).
     #[inline]
@@ -90,10 +78,20 @@ mod tests {
 
     #[test]
     fn schedule_is_log_spaced() {
+        let start = std::time::Instant::now();
+        // One trial at a time, and the same range skipped in three jumps, give one schedule.
         let mut k = Kinetics::new();
-        let due: Vec<u64> = (1..=1000).filter(|&t| k.due(t)).collect();
+        for t in 1..=1000 {
+            k.record_until(t, 0, 0.0, start);
+        }
+        let due: Vec<u64> = k.points.iter().map(|p| p.trials).collect();
         assert_eq!(&due[..10], &[1, 2, 3, 4, 5, 6, 8, 10, 13, 16]);
         assert_eq!(*due.last().unwrap(), 1000);
         assert_eq!(due.len(), 28, "{due:?}");
+        let mut jumps = Kinetics::new();
+        for t in [7, 400, 1000] {
+            jumps.record_until(t, 0, 0.0, start);
+        }
+        assert_eq!(jumps.points.iter().map(|p| p.trials).collect::<Vec<_>>(), due);
     }
 }

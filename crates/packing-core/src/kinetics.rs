@@ -63,6 +63,11 @@ impl Kinetics {
         }
     }
 
+    /// Appends a sample of the state now (the end of a class).
+    pub fn sample(&mut self, trials: u64, blocks: usize, phi_nominal: f64, start: std::time::Instant) {
+        self.push(KineticsPoint { trials, blocks, phi_nominal, time_s: start.elapsed().as_secs_f64() });
+    }
+
     /// Appends a sample (a repeated trial count replaces the previous sample).
     pub fn push(&mut self, p: KineticsPoint) {
         if self.points.last().is_some_and(|q| q.trials == p.trials) {

@@ -14,7 +14,7 @@
 use crate::block::{Block, BlockShape, LatticeAxes, Orientation};
 use crate::domain::PeriodicBox;
 use crate::index::{BatchScratch, CellGrid, Sieve, SphereIndex, NO_BLOCK};
-use crate::kinetics::{Kinetics, KineticsPoint};
+use crate::kinetics::Kinetics;
 use crate::params::{EngineKind, ModelParams, ParamError, RedrawRule};
 use crate::powder::{Case, Powder};
 use crate::random::{self, Stream};
@@ -236,12 +236,7 @@ pub fn run(spec: &RunSpec, seed: u64, observer: &mut dyn Observer) -> Result<Pac
             }
         }
         sim.stats.trials_per_class.push(sim.stats.trials - class_start);
-        kinetics.push(KineticsPoint {
-            trials: sim.stats.trials,
-            blocks: sim.blocks.len(),
-            phi_nominal: sim.phi_nominal(),
-            time_s: start.elapsed().as_secs_f64(),
-        });
+        kinetics.sample(sim.stats.trials, sim.blocks.len(), sim.phi_nominal(), start);
         let snap = sim.progress(class, placed, fails, fail_limit, true);
         if observer.progress(&snap).is_break() {
             return Err(RunError::Cancelled);

@@ -245,6 +245,20 @@ mod tests {
         assert!(h.get(99, 49, 51) && h.get(0, 50, 50) && h.get(98, 51, 49) && !h.get(1, 50, 50));
     }
 
+    /// A block's voxels, written at once, are those of its cubes written one by one.
+    fn assert_block_claims_its_cubes(b: &Block, domain: &crate::PeriodicBox) {
+        let centres = b.sphere_centres(0.02, domain);
+        for conv in [Convention::Touched, Convention::Centre] {
+            let mut whole = VoxelGrid::new(256, 1.0);
+            whole.add_block(b, 0.02, conv);
+            let mut each = VoxelGrid::new(256, 1.0);
+            for &c in &centres {
+                each.add_cube(c, 0.02, conv);
+            }
+            assert_eq!(whole.count(), each.count(), "{conv:?} {b:?}");
+        }
+    }
+
     #[test]
     fn aligned_box_equals_the_union_of_its_cubes() {
         use crate::{BlockShape, Orientation, PeriodicBox};
@@ -254,16 +268,7 @@ mod tests {
             let u = |rng: &mut crate::random::Stream| crate::random::unit(rng);
             let n = [1 + crate::random::index(&mut rng, 9) as u32, 1 + crate::random::index(&mut rng, 9) as u32, 1 + crate::random::index(&mut rng, 5) as u32];
             let b = Block { class: 0, shape: BlockShape { n }, orientation: Orientation::default(), origin: [u(&mut rng), u(&mut rng), u(&mut rng)] };
-            let centres = b.sphere_centres(0.02, &domain);
-            for conv in [Convention::Touched, Convention::Centre] {
-                let mut whole = VoxelGrid::new(256, 1.0);
-                whole.add_block(&b, 0.02, conv);
-                let mut each = VoxelGrid::new(256, 1.0);
-                for &c in &centres {
-                    each.add_cube(c, 0.02, conv);
-                }
-                assert_eq!(whole.count(), each.count(), "{conv:?} {b:?}");
-            }
+            assert_block_claims_its_cubes(&b, &domain);
         }
     }
 
@@ -282,16 +287,7 @@ mod tests {
             };
             let n = [1 + crate::random::index(&mut rng, 9) as u32, 1 + crate::random::index(&mut rng, 9) as u32, 1 + crate::random::index(&mut rng, 5) as u32];
             let b = Block { class: 0, shape: BlockShape { n }, orientation, origin: [u(&mut rng), u(&mut rng), u(&mut rng)] };
-            let centres = b.sphere_centres(0.02, &domain);
-            for conv in [Convention::Touched, Convention::Centre] {
-                let mut whole = VoxelGrid::new(256, 1.0);
-                whole.add_block(&b, 0.02, conv);
-                let mut each = VoxelGrid::new(256, 1.0);
-                for &c in &centres {
-                    each.add_cube(c, 0.02, conv);
-                }
-                assert_eq!(whole.count(), each.count(), "{conv:?} {b:?}");
-            }
+            assert_block_claims_its_cubes(&b, &domain);
         }
     }
 }

@@ -15,7 +15,7 @@
 use super::skip::{OpenLists, TierDraw, OPEN_LIST_BELOW};
 use super::{DiameterTable, Prefilter, Sphere, SphereGrid, SpherePacking, SphereSpec};
 use crate::domain::PeriodicBox;
-use crate::kinetics::{Kinetics, KineticsPoint};
+use crate::kinetics::Kinetics;
 use crate::params::{EngineKind, RedrawRule};
 use crate::random::{self, Stream};
 use crate::rsa::{Observer, Progress, RsaStats, RunError};
@@ -144,12 +144,7 @@ impl SphereSim<'_> {
                 }
             }
             sim.stats.trials_per_class.push(sim.stats.trials - class_start);
-            kinetics.push(KineticsPoint {
-                trials: sim.stats.trials,
-                blocks: sim.spheres.len(),
-                phi_nominal: sim.phi(),
-                time_s: start.elapsed().as_secs_f64(),
-            });
+            kinetics.sample(sim.stats.trials, sim.spheres.len(), sim.phi(), start);
             if observer.progress(&sim.progress(class, placed, fails, fail_limit, true)).is_break() {
                 return Err(RunError::Cancelled);
             }

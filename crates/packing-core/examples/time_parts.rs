@@ -1,0 +1,55 @@
+//! Mean wall-clock times of one realization's parts: generation, voxel fractions and the
+//! analyses (SPEC R13–R15), over seeds 1..=S, single-threaded.
+//!
+//! `cargo run --release -p packing-core --example time_parts -- POWDER CASE [std|press] [S]`
+//! (defaults: fine I std 8). Wall-clock figures on a shared machine: compare parts of one
+//! run with each other, not runs on different days.
+
+use packing_core::analysis::{Correlation, OrientationStats, Rdf, PAPER_LORENTZ_WIDTH, PAPER_SHELL_WIDTH};
+use packing_core::{run, Case, Fractions, ModelParams, Powder, RunSpec, Silent};
+use std::hint::black_box;
+use std::time::Instant;
+
+fn main() {
+    let args: Vec<String> = std::env::args().skip(1).collect();
+    let arg = |k: usize, default: &str| args.get(k).cloned().unwrap_or_else(|| default.to_string());
+    let (powder, case, mode) = (arg(0, "fine"), arg(1, "I"), arg(2, "std"));
+    let seeds: u64 = arg(3, "8").parse().expect("S: a number of seeds");
+    let mut params = ModelParams::default();
+    if mode == "press" {
+        params.pressure = Some([1.0, 1.0, 1.0]);
+    }
+    let spec = RunSpec {
+        params,
+        powder: Powder::builtin(&powder).expect("a built-in powder"),
+        case: Case::builtin(&case).expect("a case I to VI"),
+    };
+    // Seconds of: generation, fractions, RDF, correlation, orientation statistics; blocks.
+    let mut total = [0.0f64; 6];
+    let timed = |total: &mut [f64; 6], k: usize, f: &mut dyn FnMut()| {
+        let t = Instant::now();
+        f();
+        total[k] += t.elapsed().as_secs_f64();
+    };
+    for seed in 1..=seeds {
+        let mut packing = None;
+        timed(&mut total, 0, &mut || packing = Some(run(&spec, seed, &mut Silent).expect("a valid run")));
+        let p = packing.expect("generated");
+        timed(&mut total, 1, &mut || _ = black_box(Fractions::of(&p)));
+        timed(&mut total, 2, &mut || _ = black_box(Rdf::of(&p, PAPER_SHELL_WIDTH)));
+        timed(&mut total, 3, &mut || _ = black_box(Correlation::of(&p, PAPER_SHELL_WIDTH, PAPER_LORENTZ_WIDTH, None)));
+        timed(&mut total, 4, &mut || _ = black_box(OrientationStats::of(&p)));
+        total[5] += p.blocks.len() as f64;
+    }
+    let ms = |k: usize| total[k] / seeds as f64 * 1e3;
+    println!(
+        "{powder} {case} {mode}, {seeds} seeds: {:.0} blocks; ms per realization: generation {:.1}, fractions {:.1}, rdf {:.1}, correlation {:.1}, orientation {:.1}; analyses / generation {:.2}",
+        total[5] / seeds as f64,
+        ms(0),
+        ms(1),
+        ms(2),
+        ms(3),
+        ms(4),
+        (ms(2) + ms(3) + ms(4)) / ms(0)
+    );
+}

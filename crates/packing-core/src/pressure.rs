@@ -110,11 +110,16 @@ impl Simulation<'_> {
 
 /// The distinct corner spheres `(i, j, k)` of a lattice of `n` spheres per axis, the first
 /// sphere and the far corner first, as an array and its length.
+#[inline]
 pub(crate) fn corners(n: [u32; 3]) -> ([(u32, u32, u32); 8], usize) {
     let (a, b, c) = (n[0] - 1, n[1] - 1, n[2] - 1);
+    let all = [(0, 0, 0), (a, b, c), (a, 0, 0), (0, b, 0), (0, 0, c), (a, b, 0), (a, 0, c), (0, b, c)];
+    if a > 0 && b > 0 && c > 0 {
+        return (all, 8); // all distinct: the common case, without the search
+    }
     let mut out = [(0, 0, 0); 8];
     let mut len = 0;
-    for x in [(0, 0, 0), (a, b, c), (a, 0, 0), (0, b, 0), (0, 0, c), (a, b, 0), (a, 0, c), (0, b, c)] {
+    for x in all {
         if !out[..len].contains(&x) {
             out[len] = x;
             len += 1;

@@ -179,6 +179,9 @@ const OPEN_WINDOW: u64 = 8192;
 struct OpenList {
     cells: Vec<u32>,
     stale: usize,
+    /// `ln(1 - q)`, `q = cells.len() / M³` the chance that a trial lands in a listed cell
+    /// (computed once: the list does not change while it lives).
+    ln_miss: f64,
 }
 
 /// Runs one realization (R8) with the given seed.
@@ -305,7 +308,10 @@ impl<'a> Simulation<'a> {
     }
 
     fn draw_shape(&mut self, class: u32) -> (BlockShape, Orientation) {
-        let shape = self.sizes[class as usize].draw(&mut self.rng);
+        // The same distribution either way (`SizeTable::draw_packed`); the fast engine's
+        // draw mostly takes one random word instead of three.
+        let table = &self.sizes[class as usize];
+        let shape = if self.fast { table.draw_packed(&mut self.rng) } else { table.draw(&mut self.rng) };
         let orientation = Orientation::draw(&mut self.rng, &self.spec.case.ranges);
         (shape, orientation)
     }
@@ -387,12 +393,19 @@ impl<'a> Simulation<'a> {
         if let Some(s) = &self.sieve {
             // The corners first, the far one first (the first sphere has passed already),
             // then every other sphere of a large block: a trial that fails mostly fails
-            // there, before the whole lattice is built.
+            // there, before the whole lattice is built. In cell units, unwrapped
+            // (`Sieve::contains_scaled`): no wrapped position is needed to reject.
+            let inv = s.inv_cell_side();
+            let u0 = origin.map(|x| x * inv);
+            let cell_at = |i, j, k| {
+                let o = axes.offset(i, j, k);
+                [u0[0] + o[0] * inv, u0[1] + o[1] * inv, u0[2] + o[2] * inv]
+            };
             let (corners, len) = crate::pressure::corners(shape.n);
-            let mut doomed = corners[1..len].iter().any(|&(i, j, k)| s.contains(at(i, j, k)));
+            let mut doomed = corners[1..len].iter().any(|&(i, j, k)| s.contains_scaled(cell_at(i, j, k)));
             if !doomed && shape.sphere_count() >= 27 {
                 doomed = (0..nz).step_by(2).any(|k| {
-                    (0..ny).step_by(2).any(|j| (0..nx).step_by(2).any(|i| s.contains(at(i, j, k))))
+                    (0..ny).step_by(2).any(|j| (0..nx).step_by(2).any(|i| s.contains_scaled(cell_at(i, j, k))))
                 });
             }
             if doomed {
@@ -461,7 +474,8 @@ impl<'a> Simulation<'a> {
             if cells.len() as f64 > 2.0 * OPEN_LIST_BELOW * sieve.grid().cells() as f64 {
                 return false; // the estimate was off: not worth keeping
             }
-            self.open = Some(OpenList { cells, stale: 0 });
+            let q = cells.len() as f64 / sieve.grid().cells() as f64;
+            self.open = Some(OpenList { cells, stale: 0, ln_miss: libm::log1p(-q) });
         }
         true
     }
@@ -471,19 +485,18 @@ impl<'a> Simulation<'a> {
     /// Each trial lands in a listed cell with probability `q = listed / M³`, independently,
     /// so the count is geometric: `P(k) = (1 - q)^k q`.
     fn skip_doomed(&mut self, cap: u64) -> u64 {
-        let (listed, total) = match (&self.open, &self.sieve) {
-            (Some(o), Some(s)) => (o.cells.len() as f64, s.grid().cells() as f64),
-            _ => return 0,
+        let (listed, ln_miss) = match &self.open {
+            Some(o) => (o.cells.len(), o.ln_miss),
+            None => return 0,
         };
-        if listed == 0.0 {
+        if listed == 0 {
             return cap;
         }
-        let q = listed / total;
-        if q >= 1.0 {
-            return 0;
+        if ln_miss == f64::NEG_INFINITY {
+            return 0; // q = 1: every cell is listed
         }
         let u = 1.0 - random::unit(&mut self.rng); // in (0, 1]
-        let k = (libm::log(u) / libm::log1p(-q)).floor();
+        let k = (libm::log(u) / ln_miss).floor();
         if k >= cap as f64 {
             cap
         } else {

@@ -12,6 +12,7 @@ use crate::block::BlockShape;
 use crate::params::SmallDraw;
 use crate::powder::SizeClass;
 use crate::random::{self, Stream};
+use rand::RngCore;
 
 /// Tail mass below which the table is cut (far beyond any draw a run makes).
 const TAIL: f64 = 1e-17;
@@ -25,10 +26,24 @@ pub struct SizeTable {
     /// Guide tables: `guide[a][j]` is the first `i` with `cdf[a][i] > j / GUIDE`, where the
     /// search for a uniform `u` in `[j / GUIDE, (j + 1) / GUIDE)` can start.
     guide: [Vec<u16>; 3],
+    /// For [`SizeTable::draw_packed`]: `pure[a][j]` is the index `i` that every uniform with
+    /// leading bits `j` ([`PREFIX_BITS`] of them) inverts to, or [`IMPURE`] when a step of
+    /// the cumulative table falls inside that range.
+    pure: [Vec<u16>; 3],
 }
+
+/// Leading bits of a uniform that [`SizeTable::draw_packed`] looks up first, per axis.
+const PREFIX_BITS: u32 = 10;
+/// Bits of a uniform below its leading [`PREFIX_BITS`] (53 in all, as [`random::unit`]).
+const REST_BITS: u32 = 53 - PREFIX_BITS;
+/// A prefix whose range holds a step of the cumulative table.
+const IMPURE: u16 = u16::MAX;
 
 /// Entries of each guide table.
 const GUIDE: usize = 64;
+
+/// `2^-53`: a 53-bit integer times this is a uniform of [`random::unit`]'s grid.
+const UNIT: f64 = 1.0 / (1u64 << 53) as f64;
 
 fn phi(x: f64) -> f64 {
     0.5 * libm::erfc(-x / std::f64::consts::SQRT_2)
@@ -79,7 +94,30 @@ impl SizeTable {
                 })
                 .collect()
         });
-        SizeTable { cdf, first, guide }
+        let mut table = SizeTable { cdf, first, guide, pure: Default::default() };
+        table.pure = [0, 1, 2].map(|a| {
+            let at = |v: u64| table.invert(a, v as f64 * UNIT);
+            (0..1u64 << PREFIX_BITS)
+                .map(|j| {
+                    // The smallest and the largest 53-bit uniform with these leading bits.
+                    let (lo, hi) = (at(j << REST_BITS), at(((j + 1) << REST_BITS) - 1));
+                    if lo == hi {
+                        lo as u16
+                    } else {
+                        IMPURE
+                    }
+                })
+                .collect()
+        });
+        table
+    }
+
+    /// The first index `i` with `u < cdf[a][i]` (the last one if none).
+    #[inline]
+    fn invert(&self, a: usize, u: f64) -> usize {
+        let c = &self.cdf[a];
+        let start = self.guide[a][((u * GUIDE as f64) as usize).min(GUIDE - 1)] as usize;
+        c[start..].iter().position(|&p| u < p).map_or(c.len() - 1, |k| start + k)
     }
 
     /// `P(n = first + i)` on axis `a`, for tests and reports.
@@ -93,12 +131,30 @@ impl SizeTable {
     /// One size draw: a uniform number per axis, inverted through the table.
     pub fn draw(&self, rng: &mut Stream) -> BlockShape {
         // Axes in order x, y, z: one uniform each (the order is part of the stream's use).
+        let n = [0, 1, 2].map(|a| self.first[a] + self.invert(a, random::unit(rng)) as u32);
+        BlockShape { n }
+    }
+
+    /// One size draw with exactly the distribution of [`SizeTable::draw`], from one random
+    /// word in almost every draw (the fast engine's).
+    ///
+    /// `draw` inverts a 53-bit uniform `v / 2^53` per axis. Its leading [`PREFIX_BITS`] bits
+    /// are uniform, and the rest are uniform and independent of them; so the leading bits of
+    /// all three axes are taken from one word, and the rest are drawn (one more word) only
+    /// when the table does not already know the answer from the leading bits alone, which
+    /// is when a step of the cumulative distribution falls in their range (about one prefix
+    /// in a hundred for the paper's classes).
+    pub fn draw_packed(&self, rng: &mut Stream) -> BlockShape {
+        let word = rng.next_u64();
         let n = [0, 1, 2].map(|a| {
-            let u = random::unit(rng);
-            let c = &self.cdf[a];
-            // The first k with u < P(n <= k), searched from the guide table's entry.
-            let start = self.guide[a][((u * GUIDE as f64) as usize).min(GUIDE - 1)] as usize;
-            let i = c[start..].iter().position(|&p| u < p).map_or(c.len() - 1, |k| start + k);
+            let j = (word >> (a as u32 * PREFIX_BITS)) & ((1 << PREFIX_BITS) - 1);
+            let i = match self.pure[a][j as usize] {
+                IMPURE => {
+                    let v = (j << REST_BITS) | (rng.next_u64() >> (64 - REST_BITS));
+                    self.invert(a, v as f64 * UNIT)
+                }
+                i => i as usize,
+            };
             self.first[a] + i as u32
         });
         BlockShape { n }
@@ -143,6 +199,49 @@ mod tests {
             let mean: f64 = (0..n).map(|_| f64::from(table.draw(&mut rng).n[0])).sum::<f64>() / n as f64;
             let expect: f64 = table.probabilities(0).iter().map(|&(k, p)| f64::from(k) * p).sum();
             assert!((mean - expect).abs() < 0.02, "{mean} vs {expect}");
+        }
+    }
+
+    #[test]
+    fn packed_draw_inverts_the_same_uniforms() {
+        // Every 53-bit uniform whose prefix the table calls pure inverts to the table's
+        // answer (so `draw_packed` has `draw`'s distribution exactly), the prefixes at the
+        // table's edges included; and few prefixes need the second word.
+        for (sides, rule) in [([0.2, 0.2, 0.12], SmallDraw::Clamp), ([0.06, 0.06, 0.04], SmallDraw::Redraw)] {
+            let t = SizeTable::new(&SizeClass { mean_sides: sides }, 0.02, 0.3, rule);
+            let mut rng = random::stream(5);
+            for a in 0..3 {
+                let impure = t.pure[a].iter().filter(|&&i| i == IMPURE).count();
+                assert!(impure > 0 && impure <= 24, "{sides:?} axis {a}: {impure} impure prefixes");
+                for k in 0..200_000u64 {
+                    let v = match k {
+                        0 => 0,
+                        1 => (1 << 53) - 1,
+                        _ => rng.next_u64() >> 11,
+                    };
+                    let j = (v >> REST_BITS) as usize;
+                    if t.pure[a][j] != IMPURE {
+                        assert_eq!(t.pure[a][j] as usize, t.invert(a, v as f64 * UNIT), "{sides:?} axis {a} v {v}");
+                    }
+                }
+            }
+            // And the two draws agree in their frequencies.
+            let n = 100_000;
+            let mut counts = std::collections::BTreeMap::<(u8, usize, u32), f64>::new();
+            for _ in 0..n {
+                for (which, s) in [(0u8, t.draw(&mut rng)), (1, t.draw_packed(&mut rng))] {
+                    for a in 0..3 {
+                        *counts.entry((which, a, s.n[a])).or_default() += 1.0 / n as f64;
+                    }
+                }
+            }
+            for a in 0..3 {
+                for (k, p) in t.probabilities(a) {
+                    let (d, q) = (counts.get(&(0, a, k)).copied().unwrap_or(0.0), counts.get(&(1, a, k)).copied().unwrap_or(0.0));
+                    let se = (2.0 * p * (1.0 - p) / n as f64).sqrt();
+                    assert!((d - q).abs() <= 4.5 * se + 1e-9, "{sides:?} axis {a} n={k}: {d} vs {q}");
+                }
+            }
         }
     }
 

@@ -69,8 +69,78 @@ impl CellGrid {
 /// Reusable buffers for [`CellGrid::any_conflict_batched`].
 #[derive(Debug, Clone, Default)]
 pub struct BatchScratch {
-    by_cell: Vec<(u32, u32)>,
+    /// Open addressing from a cell to its group: `(epoch, cell, group)` per slot; a slot whose
+    /// epoch is not the current one is empty, so the table is never cleared.
+    table: Vec<(u32, u32, u32)>,
+    epoch: u32,
+    /// Per group: its cell, and (counts, then ends, then) the start of its members in `order`.
+    groups: Vec<(u32, u32)>,
+    /// The group of each sphere, then the spheres ordered by group.
+    member: Vec<u32>,
+    order: Vec<u32>,
     near: Vec<[f64; 3]>,
+}
+
+impl BatchScratch {
+    /// Groups the spheres by their cells (`cells` yields sphere `i`'s cell), the groups in
+    /// order of first appearance ([`Self::members`]). A counting sort through a hash table: linear in the spheres,
+    /// where sorting them by cell cost more than the conflict checks it saved.
+    fn group(&mut self, cells: impl ExactSizeIterator<Item = u32>) {
+        let n = cells.len();
+        let size = (2 * n).next_power_of_two().max(16);
+        if self.table.len() < size {
+            self.table = vec![(0, 0, 0); size];
+            self.epoch = 0;
+        }
+        let size = self.table.len();
+        self.epoch = self.epoch.wrapping_add(1);
+        if self.epoch == 0 {
+            self.table.fill((0, 0, 0));
+            self.epoch = 1;
+        }
+        let (epoch, mask, shift) = (self.epoch, size - 1, 32 - size.trailing_zeros());
+        self.groups.clear();
+        self.member.clear();
+        for cell in cells {
+            // Fibonacci hashing of the cell index, then linear probing.
+            let mut h = (cell.wrapping_mul(0x9e37_79b9) >> shift) as usize;
+            let g = loop {
+                let slot = &mut self.table[h];
+                if slot.0 != epoch {
+                    *slot = (epoch, cell, self.groups.len() as u32);
+                    self.groups.push((cell, 0));
+                    break slot.2;
+                }
+                if slot.1 == cell {
+                    break slot.2;
+                }
+                h = (h + 1) & mask;
+            };
+            self.groups[g as usize].1 += 1;
+            self.member.push(g);
+        }
+        let mut end = 0;
+        for g in &mut self.groups {
+            end += g.1;
+            g.1 = end;
+        }
+        self.order.clear();
+        self.order.resize(n, 0);
+        // Fill each group from its end backwards (the ends become the starts, then are reset).
+        for (i, &g) in self.member.iter().enumerate().rev() {
+            let e = &mut self.groups[g as usize].1;
+            *e -= 1;
+            self.order[*e as usize] = i as u32;
+        }
+    }
+
+    /// Group `g`'s cell and the range of its members (sphere indices) in `order`, after
+    /// [`Self::group`].
+    fn members(&self, g: usize) -> (usize, std::ops::Range<usize>) {
+        let start = self.groups[g].1 as usize;
+        let end = self.groups.get(g + 1).map_or(self.order.len(), |x| x.1 as usize);
+        (self.groups[g].0 as usize, start..end)
+    }
 }
 
 impl CellGrid {
@@ -135,17 +205,10 @@ impl CellGrid {
             return centres.iter().any(|&p| self.conflicts_shifted(p, ignore));
         }
         let m = self.cells_per_side;
-        let by_cell = &mut scratch.by_cell;
-        by_cell.clear();
-        by_cell.extend(centres.iter().enumerate().map(|(i, p)| {
-            (self.flat([self.cell_of(p[0]), self.cell_of(p[1]), self.cell_of(p[2])]) as u32, i as u32)
-        }));
-        by_cell.sort_unstable();
+        scratch.group(centres.iter().map(|p| self.flat([self.cell_of(p[0]), self.cell_of(p[1]), self.cell_of(p[2])]) as u32));
         let d = self.reach;
-        let mut g = 0;
-        while g < by_cell.len() {
-            let cell = by_cell[g].0 as usize;
-            let end = g + by_cell[g..].iter().take_while(|e| e.0 as usize == cell).count();
+        for g in 0..scratch.groups.len() {
+            let (cell, members) = scratch.members(g);
             let (cx, cy, cz) = (cell % m, (cell / m) % m, cell / (m * m));
             let near = &mut scratch.near;
             near.clear();
@@ -183,7 +246,7 @@ impl CellGrid {
                 }
             }
             if !near.is_empty() {
-                for &(_, i) in &by_cell[g..end] {
+                for &i in &scratch.order[members] {
                     let p = centres[i as usize];
                     let hit = if m < 3 {
                         near.iter().any(|q| {
@@ -199,7 +262,6 @@ impl CellGrid {
                     }
                 }
             }
-            g = end;
         }
         false
     }

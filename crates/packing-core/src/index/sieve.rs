@@ -17,6 +17,10 @@ use crate::domain::PeriodicBox;
 
 const SAFETY: f64 = 1e-9;
 
+/// Periods added to unwrapped cell coordinates in [`Sieve::contains_scaled`]: a trial's
+/// spheres lie within a block's extent (below one period) of a wrapped first sphere.
+const SHIFT_PERIODS: u64 = 4;
+
 /// Bitmap of cells where a sphere centre surely conflicts.
 #[derive(Debug, Clone)]
 pub struct Sieve {
@@ -73,6 +77,32 @@ impl Sieve {
     #[inline]
     pub fn contains(&self, p: [f64; 3]) -> bool {
         self.grid.get(self.cell(p[0]), self.cell(p[1]), self.cell(p[2]))
+    }
+
+    /// `1 / h`: coordinates times this are in cell units, as [`Sieve::contains_scaled`] takes them.
+    pub fn inv_cell_side(&self) -> f64 {
+        self.inv_h
+    }
+
+    /// [`Sieve::contains`] of a point given in cell units and unwrapped (`u = x / h` for any
+    /// real `x`, within a few periods of the domain), for the fast engine's first checks.
+    ///
+    /// The cell is `floor(u)` taken modulo `M`, with no wrapped coordinate computed: `u` is
+    /// shifted by `SHIFT_PERIODS` periods (to be positive, so that truncation is the floor,
+    /// without a call to `floor` on targets without a rounding instruction). Whatever way
+    /// `u` was rounded (a few ulp of the shifted value: below `1e-12` cells), the answer stays
+    /// sure: a marked cell lies `1e-9` cells inside the reach on every side (see the module
+    /// notes), so a point that rounding put in it by mistake is still within the reach of a
+    /// sphere.
+    #[inline]
+    pub fn contains_scaled(&self, u: [f64; 3]) -> bool {
+        let m = self.grid.side() as u64;
+        let shift = (SHIFT_PERIODS * m) as f64;
+        let cell = |x: f64| {
+            let f = (x + shift) as u64;
+            (if m & (m - 1) == 0 { f & (m - 1) } else { f % m }) as usize
+        };
+        self.grid.get(cell(u[0]), cell(u[1]), cell(u[2]))
     }
 
     /// Marks the cells surely within reach of a sphere centre at `c`.

@@ -5,7 +5,7 @@
 //! (defaults: fine I std 8). Wall-clock figures on a shared machine: compare parts of one
 //! run with each other, not runs on different days.
 
-use packing_core::analysis::{Correlation, OrientationStats, Rdf, PAPER_LORENTZ_WIDTH, PAPER_SHELL_WIDTH};
+use packing_core::analysis::{Correlation, OrientationStats, PairFunctions, Rdf, PAPER_LORENTZ_WIDTH, PAPER_SHELL_WIDTH};
 use packing_core::{run, Case, Fractions, ModelParams, Powder, RunSpec, Silent};
 use std::hint::black_box;
 use std::time::Instant;
@@ -24,9 +24,10 @@ fn main() {
         powder: Powder::builtin(&powder).expect("a built-in powder"),
         case: Case::builtin(&case).expect("a case I to VI"),
     };
-    // Seconds of: generation, fractions, RDF, correlation, orientation statistics; blocks.
-    let mut total = [0.0f64; 6];
-    let timed = |total: &mut [f64; 6], k: usize, f: &mut dyn FnMut()| {
+    // Seconds of: generation, fractions, RDF, correlation, orientation statistics; blocks;
+    // RDF and correlation in one pass (as `sweep` runs them).
+    let mut total = [0.0f64; 7];
+    let timed = |total: &mut [f64; 7], k: usize, f: &mut dyn FnMut()| {
         let t = Instant::now();
         f();
         total[k] += t.elapsed().as_secs_f64();
@@ -40,16 +41,18 @@ fn main() {
         timed(&mut total, 3, &mut || _ = black_box(Correlation::of(&p, PAPER_SHELL_WIDTH, PAPER_LORENTZ_WIDTH, None)));
         timed(&mut total, 4, &mut || _ = black_box(OrientationStats::of(&p)));
         total[5] += p.blocks.len() as f64;
+        timed(&mut total, 6, &mut || _ = black_box(PairFunctions::of(&p, PAPER_SHELL_WIDTH, PAPER_LORENTZ_WIDTH, None)));
     }
     let ms = |k: usize| total[k] / seeds as f64 * 1e3;
     println!(
-        "{powder} {case} {mode}, {seeds} seeds: {:.0} blocks; ms per realization: generation {:.1}, fractions {:.1}, rdf {:.1}, correlation {:.1}, orientation {:.1}; analyses / generation {:.2}",
+        "{powder} {case} {mode}, {seeds} seeds: {:.0} blocks; ms per realization: generation {:.1}, fractions {:.1}, rdf {:.1}, correlation {:.1}, orientation {:.1}; rdf and correlation in one pass {:.1}; analyses (one pass and orientation) / generation {:.2}",
         total[5] / seeds as f64,
         ms(0),
         ms(1),
         ms(2),
         ms(3),
         ms(4),
-        (ms(2) + ms(3) + ms(4)) / ms(0)
+        ms(6),
+        (ms(6) + ms(4)) / ms(0)
     );
 }

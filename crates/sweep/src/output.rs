@@ -3,7 +3,7 @@
 
 use crate::analyses::{AnalysisOutputs, FILES};
 use anyhow::Context;
-use packing_core::analysis::{export, Correlation, OrientationStats, Rdf};
+use packing_core::analysis::{export, Correlation, OrientationStats, PairFunctions, Rdf};
 use packing_core::rsa::Packing;
 use packing_core::spheres::{SphereFractions, SpherePacking, SphereResult};
 use std::io::Write;
@@ -77,11 +77,20 @@ pub fn write_realization(dir: &Path, packing: &Packing, outputs: &AnalysisOutput
     write_atomic(&dir.join("blocks.csv"), |w| Ok(packing_core::io::write_blocks(packing, w)?))?;
     let start = Instant::now();
     let p = &outputs.params;
-    if outputs.rdf {
-        let rdf = Rdf::of(packing, p.shell_width);
-        write_atomic(&dir.join("rdf.csv"), |w| Ok(export::write_rdf(&rdf, w)?))?;
+    // R13 and R15 from one pass over the pairs when both are asked for.
+    let (rdf, corr) = match (outputs.rdf, outputs.correlation) {
+        (true, true) => {
+            let f = PairFunctions::of(packing, p.shell_width, p.lorentz_width, p.correlation_class);
+            (Some(f.rdf), Some(f.correlation))
+        }
+        (rdf, corr) => (
+            rdf.then(|| Rdf::of(packing, p.shell_width)),
+            corr.then(|| Correlation::of(packing, p.shell_width, p.lorentz_width, p.correlation_class)),
+        ),
+    };
+    if let Some(rdf) = &rdf {
+        write_atomic(&dir.join("rdf.csv"), |w| Ok(export::write_rdf(rdf, w)?))?;
     }
-    let corr = outputs.correlation.then(|| Correlation::of(packing, p.shell_width, p.lorentz_width, p.correlation_class));
     if let Some(c) = &corr {
         write_atomic(&dir.join("correlation.csv"), |w| Ok(export::write_correlation(c, w)?))?;
     }

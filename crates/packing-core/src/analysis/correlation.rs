@@ -22,9 +22,9 @@
 //! to restrict the blocks to; the pure [`Correlation::compute`] takes whatever blocks it is
 //! given.
 
-use super::pairs::for_each_squared_row;
+use super::pair_functions::{pair_sums, PairSums};
 use super::rdf::normalise;
-use super::shells::{Shells, SquaredShellIndex};
+use super::shells::Shells;
 use crate::block::Orientation;
 use crate::domain::PeriodicBox;
 use crate::rsa::Packing;
@@ -43,26 +43,6 @@ pub fn lorentz_weight(delta: f64, width: f64) -> f64 {
 #[inline(always)]
 fn lorentz_weight_h2(delta: f64, h2: f64) -> f64 {
     h2 / (delta * delta + h2)
-}
-
-/// Histogram copies that consecutive pairs add into.
-const LANES: usize = 4;
-
-/// Adds `value(t)` to shell `ks[t]` of lane `t % LANES` of `hist` (lanes of `row_len`).
-#[inline(always)]
-fn scatter<T: Copy + std::ops::AddAssign>(hist: &mut [T], row_len: usize, ks: &[u32], value: impl Fn(usize) -> T) {
-    let hist = &mut hist[..LANES * row_len];
-    let mut quads = ks.chunks_exact(LANES);
-    let mut t = 0;
-    for k4 in &mut quads {
-        for lane in 0..LANES {
-            hist[lane * row_len + k4[lane] as usize] += value(t + lane);
-        }
-        t += LANES;
-    }
-    for (lane, &k) in quads.remainder().iter().enumerate() {
-        hist[lane * row_len + k as usize] += value(t + lane);
-    }
 }
 
 /// The angle between two unit vectors, in `[0, π]`: `atan2(|u × v|, u · v)`.
@@ -86,9 +66,50 @@ pub fn angle_between(u: [f64; 3], v: [f64; 3]) -> f64 {
 /// `w = h² q² / ((a q + t z p)² + h² q²)`. Rounding differs from the two-step form by a few
 /// ulp of `α` (no cancellation: `q > 190`, and `t z p / q` is at most a tenth of `t`), which
 /// changes `w` by at most about twice that relatively (tested against the exact form).
-#[allow(clippy::excessive_precision)]
+#[cfg(test)]
 #[inline(always)]
 fn u_weight(u: [f64; 3], v: [f64; 3], h2: f64) -> f64 {
+    let (num, den) = u_weight_fraction(u, v, h2);
+    num / den
+}
+
+/// The four R15 weights `[w_z, w_x, w_y, w_u]` of a pair with angle differences `dz, dx,
+/// dy` and the fraction `hq / eu` of [`u_weight_fraction`] for `u`, with one division for
+/// the four Lorentzians instead of four.
+///
+/// With `e_c = Δ_c² + h²`, each weight is its numerator (`h²`, or `hq`) times the product of
+/// the three other denominators times `1 / (e_z e_x e_y e_u)`. Every `e_c` lies in
+/// `[h², Δ_c² + h²]` and `e_u` in `[h² q², ((π q)² + h² q²)]` with `190 < q < 600`, so the
+/// product stays far from underflow and overflow when `h²` is in `[1e-70, 1e20]` and the
+/// angles below `1e10` radians in magnitude ([`shared_reciprocal_is_safe`]); otherwise
+/// (`shared` false) the four quotients are taken directly. Rounding: a weight takes up to
+/// seven roundings against the direct quotient's one, so the two differ relatively by less
+/// than about `8ε` (tested against the direct quotients within `8ε`).
+#[inline(always)]
+pub(crate) fn pair_weights(dz: f64, dx: f64, dy: f64, hq: f64, eu: f64, h2: f64, shared: bool) -> [f64; 4] {
+    let ez = dz * dz + h2;
+    let ex = dx * dx + h2;
+    let ey = dy * dy + h2;
+    if !shared {
+        return [h2 / ez, h2 / ex, h2 / ey, hq / eu];
+    }
+    let zx = ez * ex;
+    let yu = ey * eu;
+    let r = 1.0 / (zx * yu);
+    let hr = h2 * r;
+    [hr * (ex * yu), hr * (ez * yu), hr * (zx * eu), (hq * r) * (zx * ey)]
+}
+
+/// Whether [`pair_weights`] may share one reciprocal for `h2 = (Γ/2)²` and these angles.
+pub(crate) fn shared_reciprocal_is_safe(h2: f64, angles: &[&[f64]]) -> bool {
+    (1e-70..=1e20).contains(&h2) && angles.iter().all(|a| a.iter().all(|x| x.abs() <= 1e10))
+}
+
+/// The numerator `h² q²` and denominator `(α q)² + h² q²` of the Lorentzian weight of the
+/// angle `α` between `u` and `v` (see [`u_weight`]; `q` is the Cephes denominator).
+#[allow(clippy::excessive_precision)]
+#[inline(always)]
+pub(crate) fn u_weight_fraction(u: [f64; 3], v: [f64; 3], h2: f64) -> (f64, f64) {
     use std::f64::consts::{FRAC_PI_2, FRAC_PI_4, PI};
     const P: [f64; 5] = [
         -8.750608600031904122785e-1,
@@ -111,22 +132,28 @@ fn u_weight(u: [f64; 3], v: [f64; 3], h2: f64) -> f64 {
     // x = cross / e against tan(3π/8) and 0.66, without the division.
     let big = cross > 2.414_213_562_373_095_048_80 * e;
     let mid = cross > 0.66 * e;
-    let (num, den, y0) = if big {
-        (-e, cross, FRAC_PI_2)
-    } else if mid {
-        (cross - e, cross + e, FRAC_PI_4)
-    } else {
-        (cross, e, 0.0)
-    };
+    // Selects on the bits, so that the pair loop has no branch and vectorises.
+    let num = select(big, -e, select(mid, cross - e, cross));
+    let den = select(big, cross, select(mid, cross + e, e));
+    let y0 = select(big, FRAC_PI_2, select(mid, FRAC_PI_4, 0.0));
     let t = num / den;
     let z = t * t;
     let p = (((P[0] * z + P[1]) * z + P[2]) * z + P[3]) * z + P[4];
     let q = ((((z + Q[0]) * z + Q[1]) * z + Q[2]) * z + Q[3]) * z + Q[4];
     // atan = y0 + t + t z p / q; the angle is π − atan when the dot product is negative.
-    let (a0, s) = if dot < 0.0 { (PI - y0, -1.0) } else { (y0, 1.0) };
+    let negative = dot < 0.0;
+    let a0 = select(negative, PI - y0, y0);
+    let s = select(negative, -1.0, 1.0);
     let aq = (a0 + s * t) * q + s * (t * (z * p));
     let hq = h2 * (q * q);
-    hq / (aq * aq + hq)
+    (hq, aq * aq + hq)
+}
+
+/// `if c { a } else { b }` as bit operations (no branch).
+#[inline(always)]
+fn select(c: bool, a: f64, b: f64) -> f64 {
+    let m = u64::from(c).wrapping_neg();
+    f64::from_bits((a.to_bits() & m) | (b.to_bits() & !m))
 }
 
 /// `atan(x)` for `x >= 0` (including `+∞`), by the Cephes rational approximation (within a
@@ -237,6 +264,38 @@ mod tests {
         }
     }
 
+    /// The four weights with one shared reciprocal against the four direct quotients, over
+    /// angle differences from 0 (the Lorentzian's top) to far tails, and angles of `u` from 0
+    /// to π; then the fallback is the direct form exactly.
+    #[test]
+    fn shared_reciprocal_weights_match_the_direct_quotients() {
+        let mut rng = stream(13);
+        let h2 = 0.25 * PAPER_LORENTZ_WIDTH * PAPER_LORENTZ_WIDTH;
+        let mut worst = 0.0f64;
+        let delta = |rng: &mut _| match (unit(rng) * 4.0) as u32 {
+            0 => 0.0,
+            1 => 10f64.powf(-12.0 + 11.0 * unit(rng)),
+            2 => -10f64.powf(-6.0 + 6.5 * unit(rng)),
+            _ => 2.0 * PI * (unit(rng) - 0.5),
+        };
+        for _ in 0..200_000 {
+            let o = |rng: &mut _| Orientation { theta_x: 3.0 * unit(rng) - 1.5, theta_y: 3.0 * unit(rng) - 1.5, theta_z: 6.0 * unit(rng) - 3.0 };
+            let u = o(&mut rng).axis_u();
+            let v = if unit(&mut rng) < 0.3 { u } else { o(&mut rng).axis_u() };
+            let (dz, dx, dy) = (delta(&mut rng), delta(&mut rng), delta(&mut rng));
+            let (hq, eu) = u_weight_fraction(u, v, h2);
+            let fast = pair_weights(dz, dx, dy, hq, eu, h2, true);
+            let direct = [lorentz_weight_h2(dz, h2), lorentz_weight_h2(dx, h2), lorentz_weight_h2(dy, h2), u_weight(u, v, h2)];
+            for c in 0..4 {
+                worst = worst.max((fast[c] - direct[c]).abs() / direct[c]);
+            }
+            assert_eq!(pair_weights(dz, dx, dy, hq, eu, h2, false), direct);
+        }
+        assert!(worst < 8.0 * f64::EPSILON, "worst relative difference {worst:e}");
+        assert!(shared_reciprocal_is_safe(h2, &[&[0.0, -PI, 1e10]]));
+        assert!(!shared_reciprocal_is_safe(1e-80, &[]) && !shared_reciprocal_is_safe(h2, &[&[2e10]]));
+    }
+
     #[test]
     fn angle_between_matches_libm_atan2() {
         let mut rng = stream(10);
@@ -299,93 +358,39 @@ impl Correlation {
     ) -> Correlation {
         assert_eq!(centres.len(), orientations.len(), "one orientation per centre");
         let shells = Shells::new(dr, domain.side());
+        let types = vec![0u32; centres.len()];
+        Correlation::from_sums(&pair_sums(centres, &types, Some(orientations), domain, &shells, width), shells, domain, width, class)
+    }
+
+    /// The functions from the counts and weight sums of the pass of
+    /// [`super::pair_functions`] (which was given the orientations).
+    pub(crate) fn from_sums(sums: &PairSums, shells: Shells, domain: &PeriodicBox, width: f64, class: Option<u32>) -> Correlation {
         let bins = shells.count();
-        let n = centres.len();
-        let h2 = 0.25 * width * width;
-        // Structure of arrays: the three angles, then the components of `u`.
-        let angles: [Vec<f64>; 3] = [
-            orientations.iter().map(|o| o.theta_z).collect(),
-            orientations.iter().map(|o| o.theta_x).collect(),
-            orientations.iter().map(|o| o.theta_y).collect(),
-        ];
-        let u: Vec<[f64; 3]> = orientations.iter().map(Orientation::axis_u).collect();
-        let u_soa: [Vec<f64>; 3] = [0, 1, 2].map(|c| u.iter().map(|v| v[c]).collect());
-        // A channel whose values are all equal weighs every pair exactly 1 (`Δ = 0`, or
-        // `u_i × u_j = 0` with `u_i · u_j > 0`): its sums are the counts, exactly.
-        let varies = |v: &[f64]| v.iter().any(|&x| x != v[0]);
-        let angle_varies = [0, 1, 2].map(|c| varies(&angles[c]));
-        let u_varies = (0..3).any(|c| varies(&u_soa[c]));
-        // Per lane: the pair counts and the z, x, y, u weight sums of each shell (and one
-        // beyond L/2); consecutive pairs go to different lanes.
-        let row_len = bins + 1;
-        let mut counts = vec![0u64; LANES * row_len];
-        let mut sums = vec![vec![0.0f64; LANES * row_len]; 4];
-        // The partners within L/2 of the current row, their shells, gathered values, weights.
-        let (mut js, mut ks) = (vec![0u32; n], vec![0u32; n]);
-        let mut vals = [vec![0.0f64; n], vec![0.0f64; n], vec![0.0f64; n]];
-        let mut w = vec![0.0f64; n];
-        let index = SquaredShellIndex::new(&shells);
-        let cut = index.cutoff();
-        let any_varies = angle_varies.iter().any(|&v| v) || u_varies;
-        for_each_squared_row(centres, domain, |i, r2| {
-            if !any_varies {
-                // Every weight is 1: only the counts, straight from the squared distances.
-                let mut quads = r2.chunks_exact(LANES);
-                for r4 in &mut quads {
-                    for lane in 0..LANES {
-                        counts[lane * row_len + index.bin(r4[lane]) as usize] += 1;
-                    }
-                }
-                for (lane, &r) in quads.remainder().iter().enumerate() {
-                    counts[lane * row_len + index.bin(r) as usize] += 1;
-                }
-                return;
+        let count: Vec<f64> = sums.pairs(bins).iter().map(|&c| c as f64).collect();
+        let weights = sums.weights.as_deref().unwrap_or(&[]);
+        // A channel that does not vary weighs every pair exactly 1: its sums are the counts.
+        let column = |c: usize| -> Vec<f64> {
+            if sums.varies[c] {
+                weights.iter().map(|w| w[c]).collect()
+            } else {
+                count.clone()
             }
-            // The partners within L/2 (exactly: `r² < cutoff` is `√r² < L/2`), then their shells.
-            let mut m = 0;
-            for (t, &r) in r2.iter().enumerate() {
-                js[m] = (i + 1 + t) as u32;
-                m += usize::from(r < cut);
-            }
-            for (k, &j) in ks[..m].iter_mut().zip(&js[..m]) {
-                *k = index.bin(r2[j as usize - i - 1]);
-            }
-            let (js, ks) = (&js[..m], &ks[..m]);
-            scatter(&mut counts, row_len, ks, |_| 1u64);
-            for c in (0..3).filter(|&c| angle_varies[c]) {
-                let (a, v) = (angles[c][i], &mut vals[0][..m]);
-                for (x, &j) in v.iter_mut().zip(js) {
-                    *x = angles[c][j as usize];
-                }
-                for (w, &b) in w[..m].iter_mut().zip(v.iter()) {
-                    *w = lorentz_weight_h2(a - b, h2);
-                }
-                scatter(&mut sums[c], row_len, ks, |t| w[t]);
-            }
-            if u_varies {
-                for (c, v) in vals.iter_mut().enumerate() {
-                    for (x, &j) in v[..m].iter_mut().zip(js) {
-                        *x = u_soa[c][j as usize];
-                    }
-                }
-                let ui = u[i];
-                let (vx, vy, vz) = (&vals[0][..m], &vals[1][..m], &vals[2][..m]);
-                for (((w, &x), &y), &z) in w[..m].iter_mut().zip(vx).zip(vy).zip(vz) {
-                    *w = u_weight(ui, [x, y, z], h2);
-                }
-                scatter(&mut sums[3], row_len, ks, |t| w[t]);
-            }
-        });
-        let fold = |lanes: &[f64]| -> Vec<f64> {
-            (0..bins).map(|k| (0..LANES).map(|l| lanes[l * row_len + k]).sum()).collect()
         };
-        let count: Vec<f64> = (0..bins).map(|k| (0..LANES).map(|l| counts[l * row_len + k]).sum::<u64>() as f64).collect();
-        let sum = |c: usize, varies: bool| if varies { fold(&sums[c]) } else { count.clone() };
-        let columns = [count.clone(), sum(0, angle_varies[0]), sum(1, angle_varies[1]), sum(2, angle_varies[2]), sum(3, u_varies)];
+        let n: usize = sums.counts.iter().sum();
         let pairs = (n * n.saturating_sub(1) / 2).max(1) as f64;
         let v = domain.volume();
-        let col = |c: usize| normalise(columns[c].iter().copied(), &shells, v, pairs);
-        Correlation { shells, class, width, blocks: n, g: col(0), g_z: col(1), g_x: col(2), g_y: col(3), g_u: col(4) }
+        let col = |x: Vec<f64>| normalise(x.into_iter(), &shells, v, pairs);
+        Correlation {
+            shells,
+            class,
+            width,
+            blocks: n,
+            g: col(count.clone()),
+            g_z: col(column(0)),
+            g_x: col(column(1)),
+            g_y: col(column(2)),
+            g_u: col(column(3)),
+        }
     }
 
     /// The functions of a packing's blocks, all of them or those of `class` only.

@@ -10,14 +10,18 @@
 //!   their means over the shells, optionally of one class only;
 //! - [`KineticsFits`] (R16): `γ` of `φ ~ t^γ` against trials and against time.
 //!
-//! [`Analysis::of`] runs them all with [`AnalysisParams`]; [`export`] writes `rdf.csv`,
-//! `correlation.csv`, `orientation.csv` and `kinetics.csv`. For a 3,000-block packing the
-//! pair loops of R13 and R15 visit 4.5 million pairs and take milliseconds in release.
+//! [`PairFunctions`] computes R13 and R15 in one pass over the pairs (the same values as
+//! [`Rdf`] and [`Correlation`] separately). [`Analysis::of`] runs them all with
+//! [`AnalysisParams`]; [`export`] writes `rdf.csv`, `correlation.csv`, `orientation.csv` and
+//! `kinetics.csv`. For a 3,000-block packing the pass visits 4.5 million pairs: about 12 ms
+//! with aligned blocks (counts only), about 40 ms with every angle random (Lorentzian
+//! weights of the 2.3 million pairs within `L/2`), single-threaded in release.
 
 pub mod correlation;
 pub mod export;
 pub mod fit;
 pub mod orientation;
+pub mod pair_functions;
 pub mod pairs;
 pub mod rdf;
 pub mod shells;
@@ -25,6 +29,7 @@ pub mod shells;
 pub use correlation::{Correlation, CorrelationMeans, PAPER_LORENTZ_WIDTH};
 pub use fit::{fit_kinetics, fit_power_law, FitAxis, FitRange, KineticsFits, PowerLawFit};
 pub use orientation::{AngleStats, OrientationStats};
+pub use pair_functions::PairFunctions;
 pub use rdf::{PartialRdf, Rdf};
 pub use shells::{Shells, PAPER_SHELL_WIDTH};
 
@@ -72,10 +77,11 @@ pub struct Analysis {
 impl Analysis {
     /// Runs R13–R16 on `packing`.
     pub fn of(packing: &Packing, params: &AnalysisParams) -> Analysis {
+        let pair = PairFunctions::of(packing, params.shell_width, params.lorentz_width, params.correlation_class);
         Analysis {
-            rdf: Rdf::of(packing, params.shell_width),
+            rdf: pair.rdf,
             orientation: OrientationStats::of(packing),
-            correlation: Correlation::of(packing, params.shell_width, params.lorentz_width, params.correlation_class),
+            correlation: pair.correlation,
             kinetics: KineticsFits::of(packing, params.fit_range),
         }
     }

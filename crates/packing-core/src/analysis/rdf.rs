@@ -20,14 +20,11 @@
 //! handled). A partial function is absent when it has no pairs to count (a type with no
 //! block, or a single block of a same-type function).
 
-use super::pairs::for_each_squared_row;
-use super::shells::{Shells, SquaredShellIndex};
+use super::pair_functions::{pair_sums, PairSums};
+use super::shells::Shells;
 use crate::domain::PeriodicBox;
 use crate::rsa::Packing;
 use serde::{Deserialize, Serialize};
-
-/// Histogram copies that consecutive pairs count into.
-const LANES: usize = 4;
 
 /// The partial RDF of one pair of types.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -66,54 +63,19 @@ impl Rdf {
     pub fn compute(centres: &[[f64; 3]], types: &[u32], domain: &PeriodicBox, dr: f64) -> Rdf {
         assert_eq!(centres.len(), types.len(), "one type label per centre");
         let shells = Shells::new(dr, domain.side());
+        Rdf::from_sums(&pair_sums(centres, types, None, domain, &shells, 0.0), shells, domain)
+    }
+
+    /// The RDFs from the pair counts of the pass of [`super::pair_functions`].
+    pub(crate) fn from_sums(sums: &PairSums, shells: Shells, domain: &PeriodicBox) -> Rdf {
+        let (k, counts, hist) = (sums.types, &sums.counts, &sums.hist);
         let bins = shells.count();
-        let k = types.iter().map(|&t| t as usize + 1).max().unwrap_or(0);
-        let mut counts = vec![0usize; k];
-        for &t in types {
-            counts[t as usize] += 1;
-        }
-        // hist[lane][(a * k + b) * (bins + 1) + shell] with a <= b, shell `bins` collecting
-        // the pairs beyond L/2; consecutive pairs count into different lanes so that
-        // increments of one shell do not wait on each other.
-        let row_len = bins + 1;
-        let stride = k * k * row_len;
-        // offset[ti * k + tj]: the start of the histogram of the types (min, max).
-        let offset: Vec<usize> =
-            (0..k * k).map(|c| ((c / k).min(c % k) * k + (c / k).max(c % k)) * row_len).collect();
-        let mut lanes = vec![0u64; LANES * stride];
-        let index = SquaredShellIndex::new(&shells);
-        for_each_squared_row(centres, domain, |i, r2| {
-            let off = &offset[types[i] as usize * k..][..k];
-            let tj = &types[i + 1..];
-            let mut quads = r2.chunks_exact(LANES).zip(tj.chunks_exact(LANES));
-            for (r4, t4) in &mut quads {
-                for lane in 0..LANES {
-                    lanes[lane * stride + off[t4[lane] as usize] + index.bin(r4[lane]) as usize] += 1;
-                }
-            }
-            let rest = r2.len() / LANES * LANES;
-            for (lane, (&r, &t)) in r2[rest..].iter().zip(&tj[rest..]).enumerate() {
-                lanes[lane * stride + off[t as usize] + index.bin(r) as usize] += 1;
-            }
-        });
-        let mut hist = vec![0u64; stride];
-        // (No points: no types, no histograms, and `stride` is 0.)
-        for lane in lanes.chunks_exact(stride.max(1)) {
-            for (h, &c) in hist.iter_mut().zip(lane) {
-                *h += c;
-            }
-        }
-        // Drop the beyond-L/2 shell of each pair of types.
-        let hist: Vec<u64> = hist.chunks_exact(row_len).flat_map(|h| h[..bins].iter().copied()).collect();
         let v = domain.volume();
-        let mut pairs = vec![0u64; bins];
+        let pairs = sums.pairs(bins);
         let mut partials = Vec::new();
         for a in 0..k {
             for b in a..k {
                 let h = &hist[(a * k + b) * bins..(a * k + b + 1) * bins];
-                for (p, &c) in pairs.iter_mut().zip(h) {
-                    *p += c;
-                }
                 let unordered =
                     if a == b { counts[a] * counts[a].saturating_sub(1) / 2 } else { counts[a] * counts[b] };
                 partials.push(PartialRdf {
@@ -124,9 +86,9 @@ impl Rdf {
                 });
             }
         }
-        let n = centres.len();
+        let n: usize = counts.iter().sum();
         let g = normalise(pairs.iter().map(|&c| c as f64), &shells, v, (n * n.saturating_sub(1) / 2).max(1) as f64);
-        Rdf { shells, counts, pairs, g, partials }
+        Rdf { shells, counts: counts.clone(), pairs, g, partials }
     }
 
     /// The RDFs of a packing's centres of mass, typed by size class.

@@ -1,0 +1,319 @@
+//! One all-pairs pass for the RDFs (SPEC R13) and the orientational correlation functions
+//! (SPEC R15) together.
+//!
+//! Both count pairs in the same [`Shells`] up to `L/2`, where a cell list does not help (about
+//! 52% of all pairs are closer), so the squared distance and the shell of each of the
+//! `B (B − 1) / 2` pairs are computed once ([`SquaredShellIndex`], exactly
+//! [`Shells::index`] of the distance), counted by pair of types for R13, and the pairs
+//! within `L/2` get their four Lorentzian weights for R15 (every pair, no tail is cut).
+//! [`Rdf::compute`] and [`Correlation::compute`] run the same pass, so
+//! [`PairFunctions::compute`] gives bit for bit what they give separately.
+//!
+//! Summation order: the weights of the pairs within `L/2` of one row `i` (partners `j > i`
+//! in increasing order) go in turn to four copies of the shell sums, which are added up
+//! at the end: the order depends only on the input, never on the machine or threads.
+
+use super::correlation::{pair_weights, shared_reciprocal_is_safe, u_weight_fraction, Correlation};
+use super::pairs::for_each_squared_row;
+use super::rdf::{centres_and_classes, Rdf};
+use super::shells::{Shells, SquaredShellIndex};
+#[cfg(test)]
+use super::PAPER_SHELL_WIDTH;
+use crate::block::Orientation;
+use crate::domain::PeriodicBox;
+use crate::rsa::Packing;
+use serde::{Deserialize, Serialize};
+
+/// Copies of the histograms that consecutive pairs count into (so that increments of one
+/// shell do not wait on each other).
+const LANES: usize = 4;
+
+/// R13 and R15 of one packing from one pass over the pairs.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct PairFunctions {
+    /// R13 (all blocks, typed by class).
+    pub rdf: Rdf,
+    /// R15 (all blocks, or one class).
+    pub correlation: Correlation,
+}
+
+impl PairFunctions {
+    /// [`Rdf::compute`]`(centres, types, domain, dr)` and
+    /// [`Correlation::compute`]`(centres, orientations, domain, dr, width, None)`, the same
+    /// values bit for bit, from one pass.
+    ///
+    /// # Panics
+    /// If the three slices differ in length.
+    pub fn compute(
+        centres: &[[f64; 3]],
+        types: &[u32],
+        orientations: &[Orientation],
+        domain: &PeriodicBox,
+        dr: f64,
+        width: f64,
+    ) -> PairFunctions {
+        assert_eq!(centres.len(), types.len(), "one type label per centre");
+        assert_eq!(centres.len(), orientations.len(), "one orientation per centre");
+        let shells = Shells::new(dr, domain.side());
+        let sums = pair_sums(centres, types, Some(orientations), domain, &shells, width);
+        PairFunctions {
+            rdf: Rdf::from_sums(&sums, shells, domain),
+            correlation: Correlation::from_sums(&sums, shells, domain, width, None),
+        }
+    }
+
+    /// [`Rdf::of`] and [`Correlation::of`] of a packing (R15 of all blocks, or of `class`
+    /// only): one pass when R15 takes every block (then `class`, if given, is only
+    /// recorded), otherwise two, R15 on the blocks of `class` alone.
+    pub fn of(packing: &Packing, dr: f64, width: f64, class: Option<u32>) -> PairFunctions {
+        if class.is_some_and(|c| packing.blocks.iter().any(|b| b.class != c)) {
+            return PairFunctions { rdf: Rdf::of(packing, dr), correlation: Correlation::of(packing, dr, width, class) };
+        }
+        let (centres, types) = centres_and_classes(packing);
+        let orientations: Vec<Orientation> = packing.blocks.iter().map(|b| b.orientation).collect();
+        let mut f = PairFunctions::compute(&centres, &types, &orientations, &packing.domain(), dr, width);
+        f.correlation.class = class;
+        f
+    }
+}
+
+/// What the pass over the pairs adds up.
+pub(crate) struct PairSums {
+    /// Number of types `k` (the largest label plus one).
+    pub types: usize,
+    /// Blocks of each type.
+    pub counts: Vec<usize>,
+    /// Unordered pairs in each shell for each pair of types `a <= b`: shells
+    /// `(a k + b) bins .. (a k + b + 1) bins`.
+    pub hist: Vec<u64>,
+    /// The R15 weight sums of each shell, `[z, x, y, u]`, when orientations were given;
+    /// a channel whose values are all equal weighs every pair exactly 1 and is left at 0
+    /// (`varies` false): its sums are the counts.
+    pub weights: Option<Vec<[f64; 4]>>,
+    /// Whether `θz, θx, θy, u` take more than one value.
+    pub varies: [bool; 4],
+}
+
+impl PairSums {
+    /// Unordered pairs in each shell, all types.
+    pub fn pairs(&self, bins: usize) -> Vec<u64> {
+        let mut pairs = vec![0u64; bins];
+        for h in self.hist.chunks_exact(bins.max(1)) {
+            for (p, &c) in pairs.iter_mut().zip(h) {
+                *p += c;
+            }
+        }
+        pairs
+    }
+}
+
+/// The pass: pair counts by type and shell, and with `orientations` the weight sums of
+/// R15 with Lorentzian width `width`.
+pub(crate) fn pair_sums(
+    centres: &[[f64; 3]],
+    types: &[u32],
+    orientations: Option<&[Orientation]>,
+    domain: &PeriodicBox,
+    shells: &Shells,
+    width: f64,
+) -> PairSums {
+    let n = centres.len();
+    let bins = shells.count();
+    let k = types.iter().map(|&t| t as usize + 1).max().unwrap_or(0);
+    let mut counts = vec![0usize; k];
+    for &t in types {
+        counts[t as usize] += 1;
+    }
+    // lanes[lane * stride + (a * k + b) * row_len + shell] with a <= b, shell `bins`
+    // collecting the pairs beyond L/2.
+    let row_len = bins + 1;
+    let stride = k * k * row_len;
+    // offset[ti * k + tj]: the start of the histogram of the types (min, max).
+    let offset: Vec<usize> = (0..k * k).map(|c| ((c / k).min(c % k) * k + (c / k).max(c % k)) * row_len).collect();
+    let mut lanes = vec![0u64; LANES * stride];
+    let index = SquaredShellIndex::new(shells);
+    let h2 = 0.25 * width * width;
+
+    // Structure of arrays: θz, θx, θy, then the components of u (R4).
+    let values: [Vec<f64>; 6] = match orientations {
+        Some(o) => {
+            let u: Vec<[f64; 3]> = o.iter().map(Orientation::axis_u).collect();
+            [
+                o.iter().map(|o| o.theta_z).collect(),
+                o.iter().map(|o| o.theta_x).collect(),
+                o.iter().map(|o| o.theta_y).collect(),
+                u.iter().map(|v| v[0]).collect(),
+                u.iter().map(|v| v[1]).collect(),
+                u.iter().map(|v| v[2]).collect(),
+            ]
+        }
+        None => Default::default(),
+    };
+    // The same values row by row, for gathering the partners of a row.
+    let table: Vec<[f64; 8]> =
+        (0..if orientations.is_some() { n } else { 0 }).map(|j| std::array::from_fn(|c| if c < 6 { values[c][j] } else { 0.0 })).collect();
+    let differs = |v: &[f64]| v.iter().any(|&x| x != v[0]);
+    let varies = [differs(&values[0]), differs(&values[1]), differs(&values[2]), values[3..].iter().any(|v| differs(v))];
+    let shared = shared_reciprocal_is_safe(h2, &[&values[0], &values[1], &values[2]]);
+    let weighted = orientations.is_some() && varies.iter().any(|&v| v);
+    let mut sums = vec![[0.0f64; 4]; if weighted { LANES * row_len } else { 0 }];
+    // The partners within L/2 of the current row (offsets from i + 1), their shells, their
+    // values and weights.
+    let (mut js, mut ks) = (vec![0u32; if weighted { n } else { 0 }], vec![0u32; if weighted { n } else { 0 }]);
+    let mut gathered: [Vec<f64>; 6] = std::array::from_fn(|_| vec![0.0; if weighted { n } else { 0 }]);
+    let mut w: [Vec<f64>; 6] = std::array::from_fn(|_| vec![0.0; if weighted { n } else { 0 }]);
+    let beyond = bins as u32;
+
+    for_each_squared_row(centres, domain, |i, r2| {
+        let off = &offset[types[i] as usize * k..][..k];
+        let tj = &types[i + 1..];
+        if !weighted {
+            let mut quads = r2.chunks_exact(LANES).zip(tj.chunks_exact(LANES));
+            for (r4, t4) in &mut quads {
+                for lane in 0..LANES {
+                    lanes[lane * stride + off[t4[lane] as usize] + index.bin(r4[lane]) as usize] += 1;
+                }
+            }
+            let rest = r2.len() / LANES * LANES;
+            for (lane, (&r, &t)) in r2[rest..].iter().zip(&tj[rest..]).enumerate() {
+                lanes[lane * stride + off[t as usize] + index.bin(r) as usize] += 1;
+            }
+            return;
+        }
+        // Count, and keep the pairs within L/2 (branch-free compaction).
+        let mut m = 0;
+        for (t, (&r, &ty)) in r2.iter().zip(tj).enumerate() {
+            let s = index.bin(r);
+            lanes[(t % LANES) * stride + off[ty as usize] + s as usize] += 1;
+            js[m] = t as u32;
+            ks[m] = s;
+            m += usize::from(s < beyond);
+        }
+        let (js, ks) = (&js[..m], &ks[..m]);
+        {
+            let rows = &table[i + 1..];
+            let [gz, gx, gy, g0, g1, g2] = &mut gathered;
+            let outputs = gz[..m].iter_mut().zip(&mut gx[..m]).zip(&mut gy[..m]).zip(&mut g0[..m]).zip(&mut g1[..m]).zip(&mut g2[..m]);
+            for ((((((oz, ox), oy), o0), o1), o2), &j) in outputs.zip(js) {
+                let v = &rows[j as usize];
+                (*oz, *ox, *oy, *o0, *o1, *o2) = (v[0], v[1], v[2], v[3], v[4], v[5]);
+            }
+        }
+        let [gz, gx, gy, g0, g1, g2] = &gathered;
+        let (az, ax, ay) = (values[0][i], values[1][i], values[2][i]);
+        let ui = [values[3][i], values[4][i], values[5][i]];
+        // Two stages (the u fraction, then the four weights): shorter dependency chains
+        // keep more pairs in flight.
+        let [wz, wx, wy, wu, hq, eu] = &mut w;
+        for ((((o, e), v0), v1), v2) in hq[..m].iter_mut().zip(&mut eu[..m]).zip(&g0[..m]).zip(&g1[..m]).zip(&g2[..m]) {
+            (*o, *e) = u_weight_fraction(ui, [*v0, *v1, *v2], h2);
+        }
+        let inputs = gz[..m].iter().zip(&gx[..m]).zip(&gy[..m]).zip(&hq[..m]).zip(&eu[..m]);
+        let outputs = wz[..m].iter_mut().zip(&mut wx[..m]).zip(&mut wy[..m]).zip(&mut wu[..m]);
+        for (((((bz, bx), by), &hq), &eu), (((oz, ox), oy), ou)) in inputs.zip(outputs) {
+            [*oz, *ox, *oy, *ou] = pair_weights(az - bz, ax - bx, ay - by, hq, eu, h2, shared);
+        }
+        let sums = &mut sums[..LANES * row_len];
+        for (q, &s) in ks.iter().enumerate() {
+            let acc = &mut sums[(q % LANES) * row_len + s as usize];
+            *acc = [acc[0] + wz[q], acc[1] + wx[q], acc[2] + wy[q], acc[3] + wu[q]];
+        }
+    });
+
+    let mut hist = vec![0u64; stride];
+    // (No points: no types, no histograms, and `stride` is 0.)
+    for lane in lanes.chunks_exact(stride.max(1)) {
+        for (h, &c) in hist.iter_mut().zip(lane) {
+            *h += c;
+        }
+    }
+    // Drop the beyond-L/2 shell of each pair of types.
+    let hist: Vec<u64> = hist.chunks_exact(row_len).flat_map(|h| h[..bins].iter().copied()).collect();
+    let weights = orientations.map(|_| {
+        (0..bins)
+            .map(|s| {
+                let mut acc = [0.0f64; 4];
+                if weighted {
+                    for lane in 0..LANES {
+                        for c in 0..4 {
+                            acc[c] += sums[lane * row_len + s][c];
+                        }
+                    }
+                }
+                acc
+            })
+            .collect()
+    });
+    PairSums { types: k, counts, hist, weights, varies }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::analysis::correlation::{angle_between, lorentz_weight};
+    use crate::analysis::PAPER_LORENTZ_WIDTH;
+    use crate::random::{stream, unit};
+
+    fn blocks(seed: u64, n: usize) -> (Vec<[f64; 3]>, Vec<u32>, Vec<Orientation>) {
+        let mut rng = stream(seed);
+        let centres = (0..n).map(|_| [0.0; 3].map(|_| unit(&mut rng))).collect();
+        let types = (0..n).map(|_| u32::from(unit(&mut rng) < 0.3)).collect();
+        let orientations = (0..n)
+            .map(|k| {
+                let a = 0.05 * (unit(&mut rng) - 0.5);
+                // Some blocks share their orientation (weight 1 at the top of the Lorentzian).
+                if k % 5 == 0 {
+                    Orientation { theta_z: 0.1, ..Default::default() }
+                } else {
+                    Orientation { theta_x: a, theta_y: -a, theta_z: 1.5 * (unit(&mut rng) - 0.5) }
+                }
+            })
+            .collect();
+        (centres, types, orientations)
+    }
+
+    /// One pass gives the separate functions bit for bit.
+    #[test]
+    fn one_pass_equals_the_separate_functions() {
+        let domain = PeriodicBox::new(1.0);
+        for (seed, n) in [(1, 0), (2, 1), (3, 2), (4, 500), (5, 1203)] {
+            let (c, t, o) = blocks(seed, n);
+            let f = PairFunctions::compute(&c, &t, &o, &domain, PAPER_SHELL_WIDTH, PAPER_LORENTZ_WIDTH);
+            assert_eq!(f.rdf, Rdf::compute(&c, &t, &domain, PAPER_SHELL_WIDTH), "n {n}");
+            assert_eq!(f.correlation, Correlation::compute(&c, &o, &domain, PAPER_SHELL_WIDTH, PAPER_LORENTZ_WIDTH, None));
+        }
+    }
+
+    /// The weight sums against the definition (every pair within L/2, the direct Lorentzian
+    /// of each angle, shells by `Shells::index` of the box's distance), relatively within
+    /// a few ulp plus the rounding of summing in another order.
+    #[test]
+    fn weight_sums_match_the_definition() {
+        let domain = PeriodicBox::new(1.0);
+        let (c, t, o) = blocks(7, 900);
+        let shells = Shells::new(PAPER_SHELL_WIDTH, 1.0);
+        let sums = pair_sums(&c, &t, Some(&o), &domain, &shells, PAPER_LORENTZ_WIDTH);
+        let mut def = vec![[0.0f64; 4]; shells.count()];
+        let mut count = vec![0u64; shells.count()];
+        for i in 0..c.len() {
+            for j in i + 1..c.len() {
+                if let Some(k) = shells.index(domain.distance(c[i], c[j])) {
+                    let w = |a: f64, b: f64| lorentz_weight(a - b, PAPER_LORENTZ_WIDTH);
+                    let (a, b) = (o[i], o[j]);
+                    def[k][0] += w(a.theta_z, b.theta_z);
+                    def[k][1] += w(a.theta_x, b.theta_x);
+                    def[k][2] += w(a.theta_y, b.theta_y);
+                    def[k][3] += w(angle_between(a.axis_u(), b.axis_u()), 0.0);
+                    count[k] += 1;
+                }
+            }
+        }
+        assert_eq!(sums.pairs(shells.count()), count);
+        let got = sums.weights.unwrap();
+        for (k, (g, d)) in got.iter().zip(&def).enumerate() {
+            for ch in 0..4 {
+                assert!((g[ch] - d[ch]).abs() <= 1e-12 * d[ch], "shell {k}, channel {ch}: {} vs {}", g[ch], d[ch]);
+            }
+        }
+    }
+}

@@ -5,6 +5,8 @@
 #[derive(Debug, Clone, Default)]
 pub struct UnionScratch {
     local: Vec<u64>,
+    /// One `z` layer of `local`: the union of the boxes' `x, y` footprints.
+    plane: Vec<u64>,
     sorted: Vec<[isize; 6]>,
     start: Vec<usize>,
     fill: Vec<usize>,
@@ -161,19 +163,34 @@ impl BitGrid {
         let local = &mut scratch.local;
         local.clear();
         local.resize(wl * ly * lz, 0);
+        // The layers every box covers (the core): when there are several, the union of the
+        // boxes' footprints is built once in a plane and copied into each of them (columns
+        // of a rotated block share most of their z range), and the boxes are written only
+        // above and below it.
+        let (mut core_lo, mut core_hi) = (isize::MIN, isize::MAX);
+        for b in boxes.iter().filter(valid) {
+            core_lo = core_lo.max(b.0[2]);
+            core_hi = core_hi.min(b.1[2]);
+        }
+        let core = if core_hi > core_lo { (core_lo - lo[2]) as usize..(core_hi - lo[2] + 1) as usize } else { 0..0 };
+        let plane = &mut scratch.plane;
+        if !core.is_empty() {
+            plane.clear();
+            plane.resize(wl * ly, 0);
+        }
         for b in boxes.iter().filter(valid) {
             let (x0, x1) = ((b.0[0] - xbase) as usize, (b.1[0] - xbase) as usize);
             let (wa, wb) = (x0 / 64, x1 / 64);
             let fm = u64::MAX << (x0 % 64);
             let lm = u64::MAX >> (63 - x1 % 64);
             let (y0, ny) = ((b.0[1] - lo[1]) as usize, (b.1[1] - b.0[1] + 1) as usize);
-            for z in (b.0[2] - lo[2]) as usize..=(b.1[2] - lo[2]) as usize {
-                let start = (z * ly + y0) * wl;
-                // Word w of rows y0 .. y0 + ny: every wl-th word from start + w.
+            // Rows y0 .. y0 + ny of one layer starting at word `start` of `out`: word w of
+            // them is every wl-th word from start + w.
+            let rows = |out: &mut [u64], start: usize| {
                 let mut column = |w: usize, mask: u64| {
                     let mut i = start + w;
                     for _ in 0..ny {
-                        local[i] |= mask;
+                        out[i] |= mask;
                         i += wl;
                     }
                 };
@@ -186,7 +203,19 @@ impl BitGrid {
                     }
                     column(wb, lm);
                 }
+            };
+            if !core.is_empty() {
+                rows(plane, y0 * wl);
             }
+            for z in (b.0[2] - lo[2]) as usize..=(b.1[2] - lo[2]) as usize {
+                if !core.contains(&z) {
+                    rows(local, (z * ly + y0) * wl);
+                }
+            }
+        }
+        for z in core {
+            // Nothing was written into the core layers yet.
+            local[z * ly * wl..(z + 1) * ly * wl].copy_from_slice(plane);
         }
         let n = self.n;
         let wpr = self.words_per_row;
@@ -344,6 +373,41 @@ mod tests {
         h.set_box([-20, 0, 0], [20, 0, 0]);
         assert_eq!(h.count(), 7, "a box wider than the grid covers the row once");
         assert_eq!(h.unflat(h.flat(3, 4, 5)), [3, 4, 5]);
+    }
+
+    #[test]
+    fn union_of_columns_sharing_a_z_core_equals_box_by_box() {
+        // Tall boxes whose z ranges all overlap (the columns of a rotated block): the local
+        // bitmap builds their shared layers from one plane. One scratch for all rounds, boxes
+        // across the periodic faces, and a few empty boxes among them.
+        let mut rng = crate::random::stream(10);
+        let mut scratch = UnionScratch::default();
+        for round in 0..200 {
+            let mut boxes = Vec::new();
+            for _ in 0..9 + crate::random::index(&mut rng, 40) {
+                let lo = [
+                    crate::random::index(&mut rng, 50) as isize - 20,
+                    crate::random::index(&mut rng, 50) as isize - 20,
+                    crate::random::index(&mut rng, 6) as isize - 3,
+                ];
+                let hi = [
+                    lo[0] + crate::random::index(&mut rng, 24) as isize,
+                    lo[1] + crate::random::index(&mut rng, 24) as isize,
+                    20 + crate::random::index(&mut rng, 50) as isize,
+                ];
+                boxes.push((lo, hi));
+            }
+            if round % 7 == 0 {
+                boxes.push(([5, 5, 5], [4, 9, 9]));
+            }
+            let mut a = BitGrid::new(64);
+            let mut b = BitGrid::new(64);
+            for &(lo, hi) in &boxes {
+                a.set_box(lo, hi);
+            }
+            b.set_union(&boxes, &mut scratch);
+            assert_eq!(a.bits, b.bits, "round {round}");
+        }
     }
 
     #[test]

@@ -212,36 +212,37 @@ impl CellGrid {
             let (cx, cy, cz) = (cell % m, (cell / m) % m, cell / (m * m));
             let near = &mut scratch.near;
             near.clear();
-            let span = m.min(3);
-            // With three or more cells per side, a neighbour across a face is shifted by
-            // one period, so plain differences are the minimum images.
             let l = self.domain.side();
-            let shift = |c: usize, d: usize| -> f64 {
-                if m < 3 {
-                    0.0
-                } else if c == 0 && d == 0 {
-                    -l
-                } else if c == m - 1 && d == 2 {
-                    l
-                } else {
-                    0.0
+            if m >= 3 {
+                // With three or more cells per side, a neighbour across a face is shifted by
+                // one period, so plain differences are the minimum images. The three
+                // neighbours of a cell index along an axis, and their shifts:
+                let around = |c: usize| -> ([usize; 3], [f64; 3]) {
+                    let (lo, s_lo) = if c == 0 { (m - 1, -l) } else { (c - 1, 0.0) };
+                    let (hi, s_hi) = if c == m - 1 { (0, l) } else { (c + 1, 0.0) };
+                    ([lo, c, hi], [s_lo, 0.0, s_hi])
+                };
+                let ((xs, sxs), (ys, sys), (zs, szs)) = (around(cx), around(cy), around(cz));
+                for (&z, &sz) in zs.iter().zip(&szs) {
+                    for (&y, &sy) in ys.iter().zip(&sys) {
+                        let row = (z * m + y) * m;
+                        for (&x, &sx) in xs.iter().zip(&sxs) {
+                            near.extend(
+                                self.cells[row + x]
+                                    .iter()
+                                    .filter(|e| e.block != ignore)
+                                    .map(|e| [e.p[0] + sx, e.p[1] + sy, e.p[2] + sz]),
+                            );
+                        }
+                    }
                 }
-            };
-            for dz in 0..span {
-                let z = (cz + m - 1 + dz) % m;
-                let sz = shift(cz, dz);
-                for dy in 0..span {
-                    let y = (cy + m - 1 + dy) % m;
-                    let sy = shift(cy, dy);
-                    for dx in 0..span {
-                        let x = (cx + m - 1 + dx) % m;
-                        let sx = shift(cx, dx);
-                        near.extend(
-                            self.cells[(z * m + y) * m + x]
-                                .iter()
-                                .filter(|e| e.block != ignore)
-                                .map(|e| [e.p[0] + sx, e.p[1] + sy, e.p[2] + sz]),
-                        );
+            } else {
+                // One or two cells per side: every cell, compared by minimum images below.
+                for z in 0..m {
+                    for y in 0..m {
+                        for x in 0..m {
+                            near.extend(self.cells[(z * m + y) * m + x].iter().filter(|e| e.block != ignore).map(|e| e.p));
+                        }
                     }
                 }
             }

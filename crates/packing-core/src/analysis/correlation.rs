@@ -60,8 +60,9 @@ pub fn angle_between(u: [f64; 3], v: [f64; 3]) -> f64 {
 }
 
 /// [`lorentz_weight_h2`] of [`angle_between`]`(u, v)` with two divisions instead of five:
-/// the argument of the `atan` is reduced straight from the cross and dot products
-/// (`t = c/|d|`, `(c − |d|)/(c + |d|)` or `−|d|/c`), and the last two divisions (the Cephes
+/// the argument of the `atan` is reduced straight from the cross and dot products (the
+/// octant by `lo = min(c, |d|)` and `hi = max(c, |d|)`, then `t = lo/hi` or
+/// `(lo − hi)/(lo + hi)`, by masks and sign flips), and the last two divisions (the Cephes
 /// `p/q` and the Lorentzian) are merged: with `α = (a q + t z p)/q`,
 /// `w = h² q² / ((a q + t z p)² + h² q²)`. Rounding differs from the two-step form by a few
 /// ulp of `α` (no cancellation: `q > 190`, and `t z p / q` is at most a tenth of `t`), which
@@ -129,24 +130,38 @@ pub(crate) fn u_weight_fraction(u: [f64; 3], v: [f64; 3], h2: f64) -> (f64, f64)
     let cross = (c[0] * c[0] + c[1] * c[1] + c[2] * c[2]).sqrt();
     let dot = u[0] * v[0] + u[1] * v[1] + u[2] * v[2];
     let e = dot.abs();
-    // x = cross / e against tan(3π/8) and 0.66, without the division.
-    let big = cross > 2.414_213_562_373_095_048_80 * e;
-    let mid = cross > 0.66 * e;
-    // Selects on the bits, so that the pair loop has no branch and vectorises.
-    let num = select(big, -e, select(mid, cross - e, cross));
-    let den = select(big, cross, select(mid, cross + e, e));
-    let y0 = select(big, FRAC_PI_2, select(mid, FRAC_PI_4, 0.0));
-    let t = num / den;
+    // The octant: atan2(cross, e) = atan(lo / hi), or π/2 minus it when cross > e, with
+    // lo / hi in [0, 1] (min and max, single instructions); then, above 0.66, the reduction
+    // atan(x) = π/4 + atan((x − 1) / (x + 1)) by masks, t in (−0.21, 0.66].
+    let swap = e < cross;
+    let lo = if e < cross { e } else { cross };
+    let hi = if e < cross { cross } else { e };
+    let mid = lo > 0.66 * hi;
+    let t = (lo - keep(mid, hi)) / (hi + keep(mid, lo));
     let z = t * t;
     let p = (((P[0] * z + P[1]) * z + P[2]) * z + P[3]) * z + P[4];
     let q = ((((z + Q[0]) * z + Q[1]) * z + Q[2]) * z + Q[3]) * z + Q[4];
-    // atan = y0 + t + t z p / q; the angle is π − atan when the dot product is negative.
+    // α = A ± (y + t + t z p / q): A = 0, π/2 (swapped) or π (dot negative, not swapped);
+    // the sign is − when exactly one of swapped and negative holds.
     let negative = dot < 0.0;
-    let a0 = select(negative, PI - y0, y0);
-    let s = select(negative, -1.0, 1.0);
-    let aq = (a0 + s * t) * q + s * (t * (z * p));
+    let flip = negative != swap;
+    let a = select(swap, FRAC_PI_2, keep(negative, PI));
+    let y = keep(mid, FRAC_PI_4);
+    let aq = (a + negate_if(flip, y + t)) * q + negate_if(flip, t * (z * p));
     let hq = h2 * (q * q);
     (hq, aq * aq + hq)
+}
+
+/// `if c { x } else { 0.0 }` as a bit mask (no branch).
+#[inline(always)]
+fn keep(c: bool, x: f64) -> f64 {
+    f64::from_bits(x.to_bits() & u64::from(c).wrapping_neg())
+}
+
+/// `if c { -x } else { x }` by the sign bit (no branch).
+#[inline(always)]
+fn negate_if(c: bool, x: f64) -> f64 {
+    f64::from_bits(x.to_bits() ^ (u64::from(c) << 63))
 }
 
 /// `if c { a } else { b }` as bit operations (no branch).
@@ -228,8 +243,10 @@ mod tests {
         assert_eq!(atan_nonneg(f64::INFINITY), std::f64::consts::FRAC_PI_2);
     }
 
-    /// The merged-division weight of `u` against the two-step one, relatively, over angles
-    /// from 0 to π (nearly parallel and antiparallel vectors, the reduction edges, random).
+    /// The merged-division weight of `u` against the two-step one (the direct
+    /// `lorentz_weight(angle_between(u, v))`), relatively, over angles from 0 to π (nearly
+    /// parallel and antiparallel vectors, the reduction edges, random): within 64 ulp (about
+    /// 5 ulp seen).
     #[test]
     fn merged_u_weight_matches_the_two_step_one() {
         let mut rng = stream(12);
@@ -238,13 +255,17 @@ mod tests {
         for k in 0..200_000 {
             let u = Orientation { theta_x: 3.0 * unit(&mut rng) - 1.5, theta_y: 3.0 * unit(&mut rng) - 1.5, theta_z: 6.0 * unit(&mut rng) - 3.0 }.axis_u();
             // A rotation of u by an angle log-uniform in [1e-9, π] (or about the edges).
-            let a = match k % 4 {
+            // Edges of the reduction: tan(a) = 0.66, 1 (the octant), 1 / 0.66, tan(3π/8).
+            let edge = |x: f64, rng: &mut _| x.atan() + 1e-6 * (unit(rng) - 0.5);
+            let a = match k % 6 {
                 0 => 10f64.powf(-9.0 + 9.5 * unit(&mut rng)).min(PI),
-                1 => 0.66f64.atan() + 1e-6 * (unit(&mut rng) - 0.5),
-                2 => 2.414_213_562_373_095f64.atan() + 1e-6 * (unit(&mut rng) - 0.5),
+                1 => edge(0.66, &mut rng),
+                2 => edge(2.414_213_562_373_095, &mut rng),
+                3 => edge(1.0, &mut rng),
+                4 => edge(1.0 / 0.66, &mut rng),
                 _ => PI * unit(&mut rng),
             };
-            let a = if k % 8 >= 4 { PI - a } else { a };
+            let a = if k % 12 >= 6 { PI - a } else { a };
             let o = Orientation { theta_z: a, ..Default::default() };
             // v: u rotated by `a` in the plane of u and a perpendicular vector.
             let p = o.axis_u();

@@ -158,10 +158,12 @@ pub(crate) fn pair_sums(
     let weighted = orientations.is_some() && varies.iter().any(|&v| v);
     let mut sums = vec![[0.0f64; 4]; if weighted { LANES * row_len } else { 0 }];
     // The partners within L/2 of the current row (offsets from i + 1), their shells, their
-    // values and weights.
+    // values, the fractions of their u weights, and their four weights side by side (so
+    // that the scatter adds them as one block).
     let (mut js, mut ks) = (vec![0u32; if weighted { n } else { 0 }], vec![0u32; if weighted { n } else { 0 }]);
     let mut gathered: [Vec<f64>; 6] = std::array::from_fn(|_| vec![0.0; if weighted { n } else { 0 }]);
-    let mut w: [Vec<f64>; 6] = std::array::from_fn(|_| vec![0.0; if weighted { n } else { 0 }]);
+    let mut fractions: [Vec<f64>; 2] = std::array::from_fn(|_| vec![0.0; if weighted { n } else { 0 }]);
+    let mut w4 = vec![[0.0f64; 4]; if weighted { n } else { 0 }];
     let beyond = bins as u32;
 
     for_each_squared_row(centres, domain, |i, r2| {
@@ -204,19 +206,18 @@ pub(crate) fn pair_sums(
         let ui = [values[3][i], values[4][i], values[5][i]];
         // Two stages (the u fraction, then the four weights): shorter dependency chains
         // keep more pairs in flight.
-        let [wz, wx, wy, wu, hq, eu] = &mut w;
+        let [hq, eu] = &mut fractions;
         for ((((o, e), v0), v1), v2) in hq[..m].iter_mut().zip(&mut eu[..m]).zip(&g0[..m]).zip(&g1[..m]).zip(&g2[..m]) {
             (*o, *e) = u_weight_fraction(ui, [*v0, *v1, *v2], h2);
         }
         let inputs = gz[..m].iter().zip(&gx[..m]).zip(&gy[..m]).zip(&hq[..m]).zip(&eu[..m]);
-        let outputs = wz[..m].iter_mut().zip(&mut wx[..m]).zip(&mut wy[..m]).zip(&mut wu[..m]);
-        for (((((bz, bx), by), &hq), &eu), (((oz, ox), oy), ou)) in inputs.zip(outputs) {
-            [*oz, *ox, *oy, *ou] = pair_weights(az - bz, ax - bx, ay - by, hq, eu, h2, shared);
+        for (((((bz, bx), by), &hq), &eu), o) in inputs.zip(&mut w4[..m]) {
+            *o = pair_weights(az - bz, ax - bx, ay - by, hq, eu, h2, shared);
         }
         let sums = &mut sums[..LANES * row_len];
-        for (q, &s) in ks.iter().enumerate() {
+        for (q, (&s, w)) in ks.iter().zip(&w4[..m]).enumerate() {
             let acc = &mut sums[(q % LANES) * row_len + s as usize];
-            *acc = [acc[0] + wz[q], acc[1] + wx[q], acc[2] + wy[q], acc[3] + wu[q]];
+            *acc = [acc[0] + w[0], acc[1] + w[1], acc[2] + w[2], acc[3] + w[3]];
         }
     });
 

@@ -5,12 +5,58 @@
 #[derive(Debug, Clone, Default)]
 pub struct UnionScratch {
     local: Vec<u64>,
-    /// One `z` layer of `local`: the union of the boxes' `x, y` footprints.
+    /// One `z` layer of `local`: the union of some boxes' `x, y` footprints.
     plane: Vec<u64>,
+    footprints: Vec<Footprint>,
+    /// `(z0, z1, box)`: parts of boxes by their `z` range, for grouping.
+    parts: Vec<(u32, u32, u32)>,
     sorted: Vec<[isize; 6]>,
     start: Vec<usize>,
     fill: Vec<usize>,
     xs: Vec<(isize, isize)>,
+}
+
+/// Boxes of the same `z` range over several layers that [`BitGrid::set_union`] builds in one
+/// plane instead of box by box (below, the plane's clearing and copying cost more).
+const GROUP_MIN: usize = 3;
+
+/// One box of a local bitmap (`BitGrid::set_union_local`): rows `y0 .. y0 + ny`, words
+/// `wa..=wb` of each with the first and last word's masks, layers `z0..=z1`.
+#[derive(Debug, Clone, Copy, Default)]
+struct Footprint {
+    y0: usize,
+    ny: usize,
+    wa: usize,
+    wb: usize,
+    fm: u64,
+    lm: u64,
+    z0: usize,
+    z1: usize,
+}
+
+impl Footprint {
+    /// ORs the footprint into one layer of `out`, its first row starting at word `start`
+    /// (rows `wl` words apart).
+    #[inline]
+    fn or_into(&self, out: &mut [u64], start: usize, wl: usize) {
+        let ny = self.ny;
+        let mut column = |w: usize, mask: u64| {
+            let mut i = start + w;
+            for _ in 0..ny {
+                out[i] |= mask;
+                i += wl;
+            }
+        };
+        if self.wa == self.wb {
+            column(self.wa, self.fm & self.lm);
+        } else {
+            column(self.wa, self.fm);
+            for w in self.wa + 1..self.wb {
+                column(w, u64::MAX);
+            }
+            column(self.wb, self.lm);
+        }
+    }
 }
 
 /// A periodic `n³` bitmap.
@@ -163,59 +209,88 @@ impl BitGrid {
         let local = &mut scratch.local;
         local.clear();
         local.resize(wl * ly * lz, 0);
+        // Each box's footprint: its rows and the words and masks of each row.
+        let footprints = &mut scratch.footprints;
+        footprints.clear();
+        footprints.extend(boxes.iter().filter(valid).map(|b| {
+            let (x0, x1) = ((b.0[0] - xbase) as usize, (b.1[0] - xbase) as usize);
+            Footprint {
+                y0: (b.0[1] - lo[1]) as usize,
+                ny: (b.1[1] - b.0[1] + 1) as usize,
+                wa: x0 / 64,
+                wb: x1 / 64,
+                fm: u64::MAX << (x0 % 64),
+                lm: u64::MAX >> (63 - x1 % 64),
+                z0: (b.0[2] - lo[2]) as usize,
+                z1: (b.1[2] - lo[2]) as usize,
+            }
+        }));
         // The layers every box covers (the core): when there are several, the union of the
         // boxes' footprints is built once in a plane and copied into each of them (columns
-        // of a rotated block share most of their z range), and the boxes are written only
-        // above and below it.
-        let (mut core_lo, mut core_hi) = (isize::MIN, isize::MAX);
-        for b in boxes.iter().filter(valid) {
-            core_lo = core_lo.max(b.0[2]);
-            core_hi = core_hi.min(b.1[2]);
-        }
-        let core = if core_hi > core_lo { (core_lo - lo[2]) as usize..(core_hi - lo[2] + 1) as usize } else { 0..0 };
+        // of a rotated block share most of their z range).
+        let core_lo = footprints.iter().map(|f| f.z0).max().unwrap_or(0);
+        let core_hi = footprints.iter().map(|f| f.z1).min().unwrap_or(0);
+        let core = if core_hi > core_lo { core_lo..core_hi + 1 } else { 0..0 };
         let plane = &mut scratch.plane;
+        plane.clear();
+        plane.resize(wl * ly, 0);
         if !core.is_empty() {
-            plane.clear();
-            plane.resize(wl * ly, 0);
-        }
-        for b in boxes.iter().filter(valid) {
-            let (x0, x1) = ((b.0[0] - xbase) as usize, (b.1[0] - xbase) as usize);
-            let (wa, wb) = (x0 / 64, x1 / 64);
-            let fm = u64::MAX << (x0 % 64);
-            let lm = u64::MAX >> (63 - x1 % 64);
-            let (y0, ny) = ((b.0[1] - lo[1]) as usize, (b.1[1] - b.0[1] + 1) as usize);
-            // Rows y0 .. y0 + ny of one layer starting at word `start` of `out`: word w of
-            // them is every wl-th word from start + w.
-            let rows = |out: &mut [u64], start: usize| {
-                let mut column = |w: usize, mask: u64| {
-                    let mut i = start + w;
-                    for _ in 0..ny {
-                        out[i] |= mask;
-                        i += wl;
-                    }
-                };
-                if wa == wb {
-                    column(wa, fm & lm);
-                } else {
-                    column(wa, fm);
-                    for w in wa + 1..wb {
-                        column(w, u64::MAX);
-                    }
-                    column(wb, lm);
-                }
-            };
-            if !core.is_empty() {
-                rows(plane, y0 * wl);
+            for f in footprints.iter() {
+                f.or_into(plane, f.y0 * wl, wl);
             }
-            for z in (b.0[2] - lo[2]) as usize..=(b.1[2] - lo[2]) as usize {
-                if !core.contains(&z) {
-                    rows(local, (z * ly + y0) * wl);
+            for z in core.clone() {
+                // Nothing was written into the core layers yet.
+                local[z * ly * wl..(z + 1) * ly * wl].copy_from_slice(plane);
+            }
+        }
+        // The rest of each box (all of it without a core), grouped by z range: a group of
+        // several boxes with the same range over several layers (the cubes of one layer of a
+        // tilted block) is also built once in the plane and OR-ed into its layers.
+        let parts = &mut scratch.parts;
+        parts.clear();
+        for (i, f) in footprints.iter().enumerate() {
+            let i = i as u32;
+            if core.is_empty() {
+                parts.push((f.z0 as u32, f.z1 as u32, i));
+            } else {
+                if f.z0 < core.start {
+                    parts.push((f.z0 as u32, core.start as u32 - 1, i));
+                }
+                if f.z1 >= core.end {
+                    parts.push((core.end as u32, f.z1 as u32, i));
                 }
             }
         }
-        for z in core {
-            // Nothing was written into the core layers yet.
-            local[z * ly * wl..(z + 1) * ly * wl].copy_from_slice(plane);
+        parts.sort_unstable();
+        let mut g = 0;
+        while g < parts.len() {
+            let (z0, z1) = (parts[g].0 as usize, parts[g].1 as usize);
+            let end = g + parts[g..].iter().take_while(|p| p.0 as usize == z0 && p.1 as usize == z1).count();
+            let group = &parts[g..end];
+            if group.len() >= GROUP_MIN && z1 > z0 {
+                let fs = || group.iter().map(|p| &footprints[p.2 as usize]);
+                let y_lo = fs().map(|f| f.y0).min().unwrap_or(0);
+                let y_hi = fs().map(|f| f.y0 + f.ny).max().unwrap_or(0);
+                let rows = y_lo * wl..y_hi * wl;
+                plane[rows.clone()].fill(0);
+                for f in fs() {
+                    f.or_into(plane, f.y0 * wl, wl);
+                }
+                for z in z0..=z1 {
+                    let base = z * ly * wl;
+                    for (d, &s) in local[base + rows.start..base + rows.end].iter_mut().zip(&plane[rows.clone()]) {
+                        *d |= s;
+                    }
+                }
+            } else {
+                for p in group {
+                    let f = &footprints[p.2 as usize];
+                    for z in z0..=z1 {
+                        f.or_into(local, (z * ly + f.y0) * wl, wl);
+                    }
+                }
+            }
+            g = end;
         }
         let n = self.n;
         let wpr = self.words_per_row;
@@ -399,6 +474,31 @@ mod tests {
             }
             if round % 7 == 0 {
                 boxes.push(([5, 5, 5], [4, 9, 9]));
+            }
+            let mut a = BitGrid::new(64);
+            let mut b = BitGrid::new(64);
+            for &(lo, hi) in &boxes {
+                a.set_box(lo, hi);
+            }
+            b.set_union(&boxes, &mut scratch);
+            assert_eq!(a.bits, b.bits, "round {round}");
+        }
+    }
+
+    #[test]
+    fn union_of_boxes_in_few_z_ranges_equals_box_by_box() {
+        // Many boxes sharing a few z ranges (the cubes of one layer of a tilted block), no
+        // range common to all: the groups are built in the plane.
+        let mut rng = crate::random::stream(11);
+        let mut scratch = UnionScratch::default();
+        for round in 0..200 {
+            let ranges = [(0isize, 10isize), (1, 11), (3, 13), (-2, 4), (60, 70)];
+            let mut boxes = Vec::new();
+            for _ in 0..9 + crate::random::index(&mut rng, 60) {
+                let (z0, z1) = ranges[crate::random::index(&mut rng, ranges.len())];
+                let lo = [crate::random::index(&mut rng, 80) as isize - 10, crate::random::index(&mut rng, 80) as isize - 10, z0];
+                let hi = [lo[0] + crate::random::index(&mut rng, 12) as isize, lo[1] + crate::random::index(&mut rng, 12) as isize, z1];
+                boxes.push((lo, hi));
             }
             let mut a = BitGrid::new(64);
             let mut b = BitGrid::new(64);

@@ -124,6 +124,10 @@ pub struct Block {
     pub origin: [f64; 3],
 }
 
+/// A bound on `|approximate offset − offset| / ((i + j + k) r)` per coordinate for
+/// [`LatticeAxes::approximate`] (see there; with a margin of about 8 over the derivation).
+pub const APPROX_AXES_ERROR: f64 = 1e-11;
+
 /// The scaled lattice axes `r R e_x, r R e_y, r R e_z` of a block: sphere `(i, j, k)` sits at
 /// `p0 + i a + j b + k c` (R4). Aligned blocks skip the trigonometry.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -143,6 +147,38 @@ impl LatticeAxes {
         // Rx Rz = [[cz, -sz, 0], [cx sz, cx cz, -sx], [sx sz, sx cz, cx]]; then Ry on the left.
         let col = |a: f64, b: f64, c: f64| [r * (cy * a + sy * c), r * b, r * (cy * c - sy * a)];
         LatticeAxes([col(cz, cx * sz, sx * sz), col(-sz, cx * cz, sx * cz), col(0.0, -sx, cx)])
+    }
+
+    /// [`LatticeAxes::new`] with the sines and cosines from Taylor polynomials instead of
+    /// `libm`, for prefilters that allow for the difference ([`APPROX_AXES_ERROR`]); `None`
+    /// when an angle exceeds `π/4`, where the bound is not established.
+    ///
+    /// With `|θ| <= π/4` the truncation errors are at most `|θ|^15 / 15! < 2.3e-14` (sine,
+    /// to `θ^13`) and `|θ|^14 / 14! < 4e-13` (cosine, to `θ^12`); `libm`'s values are within
+    /// an ulp of the true ones. An entry of `R` is a product of at most three such factors
+    /// (each at most 1), so it differs from the exact axes' entry by less than
+    /// `3 · 4e-13 + 1e-15 < 1.3e-12`, and an offset `i a + j b + k c` by less than
+    /// `(i + j + k) r · 1.3e-12` per coordinate (a bound, not a measurement: see the test).
+    pub fn approximate(orientation: &Orientation, r: f64) -> Option<Self> {
+        let q = std::f64::consts::FRAC_PI_4;
+        let angles = [orientation.theta_x, orientation.theta_y, orientation.theta_z];
+        if angles.iter().any(|a| a.abs() > q) {
+            return None;
+        }
+        // Taylor coefficients ±1/k! (rounded: 1e-16 relative, far inside the bound), by Horner.
+        const S: [f64; 6] = [-1.0 / 6.0, 1.0 / 120.0, -1.0 / 5040.0, 1.0 / 362_880.0, -1.0 / 39_916_800.0, 1.0 / 6_227_020_800.0];
+        const C: [f64; 6] = [-0.5, 1.0 / 24.0, -1.0 / 720.0, 1.0 / 40_320.0, -1.0 / 3_628_800.0, 1.0 / 479_001_600.0];
+        let sc = |t: f64| {
+            let z = t * t;
+            let ps = S[0] + z * (S[1] + z * (S[2] + z * (S[3] + z * (S[4] + z * S[5]))));
+            let pc = C[0] + z * (C[1] + z * (C[2] + z * (C[3] + z * (C[4] + z * C[5]))));
+            (t + t * z * ps, 1.0 + z * pc)
+        };
+        let (sx, cx) = sc(angles[0]);
+        let (sy, cy) = sc(angles[1]);
+        let (sz, cz) = sc(angles[2]);
+        let col = |a: f64, b: f64, c: f64| [r * (cy * a + sy * c), r * b, r * (cy * c - sy * a)];
+        Some(LatticeAxes([col(cz, cx * sz, sx * sz), col(-sz, cx * cz, sx * cz), col(0.0, -sx, cx)]))
     }
 
     /// The offset `R · (i r, j r, k r)` of sphere `(i, j, k)` from the first sphere.
@@ -195,6 +231,30 @@ impl Block {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn approximate_axes_stay_within_their_bound() {
+        let mut rng = random::stream(17);
+        let q = std::f64::consts::FRAC_PI_4;
+        let mut worst = 0.0f64;
+        for t in 0..200_000 {
+            let edge = |a: f64| if t % 7 == 0 { a.signum() * q } else { a };
+            let o = Orientation {
+                theta_x: edge(random::symmetric(&mut rng, q)),
+                theta_y: edge(random::symmetric(&mut rng, q)),
+                theta_z: edge(random::symmetric(&mut rng, q)),
+            };
+            let (exact, approx) = (LatticeAxes::new(&o, 1.0), LatticeAxes::approximate(&o, 1.0).unwrap());
+            for c in 0..3 {
+                for d in 0..3 {
+                    worst = worst.max((exact.0[c][d] - approx.0[c][d]).abs());
+                }
+            }
+        }
+        assert!(worst < APPROX_AXES_ERROR / 8.0, "worst entry error {worst:e}");
+        let wide = Orientation { theta_x: 0.0, theta_y: 0.0, theta_z: 0.8 };
+        assert!(LatticeAxes::approximate(&wide, 1.0).is_none());
+    }
     use std::f64::consts::FRAC_PI_2;
 
     fn close(a: [f64; 3], b: [f64; 3]) -> bool {

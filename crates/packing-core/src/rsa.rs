@@ -11,7 +11,7 @@
 //!   reference would reject it; skipping the size draw of a trial that fails on its position
 //!   changes which random numbers are used, not the distribution of what is placed.
 
-use crate::block::{Block, BlockShape, LatticeAxes, Orientation};
+use crate::block::{APPROX_AXES_ERROR, Block, BlockShape, LatticeAxes, Orientation};
 use crate::domain::PeriodicBox;
 use crate::index::{BatchScratch, CellGrid, Sieve, SphereIndex, NO_BLOCK};
 use crate::kinetics::Kinetics;
@@ -384,7 +384,12 @@ impl<'a> Simulation<'a> {
         } else {
             self.shape_for(class, pending, per_block)
         };
-        let axes = LatticeAxes::new(&orientation, self.spec.params.radius);
+        let r = self.spec.params.radius;
+        if self.fast && self.approximate_corners_doom(&shape, &orientation, origin) {
+            self.stats.sieve_rejections += 1;
+            return false;
+        }
+        let axes = LatticeAxes::new(&orientation, r);
         let at = |i, j, k| {
             let o = axes.offset(i, j, k);
             self.domain.wrap3([origin[0] + o[0], origin[1] + o[1], origin[2] + o[2]])
@@ -441,6 +446,29 @@ impl<'a> Simulation<'a> {
         *pending = None;
         self.place(Block { class, shape, orientation, origin });
         true
+    }
+
+    /// The fast engine's first look at a trial's corners, with [`LatticeAxes::approximate`]
+    /// (polynomial sines and cosines, a quarter of `libm`'s cost): `true` when a corner is
+    /// surely in a marked sieve cell, allowing for the approximation's bounded error
+    /// ([`APPROX_AXES_ERROR`]) and the rounding of the cell coordinates (`1e-9` cells), so
+    /// that the exact corner lies in the same marked cell. Most trials that reach this
+    /// point fail here (the far corner alone rejects about 85% in the rotated, pressed
+    /// cases), without the exact axes being computed; the rest go on to the exact checks.
+    fn approximate_corners_doom(&self, shape: &BlockShape, orientation: &Orientation, origin: [f64; 3]) -> bool {
+        if orientation.is_identity() {
+            return false; // the exact axes cost nothing
+        }
+        let r = self.spec.params.radius;
+        let (Some(s), Some(axes)) = (&self.sieve, LatticeAxes::approximate(orientation, r)) else { return false };
+        let inv = s.inv_cell_side();
+        let u0 = origin.map(|x| x * inv);
+        let (corners, len) = crate::pressure::corners(shape.n);
+        corners[1..len].iter().any(|&(i, j, k)| {
+            let o = axes.offset(i, j, k);
+            let margin = f64::from(i + j + k) * r * APPROX_AXES_ERROR * inv + 1e-9;
+            s.contains_scaled_surely([u0[0] + o[0] * inv, u0[1] + o[1] * inv, u0[2] + o[2] * inv], margin)
+        })
     }
 
     /// Whether doomed trials may be skipped: the fast engine, no sweep due after a failure

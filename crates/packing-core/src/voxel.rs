@@ -159,14 +159,17 @@ impl VoxelGrid {
         let mut grid = VoxelGrid::new(p.voxels as usize, p.domain);
         let classes = packing.spec.powder.classes.len();
         let mut per_class = vec![0u64; classes];
+        // One count of the whole bitmap per class (the grid starts empty).
+        let mut counted = 0;
         for (class, added) in per_class.iter_mut().enumerate() {
-            let before = grid.count();
             for b in &packing.blocks {
                 if b.class as usize == class {
                     grid.add_block(b, p.radius, conv);
                 }
             }
-            *added = grid.count() - before;
+            let now = grid.count();
+            *added = now - counted;
+            counted = now;
         }
         (grid, per_class)
     }
@@ -185,17 +188,20 @@ impl Fractions {
     pub fn of(packing: &Packing) -> Self {
         let p = &packing.spec.params;
         let total = f64::from(p.voxels).powi(3);
+        // The voxels set are the classes' added ones summed (no count of the grids again).
         let (touched, per_touched) = VoxelGrid::of_packing(packing, Convention::Touched);
-        let phi_touched = touched.fraction();
+        let phi_touched = per_touched.iter().sum::<u64>() as f64 / total;
         drop(touched);
         let (centre, per_centre) = VoxelGrid::of_packing(packing, Convention::Centre);
+        let phi_centre = per_centre.iter().sum::<u64>() as f64 / total;
+        drop(centre);
         let aligned = packing.blocks.iter().all(|b| b.orientation.is_identity());
         let phi_exact = aligned.then(|| {
             packing.blocks.iter().map(|b| b.shape.aligned_volume(p.radius)).sum::<f64>() / packing.domain().volume()
         });
         Fractions {
             phi_touched,
-            phi_centre: centre.fraction(),
+            phi_centre,
             phi_exact,
             densities_touched: per_touched.iter().map(|&c| c as f64 / total).collect(),
             densities_centre: per_centre.iter().map(|&c| c as f64 / total).collect(),

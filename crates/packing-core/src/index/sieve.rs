@@ -79,6 +79,27 @@ impl Sieve {
         self.grid.get(self.cell(p[0]), self.cell(p[1]), self.cell(p[2]))
     }
 
+    /// [`Sieve::contains_scaled`] of a point known only to within `margin` cells on each
+    /// axis: `true` only when the whole `margin`-neighbourhood lies in one cell and that
+    /// cell is marked, so that any point within `margin` of `u` surely conflicts. (`false`
+    /// proves nothing.)
+    #[inline]
+    pub fn contains_scaled_surely(&self, u: [f64; 3], margin: f64) -> bool {
+        let m = self.grid.side() as u64;
+        let shift = (SHIFT_PERIODS * m) as f64;
+        let mut cell = [0usize; 3];
+        for a in 0..3 {
+            let x = u[a] + shift;
+            let f = x as u64;
+            let frac = x - f as f64;
+            if !(frac >= margin && frac <= 1.0 - margin) {
+                return false;
+            }
+            cell[a] = (if m & (m - 1) == 0 { f & (m - 1) } else { f % m }) as usize;
+        }
+        self.grid.get(cell[0], cell[1], cell[2])
+    }
+
     /// `1 / h`: coordinates times this are in cell units, as [`Sieve::contains_scaled`] takes them.
     pub fn inv_cell_side(&self) -> f64 {
         self.inv_h

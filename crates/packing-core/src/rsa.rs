@@ -216,6 +216,21 @@ pub fn run(spec: &RunSpec, seed: u64, observer: &mut dyn Observer) -> Result<Pac
                     Some(origin) => sim.trial_at(class as u32, origin, &mut pending),
                     None => false,
                 }
+            } else if let Some((rejected, found)) = sim.closed_cell_run(fail_limit - fails) {
+                // The trials whose first sphere lands in a marked cell, in one tight loop,
+                // then the first one that does not (no sweep is due in between).
+                fails += rejected;
+                sim.stats.trials += rejected;
+                match found {
+                    Some(position) => {
+                        sim.stats.trials += 1;
+                        sim.trial_at(class as u32, position, &mut pending)
+                    }
+                    None => {
+                        kinetics.record_until(sim.stats.trials, sim.blocks.len(), sim.phi_nominal(), start);
+                        break;
+                    }
+                }
             } else {
                 sim.stats.trials += 1;
                 sim.trial(class as u32, &mut pending)
@@ -374,6 +389,53 @@ impl<'a> Simulation<'a> {
             return None;
         }
         Some(origin)
+    }
+
+    /// The fast engine's trials in a row whose first sphere falls in a marked sieve cell,
+    /// drawn two to a random word (each a uniform cell from `3 log2 M` bits, `M = 2^b <=
+    /// 1024`): how many there were, and the first sphere's position (uniform in its cell) of
+    /// the trial that found an open cell, or `None` when `cap` trials failed first. `None`
+    /// instead (and nothing drawn) where it does not apply: the reference engine, a sweep
+    /// due after every failure (pressure with an active block), or another `M`. Each trial
+    /// is the same as [`Simulation::trial`]'s first step; only the bookkeeping is batched.
+    fn closed_cell_run(&mut self, cap: u64) -> Option<(u64, Option<[f64; 3]>)> {
+        if !self.fast || (self.spec.params.pressure.is_some() && !self.active.is_empty()) {
+            return None;
+        }
+        let grid = self.sieve.as_ref()?.grid();
+        let m = grid.side();
+        if !m.is_power_of_two() || m > 1 << 10 {
+            return None;
+        }
+        let bits = m.trailing_zeros();
+        let mask = (m - 1) as u64;
+        let mut rejected = 0u64;
+        let found = 'draw: loop {
+            let word = self.rng.next_u64();
+            for half in 0..2 {
+                let w = word >> (half * 3 * bits);
+                let cell = [w & mask, (w >> bits) & mask, (w >> (2 * bits)) & mask].map(|c| c as usize);
+                if !grid.get(cell[0], cell[1], cell[2]) {
+                    break 'draw Some(cell);
+                }
+                rejected += 1;
+                if rejected >= cap {
+                    break 'draw None;
+                }
+            }
+        };
+        self.window.0 += rejected + u64::from(found.is_some());
+        self.window.1 += rejected;
+        self.stats.sieve_rejections += rejected;
+        let h = self.sieve.as_ref()?.cell_side();
+        let position = found.map(|cell| {
+            let mut p = [0.0; 3];
+            for a in 0..3 {
+                p[a] = self.domain.wrap((cell[a] as f64 + random::unit(&mut self.rng)) * h);
+            }
+            p
+        });
+        Some((rejected, position))
     }
 
     /// The rest of a trial once its first sphere's position is drawn.

@@ -75,6 +75,11 @@ impl BitGrid {
         Self { n, words_per_row, bits: vec![0; words_per_row * n * n] }
     }
 
+    /// Clears every cell.
+    pub fn clear(&mut self) {
+        self.bits.fill(0);
+    }
+
     /// Cells per side.
     pub fn side(&self) -> usize {
         self.n

@@ -157,6 +157,17 @@ impl VoxelGrid {
     pub fn of_packing(packing: &Packing, conv: Convention) -> (VoxelGrid, Vec<u64>) {
         let p = &packing.spec.params;
         let mut grid = VoxelGrid::new(p.voxels as usize, p.domain);
+        let per_class = grid.fill(packing, conv);
+        (grid, per_class)
+    }
+
+    /// Clears the grid, then marks a packing's blocks class by class under one convention;
+    /// returns the voxels each class added. (One grid serves both conventions, so that its
+    /// memory is mapped once.)
+    pub fn fill(&mut self, packing: &Packing, conv: Convention) -> Vec<u64> {
+        let p = &packing.spec.params;
+        self.grid.clear();
+        let grid = self;
         let classes = packing.spec.powder.classes.len();
         let mut per_class = vec![0u64; classes];
         // One count of the whole bitmap per class (the grid starts empty).
@@ -171,7 +182,7 @@ impl VoxelGrid {
             *added = now - counted;
             counted = now;
         }
-        (grid, per_class)
+        per_class
     }
 }
 
@@ -189,12 +200,11 @@ impl Fractions {
         let p = &packing.spec.params;
         let total = f64::from(p.voxels).powi(3);
         // The voxels set are the classes' added ones summed (no count of the grids again).
-        let (touched, per_touched) = VoxelGrid::of_packing(packing, Convention::Touched);
+        let (mut grid, per_touched) = VoxelGrid::of_packing(packing, Convention::Touched);
         let phi_touched = per_touched.iter().sum::<u64>() as f64 / total;
-        drop(touched);
-        let (centre, per_centre) = VoxelGrid::of_packing(packing, Convention::Centre);
+        let per_centre = grid.fill(packing, Convention::Centre);
         let phi_centre = per_centre.iter().sum::<u64>() as f64 / total;
-        drop(centre);
+        drop(grid);
         let aligned = packing.blocks.iter().all(|b| b.orientation.is_identity());
         let phi_exact = aligned.then(|| {
             packing.blocks.iter().map(|b| b.shape.aligned_volume(p.radius)).sum::<f64>() / packing.domain().volume()

@@ -266,7 +266,8 @@ impl BitGrid {
                 }
             }
         }
-        parts.sort_unstable();
+        // By z range only (the order within a group does not change the union).
+        parts.sort_unstable_by_key(|p| (u64::from(p.0) << 32) | u64::from(p.1));
         let mut g = 0;
         while g < parts.len() {
             let (z0, z1) = (parts[g].0 as usize, parts[g].1 as usize);

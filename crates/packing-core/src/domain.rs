@@ -121,3 +121,49 @@ mod tests {
         assert!((b.chebyshev([0.01, 0.5, 0.5], [0.99, 0.5, 0.5]) - 0.02).abs() < 1e-15);
     }
 }
+
+/// `floor(x)` as an integer, exactly (for `|x| < 2^62`), without a call: targets without a
+/// rounding instruction (baseline x86-64) call a library `floor` for `f64::floor`. Truncation
+/// toward zero is exact, and one exact comparison corrects it for negative non-integers.
+#[inline(always)]
+pub fn floor_to_isize(x: f64) -> isize {
+    let t = x as isize;
+    if (t as f64) > x {
+        t - 1
+    } else {
+        t
+    }
+}
+
+/// `ceil(x)` as an integer, exactly (for `|x| < 2^62`), as [`floor_to_isize`].
+#[inline(always)]
+pub fn ceil_to_isize(x: f64) -> isize {
+    let t = x as isize;
+    if (t as f64) < x {
+        t + 1
+    } else {
+        t
+    }
+}
+
+#[cfg(test)]
+mod rounding_tests {
+    use super::*;
+
+    #[test]
+    fn floor_and_ceil_match_the_library_ones() {
+        let mut rng = crate::random::stream(23);
+        let specials = [0.0, -0.0, 1.0, -1.0, 0.5, -0.5, 1e-300, -1e-300, 4.0 - 1e-15, -4.0 + 1e-15, 1e15 + 0.5, -1e15 - 0.5];
+        for k in 0..200_000 {
+            let x = if k < specials.len() {
+                specials[k]
+            } else {
+                let scale = [1.0, 300.0, 1e6][k % 3];
+                (crate::random::unit(&mut rng) * 2.0 - 1.0) * scale
+            };
+            assert_eq!(floor_to_isize(x), x.floor() as isize, "floor {x:e}");
+            assert_eq!(ceil_to_isize(x), x.ceil() as isize, "ceil {x:e}");
+        }
+    }
+}
+

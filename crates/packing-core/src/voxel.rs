@@ -13,6 +13,7 @@
 
 use crate::bitgrid::{BitGrid, UnionScratch};
 use crate::block::{Block, LatticeAxes};
+use crate::domain::{ceil_to_isize, floor_to_isize};
 use crate::rsa::Packing;
 use serde::{Deserialize, Serialize};
 
@@ -75,9 +76,9 @@ impl VoxelGrid {
         let (a, b) = (a * self.inv_h, b * self.inv_h);
         match conv {
             // i < b and i + 1 > a.
-            Convention::Touched => (a.floor() as isize, b.ceil() as isize - 1),
+            Convention::Touched => (floor_to_isize(a), ceil_to_isize(b) - 1),
             // a < i + 1/2 < b.
-            Convention::Centre => ((a - 0.5).floor() as isize + 1, (b - 0.5).ceil() as isize - 1),
+            Convention::Centre => (floor_to_isize(a - 0.5) + 1, ceil_to_isize(b - 0.5) - 1),
         }
     }
 

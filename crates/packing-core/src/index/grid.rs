@@ -2,7 +2,7 @@
 //! come from the cells that the cube `[p - D, p + D]` overlaps: two or three per axis.
 
 use super::SphereIndex;
-use crate::domain::PeriodicBox;
+use crate::domain::{floor_to_isize, PeriodicBox};
 
 #[derive(Debug, Clone, Copy)]
 struct Entry {
@@ -59,8 +59,8 @@ impl CellGrid {
     #[inline]
     fn span(&self, x: f64) -> (usize, usize) {
         let m = self.cells_per_side as isize;
-        let lo = ((x - self.reach) * self.inv_width).floor() as isize;
-        let hi = ((x + self.reach) * self.inv_width).floor() as isize;
+        let lo = floor_to_isize((x - self.reach) * self.inv_width);
+        let hi = floor_to_isize((x + self.reach) * self.inv_width);
         let count = ((hi - lo + 1) as usize).min(self.cells_per_side);
         (lo.rem_euclid(m) as usize, count)
     }
@@ -158,8 +158,8 @@ impl CellGrid {
         let d = self.reach;
         // Per axis: the first cell (unwrapped), the count, and the period shift of each.
         let span = |x: f64| -> (isize, usize) {
-            let lo = ((x - d) * self.inv_width).floor() as isize;
-            let hi = ((x + d) * self.inv_width).floor() as isize;
+            let lo = floor_to_isize((x - d) * self.inv_width);
+            let hi = floor_to_isize((x + d) * self.inv_width);
             (lo, (hi - lo + 1) as usize)
         };
         let wrap = |c: isize| -> (usize, f64) {

@@ -13,7 +13,7 @@
 use crate::bitgrid::{BitGrid, UnionScratch};
 use crate::block::{Block, LatticeAxes};
 use crate::voxel::aligned_span;
-use crate::domain::PeriodicBox;
+use crate::domain::{ceil_to_isize, floor_to_isize, PeriodicBox};
 
 const SAFETY: f64 = 1e-9;
 
@@ -183,8 +183,8 @@ impl Sieve {
         let mut a = [0isize; 3];
         let mut b = [0isize; 3];
         for k in 0..3 {
-            a[k] = ((lo[k] - self.reach) * self.inv_h + SAFETY).ceil() as isize;
-            b[k] = ((hi[k] + self.reach) * self.inv_h - SAFETY).floor() as isize - 1;
+            a[k] = ceil_to_isize((lo[k] - self.reach) * self.inv_h + SAFETY);
+            b[k] = floor_to_isize((hi[k] + self.reach) * self.inv_h - SAFETY) - 1;
         }
         (a, b)
     }

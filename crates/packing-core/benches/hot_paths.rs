@@ -10,7 +10,9 @@
 use criterion::{black_box, criterion_group, criterion_main, Criterion};
 use packing_core::index::{BatchScratch, CellGrid, Sieve, SphereIndex, NO_BLOCK};
 use packing_core::random::{stream, unit};
-use packing_core::{run, Block, BlockShape, Case, Convention, EngineKind, ModelParams, Orientation, Powder, RunSpec, Silent, VoxelGrid};
+use packing_core::{
+    run, Block, BlockShape, Case, Convention, EngineKind, ModelParams, Orientation, Powder, RunSpec, Silent, VoxelGrid,
+};
 
 fn spec(powder: &str, case: &str, fail_limit: u64, engine: EngineKind) -> RunSpec {
     RunSpec {
@@ -40,8 +42,13 @@ fn queries(c: &mut Criterion) {
         })
     });
     let lattice = |origin: [f64; 3]| {
-        Block { class: 0, shape: BlockShape { n: [9, 9, 5] }, orientation: Orientation { theta_z: 0.3, ..Default::default() }, origin }
-            .sphere_centres(0.02, &domain)
+        Block {
+            class: 0,
+            shape: BlockShape { n: [9, 9, 5] },
+            orientation: Orientation { theta_z: 0.3, ..Default::default() },
+            origin,
+        }
+        .sphere_centres(0.02, &domain)
     };
     let blocks: Vec<Vec<[f64; 3]>> = probes.iter().take(64).map(|&p| lattice(p)).collect();
     c.bench_function("cell_grid::any_conflict/405", |b| {
@@ -69,7 +76,8 @@ fn queries(c: &mut Criterion) {
 }
 
 fn marking(c: &mut Criterion) {
-    let block = |n: [u32; 3], orientation: Orientation| Block { class: 0, shape: BlockShape { n }, orientation, origin: [0.3, 0.6, 0.9] };
+    let block =
+        |n: [u32; 3], orientation: Orientation| Block { class: 0, shape: BlockShape { n }, orientation, origin: [0.3, 0.6, 0.9] };
     let tilted = Orientation { theta_x: 0.05, theta_y: -0.04, theta_z: 0.6 };
     let domain = packing_core::PeriodicBox::new(1.0);
     let reach = ModelParams::default().conflict_distance();

@@ -25,27 +25,16 @@ fn main() {
         powder: Powder::builtin(&powder).expect("a built-in powder"),
         case: Case::builtin(&case).expect("a case I to VI"),
     };
-    let packings: Vec<_> = (1..=seeds)
-        .map(|seed| run(&spec, seed, &mut Silent).expect("a valid run"))
-        .collect();
+    let packings: Vec<_> = (1..=seeds).map(|seed| run(&spec, seed, &mut Silent).expect("a valid run")).collect();
     let mut times: Vec<f64> = (0..reps)
         .map(|_| {
             let t = Instant::now();
             for p in &packings {
-                black_box(PairFunctions::of(
-                    p,
-                    PAPER_SHELL_WIDTH,
-                    PAPER_LORENTZ_WIDTH,
-                    None,
-                ));
+                black_box(PairFunctions::of(p, PAPER_SHELL_WIDTH, PAPER_LORENTZ_WIDTH, None));
             }
             t.elapsed().as_secs_f64() * 1e3 / seeds as f64
         })
         .collect();
     times.sort_by(f64::total_cmp);
-    println!(
-        "{powder} {case} {mode}, {seeds} seeds x {reps}: one pass ms min {:.1}, median {:.1}",
-        times[0],
-        times[reps / 2]
-    );
+    println!("{powder} {case} {mode}, {seeds} seeds x {reps}: one pass ms min {:.1}, median {:.1}", times[0], times[reps / 2]);
 }

@@ -336,9 +336,12 @@ impl BitGrid {
     fn set_union_rows(&mut self, boxes: &[([isize; 3], [isize; 3])], scratch: &mut UnionScratch) {
         let sorted = &mut scratch.sorted;
         sorted.clear();
-        sorted.extend(boxes.iter().filter(|(lo, hi)| (0..3).all(|a| lo[a] <= hi[a])).map(|&(lo, hi)| {
-            [lo[2], hi[2], lo[1], hi[1], lo[0], hi[0]]
-        }));
+        sorted.extend(
+            boxes
+                .iter()
+                .filter(|(lo, hi)| (0..3).all(|a| lo[a] <= hi[a]))
+                .map(|&(lo, hi)| [lo[2], hi[2], lo[1], hi[1], lo[0], hi[0]]),
+        );
         sorted.sort_unstable();
         let mut g = 0;
         while g < sorted.len() {
@@ -503,7 +506,11 @@ mod tests {
             for _ in 0..9 + crate::random::index(&mut rng, 60) {
                 let (z0, z1) = ranges[crate::random::index(&mut rng, ranges.len())];
                 let lo = [crate::random::index(&mut rng, 80) as isize - 10, crate::random::index(&mut rng, 80) as isize - 10, z0];
-                let hi = [lo[0] + crate::random::index(&mut rng, 12) as isize, lo[1] + crate::random::index(&mut rng, 12) as isize, z1];
+                let hi = [
+                    lo[0] + crate::random::index(&mut rng, 12) as isize,
+                    lo[1] + crate::random::index(&mut rng, 12) as isize,
+                    z1,
+                ];
                 boxes.push((lo, hi));
             }
             let mut a = BitGrid::new(64);

@@ -210,19 +210,14 @@ impl Block {
     pub fn sphere_centres(&self, r: f64, domain: &PeriodicBox) -> Vec<[f64; 3]> {
         let mut off = Vec::with_capacity(self.shape.sphere_count());
         lattice_offsets(&self.shape, &self.orientation, r, &mut off);
-        off.iter()
-            .map(|o| domain.wrap3([self.origin[0] + o[0], self.origin[1] + o[1], self.origin[2] + o[2]]))
-            .collect()
+        off.iter().map(|o| domain.wrap3([self.origin[0] + o[0], self.origin[1] + o[1], self.origin[2] + o[2]])).collect()
     }
 
     /// The centre of mass: the mean of the unwrapped sphere centres, then wrapped (R4).
     pub fn centre_of_mass(&self, r: f64, domain: &PeriodicBox) -> [f64; 3] {
         // The mean of a lattice is its midpoint: p0 + R · ((n - 1) r / 2).
-        let half = Vector3::new(
-            f64::from(self.shape.n[0] - 1),
-            f64::from(self.shape.n[1] - 1),
-            f64::from(self.shape.n[2] - 1),
-        ) * (0.5 * r);
+        let half = Vector3::new(f64::from(self.shape.n[0] - 1), f64::from(self.shape.n[1] - 1), f64::from(self.shape.n[2] - 1))
+            * (0.5 * r);
         let c = self.orientation.matrix() * half;
         domain.wrap3([self.origin[0] + c.x, self.origin[1] + c.y, self.origin[2] + c.z])
     }
@@ -296,12 +291,8 @@ mod tests {
     #[test]
     fn lattice_counts_and_extents() {
         let domain = PeriodicBox::new(1.0);
-        let b = Block {
-            class: 0,
-            shape: BlockShape { n: [9, 8, 5] },
-            orientation: Orientation::default(),
-            origin: [0.95, 0.1, 0.5],
-        };
+        let b =
+            Block { class: 0, shape: BlockShape { n: [9, 8, 5] }, orientation: Orientation::default(), origin: [0.95, 0.1, 0.5] };
         let s = b.sphere_centres(0.02, &domain);
         assert_eq!(s.len(), 360);
         assert!(close(b.shape.sides(0.02), [0.2, 0.18, 0.12]));

@@ -71,11 +71,7 @@ impl PeriodicBox {
     /// The minimum-image difference vector `b - a`.
     #[inline]
     pub fn delta(&self, a: [f64; 3], b: [f64; 3]) -> [f64; 3] {
-        [
-            self.min_image(b[0] - a[0]),
-            self.min_image(b[1] - a[1]),
-            self.min_image(b[2] - a[2]),
-        ]
+        [self.min_image(b[0] - a[0]), self.min_image(b[1] - a[1]), self.min_image(b[2] - a[2])]
     }
 
     /// Euclidean minimum-image distance between two points.
@@ -166,4 +162,3 @@ mod rounding_tests {
         }
     }
 }
-

@@ -8,10 +8,10 @@
 //! written in shortest round-trip form.
 
 use crate::block::{Block, BlockShape, Orientation};
-use crate::powder::{AngleRanges, SizeClass};
-use crate::rsa::Packing;
 use crate::kinetics::KineticsPoint;
 use crate::params::{EngineKind, RedrawRule, SmallDraw};
+use crate::powder::{AngleRanges, SizeClass};
+use crate::rsa::Packing;
 use crate::voxel::Fractions;
 use serde::{Deserialize, Serialize};
 use std::io;

@@ -116,9 +116,7 @@ impl ModelParams {
 
     /// Checks every parameter against the powder and case it will run with.
     pub fn validate(&self, powder: &Powder, case: &Case) -> Result<(), ParamError> {
-        let bad = |name: &'static str, value: String, why: &'static str| {
-            Err(ParamError::Invalid { name, value, why })
-        };
+        let bad = |name: &'static str, value: String, why: &'static str| Err(ParamError::Invalid { name, value, why });
         if !(self.domain.is_finite() && self.domain > 0.0) {
             return bad("domain", self.domain.to_string(), "must be a positive number");
         }
@@ -148,11 +146,7 @@ impl ModelParams {
             return bad("initial_step", self.initial_step.to_string(), "must be in (0, 1] (a fraction of L)");
         }
         if self.conflict_distance() >= 0.5 * self.domain {
-            return bad(
-                "radius",
-                self.radius.to_string(),
-                "2 r + d_min must be below half the domain side",
-            );
+            return bad("radius", self.radius.to_string(), "2 r + d_min must be below half the domain side");
         }
         if powder.classes.is_empty() {
             return Err(ParamError::EmptyPowder(powder.name.clone()));

@@ -41,10 +41,7 @@ impl Powder {
             _ => return None,
         };
         let first = if name == "fine" { SMALL } else { LARGE };
-        Some(Powder {
-            name: name.to_string(),
-            classes: vec![SizeClass { mean_sides: first }, SizeClass { mean_sides: second }],
-        })
+        Some(Powder { name: name.to_string(), classes: vec![SizeClass { mean_sides: first }, SizeClass { mean_sides: second }] })
     }
 
     /// All five built-in powders.
@@ -103,10 +100,7 @@ impl Case {
             "VI" => (tilt, tilt, mis),
             _ => return None,
         };
-        Some(Case {
-            name: name.to_string(),
-            ranges: AngleRanges { theta_x: x, theta_y: y, theta_z: z },
-        })
+        Some(Case { name: name.to_string(), ranges: AngleRanges { theta_x: x, theta_y: y, theta_z: z } })
     }
 
     /// All six built-in cases.

@@ -11,7 +11,7 @@
 //!   reference would reject it; skipping the size draw of a trial that fails on its position
 //!   changes which random numbers are used, not the distribution of what is placed.
 
-use crate::block::{APPROX_AXES_ERROR, Block, BlockShape, LatticeAxes, Orientation};
+use crate::block::{Block, BlockShape, LatticeAxes, Orientation, APPROX_AXES_ERROR};
 use crate::domain::PeriodicBox;
 use crate::index::{BatchScratch, CellGrid, Sieve, SphereIndex, NO_BLOCK};
 use crate::kinetics::Kinetics;
@@ -261,14 +261,7 @@ pub fn run(spec: &RunSpec, seed: u64, observer: &mut dyn Observer) -> Result<Pac
         }
     }
     sim.stats.elapsed_s = start.elapsed().as_secs_f64();
-    Ok(Packing {
-        spec: spec.clone(),
-        seed,
-        blocks: sim.blocks,
-        centres: sim.centres,
-        stats: sim.stats,
-        kinetics,
-    })
+    Ok(Packing { spec: spec.clone(), seed, blocks: sim.blocks, centres: sim.centres, stats: sim.stats, kinetics })
 }
 
 impl<'a> Simulation<'a> {
@@ -290,12 +283,7 @@ impl<'a> Simulation<'a> {
             steps: Vec::new(),
             stats: RsaStats::default(),
             batch: BatchScratch::default(),
-            sizes: spec
-                .powder
-                .classes
-                .iter()
-                .map(|c| SizeTable::new(c, p.radius, p.sigma2, p.small_draw))
-                .collect(),
+            sizes: spec.powder.classes.iter().map(|c| SizeTable::new(c, p.radius, p.sigma2, p.small_draw)).collect(),
             open: None,
             window: (0, 0),
             rebuild_open: false,
@@ -471,9 +459,9 @@ impl<'a> Simulation<'a> {
             let (corners, len) = crate::pressure::corners(shape.n);
             let mut doomed = corners[1..len].iter().any(|&(i, j, k)| s.contains_scaled(cell_at(i, j, k)));
             if !doomed && shape.sphere_count() >= 27 {
-                doomed = (0..nz).step_by(2).any(|k| {
-                    (0..ny).step_by(2).any(|j| (0..nx).step_by(2).any(|i| s.contains_scaled(cell_at(i, j, k))))
-                });
+                doomed = (0..nz)
+                    .step_by(2)
+                    .any(|k| (0..ny).step_by(2).any(|j| (0..nx).step_by(2).any(|i| s.contains_scaled(cell_at(i, j, k)))));
             }
             if doomed {
                 self.stats.sieve_rejections += 1;

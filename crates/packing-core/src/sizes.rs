@@ -123,9 +123,7 @@ impl SizeTable {
     /// `P(n = first + i)` on axis `a`, for tests and reports.
     pub fn probabilities(&self, a: usize) -> Vec<(u32, f64)> {
         let c = &self.cdf[a];
-        (0..c.len())
-            .map(|i| (self.first[a] + i as u32, c[i] - if i == 0 { 0.0 } else { c[i - 1] }))
-            .collect()
+        (0..c.len()).map(|i| (self.first[a] + i as u32, c[i] - if i == 0 { 0.0 } else { c[i - 1] })).collect()
     }
 
     /// One size draw: a uniform number per axis, inverted through the table.

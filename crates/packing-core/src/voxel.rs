@@ -207,9 +207,8 @@ impl Fractions {
         let phi_centre = per_centre.iter().sum::<u64>() as f64 / total;
         drop(grid);
         let aligned = packing.blocks.iter().all(|b| b.orientation.is_identity());
-        let phi_exact = aligned.then(|| {
-            packing.blocks.iter().map(|b| b.shape.aligned_volume(p.radius)).sum::<f64>() / packing.domain().volume()
-        });
+        let phi_exact = aligned
+            .then(|| packing.blocks.iter().map(|b| b.shape.aligned_volume(p.radius)).sum::<f64>() / packing.domain().volume());
         Fractions {
             phi_touched,
             phi_centre,
@@ -283,8 +282,17 @@ mod tests {
         let mut rng = crate::random::stream(3);
         for _ in 0..50 {
             let u = |rng: &mut crate::random::Stream| crate::random::unit(rng);
-            let n = [1 + crate::random::index(&mut rng, 9) as u32, 1 + crate::random::index(&mut rng, 9) as u32, 1 + crate::random::index(&mut rng, 5) as u32];
-            let b = Block { class: 0, shape: BlockShape { n }, orientation: Orientation::default(), origin: [u(&mut rng), u(&mut rng), u(&mut rng)] };
+            let n = [
+                1 + crate::random::index(&mut rng, 9) as u32,
+                1 + crate::random::index(&mut rng, 9) as u32,
+                1 + crate::random::index(&mut rng, 5) as u32,
+            ];
+            let b = Block {
+                class: 0,
+                shape: BlockShape { n },
+                orientation: Orientation::default(),
+                origin: [u(&mut rng), u(&mut rng), u(&mut rng)],
+            };
             assert_block_claims_its_cubes(&b, &domain);
         }
     }
@@ -302,7 +310,11 @@ mod tests {
                 theta_y: tilt * (2.0 * u(&mut rng) - 1.0),
                 theta_z: 0.785 * (2.0 * u(&mut rng) - 1.0),
             };
-            let n = [1 + crate::random::index(&mut rng, 9) as u32, 1 + crate::random::index(&mut rng, 9) as u32, 1 + crate::random::index(&mut rng, 5) as u32];
+            let n = [
+                1 + crate::random::index(&mut rng, 9) as u32,
+                1 + crate::random::index(&mut rng, 9) as u32,
+                1 + crate::random::index(&mut rng, 5) as u32,
+            ];
             let b = Block { class: 0, shape: BlockShape { n }, orientation, origin: [u(&mut rng), u(&mut rng), u(&mut rng)] };
             assert_block_claims_its_cubes(&b, &domain);
         }

@@ -4,8 +4,8 @@
 
 use packing_core::analysis::export;
 use packing_core::analysis::{
-    fit_kinetics, fit_power_law, Analysis, AnalysisParams, AngleStats, Correlation, FitAxis, FitRange,
-    OrientationStats, Rdf, Shells, PAPER_LORENTZ_WIDTH, PAPER_SHELL_WIDTH,
+    fit_kinetics, fit_power_law, Analysis, AnalysisParams, AngleStats, Correlation, FitAxis, FitRange, OrientationStats, Rdf,
+    Shells, PAPER_LORENTZ_WIDTH, PAPER_SHELL_WIDTH,
 };
 use packing_core::kinetics::KineticsPoint;
 use packing_core::random::{stream, unit, Stream};
@@ -162,9 +162,8 @@ fn identical_orientations_give_the_lorentzian_maximum() {
     let m = c.means();
     assert!((m.g_u - m.g).abs() < 1e-12 && m.g > 0.9);
 
-    let tilted: Vec<Orientation> = (0..pts.len())
-        .map(|_| Orientation { theta_x: PI / 36.0 * (2.0 * unit(&mut rng) - 1.0), ..Default::default() })
-        .collect();
+    let tilted: Vec<Orientation> =
+        (0..pts.len()).map(|_| Orientation { theta_x: PI / 36.0 * (2.0 * unit(&mut rng) - 1.0), ..Default::default() }).collect();
     let c = Correlation::compute(&pts, &tilted, &domain, PAPER_SHELL_WIDTH, PAPER_LORENTZ_WIDTH, None);
     for k in 0..c.g.len() {
         assert!((c.g_u[k] - c.g[k]).abs() <= 1e-12 * c.g[k], "g_u shell {k}");
@@ -215,9 +214,7 @@ fn power_law_fit_recovers_the_exponent() {
     // Exact data, exact answer; degenerate data, no fit.
     let xs = [1.0, 10.0, 100.0];
     let exact = fit_power_law(&xs, &xs.map(|x: f64| 2.0 * x.powf(0.5)), FitAxis::Trials).unwrap();
-    assert!(
-        (exact.gamma - 0.5).abs() < 1e-14 && (exact.prefactor - 2.0).abs() < 1e-13 && exact.r_squared > 1.0 - 1e-12
-    );
+    assert!((exact.gamma - 0.5).abs() < 1e-14 && (exact.prefactor - 2.0).abs() < 1e-13 && exact.r_squared > 1.0 - 1e-12);
     assert!(fit_power_law(&[5.0, 5.0], &[1.0, 2.0], FitAxis::Trials).is_none());
     assert!(fit_power_law(&[0.0, 1.0], &[1.0, 2.0], FitAxis::Trials).is_none(), "t = 0 is dropped");
 }

@@ -70,7 +70,10 @@ fn a_block_larger_than_the_domain_is_refused() {
         sides[axis] = 1.5;
         let spec = RunSpec {
             params: ModelParams::default(),
-            powder: Powder { name: "big".into(), classes: vec![SizeClass { mean_sides: [0.06, 0.06, 0.04] }, SizeClass { mean_sides: sides }] },
+            powder: Powder {
+                name: "big".into(),
+                classes: vec![SizeClass { mean_sides: [0.06, 0.06, 0.04] }, SizeClass { mean_sides: sides }],
+            },
             case: Case::builtin("I").unwrap(),
         };
         let e = error_of(&spec);
@@ -99,7 +102,8 @@ fn other_impossible_parameters_are_refused() {
     assert!(matches!(e, ParamError::Invalid { name: "pressure", .. }), "{e:?}");
     let e = error_of(&with(ModelParams { pressure: Some([f64::NAN, 1.0, 1.0]), ..d() }));
     assert!(matches!(e, ParamError::Invalid { name: "pressure", .. }), "{e:?}");
-    let empty = RunSpec { params: d(), powder: Powder { name: "none".into(), classes: vec![] }, case: Case::builtin("I").unwrap() };
+    let empty =
+        RunSpec { params: d(), powder: Powder { name: "none".into(), classes: vec![] }, case: Case::builtin("I").unwrap() };
     assert!(matches!(error_of(&empty), ParamError::EmptyPowder(_)));
     let negative = RunSpec {
         params: d(),

@@ -122,6 +122,12 @@ fn pinned_fingerprint() {
         MODEL_VERSION, PINNED_VERSION,
         "MODEL_VERSION changed: re-pin the fingerprints (now fast = {hf:#018x}, reference = {hr:#018x})"
     );
-    assert_eq!(hf, PIN_FAST, "blocks.csv of bimodal2 VI press F=300 seed 42 (fast) changed: {hf:#018x}; see the comment on the pins");
-    assert_eq!(hr, PIN_REFERENCE, "blocks.csv of fine II std F=300 seed 42 (reference) changed: {hr:#018x}; see the comment on the pins");
+    assert_eq!(
+        hf, PIN_FAST,
+        "blocks.csv of bimodal2 VI press F=300 seed 42 (fast) changed: {hf:#018x}; see the comment on the pins"
+    );
+    assert_eq!(
+        hr, PIN_REFERENCE,
+        "blocks.csv of fine II std F=300 seed 42 (reference) changed: {hr:#018x}; see the comment on the pins"
+    );
 }

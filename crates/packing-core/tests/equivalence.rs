@@ -81,7 +81,13 @@ fn agree(name: &str, what: &str, a: &[f64], b: &[f64]) {
     let (ma, sa) = mean_sem(a);
     let (mb, sb) = mean_sem(b);
     let se = (sa * sa + sb * sb).sqrt();
-    let z = if se > 0.0 { (ma - mb) / se } else if ma == mb { 0.0 } else { f64::INFINITY };
+    let z = if se > 0.0 {
+        (ma - mb) / se
+    } else if ma == mb {
+        0.0
+    } else {
+        f64::INFINITY
+    };
     eprintln!("{name} {what}: fast {ma:.5} ± {sa:.5}, reference {mb:.5} ± {sb:.5}, z = {z:.2}");
     assert!(z.abs() <= 3.0, "{name} {what}: fast {ma} ± {sa} against reference {mb} ± {sb} (z = {z:.2})");
 }

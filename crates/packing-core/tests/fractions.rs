@@ -103,7 +103,10 @@ fn check_aligned(packing: &Packing, f: &Fractions, label: &str) {
     let (r, l, n) = (p.radius, p.domain, p.voxels as usize);
     let u = n as f64 / l;
     let rows = rows_via_csv(packing);
-    assert!(rows.iter().all(|b| b.theta_x == 0.0 && b.theta_y == 0.0 && b.theta_z == 0.0), "{label}: case I blocks are not aligned");
+    assert!(
+        rows.iter().all(|b| b.theta_x == 0.0 && b.theta_y == 0.0 && b.theta_z == 0.0),
+        "{label}: case I blocks are not aligned"
+    );
 
     let exact: f64 = rows.iter().map(|b| f64::from((b.nx + 1) * (b.ny + 1) * (b.nz + 1)) * r * r * r).sum::<f64>() / (l * l * l);
     let got = f.phi_exact.unwrap_or_else(|| panic!("{label}: phi_exact is None for aligned blocks"));
@@ -181,7 +184,8 @@ fn aligned_case_closed_forms_full_size() {
 #[test]
 fn rotated_cases_direct_counts() {
     for (i, case) in CASE_NAMES.iter().enumerate().skip(1) {
-        for (powder, pressure, engine) in [("bimodal1", Some(PRESS), EngineKind::Fast), ("bimodal3", None, EngineKind::Reference)] {
+        for (powder, pressure, engine) in [("bimodal1", Some(PRESS), EngineKind::Fast), ("bimodal3", None, EngineKind::Reference)]
+        {
             let spec = spec(powder, case, params(500, pressure, engine));
             let packing = realize(&spec, 500 + i as u64);
             let f = check_voxels(&packing, &format!("{powder} {case} {pressure:?}"));

@@ -41,7 +41,11 @@ fn violations(packing: &Packing) -> Vec<String> {
     if let Some(o) = own_conflict_check(&rows, r, d_min, l) {
         bad.push(format!(
             "own check: blocks {:?} overlap: spheres {:?} and {:?}, min-image delta {:?} (D = {})",
-            o.blocks, o.spheres.0, o.spheres.1, o.delta, 2.0 * r + d_min
+            o.blocks,
+            o.spheres.0,
+            o.spheres.1,
+            o.delta,
+            2.0 * r + d_min
         ));
     }
 
@@ -132,7 +136,10 @@ fn all_cases(powder: &str, engine: EngineKind) {
             let seed = 1000 + ci as u64 * 2 + u64::from(pressure.is_some());
             let packing = realize(&spec, seed);
             for v in violations(&packing) {
-                failures.push(format!("{powder} {case} {} {engine:?} seed {seed}: {v}", if pressure.is_some() { "press" } else { "std" }));
+                failures.push(format!(
+                    "{powder} {case} {} {engine:?} seed {seed}: {v}",
+                    if pressure.is_some() { "press" } else { "std" }
+                ));
             }
         }
     }
@@ -203,8 +210,22 @@ fn checkers_catch_an_overlap_across_the_periodic_face() {
     let (r, d_min, l) = (0.02, 2.0 / 256.0, 1.0);
     let reach = 2.0 * r + d_min;
     let row = |x0: f64, tz: f64| BlockRow {
-        class: 0, nx: 3, ny: 3, nz: 2, x0, y0: 0.5, z0: 0.001, theta_x: 0.0, theta_y: 0.0, theta_z: tz,
-        cx: 0.0, cy: 0.0, cz: 0.0, ux: 0.0, uy: 0.0, uz: 0.0,
+        class: 0,
+        nx: 3,
+        ny: 3,
+        nz: 2,
+        x0,
+        y0: 0.5,
+        z0: 0.001,
+        theta_x: 0.0,
+        theta_y: 0.0,
+        theta_z: tz,
+        cx: 0.0,
+        cy: 0.0,
+        cz: 0.0,
+        ux: 0.0,
+        uy: 0.0,
+        uz: 0.0,
     };
     let domain = PeriodicBox::new(l);
     for (factor, conflict) in [(0.999, true), (1.001, false)] {

@@ -25,7 +25,10 @@ fn realizations(powder: &str, case: &str) -> Vec<(Vec<usize>, Fractions)> {
         (p.counts(), Fractions::of(&p))
     };
     std::thread::scope(|s| {
-        let handles: Vec<_> = SEEDS.chunks(SEEDS.len() / 2).map(|chunk| s.spawn(move || chunk.iter().map(|&seed| one(seed)).collect::<Vec<_>>())).collect();
+        let handles: Vec<_> = SEEDS
+            .chunks(SEEDS.len() / 2)
+            .map(|chunk| s.spawn(move || chunk.iter().map(|&seed| one(seed)).collect::<Vec<_>>()))
+            .collect();
         handles.into_iter().flat_map(|h| h.join().expect("realization panicked")).collect()
     })
 }

@@ -134,7 +134,10 @@ impl AnalysisSettings {
     pub fn validate(&self, domain: f64) -> Result<(), (&'static str, String)> {
         let dr = self.shell_width;
         if !(dr.is_finite() && dr > 0.0 && dr <= 0.5 * domain) {
-            return Err(("shell_width", format!("invalid shell_width = {dr}: must be positive and at most L/2 = {}", 0.5 * domain)));
+            return Err((
+                "shell_width",
+                format!("invalid shell_width = {dr}: must be positive and at most L/2 = {}", 0.5 * domain),
+            ));
         }
         let w = self.lorentz_width;
         if !(w.is_finite() && w > 0.0) {

@@ -154,10 +154,7 @@ fn keys_before(region: &str) -> Vec<String> {
 }
 
 fn ident_prefix(s: &str) -> &str {
-    let end = s
-        .char_indices()
-        .find(|(_, c)| !(c.is_ascii_alphanumeric() || *c == '_' || *c == '-'))
-        .map_or(s.len(), |(i, _)| i);
+    let end = s.char_indices().find(|(_, c)| !(c.is_ascii_alphanumeric() || *c == '_' || *c == '-')).map_or(s.len(), |(i, _)| i);
     &s[..end]
 }
 

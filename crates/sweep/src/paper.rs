@@ -18,8 +18,8 @@
 use crate::aggregate::{identity, Group, Stats, Table};
 use crate::plan::Plan;
 use crate::spec::Shape;
-use packing_core::spheres::SPHERE_FAIL_LIMIT;
 use anyhow::Context;
+use packing_core::spheres::SPHERE_FAIL_LIMIT;
 use packing_core::{ModelParams, RunResult};
 use serde::Deserialize;
 use std::collections::HashMap;
@@ -104,14 +104,12 @@ pub fn rows(plan: &Plan, groups: &[Group], reference: &Reference) -> Table {
         let r = g.first;
         let key: Key = (r.powder.clone(), r.case.clone(), r.pressure.clone());
         let spheres = r.shape == Shape::Spheres;
-        let phi = if spheres {
-            reference.table6.get(&(r.powder.clone(), r.pressure.clone()))
-        } else {
-            reference.table3.get(&key)
-        };
+        let phi =
+            if spheres { reference.table6.get(&(r.powder.clone(), r.pressure.clone())) } else { reference.table3.get(&key) };
         let Some(&phi) = phi else { continue };
         let fail_limit = if spheres { SPHERE_FAIL_LIMIT } else { ModelParams::default().fail_limit };
-        let paper_settings = r.spec.params == ModelParams { pressure: r.spec.params.pressure, fail_limit, ..ModelParams::default() };
+        let paper_settings =
+            r.spec.params == ModelParams { pressure: r.spec.params.pressure, fail_limit, ..ModelParams::default() };
         let (_, id) = identity(plan, r);
         let mut push = |table: &str, quantity: &str, kind: &str, paper: Option<f64>, ours: &dyn Fn(&RunResult) -> f64| {
             let Some(paper) = paper else { return };

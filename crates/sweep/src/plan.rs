@@ -110,13 +110,18 @@ impl Plan {
                         }
                         let checked = match shape {
                             Shape::Blocks => params.validate(powder, case),
-                            Shape::Spheres => SphereSpec { params: params.clone(), powder: powder.clone(), fail_limit: params.fail_limit }.validate(),
+                            Shape::Spheres => {
+                                SphereSpec { params: params.clone(), powder: powder.clone(), fail_limit: params.fail_limit }
+                                    .validate()
+                            }
                         };
                         checked.map_err(|e| {
                             let message = format!("{}-{id_part}-{}: {e}", powder.name, pressure.name);
                             let offset = match &e {
                                 ParamError::Class { .. } | ParamError::EmptyPowder(_) => Some(s.offsets.powders[pi]),
-                                ParamError::Invalid { name, .. } if name.starts_with("theta_") => ci.map(|ci| s.offsets.cases[ci]),
+                                ParamError::Invalid { name, .. } if name.starts_with("theta_") => {
+                                    ci.map(|ci| s.offsets.cases[ci])
+                                }
                                 ParamError::Invalid { name: "pressure", .. } => Some(s.offsets.pressures[qi]),
                                 ParamError::Invalid { .. } => None,
                             };
@@ -179,25 +184,29 @@ fn error(s: &SweepSpec, message: &str) -> SpecError {
     // A parameter error names the parameter: point at it in [defaults] or [sweep].
     let key = message.split("invalid ").nth(1).and_then(|r| r.split([' ', '=']).next()).unwrap_or("");
     let at = ["sweep", "defaults"].iter().find_map(|t| crate::location::find_key(&s.text, Some(t), key));
-    SpecError {
-        file: s.file.clone(),
-        at,
-        message: message.to_string(),
-        hint: HINT.into(),
-    }
+    SpecError { file: s.file.clone(), at, message: message.to_string(), hint: HINT.into() }
 }
 
 /// Checks the `[analysis]` table against one realization's domain and powder.
 fn check_analysis(s: &SweepSpec, params: &packing_core::ModelParams, powder: &packing_core::Powder) -> Result<(), SpecError> {
     s.analysis.validate(params.domain).map_err(|(key, m)| {
-        s.error_at_key("analysis", key, m, "Δr must fit the RDF's range L/2 and Γ must be positive; remove the key for the paper's value")
+        s.error_at_key(
+            "analysis",
+            key,
+            m,
+            "Δr must fit the RDF's range L/2 and Γ must be positive; remove the key for the paper's value",
+        )
     })?;
     if let CorrelationClass::Class(k) = s.analysis.correlation_class {
         if k as usize >= powder.classes.len() {
             return Err(s.error_at_key(
                 "analysis",
                 "correlation_class",
-                format!("invalid correlation_class = {k}: powder '{}' has {} class(es) (0-based)", powder.name, powder.classes.len()),
+                format!(
+                    "invalid correlation_class = {k}: powder '{}' has {} class(es) (0-based)",
+                    powder.name,
+                    powder.classes.len()
+                ),
                 "give a class index every powder has, \"all\", or \"paper\" (class 0 for bimodal1, else all)",
             ));
         }
@@ -322,7 +331,10 @@ mod tests {
         assert!(!s.analysis.correlation && !s.analysis.orientation && s.analysis.rdf);
         // Blocks' seeds and hashes do not depend on whether spheres are planned too.
         let b = plan("name='a'\nseed=1\nreplicas=1\npowders=['fine']\ncases=['I','II']\n[defaults]\nfail_limit=500\n");
-        assert_eq!((b.realizations[0].seed, &b.realizations[0].params_hash), (p.realizations[0].seed, &p.realizations[0].params_hash));
+        assert_eq!(
+            (b.realizations[0].seed, &b.realizations[0].params_hash),
+            (p.realizations[0].seed, &p.realizations[0].params_hash)
+        );
         let own = plan("name='a'\nseed=1\nreplicas=1\nshape='spheres'\npowders=['fine']\n[spheres]\nfail_limit=900\n");
         assert_eq!(own.realizations[0].sphere_spec().fail_limit, 900);
         assert_eq!(own.realizations[0].seed, s.seed);
@@ -339,4 +351,3 @@ mod tests {
         assert_eq!(ids, all);
     }
 }
-

@@ -17,8 +17,8 @@ use crate::output::{write_atomic, write_json, write_realization, write_sphere_re
 use crate::plan::{Plan, Realization};
 use crate::progress::SweepProgress;
 use crate::select::select;
-use anyhow::{anyhow, Context};
 use crate::spec::Shape;
+use anyhow::{anyhow, Context};
 use packing_core::spheres::{run_spheres, SPHERE_MODEL_VERSION};
 use packing_core::{run, RunError, MODEL_VERSION};
 use rayon::prelude::*;
@@ -64,12 +64,7 @@ pub fn main(args: &RunArgs) -> Result<(), Failure> {
             ids.join(", ")
         );
     }
-    eprintln!(
-        "{}: {} to run on {threads} thread(s), {already} already done -> {}",
-        plan.name,
-        todo.len(),
-        layout.root.display()
-    );
+    eprintln!("{}: {} to run on {threads} thread(s), {already} already done -> {}", plan.name, todo.len(), layout.root.display());
 
     let stop = Arc::new(AtomicBool::new(false));
     {

@@ -10,8 +10,7 @@ use crate::progress::SingleProgress;
 use anyhow::{anyhow, Context};
 use packing_core::spheres::{run_spheres, SphereSpec, SPHERE_FAIL_LIMIT};
 use packing_core::{
-    run, AngleRanges, Case, EngineKind, ModelParams, Powder, RedrawRule, RunError, RunSpec,
-    SizeClass, SmallDraw,
+    run, AngleRanges, Case, EngineKind, ModelParams, Powder, RedrawRule, RunError, RunSpec, SizeClass, SmallDraw,
 };
 
 /// Runs `sweep single`.

@@ -281,7 +281,11 @@ pub fn parse(file: &Path, text: String) -> Result<SweepSpec, SpecError> {
 
     let name = raw.name.get_ref().clone();
     check_name(&name, true).map_err(|why| {
-        ctx.at(raw.name.span().start, format!("invalid name '{name}': {why}"), "the sweep's name is a folder name: letters, digits, '_', '-' and '.', not starting with '.'")
+        ctx.at(
+            raw.name.span().start,
+            format!("invalid name '{name}': {why}"),
+            "the sweep's name is a folder name: letters, digits, '_', '-' and '.', not starting with '.'",
+        )
     })?;
     let replicas = *raw.replicas.get_ref();
     if replicas == 0 {
@@ -299,15 +303,28 @@ pub fn parse(file: &Path, text: String) -> Result<SweepSpec, SpecError> {
         ));
     }
 
-    let powders = named(&ctx, &raw.powders, "powder", |e| match e {
-        Entry::Name(n) => Powder::builtin(n).ok_or_else(|| {
-            (format!("unknown powder '{n}'"), format!("built-in powders are {}; or write {{ name = \"...\", classes = [[lx, ly, lz], ...] }}", POWDER_NAMES.join(", ")))
-        }),
-        Entry::Custom(p) => Ok(Powder {
-            name: p.name.clone(),
-            classes: p.classes.iter().map(|&mean_sides| SizeClass { mean_sides }).collect(),
-        }),
-    }, |p| &p.name, &POWDER_NAMES)?;
+    let powders = named(
+        &ctx,
+        &raw.powders,
+        "powder",
+        |e| match e {
+            Entry::Name(n) => Powder::builtin(n).ok_or_else(|| {
+                (
+                    format!("unknown powder '{n}'"),
+                    format!(
+                        "built-in powders are {}; or write {{ name = \"...\", classes = [[lx, ly, lz], ...] }}",
+                        POWDER_NAMES.join(", ")
+                    ),
+                )
+            }),
+            Entry::Custom(p) => Ok(Powder {
+                name: p.name.clone(),
+                classes: p.classes.iter().map(|&mean_sides| SizeClass { mean_sides }).collect(),
+            }),
+        },
+        |p| &p.name,
+        &POWDER_NAMES,
+    )?;
     let shapes = match &raw.shape {
         None => vec![Shape::Blocks],
         Some(sp) => {
@@ -317,7 +334,11 @@ pub fn parse(file: &Path, text: String) -> Result<SweepSpec, SpecError> {
             };
             let at = sp.span().start;
             if list.is_empty() {
-                return Err(ctx.at(at, "the list of shapes is empty".into(), "write shape = \"blocks\", \"spheres\" or [\"blocks\", \"spheres\"]"));
+                return Err(ctx.at(
+                    at,
+                    "the list of shapes is empty".into(),
+                    "write shape = \"blocks\", \"spheres\" or [\"blocks\", \"spheres\"]",
+                ));
             }
             if list.iter().enumerate().any(|(i, s)| list[..i].contains(s)) {
                 return Err(ctx.at(at, "a shape is listed twice".into(), "list each shape once"));
@@ -329,10 +350,20 @@ pub fn parse(file: &Path, text: String) -> Result<SweepSpec, SpecError> {
     let spheres = shapes.contains(&Shape::Spheres);
     let sphere_fail_limit = match &raw.spheres {
         Some(t) if !spheres => {
-            return Err(ctx.at(t.span().start, "[spheres] is set but no sphere realizations are planned".into(), "add shape = \"spheres\" (or [\"blocks\", \"spheres\"]), or remove [spheres]"));
+            return Err(ctx.at(
+                t.span().start,
+                "[spheres] is set but no sphere realizations are planned".into(),
+                "add shape = \"spheres\" (or [\"blocks\", \"spheres\"]), or remove [spheres]",
+            ));
         }
         Some(t) if t.get_ref().fail_limit == 0 => {
-            return Err(ctx.key("spheres", "fail_limit", None, "invalid fail_limit = 0: at least one failure must end a class".into(), "set [spheres] fail_limit = 1 or more (the paper's is 2000000)"));
+            return Err(ctx.key(
+                "spheres",
+                "fail_limit",
+                None,
+                "invalid fail_limit = 0: at least one failure must end a class".into(),
+                "set [spheres] fail_limit = 1 or more (the paper's is 2000000)",
+            ));
         }
         Some(t) => t.get_ref().fail_limit,
         None => packing_core::spheres::SPHERE_FAIL_LIMIT,
@@ -345,15 +376,27 @@ pub fn parse(file: &Path, text: String) -> Result<SweepSpec, SpecError> {
                 file: file.to_path_buf(),
                 at: Some(Location { line: 1, column: 1, key: "cases".into() }),
                 message: "missing field `cases`".into(),
-                hint: "block sweeps need cases, e.g. cases = [\"I\", \"II\"] (sphere-only sweeps, shape = \"spheres\", need none)".into(),
+                hint:
+                    "block sweeps need cases, e.g. cases = [\"I\", \"II\"] (sphere-only sweeps, shape = \"spheres\", need none)"
+                        .into(),
             });
         }
         (Some(c), false) => {
-            return Err(ctx.at(c.span().start, "cases do not apply to spheres, and this sweep has only spheres".into(), "remove cases, or add \"blocks\" to shape"));
+            return Err(ctx.at(
+                c.span().start,
+                "cases do not apply to spheres, and this sweep has only spheres".into(),
+                "remove cases, or add \"blocks\" to shape",
+            ));
         }
         (None, false) => &no_cases,
     };
-    let cases = if blocks { named(&ctx, raw_cases, "case", |e| match e {
+    let cases = if blocks {
+        named(
+            &ctx,
+            raw_cases,
+            "case",
+            |e| {
+                match e {
         Entry::Name(n) => Case::builtin(n).ok_or_else(|| {
             (format!("unknown case '{n}'"), format!("built-in cases are {}; or write {{ name = \"...\", theta_x = ..., theta_y = ..., theta_z = ... }} (radians)", CASE_NAMES.join(", ")))
         }),
@@ -361,17 +404,39 @@ pub fn parse(file: &Path, text: String) -> Result<SweepSpec, SpecError> {
             name: c.name.clone(),
             ranges: AngleRanges { theta_x: c.theta_x, theta_y: c.theta_y, theta_z: c.theta_z },
         }),
-    }, |c| &c.name, &CASE_NAMES)? } else { Vec::new() };
+    }
+            },
+            |c| &c.name,
+            &CASE_NAMES,
+        )?
+    } else {
+        Vec::new()
+    };
     if let Some(i) = cases.iter().position(|c| c.name == SPHERE_ID_PART) {
-        return Err(ctx.at(raw_cases.get_ref()[i].span().start, format!("case named '{SPHERE_ID_PART}', the id part of sphere realizations"), "give the case another name"));
+        return Err(ctx.at(
+            raw_cases.get_ref()[i].span().start,
+            format!("case named '{SPHERE_ID_PART}', the id part of sphere realizations"),
+            "give the case another name",
+        ));
     }
     let std_only = Spanned::new(0..0, vec![Spanned::new(0..0, Entry::Name("std".to_string()))]);
-    let pressures = named(&ctx, raw.pressures.as_ref().unwrap_or(&std_only), "pressure", |e| match e {
-        Entry::Name(n) => builtin_pressure(n).ok_or_else(|| {
-            (format!("unknown pressure '{n}'"), "built-in pressures are std (off) and press (p = 1, 1, 1); or write { name = \"...\", p = [px, py, pz] }".to_string())
-        }),
-        Entry::Custom(p) => Ok(PressureSetting { name: p.name.clone(), p: Some(p.p) }),
-    }, |p| &p.name, &["std", "press"])?;
+    let pressures = named(
+        &ctx,
+        raw.pressures.as_ref().unwrap_or(&std_only),
+        "pressure",
+        |e| match e {
+            Entry::Name(n) => builtin_pressure(n).ok_or_else(|| {
+                (
+                    format!("unknown pressure '{n}'"),
+                    "built-in pressures are std (off) and press (p = 1, 1, 1); or write { name = \"...\", p = [px, py, pz] }"
+                        .to_string(),
+                )
+            }),
+            Entry::Custom(p) => Ok(PressureSetting { name: p.name.clone(), p: Some(p.p) }),
+        },
+        |p| &p.name,
+        &["std", "press"],
+    )?;
 
     let offsets = Offsets {
         powders: offsets_of(&raw.powders),
@@ -382,14 +447,22 @@ pub fn parse(file: &Path, text: String) -> Result<SweepSpec, SpecError> {
     for (key, values) in &raw.sweep {
         let at = values.span().start;
         if key == "pressure" {
-            return Err(ctx.at(at, "pressure cannot be swept in [sweep]".into(), "list the settings in pressures = [...] instead"));
+            return Err(ctx.at(
+                at,
+                "pressure cannot be swept in [sweep]".into(),
+                "list the settings in pressures = [...] instead",
+            ));
         }
         if values.get_ref().is_empty() {
             return Err(ctx.at(at, format!("[sweep] {key} is an empty list"), "give at least one value, or remove the key"));
         }
         for v in values.get_ref() {
             with_value(&defaults, key, v).map_err(|e| {
-                ctx.at(at, format!("[sweep] {key} = {v}: {e}"), "[sweep] keys are model parameters (as in [defaults]) with a list of values of that parameter's type")
+                ctx.at(
+                    at,
+                    format!("[sweep] {key} = {v}: {e}"),
+                    "[sweep] keys are model parameters (as in [defaults]) with a list of values of that parameter's type",
+                )
             })?;
         }
         axes.push(Axis { key: key.clone(), values: values.get_ref().clone() });
@@ -417,7 +490,8 @@ fn offsets_of<T>(list: &Spanned<Vec<Spanned<T>>>) -> Vec<usize> {
     list.get_ref().iter().map(|e| e.span().start).collect()
 }
 
-const NAME_HINT: &str = "powder, case and pressure names are id parts: letters, digits, '_' and '.' ('-' separates the parts), not starting with '.'";
+const NAME_HINT: &str =
+    "powder, case and pressure names are id parts: letters, digits, '_' and '.' ('-' separates the parts), not starting with '.'";
 
 /// Whether a name can be a folder name; an id part (`hyphen = false`) has no '-', which
 /// separates the parts of an id.
@@ -429,7 +503,11 @@ pub fn check_name(name: &str, hyphen: bool) -> Result<(), &'static str> {
         return Err("it starts with '.'");
     }
     if !name.chars().all(|c| c.is_ascii_alphanumeric() || c == '_' || c == '.' || (hyphen && c == '-')) {
-        return Err(if hyphen { "only letters, digits, '_', '-' and '.' are allowed" } else { "only letters, digits, '_' and '.' are allowed" });
+        return Err(if hyphen {
+            "only letters, digits, '_', '-' and '.' are allowed"
+        } else {
+            "only letters, digits, '_' and '.' are allowed"
+        });
     }
     Ok(())
 }
@@ -481,15 +559,12 @@ impl Ctx<'_> {
         };
         let mut at = e.span().map(|s| (s.start, locate(self.text, s.start)));
         // A missing field is named by the message, not by the span (which covers its table).
-        if let (Some(field), Some((start, loc))) = (message.strip_prefix("missing field `").and_then(|m| m.split('`').next()), at.as_mut()) {
+        if let (Some(field), Some((start, loc))) =
+            (message.strip_prefix("missing field `").and_then(|m| m.split('`').next()), at.as_mut())
+        {
             loc.key = if *start == 0 || loc.key.is_empty() { field.to_string() } else { format!("{}.{field}", loc.key) };
         }
-        SpecError {
-            file: self.file.to_path_buf(),
-            at: at.map(|(_, l)| l),
-            message,
-            hint: hint.to_string(),
-        }
+        SpecError { file: self.file.to_path_buf(), at: at.map(|(_, l)| l), message, hint: hint.to_string() }
     }
 }
 

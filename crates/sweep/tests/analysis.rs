@@ -49,11 +49,23 @@ fn single_writes_the_four_analysis_files_and_no_rdf_suppresses_one() {
 
     let none = tmp.path().join("none");
     sweep()
-        .args(["single", "--powder", "fine", "--fail-limit", "300", "--no-rdf", "--no-correlation", "--no-orientation", "--no-kinetics", "--out"])
+        .args([
+            "single",
+            "--powder",
+            "fine",
+            "--fail-limit",
+            "300",
+            "--no-rdf",
+            "--no-correlation",
+            "--no-orientation",
+            "--no-kinetics",
+            "--out",
+        ])
         .arg(&none)
         .assert()
         .code(0);
-    let mut names: Vec<String> = std::fs::read_dir(&none).unwrap().map(|e| e.unwrap().file_name().to_string_lossy().into_owned()).collect();
+    let mut names: Vec<String> =
+        std::fs::read_dir(&none).unwrap().map(|e| e.unwrap().file_name().to_string_lossy().into_owned()).collect();
     names.sort();
     assert_eq!(names, ["blocks.csv", "result.json"]);
 

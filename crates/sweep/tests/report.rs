@@ -20,7 +20,8 @@ fn csv_rows(path: &Path) -> Vec<Row> {
 /// The body rows of the Markdown table under the heading that starts with `heading`.
 fn md_table(md: &str, heading: &str) -> Vec<Vec<String>> {
     let start = md.find(heading).unwrap_or_else(|| panic!("no section {heading}"));
-    let lines: Vec<&str> = md[start..].lines().skip(1).skip_while(|l| !l.starts_with('|')).take_while(|l| l.starts_with('|')).collect();
+    let lines: Vec<&str> =
+        md[start..].lines().skip(1).skip_while(|l| !l.starts_with('|')).take_while(|l| l.starts_with('|')).collect();
     assert!(lines.len() >= 2, "{heading}: no table");
     lines[2..].iter().map(|l| l.trim_matches('|').split('|').map(|c| c.trim().to_string()).collect()).collect()
 }

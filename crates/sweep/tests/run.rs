@@ -32,7 +32,9 @@ fn a_sweep_runs_resumes_and_reports() {
     for f in ["result.json", "blocks.csv", "done.json"] {
         assert!(r.join(f).is_file(), "{f}");
     }
-    assert!(std::fs::read_to_string(r.join("blocks.csv")).unwrap().starts_with("class,nx,ny,nz,x0,y0,z0,theta_x,theta_y,theta_z"));
+    assert!(std::fs::read_to_string(r.join("blocks.csv"))
+        .unwrap()
+        .starts_with("class,nx,ny,nz,x0,y0,z0,theta_x,theta_y,theta_z"));
     let summary = std::fs::read_to_string(root.join("summary.csv")).unwrap();
     assert_eq!(summary.lines().count(), 5, "a header and one row per group");
     assert!(summary.lines().nth(1).unwrap().starts_with("fine-I-std,blocks,fine,I,std,2,2,"));
@@ -135,10 +137,19 @@ fn threads_and_shards_give_identical_results() {
     sweep().arg("aggregate").arg(&file).arg("--results").arg(tmp.path().join("sh")).assert().code(0);
 
     let root = |d: &str| tmp.path().join(d).join("d");
-    let names = files_named(&root("t1"), &["result.json", "blocks.csv", "done.json", "summary.csv", "paper_comparison.csv", "manifest.json", "sweep.toml"]);
+    let names = files_named(
+        &root("t1"),
+        &["result.json", "blocks.csv", "done.json", "summary.csv", "paper_comparison.csv", "manifest.json", "sweep.toml"],
+    );
     assert_eq!(names.len(), 16 * 3 + 4);
     for other in ["t2", "sh"] {
-        assert_eq!(files_named(&root(other), &["result.json", "blocks.csv", "done.json", "summary.csv", "paper_comparison.csv", "manifest.json", "sweep.toml"]), names);
+        assert_eq!(
+            files_named(
+                &root(other),
+                &["result.json", "blocks.csv", "done.json", "summary.csv", "paper_comparison.csv", "manifest.json", "sweep.toml"]
+            ),
+            names
+        );
         for n in &names {
             let (x, y) = (root("t1").join(n), root(other).join(n));
             if n.ends_with("result.json") {

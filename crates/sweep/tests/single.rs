@@ -17,8 +17,24 @@ fn blocks_csv_header_and_result_fields() {
     assert!(blocks.starts_with("class,nx,ny,nz,x0,y0,z0,theta_x,theta_y,theta_z"), "{}", &blocks[..80]);
     let result: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(out.join("result.json")).unwrap()).unwrap();
     for key in [
-        "phi_touched", "phi_centre", "phi_exact", "counts", "densities_touched", "trials", "moves", "elapsed_s", "seed",
-        "radius", "domain", "voxels", "d_min", "fail_limit", "classes", "angle_ranges", "pressure", "version",
+        "phi_touched",
+        "phi_centre",
+        "phi_exact",
+        "counts",
+        "densities_touched",
+        "trials",
+        "moves",
+        "elapsed_s",
+        "seed",
+        "radius",
+        "domain",
+        "voxels",
+        "d_min",
+        "fail_limit",
+        "classes",
+        "angle_ranges",
+        "pressure",
+        "version",
     ] {
         assert!(result.get(key).is_some(), "result.json lacks {key}");
     }

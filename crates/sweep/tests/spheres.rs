@@ -22,12 +22,14 @@ fn num(row: &Row, key: &str) -> f64 {
 /// The body rows of the Markdown table under the heading that starts with `heading`.
 fn md_table(md: &str, heading: &str) -> Vec<Vec<String>> {
     let start = md.find(heading).unwrap_or_else(|| panic!("no section {heading}"));
-    let lines: Vec<&str> = md[start..].lines().skip(1).skip_while(|l| !l.starts_with('|')).take_while(|l| l.starts_with('|')).collect();
+    let lines: Vec<&str> =
+        md[start..].lines().skip(1).skip_while(|l| !l.starts_with('|')).take_while(|l| l.starts_with('|')).collect();
     lines[2..].iter().map(|l| l.trim_matches('|').split('|').map(|c| c.trim().to_string()).collect()).collect()
 }
 
 fn names(dir: &Path) -> Vec<String> {
-    let mut v: Vec<String> = std::fs::read_dir(dir).unwrap().map(|e| e.unwrap().file_name().to_string_lossy().into_owned()).collect();
+    let mut v: Vec<String> =
+        std::fs::read_dir(dir).unwrap().map(|e| e.unwrap().file_name().to_string_lossy().into_owned()).collect();
     v.sort();
     v
 }
@@ -37,7 +39,19 @@ fn single_writes_a_sphere_realization() {
     let tmp = tempfile::tempdir().unwrap();
     let out = tmp.path().join("s");
     sweep()
-        .args(["single", "--shape", "spheres", "--powder", "bimodal1", "--pressure", "--fail-limit", "300", "--seed", "4", "--out"])
+        .args([
+            "single",
+            "--shape",
+            "spheres",
+            "--powder",
+            "bimodal1",
+            "--pressure",
+            "--fail-limit",
+            "300",
+            "--seed",
+            "4",
+            "--out",
+        ])
         .arg(&out)
         .assert()
         .code(0);

@@ -253,7 +253,12 @@ mod tests {
         let h2 = 0.25 * PAPER_LORENTZ_WIDTH * PAPER_LORENTZ_WIDTH;
         let mut worst = 0.0f64;
         for k in 0..200_000 {
-            let u = Orientation { theta_x: 3.0 * unit(&mut rng) - 1.5, theta_y: 3.0 * unit(&mut rng) - 1.5, theta_z: 6.0 * unit(&mut rng) - 3.0 }.axis_u();
+            let u = Orientation {
+                theta_x: 3.0 * unit(&mut rng) - 1.5,
+                theta_y: 3.0 * unit(&mut rng) - 1.5,
+                theta_z: 6.0 * unit(&mut rng) - 3.0,
+            }
+            .axis_u();
             // A rotation of u by an angle log-uniform in [1e-9, π] (or about the edges).
             // Edges of the reduction: tan(a) = 0.66, 1 (the octant), 1 / 0.66, tan(3π/8).
             let edge = |x: f64, rng: &mut _| x.atan() + 1e-6 * (unit(rng) - 0.5);
@@ -300,7 +305,11 @@ mod tests {
             _ => 2.0 * PI * (unit(rng) - 0.5),
         };
         for _ in 0..200_000 {
-            let o = |rng: &mut _| Orientation { theta_x: 3.0 * unit(rng) - 1.5, theta_y: 3.0 * unit(rng) - 1.5, theta_z: 6.0 * unit(rng) - 3.0 };
+            let o = |rng: &mut _| Orientation {
+                theta_x: 3.0 * unit(rng) - 1.5,
+                theta_y: 3.0 * unit(rng) - 1.5,
+                theta_z: 6.0 * unit(rng) - 3.0,
+            };
             let u = o(&mut rng).axis_u();
             let v = if unit(&mut rng) < 0.3 { u } else { o(&mut rng).axis_u() };
             let (dz, dx, dy) = (delta(&mut rng), delta(&mut rng), delta(&mut rng));
@@ -380,12 +389,24 @@ impl Correlation {
         assert_eq!(centres.len(), orientations.len(), "one orientation per centre");
         let shells = Shells::new(dr, domain.side());
         let types = vec![0u32; centres.len()];
-        Correlation::from_sums(&pair_sums(centres, &types, Some(orientations), domain, &shells, width), shells, domain, width, class)
+        Correlation::from_sums(
+            &pair_sums(centres, &types, Some(orientations), domain, &shells, width),
+            shells,
+            domain,
+            width,
+            class,
+        )
     }
 
     /// The functions from the counts and weight sums of the pass of
     /// [`super::pair_functions`] (which was given the orientations).
-    pub(crate) fn from_sums(sums: &PairSums, shells: Shells, domain: &PeriodicBox, width: f64, class: Option<u32>) -> Correlation {
+    pub(crate) fn from_sums(
+        sums: &PairSums,
+        shells: Shells,
+        domain: &PeriodicBox,
+        width: f64,
+        class: Option<u32>,
+    ) -> Correlation {
         let bins = shells.count();
         let count: Vec<f64> = sums.pairs(bins).iter().map(|&c| c as f64).collect();
         let weights = sums.weights.as_deref().unwrap_or(&[]);

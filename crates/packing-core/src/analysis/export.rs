@@ -112,17 +112,7 @@ pub fn correlation_rows(c: &Correlation) -> Vec<CorrelationRow> {
     (0..c.shells.count())
         .map(|k| {
             let (r_lo, r_hi, r_mid) = shell_bounds(&c.shells, k);
-            CorrelationRow {
-                shell: k,
-                r_lo,
-                r_hi,
-                r_mid,
-                g: c.g[k],
-                g_z: c.g_z[k],
-                g_x: c.g_x[k],
-                g_y: c.g_y[k],
-                g_u: c.g_u[k],
-            }
+            CorrelationRow { shell: k, r_lo, r_hi, r_mid, g: c.g[k], g_z: c.g_z[k], g_x: c.g_x[k], g_y: c.g_y[k], g_u: c.g_u[k] }
         })
         .collect()
 }

@@ -150,8 +150,9 @@ pub(crate) fn pair_sums(
         None => Default::default(),
     };
     // The same values row by row, for gathering the partners of a row.
-    let table: Vec<[f64; 8]> =
-        (0..if orientations.is_some() { n } else { 0 }).map(|j| std::array::from_fn(|c| if c < 6 { values[c][j] } else { 0.0 })).collect();
+    let table: Vec<[f64; 8]> = (0..if orientations.is_some() { n } else { 0 })
+        .map(|j| std::array::from_fn(|c| if c < 6 { values[c][j] } else { 0.0 }))
+        .collect();
     let differs = |v: &[f64]| v.iter().any(|&x| x != v[0]);
     let varies = [differs(&values[0]), differs(&values[1]), differs(&values[2]), values[3..].iter().any(|v| differs(v))];
     let shared = shared_reciprocal_is_safe(h2, &[&values[0], &values[1], &values[2]]);
@@ -195,7 +196,8 @@ pub(crate) fn pair_sums(
         {
             let rows = &table[i + 1..];
             let [gz, gx, gy, g0, g1, g2] = &mut gathered;
-            let outputs = gz[..m].iter_mut().zip(&mut gx[..m]).zip(&mut gy[..m]).zip(&mut g0[..m]).zip(&mut g1[..m]).zip(&mut g2[..m]);
+            let outputs =
+                gz[..m].iter_mut().zip(&mut gx[..m]).zip(&mut gy[..m]).zip(&mut g0[..m]).zip(&mut g1[..m]).zip(&mut g2[..m]);
             for ((((((oz, ox), oy), o0), o1), o2), &j) in outputs.zip(js) {
                 let v = &rows[j as usize];
                 (*oz, *ox, *oy, *o0, *o1, *o2) = (v[0], v[1], v[2], v[3], v[4], v[5]);

@@ -34,12 +34,7 @@ pub fn for_each_row(points: &[[f64; 3]], domain: &PeriodicBox, r_max: f64, mut r
 
 /// Calls `visit(i, j, d)` for every pair `i < j` of `points` at minimum-image distance
 /// `d < r_max`.
-pub fn for_each_pair_within(
-    points: &[[f64; 3]],
-    domain: &PeriodicBox,
-    r_max: f64,
-    mut visit: impl FnMut(usize, usize, f64),
-) {
+pub fn for_each_pair_within(points: &[[f64; 3]], domain: &PeriodicBox, r_max: f64, mut visit: impl FnMut(usize, usize, f64)) {
     for_each_row(points, domain, r_max, |i, js, ds| {
         for (&j, &d) in js.iter().zip(ds) {
             visit(i, j as usize, d);
@@ -268,8 +263,7 @@ mod tests {
             let domain = PeriodicBox::new(side);
             let mut rng = stream(seed);
             // Some points outside the box, some on the half-box edges.
-            let mut pts: Vec<[f64; 3]> =
-                (0..300).map(|_| [0.0; 3].map(|_| side * (3.0 * unit(&mut rng) - 1.0))).collect();
+            let mut pts: Vec<[f64; 3]> = (0..300).map(|_| [0.0; 3].map(|_| side * (3.0 * unit(&mut rng) - 1.0))).collect();
             pts.push([0.0; 3]);
             pts.push([0.5 * side, 0.0, 0.5 * side]);
             pts.push([side, -0.5 * side, 0.25 * side]);

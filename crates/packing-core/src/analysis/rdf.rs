@@ -76,8 +76,7 @@ impl Rdf {
         for a in 0..k {
             for b in a..k {
                 let h = &hist[(a * k + b) * bins..(a * k + b + 1) * bins];
-                let unordered =
-                    if a == b { counts[a] * counts[a].saturating_sub(1) / 2 } else { counts[a] * counts[b] };
+                let unordered = if a == b { counts[a] * counts[a].saturating_sub(1) / 2 } else { counts[a] * counts[b] };
                 partials.push(PartialRdf {
                     a: a as u32,
                     b: b as u32,

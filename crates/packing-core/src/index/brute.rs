@@ -28,8 +28,6 @@ impl SphereIndex for BruteForce {
     }
 
     fn conflicts(&self, p: [f64; 3], ignore: u32) -> bool {
-        self.entries
-            .iter()
-            .any(|&(q, b)| b != ignore && self.domain.chebyshev(p, q) <= self.reach)
+        self.entries.iter().any(|&(q, b)| b != ignore && self.domain.chebyshev(p, q) <= self.reach)
     }
 }

@@ -25,14 +25,7 @@ impl CellGrid {
     /// An empty grid for conflict distance `reach = D` (`0 < D < L / 2`).
     pub fn new(domain: PeriodicBox, reach: f64) -> Self {
         let m = ((domain.side() / reach).floor() as usize).clamp(1, 256);
-        Self {
-            domain,
-            reach,
-            cells_per_side: m,
-            inv_width: m as f64 / domain.side(),
-            cells: vec![Vec::new(); m * m * m],
-            len: 0,
-        }
+        Self { domain, reach, cells_per_side: m, inv_width: m as f64 / domain.side(), cells: vec![Vec::new(); m * m * m], len: 0 }
     }
 
     /// Number of indexed spheres.

@@ -12,8 +12,8 @@
 
 use crate::bitgrid::{BitGrid, UnionScratch};
 use crate::block::{Block, LatticeAxes};
-use crate::voxel::aligned_span;
 use crate::domain::{ceil_to_isize, floor_to_isize, PeriodicBox};
+use crate::voxel::aligned_span;
 
 const SAFETY: f64 = 1e-9;
 
@@ -37,14 +37,7 @@ impl Sieve {
     pub fn new(domain: PeriodicBox, reach: f64, cells_per_side: usize) -> Self {
         let grid = BitGrid::new(cells_per_side);
         let m = grid.side() as f64;
-        Self {
-            grid,
-            inv_h: m / domain.side(),
-            h: domain.side() / m,
-            reach,
-            boxes: Vec::new(),
-            scratch: UnionScratch::default(),
-        }
+        Self { grid, inv_h: m / domain.side(), h: domain.side() / m, reach, boxes: Vec::new(), scratch: UnionScratch::default() }
     }
 
     /// The bitmap.

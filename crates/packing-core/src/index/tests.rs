@@ -60,7 +60,8 @@ fn cell_grid_matches_brute_force() {
                 assert_eq!(grid.conflicts(p, ignore), want, "side {side} seed {seed} p {p:?} ignore {ignore}");
                 assert_eq!(grid.conflicts_shifted(p, ignore), want, "shifted: side {side} seed {seed} p {p:?}");
                 // A batch of 12 probes around p, batched against one by one.
-                let batch: Vec<[f64; 3]> = (0..12).map(|k| domain.wrap3([p[0] + 0.01 * k as f64, p[1], p[2] - 0.013 * k as f64])).collect();
+                let batch: Vec<[f64; 3]> =
+                    (0..12).map(|k| domain.wrap3([p[0] + 0.01 * k as f64, p[1], p[2] - 0.013 * k as f64])).collect();
                 let one_by_one = batch.iter().any(|&q| brute.conflicts(q, ignore));
                 assert_eq!(grid.any_conflict_batched(&batch, ignore, &mut scratch), one_by_one, "batch at {p:?}");
                 hits += usize::from(want);
@@ -140,8 +141,10 @@ fn block_marks_are_sound_and_nearly_complete() {
             theta_y: tilt * (2.0 * unit(&mut rng) - 1.0),
             theta_z: if t % 5 == 4 { 0.0 } else { 0.785 * (2.0 * unit(&mut rng) - 1.0) },
         };
-        let n = [1 + random::index(&mut rng, 9) as u32, 1 + random::index(&mut rng, 9) as u32, 1 + random::index(&mut rng, 5) as u32];
-        let b = Block { class: 0, shape: BlockShape { n }, orientation, origin: [unit(&mut rng), unit(&mut rng), unit(&mut rng)] };
+        let n =
+            [1 + random::index(&mut rng, 9) as u32, 1 + random::index(&mut rng, 9) as u32, 1 + random::index(&mut rng, 5) as u32];
+        let b =
+            Block { class: 0, shape: BlockShape { n }, orientation, origin: [unit(&mut rng), unit(&mut rng), unit(&mut rng)] };
         let centres = b.sphere_centres(0.02, &domain);
         let mut whole = Sieve::new(domain, D, 256);
         whole.mark_block(&b, 0.02);

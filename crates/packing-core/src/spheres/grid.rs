@@ -41,15 +41,7 @@ impl SphereGrid {
     /// An empty grid whose cells are at least `key` wide (`key > 0`, e.g. `d_hi + d_min`).
     pub fn new(domain: PeriodicBox, d_min: f64, key: f64) -> Self {
         let m = ((domain.side() / key).floor() as usize).clamp(1, 128);
-        Self {
-            domain,
-            d_min,
-            m,
-            inv_w: m as f64 / domain.side(),
-            cells: vec![Vec::new(); m * m * m],
-            max_d: 0.0,
-            len: 0,
-        }
+        Self { domain, d_min, m, inv_w: m as f64 / domain.side(), cells: vec![Vec::new(); m * m * m], max_d: 0.0, len: 0 }
     }
 
     /// Spheres held.

@@ -160,8 +160,7 @@ impl<'a> SphereSim<'a> {
         let domain = PeriodicBox::new(p.domain);
         let d_min = p.d_min();
         let tables = spec.diameter_tables();
-        let grids =
-            tables.iter().map(|t| SphereGrid::new(domain, d_min, t.upper_quantile(GRID_KEY_TAIL) + d_min)).collect();
+        let grids = tables.iter().map(|t| SphereGrid::new(domain, d_min, t.upper_quantile(GRID_KEY_TAIL) + d_min)).collect();
         // Cells of about d_min / 2 (the voxels by default), at most 512 per side.
         let m = ((2.0 * p.domain / d_min).ceil() as usize).clamp(16, 512);
         let prefilter = (p.engine == EngineKind::Fast).then(|| Prefilter::new(domain, d_min, m, &[]));

@@ -217,8 +217,7 @@ mod tests {
                     let inside = (0..8).all(|corner| {
                         let q = [0, 1, 2].map(|a| (idx[a] + ((corner >> a) & 1)) as f64 * h);
                         let dd = domain.delta(c, q);
-                        conflict(dd, 0.15, 0.05, 0.01)
-                            && (dd[0] * dd[0] + dd[1] * dd[1] + dd[2] * dd[2]).sqrt() < r - 1e-6
+                        conflict(dd, 0.15, 0.05, 0.01) && (dd[0] * dd[0] + dd[1] * dd[1] + dd[2] * dd[2]).sqrt() < r - 1e-6
                     });
                     direct += usize::from(inside);
                     if inside {

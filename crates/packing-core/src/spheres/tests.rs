@@ -146,7 +146,9 @@ fn parameters_are_validated_and_the_limit_is_the_spheres_own() {
     s.params.domain = 2.0;
     s.params.fail_limit_scales_with_volume = true;
     assert_eq!(s.resolved_fail_limit(), 8 * SPHERE_FAIL_LIMIT);
-    let toml_like: SphereSpec = serde_json::from_str(r#"{"params": {}, "powder": {"name": "fine", "classes": [{"mean_sides": [0.06, 0.06, 0.04]}]}}"#).unwrap();
+    let toml_like: SphereSpec =
+        serde_json::from_str(r#"{"params": {}, "powder": {"name": "fine", "classes": [{"mean_sides": [0.06, 0.06, 0.04]}]}}"#)
+            .unwrap();
     assert_eq!(toml_like.fail_limit, SPHERE_FAIL_LIMIT);
 }
 
@@ -171,8 +173,7 @@ const PAPER: [(&str, f64, f64); 2] = [("granular", 38.5, 41.6), ("bimodal3", 48.
 fn table6_within_tolerance() {
     const SEEDS: [u64; 4] = [61, 62, 63, 64];
     const TOLERANCE: f64 = 2.5;
-    let cells: Vec<(&str, bool, f64)> =
-        PAPER.iter().flat_map(|&(p, std, press)| [(p, false, std), (p, true, press)]).collect();
+    let cells: Vec<(&str, bool, f64)> = PAPER.iter().flat_map(|&(p, std, press)| [(p, false, std), (p, true, press)]).collect();
     let results: Vec<Vec<f64>> = std::thread::scope(|scope| {
         let handles: Vec<_> = cells
             .iter()

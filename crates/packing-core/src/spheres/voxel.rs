@@ -76,9 +76,7 @@ pub fn mark_sphere(grid: &mut BitGrid, h: f64, c: [f64; 3], d: f64, conv: Conven
             let s = (rho2 - eyz).sqrt();
             let (mut a, mut b) = match conv {
                 Convention::Touched => (((c[0] - s) / h).floor() as isize, ((c[0] + s) / h).ceil() as isize - 1),
-                Convention::Centre => {
-                    (((c[0] - s) / h - 0.5).floor() as isize + 1, ((c[0] + s) / h - 0.5).ceil() as isize - 1)
-                }
+                Convention::Centre => (((c[0] - s) / h - 0.5).floor() as isize + 1, ((c[0] + s) / h - 0.5).ceil() as isize - 1),
             };
             while a <= b && !inside(a) {
                 a += 1;

@@ -147,8 +147,7 @@ pub fn own_conflict_check(rows: &[BlockRow], r: f64, d_min: f64, l: f64) -> Opti
         for b in a + 1..rows.len() {
             let (ma, ha) = bounds[a];
             let (mb, hb) = bounds[b];
-            let separated =
-                (0..3).any(|k| min_image(mb[k] - ma[k], l).abs() > ha[k] + hb[k] + reach + 1e-9);
+            let separated = (0..3).any(|k| min_image(mb[k] - ma[k], l).abs() > ha[k] + hb[k] + reach + 1e-9);
             if separated {
                 continue;
             }

@@ -143,8 +143,12 @@ impl GroupAnalysis {
     pub fn of(group: &GroupData) -> GroupAnalysis {
         let corr_class = correlation_class(&group.first.powder);
         // Block fillers only: a sphere replica has no blocks (and an empty point set has no RDF).
-        let each: Vec<ReplicaAnalysis> =
-            group.replicas.iter().filter(|r| r.shape == "blocks" && !r.blocks.is_empty()).map(|r| analyse(r, corr_class)).collect();
+        let each: Vec<ReplicaAnalysis> = group
+            .replicas
+            .iter()
+            .filter(|r| r.shape == "blocks" && !r.blocks.is_empty())
+            .map(|r| analyse(r, corr_class))
+            .collect();
         let side = group.first.spec.params.domain;
         let shells = Shells::new(PAPER_SHELL_WIDTH, side);
         let rdf = RDF_FUNCTIONS
@@ -162,9 +166,7 @@ impl GroupAnalysis {
                 curve(name, &shells, &v)
             })
             .collect();
-        let pick = |c: &Correlation, k: usize| -> Vec<f64> {
-            [&c.g, &c.g_z, &c.g_x, &c.g_y, &c.g_u][k].clone()
-        };
+        let pick = |c: &Correlation, k: usize| -> Vec<f64> { [&c.g, &c.g_z, &c.g_x, &c.g_y, &c.g_u][k].clone() };
         let with_pairs: Vec<&ReplicaAnalysis> = each.iter().filter(|a| a.corr.blocks >= 2).collect();
         let corr = CORR_FUNCTIONS
             .iter()
@@ -215,8 +217,7 @@ pub fn write(root: &Path, plan: &Plan, groups: &[GroupData], analyses: &[GroupAn
         h
     };
     let mut rdf = Table { header: header(&["function", "shell", "r_mid", "n", "mean", "sem"]), rows: Vec::new() };
-    let mut corr =
-        Table { header: header(&["class", "function", "shell", "r_mid", "n", "mean", "sem"]), rows: Vec::new() };
+    let mut corr = Table { header: header(&["class", "function", "shell", "r_mid", "n", "mean", "sem"]), rows: Vec::new() };
     let mut orient = Table {
         header: header(&[
             "angle",

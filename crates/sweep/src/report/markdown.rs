@@ -44,8 +44,11 @@ pub fn build(
     let orientation = tables::read_rows(&dir.join("orientation_summary.csv"))?;
     let mut notes = Vec::new();
     let paper = Paper::load(reference, &mut notes);
-    let spheres: Vec<String> =
-        groups.iter().filter(|g| g.replicas.first().is_some_and(|r| r.shape == "spheres")).map(|g| g.first.group.clone()).collect();
+    let spheres: Vec<String> = groups
+        .iter()
+        .filter(|g| g.replicas.first().is_some_and(|r| r.shape == "spheres"))
+        .map(|g| g.first.group.clone())
+        .collect();
     let monomodal: HashMap<String, bool> =
         groups.iter().map(|g| (g.first.group.clone(), g.first.spec.powder.is_monomodal())).collect();
 
@@ -69,7 +72,10 @@ pub fn build(
     differing.sort();
     differing.dedup();
     if differing.is_empty() {
-        let _ = writeln!(w, "Every group runs with the paper's settings (SPEC), so the comparison with the paper is a reproduction test.\n");
+        let _ = writeln!(
+            w,
+            "Every group runs with the paper's settings (SPEC), so the comparison with the paper is a reproduction test.\n"
+        );
     } else {
         let _ = writeln!(
             w,
@@ -87,7 +93,10 @@ pub fn build(
         let _ = writeln!(w, "Note: {n}.\n");
     }
 
-    let _ = writeln!(w, "## Table 3: packing fraction\n\nφ (%) per group; `summary.csv` columns `phi_touched_mean`, `phi_touched_sem`.\n");
+    let _ = writeln!(
+        w,
+        "## Table 3: packing fraction\n\nφ (%) per group; `summary.csv` columns `phi_touched_mean`, `phi_touched_sem`.\n"
+    );
     let _ = writeln!(w, "{}", tables::table3(&summary, &paper, &spheres));
     let _ = writeln!(
         w,

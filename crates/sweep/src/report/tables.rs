@@ -73,7 +73,8 @@ impl Paper {
         }
         for r in read("paper_table4_particles.csv") {
             if let Some(c) = get(&r, "count") {
-                p.table4.insert((s(&r, "powder"), s(&r, "case"), s(&r, "pressure"), s(&r, "type")), (c, get(&r, "density_percent")));
+                p.table4
+                    .insert((s(&r, "powder"), s(&r, "case"), s(&r, "pressure"), s(&r, "type")), (c, get(&r, "density_percent")));
             }
         }
         for r in read("paper_table5_angles.csv") {
@@ -132,7 +133,15 @@ pub fn table3(summary: &Rows, paper: &Paper, spheres: &[String]) -> String {
     for r in summary.iter().filter(|r| finished(r) && !spheres.contains(&r["group"])) {
         let (m, e) = (get(r, "phi_touched_mean"), get(r, "phi_touched_sem"));
         let p = paper.table3.get(&key3(r)).copied();
-        let _ = writeln!(out, "| {} | {} | {} | {} | {} |", r["group"], r["n"], pm(m, e, 100.0, 2), paper_cell(p, 1), diff(m, p, 100.0, 2));
+        let _ = writeln!(
+            out,
+            "| {} | {} | {} | {} | {} |",
+            r["group"],
+            r["n"],
+            pm(m, e, 100.0, 2),
+            paper_cell(p, 1),
+            diff(m, p, 100.0, 2)
+        );
     }
     out
 }
@@ -142,7 +151,17 @@ pub fn table4(summary: &Rows, paper: &Paper, monomodal: &HashMap<String, bool>, 
     let mut out = String::new();
     head(
         &mut out,
-        &["group", "type", "n", "blocks ours", "blocks paper", "Δ blocks", "density ours (%)", "density paper (%)", "Δ density (points)"],
+        &[
+            "group",
+            "type",
+            "n",
+            "blocks ours",
+            "blocks paper",
+            "Δ blocks",
+            "density ours (%)",
+            "density paper (%)",
+            "Δ density (points)",
+        ],
     );
     for r in summary.iter().filter(|r| finished(r) && !spheres.contains(&r["group"])) {
         let (powder, case, pressure) = key3(r);
@@ -223,7 +242,15 @@ pub fn table6(summary: &Rows, paper: &Paper, spheres: &[String]) -> String {
         let (powder, _, pressure) = key3(r);
         let (m, e) = (get(r, "phi_touched_mean"), get(r, "phi_touched_sem"));
         let p = paper.table6.get(&(powder, pressure)).copied();
-        let _ = writeln!(out, "| {} | {} | {} | {} | {} |", r["group"], r["n"], pm(m, e, 100.0, 2), paper_cell(p, 1), diff(m, p, 100.0, 2));
+        let _ = writeln!(
+            out,
+            "| {} | {} | {} | {} | {} |",
+            r["group"],
+            r["n"],
+            pm(m, e, 100.0, 2),
+            paper_cell(p, 1),
+            diff(m, p, 100.0, 2)
+        );
     }
     if !any {
         for (powder, pressure) in &paper.table6_order {

@@ -129,7 +129,9 @@ where
     for (case, pts) in series {
         let k = style::case_rank(case).min(7);
         let colour = case_colour(case, cases);
-        chart.draw_series(pts.iter().map(|p| PathElement::new(vec![(p.x, p.y - p.e), (p.x, p.y + p.e)], colour.stroke_width(2))))?;
+        chart.draw_series(
+            pts.iter().map(|p| PathElement::new(vec![(p.x, p.y - p.e), (p.x, p.y + p.e)], colour.stroke_width(2))),
+        )?;
         chart.draw_series(LineSeries::new(pts.iter().map(|p| (p.x, p.y)), colour.mix(0.6).stroke_width(1)))?;
         // One of four glyphs (×, •, ▲, □) per case, also in the legend.
         macro_rules! glyphs {

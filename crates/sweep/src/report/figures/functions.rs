@@ -56,20 +56,23 @@ where
         .axis_desc_style((FONT, style::LABEL - 2))
         .x_labels(6)
         .y_labels(6)
-        .y_label_formatter(&|y| if *y == 0.0 { "0".into() } else if top < 0.05 { format!("{y:.1e}") } else { format!("{y:.2}") })
+        .y_label_formatter(&|y| {
+            if *y == 0.0 {
+                "0".into()
+            } else if top < 0.05 {
+                format!("{y:.1e}")
+            } else {
+                format!("{y:.2}")
+            }
+        })
         .light_line_style(BLACK.mix(0.05))
         .draw()?;
     if ideal_gas {
         chart.draw_series(DashedLineSeries::new([(0.0, 1.0), (r_max, 1.0)], 6, 4, BLACK.mix(0.35).stroke_width(1)))?;
     }
     for l in lines {
-        let pts: Vec<(f64, f64, f64)> = l
-            .curve
-            .r_mid
-            .iter()
-            .zip(&l.curve.bins)
-            .filter_map(|(&r, s)| s.map(|s| (r, s.mean, s.sem.unwrap_or(0.0))))
-            .collect();
+        let pts: Vec<(f64, f64, f64)> =
+            l.curve.r_mid.iter().zip(&l.curve.bins).filter_map(|(&r, s)| s.map(|s| (r, s.mean, s.sem.unwrap_or(0.0)))).collect();
         if pts.is_empty() {
             continue;
         }
@@ -151,29 +154,32 @@ pub fn draw_rdf(root: &Path, groups: &[GroupData], analyses: &[GroupAnalysis]) -
         let file = format!("fig8_rdf_{powder}.png");
         let path = root.join(&file);
         let (w, h) = (680 * pressures.len() as u32, 420 * functions.len() as u32 + 50);
-        named(&path, (|| -> DrawResult<()> {
-            style::init();
-            let area = BitMapBackend::new(&path, (w, h)).into_drawing_area();
-            area.fill(&WHITE)?;
-            let area = area.titled(&format!("Radial distribution functions, {powder}"), (FONT, style::TITLE))?;
-            let cells = area.split_evenly((functions.len(), pressures.len()));
-            for (fi, f) in functions.iter().enumerate() {
-                for (pi, p) in pressures.iter().enumerate() {
-                    let lines: Vec<Line> = cases
-                        .iter()
-                        .filter_map(|c| {
-                            let (_, a) = mine.iter().find(|(g, _)| &g.first.case == c && &g.first.pressure == p)?;
-                            let curve = a.rdf.iter().find(|x| x.name == *f).filter(|x| x.present())?;
-                            Some(Line { label: format!("case {c}"), colour: case_colour(c, &cases), curve, mean: None })
-                        })
-                        .collect();
-                    let cap = format!("{}, {p}", function_desc(f));
-                    panel(&cells[fi * pressures.len() + pi], &cap, &format!("{f}(r)"), &lines, true, fi == 0 && pi == 0)?;
+        named(
+            &path,
+            (|| -> DrawResult<()> {
+                style::init();
+                let area = BitMapBackend::new(&path, (w, h)).into_drawing_area();
+                area.fill(&WHITE)?;
+                let area = area.titled(&format!("Radial distribution functions, {powder}"), (FONT, style::TITLE))?;
+                let cells = area.split_evenly((functions.len(), pressures.len()));
+                for (fi, f) in functions.iter().enumerate() {
+                    for (pi, p) in pressures.iter().enumerate() {
+                        let lines: Vec<Line> = cases
+                            .iter()
+                            .filter_map(|c| {
+                                let (_, a) = mine.iter().find(|(g, _)| &g.first.case == c && &g.first.pressure == p)?;
+                                let curve = a.rdf.iter().find(|x| x.name == *f).filter(|x| x.present())?;
+                                Some(Line { label: format!("case {c}"), colour: case_colour(c, &cases), curve, mean: None })
+                            })
+                            .collect();
+                        let cap = format!("{}, {p}", function_desc(f));
+                        panel(&cells[fi * pressures.len() + pi], &cap, &format!("{f}(r)"), &lines, true, fi == 0 && pi == 0)?;
+                    }
                 }
-            }
-            area.present()?;
-            Ok(())
-        })())?;
+                area.present()?;
+                Ok(())
+            })(),
+        )?;
         figs.push(Figure {
             file,
             title: format!("Fig. 8: radial distribution functions, {powder}"),
@@ -202,31 +208,47 @@ pub fn draw_correlation(root: &Path, groups: &[GroupData], analyses: &[GroupAnal
         let file = format!("fig9_correlation_{powder}.png");
         let path = root.join(&file);
         let (w, h) = (4 * 460, 340 * cases.len() as u32 + 50);
-        named(&path, (|| -> DrawResult<()> {
-            style::init();
-            let area = BitMapBackend::new(&path, (w, h)).into_drawing_area();
-            area.fill(&WHITE)?;
-            let which = if class.is_some() { " (large blocks only)" } else { "" };
-            let area = area.titled(&format!("Orientational correlation functions, {powder}{which}"), (FONT, style::TITLE))?;
-            let cells = area.split_evenly((cases.len(), SHOWN.len()));
-            for (ci, c) in cases.iter().enumerate() {
-                for (fi, (f, k)) in SHOWN.iter().enumerate() {
-                    let lines: Vec<Line> = pressures
-                        .iter()
-                        .enumerate()
-                        .filter_map(|(pi, p)| {
-                            let (_, a) = mine.iter().find(|(g, _)| &g.first.case == c && &g.first.pressure == p)?;
-                            let curve = a.corr.iter().find(|x| x.name == *f).filter(|x| x.present())?;
-                            let colour = SERIES[if p == "std" { 0 } else if p == "press" { 1 } else { 2 + pi % 5 }];
-                            Some(Line { label: p.clone(), colour, curve, mean: a.corr_means[*k].map(|s| s.mean) })
-                        })
-                        .collect();
-                    panel(&cells[ci * SHOWN.len() + fi], &format!("{}, case {c}", function_desc(f)), &format!("{f}(r)"), &lines, false, ci == 0 && fi == 0)?;
+        named(
+            &path,
+            (|| -> DrawResult<()> {
+                style::init();
+                let area = BitMapBackend::new(&path, (w, h)).into_drawing_area();
+                area.fill(&WHITE)?;
+                let which = if class.is_some() { " (large blocks only)" } else { "" };
+                let area = area.titled(&format!("Orientational correlation functions, {powder}{which}"), (FONT, style::TITLE))?;
+                let cells = area.split_evenly((cases.len(), SHOWN.len()));
+                for (ci, c) in cases.iter().enumerate() {
+                    for (fi, (f, k)) in SHOWN.iter().enumerate() {
+                        let lines: Vec<Line> = pressures
+                            .iter()
+                            .enumerate()
+                            .filter_map(|(pi, p)| {
+                                let (_, a) = mine.iter().find(|(g, _)| &g.first.case == c && &g.first.pressure == p)?;
+                                let curve = a.corr.iter().find(|x| x.name == *f).filter(|x| x.present())?;
+                                let colour = SERIES[if p == "std" {
+                                    0
+                                } else if p == "press" {
+                                    1
+                                } else {
+                                    2 + pi % 5
+                                }];
+                                Some(Line { label: p.clone(), colour, curve, mean: a.corr_means[*k].map(|s| s.mean) })
+                            })
+                            .collect();
+                        panel(
+                            &cells[ci * SHOWN.len() + fi],
+                            &format!("{}, case {c}", function_desc(f)),
+                            &format!("{f}(r)"),
+                            &lines,
+                            false,
+                            ci == 0 && fi == 0,
+                        )?;
+                    }
                 }
-            }
-            area.present()?;
-            Ok(())
-        })())?;
+                area.present()?;
+                Ok(())
+            })(),
+        )?;
         figs.push(Figure {
             file,
             title: format!("Fig. 9: orientational correlation functions, {powder}"),

@@ -34,8 +34,13 @@ pub fn draw(root: &Path, groups: &[GroupData], analyses: &[GroupAnalysis]) -> an
         }
         let colour = SERIES[powders.iter().position(|p| *p == g.first.powder).unwrap_or(0) % SERIES.len()];
         let rep = &g.replicas[0];
-        let points: Vec<(f64, f64)> =
-            rep.result.kinetics.iter().filter(|p| p.time_s > 0.0 && p.phi_nominal > 0.0).map(|p| (p.time_s, 100.0 * p.phi_nominal)).collect();
+        let points: Vec<(f64, f64)> = rep
+            .result
+            .kinetics
+            .iter()
+            .filter(|p| p.time_s > 0.0 && p.phi_nominal > 0.0)
+            .map(|p| (p.time_s, 100.0 * p.phi_nominal))
+            .collect();
         if points.len() < 2 {
             continue;
         }
@@ -111,7 +116,8 @@ fn plot(path: &Path, curves: &[Curve], case: &str) -> DrawResult<()> {
     let mut fit_label = false;
     for c in curves {
         if let Some((a, gamma, lo, hi)) = c.fit {
-            let pts: Vec<(f64, f64)> = (0..=20).map(|k| lo * (hi / lo).powf(k as f64 / 20.0)).map(|t| (t, a * t.powf(gamma))).collect();
+            let pts: Vec<(f64, f64)> =
+                (0..=20).map(|k| lo * (hi / lo).powf(k as f64 / 20.0)).map(|t| (t, a * t.powf(gamma))).collect();
             let s = chart.draw_series(LineSeries::new(pts, BLACK.mix(0.8).stroke_width(1)))?;
             if !fit_label {
                 fit_label = true;

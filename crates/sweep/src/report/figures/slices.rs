@@ -53,7 +53,8 @@ pub fn pick<'a, 'b>(groups: &'b [GroupData<'a>]) -> Vec<&'b GroupData<'a>> {
     } else {
         first.first.pressure.as_str()
     };
-    let mut mine: Vec<&GroupData> = done.into_iter().filter(|g| g.first.powder == powder && g.first.pressure == pressure).collect();
+    let mut mine: Vec<&GroupData> =
+        done.into_iter().filter(|g| g.first.powder == powder && g.first.pressure == pressure).collect();
     let preferred = |c: &str| match c {
         "I" => 0,
         "II" => 1,

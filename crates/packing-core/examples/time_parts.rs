@@ -6,24 +6,16 @@
 //! run with each other, not runs on different days.
 
 use packing_core::analysis::{Correlation, OrientationStats, PairFunctions, Rdf, PAPER_LORENTZ_WIDTH, PAPER_SHELL_WIDTH};
-use packing_core::{run, Case, Fractions, ModelParams, Powder, RunSpec, Silent};
+use packing_core::{run, Fractions, Silent};
 use std::hint::black_box;
+
+mod common;
 use std::time::Instant;
 
 fn main() {
-    let args: Vec<String> = std::env::args().skip(1).collect();
-    let arg = |k: usize, default: &str| args.get(k).cloned().unwrap_or_else(|| default.to_string());
-    let (powder, case, mode) = (arg(0, "fine"), arg(1, "I"), arg(2, "std"));
-    let seeds: u64 = arg(3, "8").parse().expect("S: a number of seeds");
-    let mut params = ModelParams::default();
-    if mode == "press" {
-        params.pressure = Some([1.0, 1.0, 1.0]);
-    }
-    let spec = RunSpec {
-        params,
-        powder: Powder::builtin(&powder).expect("a built-in powder"),
-        case: Case::builtin(&case).expect("a case I to VI"),
-    };
+    let preset = common::Preset::from_args("fine", "I");
+    let (powder, case, mode, spec) = (&preset.powder, &preset.case, &preset.mode, &preset.spec);
+    let seeds: u64 = preset.arg(3, "8").parse().expect("S: a number of seeds");
     // Seconds of: generation, fractions, RDF, correlation, orientation statistics; blocks;
     // RDF and correlation in one pass (as `sweep` runs them).
     let mut total = [0.0f64; 7];
@@ -34,7 +26,7 @@ fn main() {
     };
     for seed in 1..=seeds {
         let mut packing = None;
-        timed(&mut total, 0, &mut || packing = Some(run(&spec, seed, &mut Silent).expect("a valid run")));
+        timed(&mut total, 0, &mut || packing = Some(run(spec, seed, &mut Silent).expect("a valid run")));
         let p = packing.expect("generated");
         timed(&mut total, 1, &mut || _ = black_box(Fractions::of(&p)));
         timed(&mut total, 2, &mut || _ = black_box(Rdf::of(&p, PAPER_SHELL_WIDTH)));

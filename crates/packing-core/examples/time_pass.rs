@@ -6,26 +6,18 @@
 //! (defaults: fine VI std 4 15).
 
 use packing_core::analysis::{PairFunctions, PAPER_LORENTZ_WIDTH, PAPER_SHELL_WIDTH};
-use packing_core::{run, Case, ModelParams, Powder, RunSpec, Silent};
+use packing_core::{run, Silent};
 use std::hint::black_box;
+
+mod common;
 use std::time::Instant;
 
 fn main() {
-    let args: Vec<String> = std::env::args().skip(1).collect();
-    let arg = |k: usize, default: &str| args.get(k).cloned().unwrap_or_else(|| default.to_string());
-    let (powder, case, mode) = (arg(0, "fine"), arg(1, "VI"), arg(2, "std"));
-    let seeds: u64 = arg(3, "4").parse().expect("S: a number of seeds");
-    let reps: usize = arg(4, "15").parse().expect("R: a number of repetitions");
-    let mut params = ModelParams::default();
-    if mode == "press" {
-        params.pressure = Some([1.0, 1.0, 1.0]);
-    }
-    let spec = RunSpec {
-        params,
-        powder: Powder::builtin(&powder).expect("a built-in powder"),
-        case: Case::builtin(&case).expect("a case I to VI"),
-    };
-    let packings: Vec<_> = (1..=seeds).map(|seed| run(&spec, seed, &mut Silent).expect("a valid run")).collect();
+    let preset = common::Preset::from_args("fine", "VI");
+    let (powder, case, mode, spec) = (&preset.powder, &preset.case, &preset.mode, &preset.spec);
+    let seeds: u64 = preset.arg(3, "4").parse().expect("S: a number of seeds");
+    let reps: usize = preset.arg(4, "15").parse().expect("R: a number of repetitions");
+    let packings: Vec<_> = (1..=seeds).map(|seed| run(spec, seed, &mut Silent).expect("a valid run")).collect();
     let mut times: Vec<f64> = (0..reps)
         .map(|_| {
             let t = Instant::now();

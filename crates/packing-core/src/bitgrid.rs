@@ -459,6 +459,17 @@ mod tests {
         assert_eq!(h.unflat(h.flat(3, 4, 5)), [3, 4, 5]);
     }
 
+    /// `set_union` of `boxes` on an `n³` grid sets what `set_box` of each sets.
+    fn assert_union_is_box_by_box(n: usize, boxes: &[([isize; 3], [isize; 3])], scratch: &mut UnionScratch, round: usize) {
+        let mut a = BitGrid::new(n);
+        let mut b = BitGrid::new(n);
+        for &(lo, hi) in boxes {
+            a.set_box(lo, hi);
+        }
+        b.set_union(boxes, scratch);
+        assert_eq!(a.bits, b.bits, "round {round}");
+    }
+
     #[test]
     fn union_of_columns_sharing_a_z_core_equals_box_by_box() {
         // Tall boxes whose z ranges all overlap (the columns of a rotated block): the local
@@ -484,13 +495,7 @@ mod tests {
             if round % 7 == 0 {
                 boxes.push(([5, 5, 5], [4, 9, 9]));
             }
-            let mut a = BitGrid::new(64);
-            let mut b = BitGrid::new(64);
-            for &(lo, hi) in &boxes {
-                a.set_box(lo, hi);
-            }
-            b.set_union(&boxes, &mut scratch);
-            assert_eq!(a.bits, b.bits, "round {round}");
+            assert_union_is_box_by_box(64, &boxes, &mut scratch, round);
         }
     }
 
@@ -513,13 +518,7 @@ mod tests {
                 ];
                 boxes.push((lo, hi));
             }
-            let mut a = BitGrid::new(64);
-            let mut b = BitGrid::new(64);
-            for &(lo, hi) in &boxes {
-                a.set_box(lo, hi);
-            }
-            b.set_union(&boxes, &mut scratch);
-            assert_eq!(a.bits, b.bits, "round {round}");
+            assert_union_is_box_by_box(64, &boxes, &mut scratch, round);
         }
     }
 

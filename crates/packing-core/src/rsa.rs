@@ -362,12 +362,7 @@ impl<'a> Simulation<'a> {
                 self.stats.sieve_rejections += 1;
                 return None;
             }
-            let h = sieve.cell_side();
-            let mut p = [0.0; 3];
-            for a in 0..3 {
-                p[a] = self.domain.wrap((cell[a] as f64 + random::unit(&mut self.rng)) * h);
-            }
-            return Some(p);
+            return Some(self.position_in(cell));
         }
         let origin = self.draw_position();
         self.window.0 += 1;
@@ -377,6 +372,16 @@ impl<'a> Simulation<'a> {
             return None;
         }
         Some(origin)
+    }
+
+    /// A first-sphere position uniform in sieve cell `cell` (the fast engine has a sieve).
+    fn position_in(&mut self, cell: [usize; 3]) -> [f64; 3] {
+        let h = self.sieve.as_ref().map_or(0.0, Sieve::cell_side);
+        let mut p = [0.0; 3];
+        for a in 0..3 {
+            p[a] = self.domain.wrap((cell[a] as f64 + random::unit(&mut self.rng)) * h);
+        }
+        p
     }
 
     /// The fast engine's trials in a row whose first sphere falls in a marked sieve cell,
@@ -415,14 +420,7 @@ impl<'a> Simulation<'a> {
         self.window.0 += rejected + u64::from(found.is_some());
         self.window.1 += rejected;
         self.stats.sieve_rejections += rejected;
-        let h = self.sieve.as_ref()?.cell_side();
-        let position = found.map(|cell| {
-            let mut p = [0.0; 3];
-            for a in 0..3 {
-                p[a] = self.domain.wrap((cell[a] as f64 + random::unit(&mut self.rng)) * h);
-            }
-            p
-        });
+        let position = found.map(|cell| self.position_in(cell));
         Some((rejected, position))
     }
 
@@ -599,13 +597,7 @@ impl<'a> Simulation<'a> {
             return None;
         }
         let cell = sieve.grid().unflat(f);
-        let h = sieve.cell_side();
-        let mut p = [0.0; 3];
-        for a in 0..3 {
-            let x = (cell[a] as f64 + random::unit(&mut self.rng)) * h;
-            p[a] = self.domain.wrap(x);
-        }
-        Some(p)
+        Some(self.position_in(cell))
     }
 
     fn shape_for(

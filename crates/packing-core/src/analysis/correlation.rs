@@ -106,26 +106,32 @@ pub(crate) fn shared_reciprocal_is_safe(h2: f64, angles: &[&[f64]]) -> bool {
     (1e-70..=1e20).contains(&h2) && angles.iter().all(|a| a.iter().all(|x| x.abs() <= 1e10))
 }
 
+/// The Cephes `atan` rational approximation's numerator coefficients, as published (beyond
+/// f64 precision), shared by [`u_weight_fraction`] and [`atan_nonneg`].
+#[allow(clippy::excessive_precision)]
+const P: [f64; 5] = [
+    -8.750608600031904122785e-1,
+    -1.615753718733365076637e1,
+    -7.500855792314704667340e1,
+    -1.228866684490136173410e2,
+    -6.485021904942025371773e1,
+];
+/// Its denominator coefficients (the leading one is 1).
+#[allow(clippy::excessive_precision)]
+const Q: [f64; 5] = [
+    2.485846490142306297962e1,
+    1.650270098316988542046e2,
+    4.328810604912902668951e2,
+    4.853903996359136964868e2,
+    1.945506571482613964425e2,
+];
+
 /// The numerator `h² q²` and denominator `(α q)² + h² q²` of the Lorentzian weight of the
 /// angle `α` between `u` and `v` (see [`u_weight`]; `q` is the Cephes denominator).
 #[allow(clippy::excessive_precision)]
 #[inline(always)]
 pub(crate) fn u_weight_fraction(u: [f64; 3], v: [f64; 3], h2: f64) -> (f64, f64) {
     use std::f64::consts::{FRAC_PI_2, FRAC_PI_4, PI};
-    const P: [f64; 5] = [
-        -8.750608600031904122785e-1,
-        -1.615753718733365076637e1,
-        -7.500855792314704667340e1,
-        -1.228866684490136173410e2,
-        -6.485021904942025371773e1,
-    ];
-    const Q: [f64; 5] = [
-        2.485846490142306297962e1,
-        1.650270098316988542046e2,
-        4.328810604912902668951e2,
-        4.853903996359136964868e2,
-        1.945506571482613964425e2,
-    ];
     let c = [u[1] * v[2] - u[2] * v[1], u[2] * v[0] - u[0] * v[2], u[0] * v[1] - u[1] * v[0]];
     let cross = (c[0] * c[0] + c[1] * c[1] + c[2] * c[2]).sqrt();
     let dot = u[0] * v[0] + u[1] * v[1] + u[2] * v[2];
@@ -180,20 +186,6 @@ fn select(c: bool, a: f64, b: f64) -> f64 {
 fn atan_nonneg(x: f64) -> f64 {
     use std::f64::consts::{FRAC_PI_2, FRAC_PI_4};
     const MOREBITS: f64 = 6.123233995736765886130e-17;
-    const P: [f64; 5] = [
-        -8.750608600031904122785e-1,
-        -1.615753718733365076637e1,
-        -7.500855792314704667340e1,
-        -1.228866684490136173410e2,
-        -6.485021904942025371773e1,
-    ];
-    const Q: [f64; 5] = [
-        2.485846490142306297962e1,
-        1.650270098316988542046e2,
-        4.328810604912902668951e2,
-        4.853903996359136964868e2,
-        1.945506571482613964425e2,
-    ];
     let big = x > 2.414_213_562_373_095_048_80; // tan(3π/8)
     let mid = x > 0.66;
     let (num, den) = if big {

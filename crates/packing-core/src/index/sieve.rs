@@ -78,19 +78,26 @@ impl Sieve {
     /// proves nothing.)
     #[inline]
     pub fn contains_scaled_surely(&self, u: [f64; 3], margin: f64) -> bool {
-        let m = self.grid.side() as u64;
-        let shift = (SHIFT_PERIODS * m) as f64;
         let mut cell = [0usize; 3];
         for a in 0..3 {
-            let x = u[a] + shift;
-            let f = x as u64;
-            let frac = x - f as f64;
+            let (c, frac) = self.scaled_cell(u[a]);
             if !(frac >= margin && frac <= 1.0 - margin) {
                 return false;
             }
-            cell[a] = (if m & (m - 1) == 0 { f & (m - 1) } else { f % m }) as usize;
+            cell[a] = c;
         }
         self.grid.get(cell[0], cell[1], cell[2])
+    }
+
+    /// The cell index (modulo `M`) of an unwrapped coordinate in cell units, and its
+    /// position within the cell, in `[0, 1)`, for [`Sieve::contains_scaled`] and
+    /// [`Sieve::contains_scaled_surely`].
+    #[inline(always)]
+    fn scaled_cell(&self, x: f64) -> (usize, f64) {
+        let m = self.grid.side() as u64;
+        let x = x + (SHIFT_PERIODS * m) as f64;
+        let f = x as u64;
+        ((if m & (m - 1) == 0 { f & (m - 1) } else { f % m }) as usize, x - f as f64)
     }
 
     /// `1 / h`: coordinates times this are in cell units, as [`Sieve::contains_scaled`] takes them.
@@ -110,13 +117,7 @@ impl Sieve {
     /// sphere.
     #[inline]
     pub fn contains_scaled(&self, u: [f64; 3]) -> bool {
-        let m = self.grid.side() as u64;
-        let shift = (SHIFT_PERIODS * m) as f64;
-        let cell = |x: f64| {
-            let f = (x + shift) as u64;
-            (if m & (m - 1) == 0 { f & (m - 1) } else { f % m }) as usize
-        };
-        self.grid.get(cell(u[0]), cell(u[1]), cell(u[2]))
+        self.grid.get(self.scaled_cell(u[0]).0, self.scaled_cell(u[1]).0, self.scaled_cell(u[2]).0)
     }
 
     /// Marks the cells surely within reach of a sphere centre at `c`.

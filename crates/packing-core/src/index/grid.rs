@@ -270,13 +270,19 @@ impl SphereIndex for CellGrid {
         self.len += centres.len();
     }
 
+    /// The block's entries go cell by cell: each cell its centres fall in is swept once per
+    /// run of consecutive centres in it (a block's spheres come in lattice order, a few to a
+    /// cell along each row), instead of a search for every centre.
     fn remove(&mut self, block: u32, centres: &[[f64; 3]]) {
+        let mut last = usize::MAX;
         for &p in centres {
             let i = self.flat([self.cell_of(p[0]), self.cell_of(p[1]), self.cell_of(p[2])]);
-            let cell = &mut self.cells[i];
-            if let Some(k) = cell.iter().position(|e| e.block == block && e.p == p) {
-                cell.swap_remove(k);
-                self.len -= 1;
+            if i != last {
+                let cell = &mut self.cells[i];
+                let before = cell.len();
+                cell.retain(|e| e.block != block);
+                self.len -= before - cell.len();
+                last = i;
             }
         }
     }

@@ -50,6 +50,8 @@ fn cell_grid_matches_brute_force() {
                 grid.remove(*b, s);
                 brute.remove(*b, s);
             }
+            let kept: usize = config.iter().filter(|(b, _)| b % 5 != 1).map(|(_, s)| s.len()).sum();
+            assert_eq!(grid.len(), kept, "side {side} seed {seed}: spheres left after removal");
             let mut rng = random::stream(1000 + seed);
             let (mut hits, mut n) = (0, 0);
             let mut scratch = BatchScratch::default();

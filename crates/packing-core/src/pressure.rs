@@ -50,12 +50,10 @@ impl Simulation<'_> {
                 // one by one (a refused move is mostly refused there), then every sphere:
                 // against the sieve, then exactly, with the mover out of the grid so its own
                 // spheres are not scanned.
-                let (corners, len) = corners(block.shape.n);
-                let corners = &corners[..len];
                 let sieve = self.sieve.as_ref();
                 let few = block.shape.sphere_count() <= 8;
-                corners.iter().any(|&(i, j, k)| sieve.is_some_and(|s| s.contains(at(i, j, k))))
-                    || (!few && corners.iter().any(|&(i, j, k)| self.grid.conflicts_shifted(at(i, j, k), id)))
+                corners(block.shape.n).any(|(i, j, k)| sieve.is_some_and(|s| s.contains(at(i, j, k))))
+                    || (!few && corners(block.shape.n).any(|(i, j, k)| self.grid.conflicts_shifted(at(i, j, k), id)))
                     || {
                         fill_lattice(&mut moved, block.shape.n, at);
                         if few {
@@ -109,23 +107,27 @@ impl Simulation<'_> {
 }
 
 /// The distinct corner spheres `(i, j, k)` of a lattice of `n` spheres per axis, the first
-/// sphere and the far corner first, as an array and its length.
+/// sphere and the far corner first, one by one (a check mostly ends at the first or second).
+///
+/// The corners are the 8 patterns of `0` or `n - 1` per axis, in a fixed order; on an axis
+/// with one sphere both are 0, and a pattern equal to an earlier one is left out.
 #[inline]
-pub(crate) fn corners(n: [u32; 3]) -> ([(u32, u32, u32); 8], usize) {
+pub(crate) fn corners(n: [u32; 3]) -> impl Iterator<Item = (u32, u32, u32)> {
+    // Bit 0 picks n_x - 1 (else 0), bit 1 n_y - 1, bit 2 n_z - 1.
+    const ORDER: [u8; 8] = [0b000, 0b111, 0b001, 0b010, 0b100, 0b011, 0b101, 0b110];
     let (a, b, c) = (n[0] - 1, n[1] - 1, n[2] - 1);
-    let all = [(0, 0, 0), (a, b, c), (a, 0, 0), (0, b, 0), (0, 0, c), (a, b, 0), (a, 0, c), (0, b, c)];
-    if a > 0 && b > 0 && c > 0 {
-        return (all, 8); // all distinct: the common case, without the search
-    }
-    let mut out = [(0, 0, 0); 8];
-    let mut len = 0;
-    for x in all {
-        if !out[..len].contains(&x) {
-            out[len] = x;
-            len += 1;
-        }
-    }
-    (out, len)
+    let live = u8::from(a > 0) | u8::from(b > 0) << 1 | u8::from(c > 0) << 2;
+    let mut seen = 0u8;
+    ORDER
+        .into_iter()
+        .filter(move |&p| {
+            // The pattern's value is that of its bits on the live axes.
+            let bit = 1u8 << (p & live);
+            let new = seen & bit == 0;
+            seen |= bit;
+            new
+        })
+        .map(move |p| (if p & 1 != 0 { a } else { 0 }, if p & 2 != 0 { b } else { 0 }, if p & 4 != 0 { c } else { 0 }))
 }
 
 /// The sphere centres of a lattice in block order (`i` fastest, then `j`, then `k`).
@@ -142,6 +144,7 @@ fn fill_lattice(out: &mut Vec<[f64; 3]>, n: [u32; 3], at: impl Fn(u32, u32, u32)
 
 #[cfg(test)]
 mod tests {
+    use super::corners;
     use crate::rsa::{RunSpec, Simulation};
     use crate::{Block, BlockShape, Case, ModelParams, Orientation, Powder};
 
@@ -160,6 +163,26 @@ mod tests {
     /// Sum over axes of the distance of the first sphere from the centre plane.
     fn off_centre(b: &Block) -> f64 {
         b.origin.iter().map(|x| (x - 0.5).abs()).sum()
+    }
+
+    /// Every corner once, the first sphere first and then the far corner, for every shape
+    /// with one to three spheres per axis.
+    #[test]
+    fn corners_are_distinct_and_complete() {
+        for n in (0..27).map(|t| [1 + t % 3, 1 + t / 3 % 3, 1 + t / 9]) {
+            let got: Vec<_> = corners(n).collect();
+            let mut want: Vec<(u32, u32, u32)> =
+                (0..8).map(|p| [0, 1, 2].map(|a| if p >> a & 1 == 1 { n[a] - 1 } else { 0 })).map(|[i, j, k]| (i, j, k)).collect();
+            want.sort_unstable();
+            want.dedup();
+            let mut sorted = got.clone();
+            sorted.sort_unstable();
+            assert_eq!(sorted, want, "n {n:?}: {got:?}");
+            assert_eq!(got[0], (0, 0, 0), "n {n:?}");
+            if want.len() > 1 {
+                assert_eq!(got[1], (n[0] - 1, n[1] - 1, n[2] - 1), "n {n:?}: the far corner second");
+            }
+        }
     }
 
     #[test]

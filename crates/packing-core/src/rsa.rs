@@ -454,8 +454,7 @@ impl<'a> Simulation<'a> {
                 let o = axes.offset(i, j, k);
                 [u0[0] + o[0] * inv, u0[1] + o[1] * inv, u0[2] + o[2] * inv]
             };
-            let (corners, len) = crate::pressure::corners(shape.n);
-            let mut doomed = corners[1..len].iter().any(|&(i, j, k)| s.contains_scaled(cell_at(i, j, k)));
+            let mut doomed = crate::pressure::corners(shape.n).skip(1).any(|(i, j, k)| s.contains_scaled(cell_at(i, j, k)));
             if !doomed && shape.sphere_count() >= 27 {
                 doomed = (0..nz)
                     .step_by(2)
@@ -511,8 +510,7 @@ impl<'a> Simulation<'a> {
         let (Some(s), Some(axes)) = (&self.sieve, LatticeAxes::approximate(orientation, r)) else { return false };
         let inv = s.inv_cell_side();
         let u0 = origin.map(|x| x * inv);
-        let (corners, len) = crate::pressure::corners(shape.n);
-        corners[1..len].iter().any(|&(i, j, k)| {
+        crate::pressure::corners(shape.n).skip(1).any(|(i, j, k)| {
             let o = axes.offset(i, j, k);
             let margin = f64::from(i + j + k) * r * APPROX_AXES_ERROR * inv + 1e-9;
             s.contains_scaled_surely([u0[0] + o[0] * inv, u0[1] + o[1] * inv, u0[2] + o[2] * inv], margin)

@@ -45,6 +45,8 @@ pub enum Convention {
 #[derive(Debug, Clone)]
 pub struct VoxelGrid {
     grid: BitGrid,
+    /// Whether no voxel has been set since the grid was made or cleared.
+    clean: bool,
     inv_h: f64,
     scratch: UnionScratch,
 }
@@ -52,7 +54,7 @@ pub struct VoxelGrid {
 impl VoxelGrid {
     /// An empty grid of `n³` voxels over a domain of side `side`.
     pub fn new(n: usize, side: f64) -> Self {
-        Self { grid: BitGrid::new(n), inv_h: n as f64 / side, scratch: UnionScratch::default() }
+        Self { grid: BitGrid::new(n), clean: true, inv_h: n as f64 / side, scratch: UnionScratch::default() }
     }
 
     /// Voxels set so far (counted over the whole grid).
@@ -96,6 +98,7 @@ impl VoxelGrid {
         for k in 0..3 {
             (a[k], b[k]) = self.claimed(lo[k] - r, hi[k] + r, conv);
         }
+        self.clean = false;
         self.grid.set_box(a, b);
     }
 
@@ -151,6 +154,7 @@ impl VoxelGrid {
                 }
             }
         }
+        self.clean = false;
         self.grid.set_union(&boxes, &mut self.scratch);
     }
 
@@ -162,12 +166,15 @@ impl VoxelGrid {
         (grid, per_class)
     }
 
-    /// Clears the grid, then marks a packing's blocks class by class under one convention;
-    /// returns the voxels each class added. (One grid serves both conventions, so that its
-    /// memory is mapped once.)
+    /// Clears the grid (unless nothing was set yet), then marks a packing's blocks class by
+    /// class under one convention; returns the voxels each class added. (One grid serves
+    /// both conventions, so that its memory is mapped once.)
     pub fn fill(&mut self, packing: &Packing, conv: Convention) -> Vec<u64> {
         let p = &packing.spec.params;
-        self.grid.clear();
+        if !self.clean {
+            self.grid.clear();
+            self.clean = true;
+        }
         let grid = self;
         let classes = packing.spec.powder.classes.len();
         let mut per_class = vec![0u64; classes];

@@ -12,6 +12,8 @@ import json, os, re, statistics as st, subprocess, sys, tempfile, time
 BIN = os.environ.get("BIN", "target/release/sweep")
 RUNS = int(os.environ.get("RUNS", "5"))
 PRESETS = [("fine", "I", False), ("bimodal1", "I", False), ("bimodal1", "II", True), ("bimodal3", "VI", True)]
+# ONLY="bimodal3 VI press" (or a comma-separated list of such names) times those presets alone.
+ONLY = [o.strip() for o in os.environ.get("ONLY", "").split(",") if o.strip()]
 
 
 def run(powder, case, press, seed, engine, out):
@@ -40,7 +42,13 @@ def main():
     print(f"{'preset':<20} {'fast_cpu_s':>10} {'ref_cpu_s':>10} {'speedup':>8} {'min':>6} {'max':>6} "
           f"{'gen_speedup':>11} {'fast_MiB':>9} {'ref_MiB':>8}")
     with tempfile.TemporaryDirectory() as tmp:
+        names = {f"{p} {c} {'press' if x else 'std'}" for p, c, x in PRESETS}
+        unknown = [o for o in ONLY if o not in names]
+        if unknown:
+            sys.exit(f"ONLY: unknown preset {unknown[0]!r}; the presets are {', '.join(sorted(names))}")
         for powder, case, press in PRESETS:
+            if ONLY and f"{powder} {case} {'press' if press else 'std'}" not in ONLY:
+                continue
             fast, ref = [], []
             for seed in range(1, RUNS + 1):
                 fast.append(run(powder, case, press, seed, "fast", f"{tmp}/f"))

@@ -6,6 +6,7 @@
 #   scripts/bench.sh               # 5 seeds per preset and engine
 #   RUNS=9 scripts/bench.sh        # more seeds
 #   BIN=path/to/sweep scripts/bench.sh
+#   ONLY="bimodal3 VI press" scripts/bench.sh   # one preset (or a comma-separated list)
 set -euo pipefail
 cd "$(dirname "$0")/.."
 if [[ -z ${BIN:-} ]]; then

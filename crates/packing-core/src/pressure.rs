@@ -11,7 +11,7 @@
 //! are dropped from the active list, and in the fast engine they join the sieve, which
 //! prefilters the moves of the others too.
 
-use crate::block::LatticeAxes;
+use crate::block::{lattice_offsets, LatticeAxes};
 use crate::index::SphereIndex;
 use crate::random;
 use crate::rsa::Simulation;
@@ -39,23 +39,29 @@ impl Simulation<'_> {
             let mut origin = self.blocks[b].origin;
             origin[axis] = self.domain.wrap(origin[axis] + delta);
             let block = &self.blocks[b];
-            let axes = LatticeAxes::new(&block.orientation, r);
             let domain = self.domain;
-            let at = |i, j, k| {
-                let o = axes.offset(i, j, k);
-                domain.wrap3([origin[0] + o[0], origin[1] + o[1], origin[2] + o[2]])
-            };
             let blocked = if self.fast {
                 // Corners first against the sieve of frozen blocks, then (a large block) exactly
                 // one by one (a refused move is mostly refused there), then every sphere:
                 // against the sieve, then exactly, with the mover out of the grid so its own
-                // spheres are not scanned.
+                // spheres are not scanned. The spheres come from the block's lattice offsets,
+                // made once: the same values as `wrap(p0 + R · offset)` computed afresh.
+                if self.offsets[b].is_empty() {
+                    lattice_offsets(&block.shape, &block.orientation, r, &mut self.offsets[b]);
+                }
+                let offsets = &self.offsets[b];
+                let [nx, ny, _] = block.shape.n;
+                let at = |i: u32, j: u32, k: u32| {
+                    let o = offsets[((k * ny + j) * nx + i) as usize];
+                    domain.wrap3([origin[0] + o[0], origin[1] + o[1], origin[2] + o[2]])
+                };
                 let sieve = self.sieve.as_ref();
                 let few = block.shape.sphere_count() <= 8;
                 corners(block.shape.n).any(|(i, j, k)| sieve.is_some_and(|s| s.contains(at(i, j, k))))
                     || (!few && corners(block.shape.n).any(|(i, j, k)| self.grid.conflicts_shifted(at(i, j, k), id)))
                     || {
-                        fill_lattice(&mut moved, block.shape.n, at);
+                        moved.clear();
+                        moved.extend(offsets.iter().map(|o| domain.wrap3([origin[0] + o[0], origin[1] + o[1], origin[2] + o[2]])));
                         if few {
                             moved.iter().any(|&c| self.grid.conflicts_shifted(c, id))
                         } else {
@@ -70,6 +76,11 @@ impl Simulation<'_> {
             } else {
                 // The reference: every moved sphere checked in lattice order, the mover
                 // staying in the grid (its own spheres are skipped by their id).
+                let axes = LatticeAxes::new(&block.orientation, r);
+                let at = |i, j, k| {
+                    let o = axes.offset(i, j, k);
+                    domain.wrap3([origin[0] + o[0], origin[1] + o[1], origin[2] + o[2]])
+                };
                 fill_lattice(&mut moved, block.shape.n, at);
                 self.grid.any_conflict(&moved, id)
             };

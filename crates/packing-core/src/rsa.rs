@@ -149,6 +149,9 @@ pub(crate) struct Simulation<'a> {
     /// Active (still diffusing) blocks in placement order, with their steps (R9).
     pub(crate) active: Vec<u32>,
     pub(crate) steps: Vec<[f64; 3]>,
+    /// The lattice offsets of each active block, made at its first move (fast engine; empty
+    /// otherwise): a move only shifts the origin.
+    pub(crate) offsets: Vec<Vec<[f64; 3]>>,
     pub(crate) stats: RsaStats,
     /// Buffers of the fast engine's batched exact check.
     pub(crate) batch: BatchScratch,
@@ -281,6 +284,7 @@ impl<'a> Simulation<'a> {
             sieve: fast.then(|| Sieve::new(domain, reach, p.voxels as usize)),
             active: Vec::new(),
             steps: Vec::new(),
+            offsets: Vec::new(),
             stats: RsaStats::default(),
             batch: BatchScratch::default(),
             sizes: spec.powder.classes.iter().map(|c| SizeTable::new(c, p.radius, p.sigma2, p.small_draw)).collect(),
@@ -628,6 +632,7 @@ impl<'a> Simulation<'a> {
         let centres = std::mem::take(&mut self.trial_centres);
         self.grid.insert(id, &centres);
         self.volume += block.shape.aligned_volume(self.spec.params.radius);
+        self.offsets.push(Vec::new());
         if self.spec.params.pressure.is_some() {
             let s = self.spec.params.initial_step * self.domain.side();
             self.active.push(id);
@@ -645,6 +650,7 @@ impl<'a> Simulation<'a> {
     /// Records that block `b` will never move again: its spheres join the sieve
     /// ([`Sieve::mark_block`]).
     pub(crate) fn freeze(&mut self, b: usize) {
+        self.offsets[b] = Vec::new();
         if let Some(s) = &mut self.sieve {
             s.mark_block(&self.blocks[b], self.spec.params.radius);
         }

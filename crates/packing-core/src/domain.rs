@@ -131,6 +131,15 @@ pub fn floor_to_isize(x: f64) -> isize {
     }
 }
 
+/// `x` truncated to an index, for a non-negative `x` below `2^62` (a cell from a wrapped
+/// coordinate): the same value as `x as usize`, with the signed conversion (one instruction
+/// on x86-64) where the unsigned one takes a few more for its upper half-range. Negative
+/// inputs give 0, as `as usize` does.
+#[inline(always)]
+pub fn trunc_to_index(x: f64) -> usize {
+    (x as isize).max(0) as usize
+}
+
 /// `ceil(x)` as an integer, exactly (for `|x| < 2^62`), as [`floor_to_isize`].
 #[inline(always)]
 pub fn ceil_to_isize(x: f64) -> isize {
@@ -145,6 +154,13 @@ pub fn ceil_to_isize(x: f64) -> isize {
 #[cfg(test)]
 mod rounding_tests {
     use super::*;
+
+    #[test]
+    fn index_truncation_matches_the_unsigned_cast() {
+        for x in [0.0, -0.0, 0.3, 0.999_999_999_999, 1.0, 255.999_999_999_99, 256.0, 1e6 + 0.5, -0.5, -3.0, f64::NAN] {
+            assert_eq!(trunc_to_index(x), x as usize, "{x}");
+        }
+    }
 
     #[test]
     fn floor_and_ceil_match_the_library_ones() {

@@ -2,7 +2,7 @@
 //! come from the cells that the cube `[p - D, p + D]` overlaps: two or three per axis.
 
 use super::SphereIndex;
-use crate::domain::{floor_to_isize, PeriodicBox};
+use crate::domain::{floor_to_isize, trunc_to_index, PeriodicBox};
 
 #[derive(Debug, Clone, Copy)]
 struct Entry {
@@ -40,7 +40,7 @@ impl CellGrid {
 
     #[inline]
     fn cell_of(&self, x: f64) -> usize {
-        ((x * self.inv_width) as usize).min(self.cells_per_side - 1)
+        trunc_to_index(x * self.inv_width).min(self.cells_per_side - 1)
     }
 
     #[inline]

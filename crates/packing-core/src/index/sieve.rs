@@ -12,7 +12,7 @@
 
 use crate::bitgrid::{BitGrid, UnionScratch};
 use crate::block::{Block, LatticeAxes};
-use crate::domain::{ceil_to_isize, floor_to_isize, PeriodicBox};
+use crate::domain::{ceil_to_isize, floor_to_isize, trunc_to_index, PeriodicBox};
 use crate::voxel::aligned_span;
 
 const SAFETY: f64 = 1e-9;
@@ -63,7 +63,7 @@ impl Sieve {
 
     #[inline]
     fn cell(&self, x: f64) -> usize {
-        ((x * self.inv_h) as usize).min(self.grid.side() - 1)
+        trunc_to_index(x * self.inv_h).min(self.grid.side() - 1)
     }
 
     /// Whether a sphere centre at `p` (wrapped) surely conflicts.
@@ -96,8 +96,11 @@ impl Sieve {
     fn scaled_cell(&self, x: f64) -> (usize, f64) {
         let m = self.grid.side() as u64;
         let x = x + (SHIFT_PERIODS * m) as f64;
-        let f = x as u64;
-        ((if m & (m - 1) == 0 { f & (m - 1) } else { f % m }) as usize, x - f as f64)
+        // Positive and below 2^62: the signed conversions are the truncation and its value
+        // (one instruction each, where the unsigned ones take several on x86-64).
+        let t = x as i64;
+        let f = t as u64;
+        ((if m & (m - 1) == 0 { f & (m - 1) } else { f % m }) as usize, x - t as f64)
     }
 
     /// `1 / h`: coordinates times this are in cell units, as [`Sieve::contains_scaled`] takes them.

@@ -427,6 +427,17 @@ impl BitGrid {
         self.bits[row * self.words_per_row + i / 64] >> (i % 64) & 1 == 1
     }
 
+    /// [`BitGrid::get_flat`] for a side that is a multiple of 64 (rows of whole words, so
+    /// that bit `f` of the storage is cell `f`): one load and a bit test.
+    ///
+    /// # Panics
+    /// (In debug builds) if the side is not a multiple of 64.
+    #[inline(always)]
+    pub fn get_flat_in_words(&self, f: usize) -> bool {
+        debug_assert!(self.n % 64 == 0, "rows must be whole words");
+        self.bits[f / 64] >> (f % 64) & 1 == 1
+    }
+
     /// The cell `(i, j, k)` of a flat index.
     #[inline]
     pub fn unflat(&self, f: u64) -> [usize; 3] {
@@ -457,6 +468,18 @@ impl BitGrid {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn flat_lookups_match_cell_lookups() {
+        let mut g = BitGrid::new(64);
+        g.set_box([-3, 5, 60], [9, 7, 66]);
+        g.set_box([30, -2, 0], [33, 1, 2]);
+        for f in 0..64usize.pow(3) {
+            let [i, j, k] = g.unflat(f as u64);
+            assert_eq!(g.get_flat_in_words(f), g.get(i, j, k), "cell {f}");
+            assert_eq!(g.get_flat(f as u64), g.get(i, j, k), "cell {f}");
+        }
+    }
 
     #[test]
     fn boxes_wrap_and_count() {

@@ -407,13 +407,21 @@ impl<'a> Simulation<'a> {
         let bits = m.trailing_zeros();
         let mask = (m - 1) as u64;
         let mut rejected = 0u64;
+        // The cell `(x, y, z)` from bits `x | y << b | z << 2b` of a word is the flat index
+        // `(z M + y) M + x` itself; with rows of whole words it is the bit's storage index.
+        let whole_words = m % 64 == 0;
+        let flat_mask = (1u64 << (3 * bits)) - 1;
         let found = 'draw: loop {
             let word = self.rng.next_u64();
             for half in 0..2 {
                 let w = word >> (half * 3 * bits);
-                let cell = [w & mask, (w >> bits) & mask, (w >> (2 * bits)) & mask].map(|c| c as usize);
-                if !grid.get(cell[0], cell[1], cell[2]) {
-                    break 'draw Some(cell);
+                let marked = if whole_words {
+                    grid.get_flat_in_words((w & flat_mask) as usize)
+                } else {
+                    grid.get((w & mask) as usize, ((w >> bits) & mask) as usize, ((w >> (2 * bits)) & mask) as usize)
+                };
+                if !marked {
+                    break 'draw Some([w & mask, (w >> bits) & mask, (w >> (2 * bits)) & mask].map(|c| c as usize));
                 }
                 rejected += 1;
                 if rejected >= cap {

@@ -4,6 +4,8 @@
 /// Reusable buffers for [`BitGrid::set_union`].
 #[derive(Debug, Clone, Default)]
 pub struct UnionScratch {
+    /// The local bitmap, all zero between calls (its words are taken as they are written
+    /// out, so that it never needs clearing).
     local: Vec<u64>,
     /// One `z` layer of `local`: the union of some boxes' `x, y` footprints.
     plane: Vec<u64>,
@@ -211,9 +213,12 @@ impl BitGrid {
         if wl * ly * lz > 1 << 22 {
             return false;
         }
-        let local = &mut scratch.local;
-        local.clear();
-        local.resize(wl * ly * lz, 0);
+        let len = wl * ly * lz;
+        if scratch.local.len() < len {
+            scratch.local.resize(len, 0);
+        }
+        let local = &mut scratch.local[..len];
+        debug_assert!(local.iter().all(|&w| w == 0), "the local bitmap is left clear");
         // Each box's footprint: its rows and the words and masks of each row.
         let footprints = &mut scratch.footprints;
         footprints.clear();
@@ -303,14 +308,16 @@ impl BitGrid {
         let w0 = (xbase / 64).rem_euclid(wpr as isize) as usize;
         let y_first = lo[1].rem_euclid(n as isize) as usize;
         let mut gz = lo[2].rem_euclid(n as isize) as usize;
-        let mut rows = scratch.local.chunks_exact(wl);
+        let mut rows = scratch.local[..len].chunks_exact_mut(wl);
         for _ in 0..lz {
             let mut gy = y_first;
             for _ in 0..ly {
                 let base = (gz * n + gy) * wpr;
-                let row = rows.next().unwrap_or(&[]);
+                let row = rows.next().unwrap_or(&mut []);
                 let mut w = w0;
-                for &m in row {
+                for m in row {
+                    // Taken: the local bitmap is left clear for the next call.
+                    let m = std::mem::take(m);
                     if m != 0 {
                         self.or_word(base + w, m);
                     }

@@ -168,10 +168,19 @@ impl LatticeAxes {
         // Taylor coefficients ±1/k! (rounded: 1e-16 relative, far inside the bound), by Horner.
         const S: [f64; 6] = [-1.0 / 6.0, 1.0 / 120.0, -1.0 / 5040.0, 1.0 / 362_880.0, -1.0 / 39_916_800.0, 1.0 / 6_227_020_800.0];
         const C: [f64; 6] = [-0.5, 1.0 / 24.0, -1.0 / 720.0, 1.0 / 40_320.0, -1.0 / 3_628_800.0, 1.0 / 479_001_600.0];
+        // Up to |θ| = 1/8 (the small tilts of cases II to VI) the polynomials stop at θ^7 and
+        // θ^8: the truncation errors are then below |θ|^9 / 9! < 2.1e-14 and
+        // |θ|^10 / 10! < 2.6e-16, inside the same bounds.
         let sc = |t: f64| {
             let z = t * t;
-            let ps = S[0] + z * (S[1] + z * (S[2] + z * (S[3] + z * (S[4] + z * S[5]))));
-            let pc = C[0] + z * (C[1] + z * (C[2] + z * (C[3] + z * (C[4] + z * C[5]))));
+            let (ps, pc) = if t.abs() <= 0.125 {
+                (S[0] + z * (S[1] + z * S[2]), C[0] + z * (C[1] + z * (C[2] + z * C[3])))
+            } else {
+                (
+                    S[0] + z * (S[1] + z * (S[2] + z * (S[3] + z * (S[4] + z * S[5])))),
+                    C[0] + z * (C[1] + z * (C[2] + z * (C[3] + z * (C[4] + z * C[5])))),
+                )
+            };
             (t + t * z * ps, 1.0 + z * pc)
         };
         let (sx, cx) = sc(angles[0]);
@@ -230,9 +239,10 @@ mod tests {
     #[test]
     fn approximate_axes_stay_within_their_bound() {
         let mut rng = random::stream(17);
-        let q = std::f64::consts::FRAC_PI_4;
         let mut worst = 0.0f64;
-        for t in 0..200_000 {
+        // All angles up to π/4, then within the small tilts' branch (up to 1/8), each with
+        // a share at the edge.
+        for (q, t) in (0..400_000).map(|t| (if t < 200_000 { std::f64::consts::FRAC_PI_4 } else { 0.125 }, t)) {
             let edge = |a: f64| if t % 7 == 0 { a.signum() * q } else { a };
             let o = Orientation {
                 theta_x: edge(random::symmetric(&mut rng, q)),

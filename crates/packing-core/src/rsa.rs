@@ -383,7 +383,8 @@ impl<'a> Simulation<'a> {
         let h = self.sieve.as_ref().map_or(0.0, Sieve::cell_side);
         let mut p = [0.0; 3];
         for a in 0..3 {
-            p[a] = self.domain.wrap((cell[a] as f64 + random::unit(&mut self.rng)) * h);
+            // (A cell index is below 2^21: through u32 the conversion is one instruction.)
+            p[a] = self.domain.wrap((f64::from(cell[a] as u32) + random::unit(&mut self.rng)) * h);
         }
         p
     }

@@ -37,7 +37,12 @@ impl PeriodicBox {
         if (0.0..l).contains(&x) {
             return x;
         }
-        let y = x - l * (x / l).floor();
+        // The periods to take off: `floor(x / L)`, exactly, without a library call where the
+        // quotient is small enough for `floor_to_isize` (always, for coordinates of a block
+        // near the domain).
+        let q = x / l;
+        let k = if q.abs() < 1e15 { floor_to_isize(q) as f64 } else { q.floor() };
+        let y = x - l * k;
         // `x` slightly below a multiple of `L` can round up to exactly `L`.
         if y >= l || y < 0.0 {
             0.0
@@ -154,6 +159,38 @@ pub fn ceil_to_isize(x: f64) -> isize {
 #[cfg(test)]
 mod rounding_tests {
     use super::*;
+
+    /// The wrap with the exact floor gives what the library floor gives, at and around
+    /// multiples of the period too.
+    #[test]
+    fn wrap_matches_the_library_floor() {
+        let library = |l: f64, x: f64| {
+            if (0.0..l).contains(&x) {
+                return x;
+            }
+            let y = x - l * (x / l).floor();
+            if y >= l || y < 0.0 {
+                0.0
+            } else {
+                y
+            }
+        };
+        let mut rng = crate::random::stream(5);
+        for l in [1.0, 0.7, 2.5, 1.0 / 3.0] {
+            let b = PeriodicBox::new(l);
+            let mut xs: Vec<f64> = (0..20_000).map(|_| (crate::random::unit(&mut rng) - 0.5) * 6.0 * l).collect();
+            for k in -3..=3 {
+                let m = f64::from(k) * l;
+                // The multiple and its neighbours an ulp or so away.
+                let e = m.abs() * f64::EPSILON;
+                xs.extend([m, m + e, m - e, m + 0.5 * e, m - 0.5 * e, m + 1e-17, m - 1e-17]);
+            }
+            xs.extend([1e16, -1e16, 1e300, -1e300]);
+            for x in xs {
+                assert_eq!(b.wrap(x).to_bits(), library(l, x).to_bits(), "L {l}, x {x:e}");
+            }
+        }
+    }
 
     #[test]
     fn index_truncation_matches_the_unsigned_cast() {

@@ -12,6 +12,9 @@ pub struct UnionScratch {
     footprints: Vec<Footprint>,
     /// `(z0, z1, box)`: parts of boxes by their `z` range, for grouping.
     parts: Vec<(u32, u32, u32)>,
+    /// The parts in another order, and counts per layer, for sorting them.
+    parts_tmp: Vec<(u32, u32, u32)>,
+    layer_counts: Vec<u32>,
     sorted: Vec<[isize; 6]>,
     start: Vec<usize>,
     fill: Vec<usize>,
@@ -59,6 +62,32 @@ impl Footprint {
             column(self.wb, self.lm);
         }
     }
+}
+
+/// Moves `from` into `to` in order of `key` (each below `layers`), stably: a counting sort.
+fn sort_by_layer(
+    from: &mut Vec<(u32, u32, u32)>,
+    to: &mut Vec<(u32, u32, u32)>,
+    counts: &mut Vec<u32>,
+    layers: usize,
+    key: impl Fn(&(u32, u32, u32)) -> u32,
+) {
+    counts.clear();
+    counts.resize(layers + 1, 0);
+    for p in from.iter() {
+        counts[key(p) as usize + 1] += 1;
+    }
+    for k in 0..layers {
+        counts[k + 1] += counts[k];
+    }
+    to.clear();
+    to.resize(from.len(), (0, 0, 0));
+    for p in from.iter() {
+        let slot = &mut counts[key(p) as usize];
+        to[*slot as usize] = *p;
+        *slot += 1;
+    }
+    from.clear();
 }
 
 /// A periodic `n³` bitmap.
@@ -271,8 +300,10 @@ impl BitGrid {
                 }
             }
         }
-        // By z range only (the order within a group does not change the union).
-        parts.sort_unstable_by_key(|p| (u64::from(p.0) << 32) | u64::from(p.1));
+        // By z range only (the order within a group does not change the union): a counting
+        // sort by the last layer, then a stable one by the first (layers are local, < lz).
+        sort_by_layer(parts, &mut scratch.parts_tmp, &mut scratch.layer_counts, lz, |p| p.1);
+        sort_by_layer(&mut scratch.parts_tmp, parts, &mut scratch.layer_counts, lz, |p| p.0);
         let mut g = 0;
         while g < parts.len() {
             let (z0, z1) = (parts[g].0 as usize, parts[g].1 as usize);

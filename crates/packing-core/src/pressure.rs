@@ -12,7 +12,7 @@
 //! prefilters the moves of the others too.
 
 use crate::block::{lattice_offsets, LatticeAxes};
-use crate::index::SphereIndex;
+use crate::index::{SphereIndex, NO_BLOCK};
 use crate::random;
 use crate::rsa::Simulation;
 
@@ -66,8 +66,9 @@ impl Simulation<'_> {
                             moved.iter().any(|&c| self.grid.conflicts_shifted(c, id))
                         } else {
                             sieve.is_some_and(|s| moved.iter().any(|&c| s.contains(c))) || {
+                                // (With the mover out of the grid, no block is to be ignored.)
                                 self.grid.remove(id, &self.centres[b]);
-                                let hit = self.grid.any_conflict_batched(&moved, id, &mut self.batch);
+                                let hit = self.grid.any_conflict_batched(&moved, NO_BLOCK, &mut self.batch);
                                 self.grid.insert(id, if hit { &self.centres[b] } else { &moved });
                                 hit
                             }

@@ -1,7 +1,7 @@
 //! A cell list of sphere centres with cells at least `D` wide, so a conflict (R6) can only
 //! come from the cells that the cube `[p - D, p + D]` overlaps: two or three per axis.
 
-use super::SphereIndex;
+use super::{SphereIndex, NO_BLOCK};
 use crate::domain::{floor_to_isize, trunc_to_index, PeriodicBox};
 
 #[derive(Debug, Clone, Copy)]
@@ -194,6 +194,16 @@ impl CellGrid {
     /// that the foreign spheres around a cell are gathered once for all the spheres in it
     /// (a block's spheres share few cells). The fast engine's exact check.
     pub fn any_conflict_batched(&self, centres: &[[f64; 3]], ignore: u32, scratch: &mut BatchScratch) -> bool {
+        if ignore == NO_BLOCK {
+            self.batched::<false>(centres, ignore, scratch)
+        } else {
+            self.batched::<true>(centres, ignore, scratch)
+        }
+    }
+
+    /// [`CellGrid::any_conflict_batched`], with the entries of `ignore` filtered out of the
+    /// gathered neighbours only when `FILTER` (without, the gathering is a plain copy).
+    fn batched<const FILTER: bool>(&self, centres: &[[f64; 3]], ignore: u32, scratch: &mut BatchScratch) -> bool {
         if centres.len() < 8 {
             return centres.iter().any(|&p| self.conflicts_shifted(p, ignore));
         }
@@ -220,12 +230,12 @@ impl CellGrid {
                     for (&y, &sy) in ys.iter().zip(&sys) {
                         let row = (z * m + y) * m;
                         for (&x, &sx) in xs.iter().zip(&sxs) {
-                            near.extend(
-                                self.cells[row + x]
-                                    .iter()
-                                    .filter(|e| e.block != ignore)
-                                    .map(|e| [e.p[0] + sx, e.p[1] + sy, e.p[2] + sz]),
-                            );
+                            let cell = &self.cells[row + x];
+                            if FILTER {
+                                near.extend(cell.iter().filter(|e| e.block != ignore).map(|e| [e.p[0] + sx, e.p[1] + sy, e.p[2] + sz]));
+                            } else {
+                                near.extend(cell.iter().map(|e| [e.p[0] + sx, e.p[1] + sy, e.p[2] + sz]));
+                            }
                         }
                     }
                 }

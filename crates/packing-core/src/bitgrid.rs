@@ -433,23 +433,6 @@ impl BitGrid {
         }
     }
 
-    /// Words per `x` row (`⌈n / 64⌉`).
-    pub fn words_per_row(&self) -> usize {
-        self.words_per_row
-    }
-
-    /// Word `w` of row `(j, k)`: cells `64 w .. 64 w + 64` (indices in range).
-    #[inline]
-    pub fn row_word(&self, w: usize, j: usize, k: usize) -> u64 {
-        self.bits[(k * self.n + j) * self.words_per_row + w]
-    }
-
-    /// ORs `mask` into word `w` of row `(j, k)`.
-    #[inline]
-    pub fn or_row_word(&mut self, w: usize, j: usize, k: usize, mask: u64) {
-        self.bits[(k * self.n + j) * self.words_per_row + w] |= mask;
-    }
-
     /// The flat index `(k n + j) n + i` of a cell, for [`BitGrid::get_flat`].
     #[inline]
     pub fn flat(&self, i: usize, j: usize, k: usize) -> u64 {

@@ -154,7 +154,9 @@ impl LatticeAxes {
     /// when an angle exceeds `π/4`, where the bound is not established.
     ///
     /// With `|θ| <= π/4` the truncation errors are at most `|θ|^15 / 15! < 2.3e-14` (sine,
-    /// to `θ^13`) and `|θ|^14 / 14! < 4e-13` (cosine, to `θ^12`); `libm`'s values are within
+    /// to `θ^13`) and `|θ|^14 / 14! < 4e-13` (cosine, to `θ^12`); for `|θ| <= 1/8` the
+    /// polynomials stop at `θ^7` and `θ^8`, with errors below `|θ|^9 / 9! < 2.1e-14` and
+    /// `|θ|^10 / 10! < 2.6e-16`, inside the same bounds. `libm`'s values are within
     /// an ulp of the true ones. An entry of `R` is a product of at most three such factors
     /// (each at most 1), so it differs from the exact axes' entry by less than
     /// `3 · 4e-13 + 1e-15 < 1.3e-12`, and an offset `i a + j b + k c` by less than
@@ -168,9 +170,8 @@ impl LatticeAxes {
         // Taylor coefficients ±1/k! (rounded: 1e-16 relative, far inside the bound), by Horner.
         const S: [f64; 6] = [-1.0 / 6.0, 1.0 / 120.0, -1.0 / 5040.0, 1.0 / 362_880.0, -1.0 / 39_916_800.0, 1.0 / 6_227_020_800.0];
         const C: [f64; 6] = [-0.5, 1.0 / 24.0, -1.0 / 720.0, 1.0 / 40_320.0, -1.0 / 3_628_800.0, 1.0 / 479_001_600.0];
-        // Up to |θ| = 1/8 (the small tilts of cases II to VI) the polynomials stop at θ^7 and
-        // θ^8: the truncation errors are then below |θ|^9 / 9! < 2.1e-14 and
-        // |θ|^10 / 10! < 2.6e-16, inside the same bounds.
+        // Up to |θ| = 1/8 (the tilts θx, θy of cases III to VI, at most π/36) the polynomials
+        // stop at θ^7 and θ^8 (see the bounds above).
         let sc = |t: f64| {
             let z = t * t;
             let (ps, pc) = if t.abs() <= 0.125 {
@@ -239,9 +240,9 @@ mod tests {
     #[test]
     fn approximate_axes_stay_within_their_bound() {
         let mut rng = random::stream(17);
-        let mut worst = 0.0f64;
-        // All angles up to π/4, then within the small tilts' branch (up to 1/8), each with
-        // a share at the edge.
+        // All angles up to π/4, then all within the short polynomials' branch (up to 1/8),
+        // each with a share at the edge; the worst entry error of each part.
+        let mut worst = [0.0f64; 2];
         for (q, t) in (0..400_000).map(|t| (if t < 200_000 { std::f64::consts::FRAC_PI_4 } else { 0.125 }, t)) {
             let edge = |a: f64| if t % 7 == 0 { a.signum() * q } else { a };
             let o = Orientation {
@@ -252,11 +253,15 @@ mod tests {
             let (exact, approx) = (LatticeAxes::new(&o, 1.0), LatticeAxes::approximate(&o, 1.0).unwrap());
             for c in 0..3 {
                 for d in 0..3 {
-                    worst = worst.max((exact.0[c][d] - approx.0[c][d]).abs());
+                    let part = usize::from(q < 0.5);
+                    worst[part] = worst[part].max((exact.0[c][d] - approx.0[c][d]).abs());
                 }
             }
         }
-        assert!(worst < APPROX_AXES_ERROR / 8.0, "worst entry error {worst:e}");
+        assert!(worst[0] < APPROX_AXES_ERROR / 8.0, "worst entry error {:e}", worst[0]);
+        // The short branch's own bound: three factors with errors below 2.1e-14, plus
+        // rounding (a dropped term would show as 1e-12 or more).
+        assert!(worst[1] < 7e-14, "worst entry error with |θ| <= 1/8: {:e}", worst[1]);
         let wide = Orientation { theta_x: 0.0, theta_y: 0.0, theta_z: 0.8 };
         assert!(LatticeAxes::approximate(&wide, 1.0).is_none());
     }

@@ -22,7 +22,8 @@ pub const NO_BLOCK: u32 = u32::MAX;
 pub trait SphereIndex {
     /// Adds the spheres of block `block`.
     fn insert(&mut self, block: u32, centres: &[[f64; 3]]);
-    /// Removes the spheres of block `block` (the same centres it was inserted with).
+    /// Removes the spheres of block `block` (the same centres it was inserted with: an index
+    /// may remove every entry of the block in the places those centres fall in).
     fn remove(&mut self, block: u32, centres: &[[f64; 3]]);
     /// Whether a sphere at `p` conflicts (R6) with any indexed sphere not of block `ignore`.
     fn conflicts(&self, p: [f64; 3], ignore: u32) -> bool;

@@ -18,7 +18,9 @@ use crate::voxel::aligned_span;
 const SAFETY: f64 = 1e-9;
 
 /// Periods added to unwrapped cell coordinates in [`Sieve::contains_scaled`]: a trial's
-/// spheres lie within a block's extent (below one period) of a wrapped first sphere.
+/// spheres mostly lie within a block's extent (below one period) of a wrapped first sphere,
+/// so the shifted coordinate is positive (the floor is then the truncation); a longer block
+/// (a very wide size distribution) is still looked up right, by the exact floor.
 const SHIFT_PERIODS: u64 = 4;
 
 /// Bitmap of cells where a sphere centre surely conflicts.
@@ -78,9 +80,10 @@ impl Sieve {
     /// proves nothing.)
     #[inline]
     pub fn contains_scaled_surely(&self, u: [f64; 3], margin: f64) -> bool {
+        debug_assert!(margin > 0.0, "a point is known to within a positive margin");
         let mut cell = [0usize; 3];
         for a in 0..3 {
-            let (c, frac) = self.scaled_cell(u[a]);
+            let (c, frac) = self.scaled_cell_truncated(u[a]);
             if !(frac >= margin && frac <= 1.0 - margin) {
                 return false;
             }
@@ -89,18 +92,31 @@ impl Sieve {
         self.grid.get(cell[0], cell[1], cell[2])
     }
 
-    /// The cell index (modulo `M`) of an unwrapped coordinate in cell units, and its
-    /// position within the cell, in `[0, 1)`, for [`Sieve::contains_scaled`] and
-    /// [`Sieve::contains_scaled_surely`].
+    /// [`Sieve::scaled_cell`] by truncation, for [`Sieve::contains_scaled_surely`]: the same
+    /// for a shifted coordinate that is positive (the case but for blocks longer than
+    /// `SHIFT_PERIODS` periods); otherwise the position is negative or 0, which that check
+    /// rejects (`margin > 0`) before it looks at the cell. One conversion fewer than the floor.
     #[inline(always)]
-    fn scaled_cell(&self, x: f64) -> (usize, f64) {
+    fn scaled_cell_truncated(&self, x: f64) -> (usize, f64) {
         let m = self.grid.side() as u64;
         let x = x + (SHIFT_PERIODS * m) as f64;
-        // Positive and below 2^62: the signed conversions are the truncation and its value
-        // (one instruction each, where the unsigned ones take several on x86-64).
         let t = x as i64;
         let f = t as u64;
         ((if m & (m - 1) == 0 { f & (m - 1) } else { f % m }) as usize, x - t as f64)
+    }
+
+    /// The cell index (modulo `M`) of an unwrapped coordinate in cell units, and its
+    /// position within the cell, in `[0, 1)`, for [`Sieve::contains_scaled`].
+    #[inline(always)]
+    fn scaled_cell(&self, x: f64) -> (usize, f64) {
+        let m = self.grid.side();
+        let x = x + (SHIFT_PERIODS * m as u64) as f64;
+        // The exact floor (of either sign, below 2^62 in magnitude: a coordinate is at most
+        // a few periods of at most 2^21 cells) by the signed conversion, one instruction on
+        // x86-64 where the unsigned one and the library floor take several; then modulo M.
+        let t = floor_to_isize(x);
+        let c = if m.is_power_of_two() { t as usize & (m - 1) } else { t.rem_euclid(m as isize) as usize };
+        (c, x - t as f64)
     }
 
     /// `1 / h`: coordinates times this are in cell units, as [`Sieve::contains_scaled`] takes them.
@@ -112,8 +128,8 @@ impl Sieve {
     /// real `x`, within a few periods of the domain), for the fast engine's first checks.
     ///
     /// The cell is `floor(u)` taken modulo `M`, with no wrapped coordinate computed: `u` is
-    /// shifted by `SHIFT_PERIODS` periods (to be positive, so that truncation is the floor,
-    /// without a call to `floor` on targets without a rounding instruction). Whatever way
+    /// shifted by `SHIFT_PERIODS` periods and floored exactly without a call to `floor` (on
+    /// targets without a rounding instruction), for any sign. Whatever way
     /// `u` was rounded (a few ulp of the shifted value: below `1e-12` cells), the answer stays
     /// sure: a marked cell lies `1e-9` cells inside the reach on every side (see the module
     /// notes), so a point that rounding put in it by mistake is still within the reach of a

@@ -169,3 +169,33 @@ fn block_marks_are_sound_and_nearly_complete() {
         assert!(w >= 0.9 * e, "block marks {w} against sphere marks {e} ({b:?})");
     }
 }
+
+/// Lookups in cell units, unwrapped by any whole number of periods (far below zero too, as
+/// a block longer than the shift could reach), give the wrapped point's answer; the sure
+/// lookup never claims a point that the plain one does not.
+#[test]
+fn scaled_lookups_match_the_wrapped_point() {
+    let domain = PeriodicBox::new(1.0);
+    let mut sieve = Sieve::new(domain, D, 64);
+    for (_, s) in random_config(3, 60, 1.0) {
+        for &c in &s {
+            sieve.mark_sphere(c);
+        }
+    }
+    let inv = sieve.inv_cell_side();
+    let mut rng = random::stream(11);
+    let (mut marked, mut sure) = (0, 0);
+    for _ in 0..20_000 {
+        let p = probe(&mut rng, 1.0);
+        let want = sieve.contains(p);
+        let k = (random::index(&mut rng, 13) as f64 - 6.0) * 64.0;
+        let u = p.map(|x| x * inv + k);
+        assert_eq!(sieve.contains_scaled(u), want, "{p:?} shifted by {k} cells");
+        if sieve.contains_scaled_surely(u, 1e-9) {
+            assert!(want, "{p:?} shifted by {k} cells");
+            sure += 1;
+        }
+        marked += usize::from(want);
+    }
+    assert!(sure > 0 && marked > sure / 2, "the probes must see marked cells ({marked}, {sure} sure)");
+}

@@ -90,12 +90,48 @@ fn sort_by_layer(
     from.clear();
 }
 
+/// Bitmaps at least this large (in words: 256 KiB) give their storage back for reuse when
+/// dropped ([`SPARE`]).
+const SPARE_MIN_WORDS: usize = 1 << 15;
+
+/// Spare bitmaps kept per thread.
+const SPARE_MAX: usize = 2;
+
+thread_local! {
+    /// The storage of large bitmaps dropped on this thread (a realization's sieve), for the
+    /// next bitmap of the same size (its voxel grid, or the next realization's sieve):
+    /// cleared memory already mapped, where fresh memory is faulted in page by page (512
+    /// faults for a 2 MiB grid, about a millisecond of a realization's CPU time).
+    static SPARE: std::cell::RefCell<Vec<Vec<u64>>> = const { std::cell::RefCell::new(Vec::new()) };
+}
+
 /// A periodic `n³` bitmap.
-#[derive(Debug, Clone)]
+#[derive(Debug)]
 pub struct BitGrid {
     n: usize,
     words_per_row: usize,
     bits: Vec<u64>,
+}
+
+impl Clone for BitGrid {
+    fn clone(&self) -> Self {
+        Self { n: self.n, words_per_row: self.words_per_row, bits: self.bits.clone() }
+    }
+}
+
+impl Drop for BitGrid {
+    fn drop(&mut self) {
+        if self.bits.len() >= SPARE_MIN_WORDS {
+            let bits = std::mem::take(&mut self.bits);
+            // (During a thread's teardown the spares may be gone already: then just free.)
+            let _ = SPARE.try_with(|s| {
+                let mut s = s.borrow_mut();
+                if s.len() < SPARE_MAX {
+                    s.push(bits);
+                }
+            });
+        }
+    }
 }
 
 impl BitGrid {
@@ -103,7 +139,23 @@ impl BitGrid {
     pub fn new(n: usize) -> Self {
         let n = n.max(1);
         let words_per_row = n.div_ceil(64);
-        Self { n, words_per_row, bits: vec![0; words_per_row * n * n] }
+        let len = words_per_row * n * n;
+        let spare = if len >= SPARE_MIN_WORDS {
+            SPARE.with(|s| {
+                let mut s = s.borrow_mut();
+                s.iter().position(|b| b.len() == len).map(|k| s.swap_remove(k))
+            })
+        } else {
+            None
+        };
+        let bits = match spare {
+            Some(mut bits) => {
+                bits.fill(0);
+                bits
+            }
+            None => vec![0; len],
+        };
+        Self { n, words_per_row, bits }
     }
 
     /// Clears every cell.
@@ -489,6 +541,25 @@ impl BitGrid {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// A grid made from a dropped one's storage starts clear, and clones are independent.
+    #[test]
+    fn reused_storage_starts_clear() {
+        // (Tests share threads: start from no spares.)
+        SPARE.with(|s| s.borrow_mut().clear());
+        let mut g = BitGrid::new(128);
+        assert!(g.bits.len() >= SPARE_MIN_WORDS, "the test must take the reuse path");
+        g.set_box([0, 0, 0], [127, 127, 127]);
+        let copy = g.clone();
+        let storage = g.bits.as_ptr();
+        drop(g);
+        let fresh = BitGrid::new(128);
+        assert_eq!(fresh.bits.as_ptr(), storage, "the dropped grid's storage is reused");
+        assert_eq!(fresh.count(), 0, "reused storage must be cleared");
+        assert_eq!(copy.count(), 128 * 128 * 128);
+        let other = BitGrid::new(32);
+        assert_eq!(other.count(), 0);
+    }
 
     #[test]
     fn flat_lookups_match_cell_lookups() {

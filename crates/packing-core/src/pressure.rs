@@ -61,7 +61,8 @@ impl Simulation<'_> {
                     || (!few && corners(block.shape.n).any(|(i, j, k)| self.grid.conflicts_shifted(at(i, j, k), id)))
                     || {
                         moved.clear();
-                        moved.extend(offsets.iter().map(|o| domain.wrap3([origin[0] + o[0], origin[1] + o[1], origin[2] + o[2]])));
+                        moved
+                            .extend(offsets.iter().map(|o| domain.wrap3([origin[0] + o[0], origin[1] + o[1], origin[2] + o[2]])));
                         if few {
                             moved.iter().any(|&c| self.grid.conflicts_shifted(c, id))
                         } else {
@@ -183,8 +184,10 @@ mod tests {
     fn corners_are_distinct_and_complete() {
         for n in (0..27).map(|t| [1 + t % 3, 1 + t / 3 % 3, 1 + t / 9]) {
             let got: Vec<_> = corners(n).collect();
-            let mut want: Vec<(u32, u32, u32)> =
-                (0..8).map(|p| [0, 1, 2].map(|a| if p >> a & 1 == 1 { n[a] - 1 } else { 0 })).map(|[i, j, k]| (i, j, k)).collect();
+            let mut want: Vec<(u32, u32, u32)> = (0..8)
+                .map(|p| [0, 1, 2].map(|a| if p >> a & 1 == 1 { n[a] - 1 } else { 0 }))
+                .map(|[i, j, k]| (i, j, k))
+                .collect();
             want.sort_unstable();
             want.dedup();
             let mut sorted = got.clone();

@@ -232,7 +232,9 @@ impl CellGrid {
                         for (&x, &sx) in xs.iter().zip(&sxs) {
                             let cell = &self.cells[row + x];
                             if FILTER {
-                                near.extend(cell.iter().filter(|e| e.block != ignore).map(|e| [e.p[0] + sx, e.p[1] + sy, e.p[2] + sz]));
+                                near.extend(
+                                    cell.iter().filter(|e| e.block != ignore).map(|e| [e.p[0] + sx, e.p[1] + sy, e.p[2] + sz]),
+                                );
                             } else {
                                 near.extend(cell.iter().map(|e| [e.p[0] + sx, e.p[1] + sy, e.p[2] + sz]));
                             }

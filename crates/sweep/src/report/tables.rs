@@ -126,22 +126,27 @@ fn finished(r: &BTreeMap<String, String>) -> bool {
     get(r, "n").is_some_and(|n| n > 0.0)
 }
 
+/// One row of Tables 3 and 6: the group, its replicas, our touched φ (%) ± sem, the paper's
+/// value `p` and the difference.
+fn phi_row(out: &mut String, r: &BTreeMap<String, String>, p: Option<f64>) {
+    let (m, e) = (get(r, "phi_touched_mean"), get(r, "phi_touched_sem"));
+    let _ = writeln!(
+        out,
+        "| {} | {} | {} | {} | {} |",
+        r["group"],
+        r["n"],
+        pm(m, e, 100.0, 2),
+        paper_cell(p, 1),
+        diff(m, p, 100.0, 2)
+    );
+}
+
 /// Table 3: packing fraction (%) per group of block fillers.
 pub fn table3(summary: &Rows, paper: &Paper, spheres: &[String]) -> String {
     let mut out = String::new();
     head(&mut out, &["group", "n", "φ ours (%)", "φ paper (%)", "ours − paper (points)"]);
     for r in summary.iter().filter(|r| finished(r) && !spheres.contains(&r["group"])) {
-        let (m, e) = (get(r, "phi_touched_mean"), get(r, "phi_touched_sem"));
-        let p = paper.table3.get(&key3(r)).copied();
-        let _ = writeln!(
-            out,
-            "| {} | {} | {} | {} | {} |",
-            r["group"],
-            r["n"],
-            pm(m, e, 100.0, 2),
-            paper_cell(p, 1),
-            diff(m, p, 100.0, 2)
-        );
+        phi_row(&mut out, r, paper.table3.get(&key3(r)).copied());
     }
     out
 }
@@ -240,17 +245,7 @@ pub fn table6(summary: &Rows, paper: &Paper, spheres: &[String]) -> String {
     for r in summary.iter().filter(|r| finished(r) && spheres.contains(&r["group"])) {
         any = true;
         let (powder, _, pressure) = key3(r);
-        let (m, e) = (get(r, "phi_touched_mean"), get(r, "phi_touched_sem"));
-        let p = paper.table6.get(&(powder, pressure)).copied();
-        let _ = writeln!(
-            out,
-            "| {} | {} | {} | {} | {} |",
-            r["group"],
-            r["n"],
-            pm(m, e, 100.0, 2),
-            paper_cell(p, 1),
-            diff(m, p, 100.0, 2)
-        );
+        phi_row(&mut out, r, paper.table6.get(&(powder, pressure)).copied());
     }
     if !any {
         for (powder, pressure) in &paper.table6_order {

@@ -117,6 +117,31 @@ fn powders(groups: &[GroupData]) -> Vec<String> {
     p
 }
 
+/// The block groups of one powder with their analyses, and the pressures and cases among
+/// them (in order of first appearance; cases in the paper's order).
+type PowderGroups<'a, 'b> = (Vec<(&'a GroupData<'b>, &'a GroupAnalysis)>, Vec<String>, Vec<String>);
+
+fn powder_groups<'a, 'b>(groups: &'a [GroupData<'b>], analyses: &'a [GroupAnalysis], powder: &str) -> PowderGroups<'a, 'b> {
+    let mine: Vec<(&GroupData, &GroupAnalysis)> =
+        groups.iter().zip(analyses).filter(|(g, _)| g.first.powder == powder && g.has_blocks()).collect();
+    let pressures = ordered(mine.iter().map(|(g, _)| g.first.pressure.clone()));
+    let mut cases = ordered(mine.iter().map(|(g, _)| g.first.case.clone()));
+    cases.sort_by_key(|c| style::case_rank(c));
+    (mine, pressures, cases)
+}
+
+/// A white canvas of `size` pixels at `path` with a figure title, the area below it.
+fn titled_canvas<'a>(
+    path: &'a Path,
+    size: (u32, u32),
+    title: &str,
+) -> DrawResult<DrawingArea<BitMapBackend<'a>, plotters::coord::Shift>> {
+    style::init();
+    let area = BitMapBackend::new(path, size).into_drawing_area();
+    area.fill(&WHITE)?;
+    Ok(area.titled(title, (FONT, style::TITLE))?)
+}
+
 fn ordered<T: Clone + PartialEq>(items: impl Iterator<Item = T>) -> Vec<T> {
     let mut v: Vec<T> = Vec::new();
     for x in items {
@@ -144,23 +169,16 @@ fn function_desc(name: &str) -> &'static str {
 pub fn draw_rdf(root: &Path, groups: &[GroupData], analyses: &[GroupAnalysis]) -> anyhow::Result<Vec<Figure>> {
     let mut figs = Vec::new();
     for powder in powders(groups) {
-        let mine: Vec<(&GroupData, &GroupAnalysis)> =
-            groups.iter().zip(analyses).filter(|(g, _)| g.first.powder == powder && g.has_blocks()).collect();
+        let (mine, pressures, cases) = powder_groups(groups, analyses, &powder);
         let monomodal = mine[0].0.first.spec.powder.is_monomodal();
         let functions: Vec<&str> = if monomodal { vec!["g"] } else { vec!["g_ll", "g_ls", "g_ss"] };
-        let pressures = ordered(mine.iter().map(|(g, _)| g.first.pressure.clone()));
-        let mut cases = ordered(mine.iter().map(|(g, _)| g.first.case.clone()));
-        cases.sort_by_key(|c| style::case_rank(c));
         let file = format!("fig8_rdf_{powder}.png");
         let path = root.join(&file);
         let (w, h) = (680 * pressures.len() as u32, 420 * functions.len() as u32 + 50);
         named(
             &path,
             (|| -> DrawResult<()> {
-                style::init();
-                let area = BitMapBackend::new(&path, (w, h)).into_drawing_area();
-                area.fill(&WHITE)?;
-                let area = area.titled(&format!("Radial distribution functions, {powder}"), (FONT, style::TITLE))?;
+                let area = titled_canvas(&path, (w, h), &format!("Radial distribution functions, {powder}"))?;
                 let cells = area.split_evenly((functions.len(), pressures.len()));
                 for (fi, f) in functions.iter().enumerate() {
                     for (pi, p) in pressures.iter().enumerate() {
@@ -199,11 +217,7 @@ pub fn draw_correlation(root: &Path, groups: &[GroupData], analyses: &[GroupAnal
     const SHOWN: [(&str, usize); 4] = [("g_x", 2), ("g_y", 3), ("g_z", 1), ("g_u", 4)];
     let mut figs = Vec::new();
     for powder in powders(groups) {
-        let mine: Vec<(&GroupData, &GroupAnalysis)> =
-            groups.iter().zip(analyses).filter(|(g, _)| g.first.powder == powder && g.has_blocks()).collect();
-        let pressures = ordered(mine.iter().map(|(g, _)| g.first.pressure.clone()));
-        let mut cases = ordered(mine.iter().map(|(g, _)| g.first.case.clone()));
-        cases.sort_by_key(|c| style::case_rank(c));
+        let (mine, pressures, cases) = powder_groups(groups, analyses, &powder);
         let class = mine[0].1.corr_class;
         let file = format!("fig9_correlation_{powder}.png");
         let path = root.join(&file);
@@ -211,11 +225,8 @@ pub fn draw_correlation(root: &Path, groups: &[GroupData], analyses: &[GroupAnal
         named(
             &path,
             (|| -> DrawResult<()> {
-                style::init();
-                let area = BitMapBackend::new(&path, (w, h)).into_drawing_area();
-                area.fill(&WHITE)?;
                 let which = if class.is_some() { " (large blocks only)" } else { "" };
-                let area = area.titled(&format!("Orientational correlation functions, {powder}{which}"), (FONT, style::TITLE))?;
+                let area = titled_canvas(&path, (w, h), &format!("Orientational correlation functions, {powder}{which}"))?;
                 let cells = area.split_evenly((cases.len(), SHOWN.len()));
                 for (ci, c) in cases.iter().enumerate() {
                     for (fi, (f, k)) in SHOWN.iter().enumerate() {

@@ -281,7 +281,7 @@ impl<'a> Simulation<'a> {
             blocks: Vec::new(),
             centres: Vec::new(),
             grid: CellGrid::new(domain, reach),
-            sieve: fast.then(|| Sieve::new(domain, reach, p.voxels as usize)),
+            sieve: fast.then(|| Sieve::new(domain, reach, Sieve::side_for(domain.side(), reach))),
             active: Vec::new(),
             steps: Vec::new(),
             offsets: Vec::new(),
@@ -349,33 +349,24 @@ impl<'a> Simulation<'a> {
     }
 
     /// The fast engine's first-sphere draw: a uniform position, or `None` (a failed trial)
-    /// when it falls in a marked sieve cell. With `M = 2^b` cells per side the cell is drawn
-    /// first from one random word (exactly uniform), and the position inside it only when the
-    /// cell is open; otherwise the position is drawn and looked up.
+    /// when it falls in a marked sieve cell. The sieve has `M = 2^b` cells per side
+    /// ([`Sieve::side_for`]), so the cell is drawn first from `3 b` bits of one random word
+    /// (exactly uniform), and the position inside it only when the cell is open.
     fn open_cell_position(&mut self) -> Option<[f64; 3]> {
         let sieve = self.sieve.as_ref()?;
         let m = sieve.grid().side();
-        if m.is_power_of_two() && m <= 1 << 21 {
-            let bits = m.trailing_zeros();
-            let word = self.rng.next_u64();
-            let mask = (m - 1) as u64;
-            let cell = [0, 1, 2].map(|a| ((word >> (a as u32 * bits)) & mask) as usize);
-            self.window.0 += 1;
-            if sieve.grid().get(cell[0], cell[1], cell[2]) {
-                self.window.1 += 1;
-                self.stats.sieve_rejections += 1;
-                return None;
-            }
-            return Some(self.position_in(cell));
-        }
-        let origin = self.draw_position();
+        debug_assert!(m.is_power_of_two() && m <= Sieve::MAX_SIDE, "the sieve side is a power of two");
+        let bits = m.trailing_zeros();
+        let word = self.rng.next_u64();
+        let mask = (m - 1) as u64;
+        let cell = [0, 1, 2].map(|a| ((word >> (a as u32 * bits)) & mask) as usize);
         self.window.0 += 1;
-        if self.sieve.as_ref().is_some_and(|s| s.contains(origin)) {
+        if sieve.grid().get(cell[0], cell[1], cell[2]) {
             self.window.1 += 1;
             self.stats.sieve_rejections += 1;
             return None;
         }
-        Some(origin)
+        Some(self.position_in(cell))
     }
 
     /// A first-sphere position uniform in sieve cell `cell` (the fast engine has a sieve).
@@ -390,23 +381,23 @@ impl<'a> Simulation<'a> {
     }
 
     /// The fast engine's trials in a row whose first sphere falls in a marked sieve cell,
-    /// drawn two to a random word (each a uniform cell from `3 log2 M` bits, `M = 2^b <=
-    /// 1024`): how many there were, and the first sphere's position (uniform in its cell) of
-    /// the trial that found an open cell, or `None` when `cap` trials failed first. `None`
-    /// instead (and nothing drawn) where it does not apply: the reference engine, a sweep
-    /// due after every failure (pressure with an active block), or another `M`. Each trial
-    /// is the same as [`Simulation::trial`]'s first step; only the bookkeeping is batched.
+    /// drawn `⌊64 / 3b⌋` to a random word (each a uniform cell from `3 b` bits, `M = 2^b`:
+    /// three for `M = 128`, two for 256 to 1024): how many there were, and the first
+    /// sphere's position (uniform in its cell) of the trial that found an open cell, or
+    /// `None` when `cap` trials failed first. `None` instead (and nothing drawn) where it
+    /// does not apply: the reference engine, or a sweep due after every failure (pressure
+    /// with an active block). Each trial is the same as [`Simulation::trial`]'s first step;
+    /// only the bookkeeping is batched.
     fn closed_cell_run(&mut self, cap: u64) -> Option<(u64, Option<[f64; 3]>)> {
         if !self.fast || (self.spec.params.pressure.is_some() && !self.active.is_empty()) {
             return None;
         }
         let grid = self.sieve.as_ref()?.grid();
         let m = grid.side();
-        if !m.is_power_of_two() || m > 1 << 10 {
-            return None;
-        }
         let bits = m.trailing_zeros();
         let mask = (m - 1) as u64;
+        // (One cell per word when `M = 1`: no bit is needed, and the trial still counts.)
+        let per_word = if bits == 0 { 1 } else { 64 / (3 * bits) };
         let mut rejected = 0u64;
         // The cell `(x, y, z)` from bits `x | y << b | z << 2b` of a word is the flat index
         // `(z M + y) M + x` itself; with rows of whole words it is the bit's storage index.
@@ -414,8 +405,8 @@ impl<'a> Simulation<'a> {
         let flat_mask = (1u64 << (3 * bits)) - 1;
         let found = 'draw: loop {
             let word = self.rng.next_u64();
-            for half in 0..2 {
-                let w = word >> (half * 3 * bits);
+            for part in 0..per_word {
+                let w = word >> (part * 3 * bits);
                 let marked = if whole_words {
                     grid.get_flat_in_words((w & flat_mask) as usize)
                 } else {
@@ -662,6 +653,58 @@ impl<'a> Simulation<'a> {
         self.offsets[b] = Vec::new();
         if let Some(s) = &mut self.sieve {
             s.mark_block(&self.blocks[b], self.spec.params.radius);
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The closed-cell run at `M = 128` (three cells to a random word): with the cells
+    /// `x < 64` marked, the number of rejections before an open cell is geometric with
+    /// `p = 1/2` (mean 1, variance 2), and the open cell found is uniform over the other
+    /// half, on each axis (so every third of a word is used, and uniformly).
+    #[test]
+    fn closed_cell_run_draws_uniform_cells_three_to_a_word() {
+        let spec = RunSpec {
+            params: ModelParams::default(),
+            powder: Powder::builtin("fine").unwrap(),
+            case: Case::builtin("I").unwrap(),
+        };
+        let mut sim = Simulation::new(&spec, 5);
+        let sieve = sim.sieve.as_mut().unwrap();
+        assert_eq!(sieve.grid().side(), 128);
+        let (d, h) = (spec.params.conflict_distance(), 1.0 / 128.0);
+        // Cells 0..=63 in x, every cell in y and z (see `Sieve::mark_span`).
+        sieve.mark_span([d - 0.5 * h, d - 0.5 * h, d - 0.5 * h], [64.5 * h - d, 128.5 * h - d, 128.5 * h - d]);
+        assert_eq!(sieve.marked_fraction(), 0.5);
+        let n = 30_000;
+        let mut rejected = Vec::with_capacity(n);
+        let mut bins = [[0u32; 128]; 3];
+        for _ in 0..n {
+            let (k, found) = sim.closed_cell_run(u64::MAX).expect("the fast engine without pressure");
+            let p = found.expect("an open cell");
+            assert!(p[0] >= 0.5 && p[0] < 1.0, "{p:?} is in a marked cell");
+            rejected.push(k as f64);
+            for a in 0..3 {
+                bins[a][(p[a] * 128.0) as usize] += 1;
+            }
+        }
+        let mean = rejected.iter().sum::<f64>() / n as f64;
+        let var = rejected.iter().map(|k| (k - mean).powi(2)).sum::<f64>() / (n - 1) as f64;
+        // Standard errors: sqrt(2 / n) = 0.008 for the mean, about sqrt(22 / n) = 0.027 for
+        // the variance (the geometric law's fourth central moment is 26 here).
+        assert!((mean - 1.0).abs() < 4.0 * 0.0082, "mean rejections {mean}");
+        assert!((var - 2.0).abs() < 4.0 * 0.03, "variance {var}");
+        // Chi-square over the open cells of each axis: 64 bins in x, 128 in y and z; the
+        // bound is the mean plus 5 standard deviations (sqrt(2 df)).
+        for (a, b) in bins.iter().enumerate() {
+            let cells: Vec<u32> = if a == 0 { b[64..].to_vec() } else { b.to_vec() };
+            let expected = n as f64 / cells.len() as f64;
+            let chi2: f64 = cells.iter().map(|&c| (c as f64 - expected).powi(2) / expected).sum();
+            let df = (cells.len() - 1) as f64;
+            assert!(chi2 < df + 5.0 * (2.0 * df).sqrt(), "axis {a}: chi-square {chi2:.1} over {df} degrees of freedom");
         }
     }
 }

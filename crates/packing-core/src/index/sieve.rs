@@ -35,11 +35,44 @@ pub struct Sieve {
 }
 
 impl Sieve {
+    /// Sieve cells per conflict distance `D` aimed at by [`Sieve::side_for`].
+    pub const CELLS_PER_REACH: f64 = 5.0;
+
+    /// The largest side [`Sieve::side_for`] chooses: the fast engine draws a cell as
+    /// `3 log2 M` bits of a random word, at least two cells to a word (and 128 MiB of bitmap).
+    pub const MAX_SIDE: usize = 1 << 10;
+
     /// An empty sieve of `cells_per_side³` cells over `domain`, for conflict distance `reach`.
     pub fn new(domain: PeriodicBox, reach: f64, cells_per_side: usize) -> Self {
         let grid = BitGrid::new(cells_per_side);
         let m = grid.side() as f64;
         Self { grid, inv_h: m / domain.side(), h: domain.side() / m, reach, boxes: Vec::new(), scratch: UnionScratch::default() }
+    }
+
+    /// The fast engine's sieve side `M` for a domain of side `side` and conflict distance
+    /// `reach`: the power of two nearest (on a log scale) to `CELLS_PER_REACH · side / reach`,
+    /// within `1..=MAX_SIDE`, so that a cell is about a fifth of `D` whatever the domain.
+    ///
+    /// A power of two lets the engine draw a first sphere's cell from the bits of one random
+    /// word. The size trades the fraction of space the sieve can mark (cells must lie wholly
+    /// within `D` of a centre, so finer is better) against the bitmap's place in the cache
+    /// (`M³ / 8` bytes, each trial one random lookup). Measured (fast engine, whole process,
+    /// median CPU over 15–21 seeds on a 2-core Xeon with 2 MiB of L2 per core, paper's `D`):
+    /// for `L = 1`, `M = 128` (256 KiB) beats 256 (2 MiB) by 5–35% on the four benchmark
+    /// presets, and 64 and 512 are slower still; for `L = 2`, 256 beats 128 and 512; for
+    /// `L = 3`, 256 and 512 are even for the fine powder and 256 is faster for bimodal1 and
+    /// bimodal3. `5 L / D` gives 105, 209 and 314: 128, 256 and 256.
+    pub fn side_for(side: f64, reach: f64) -> usize {
+        let target = Self::CELLS_PER_REACH * side / reach;
+        if !(target > 1.0) {
+            return 1; // (also a NaN, which no valid parameters give)
+        }
+        let exponent = libm::round(libm::log2(target));
+        if exponent >= f64::from(Self::MAX_SIDE.trailing_zeros()) {
+            Self::MAX_SIDE
+        } else {
+            1 << exponent as u32
+        }
     }
 
     /// The bitmap.

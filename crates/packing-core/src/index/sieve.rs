@@ -64,8 +64,9 @@ impl Sieve {
     /// bimodal3. `5 L / D` gives 105, 209 and 314: 128, 256 and 256.
     pub fn side_for(side: f64, reach: f64) -> usize {
         let target = Self::CELLS_PER_REACH * side / reach;
-        if !(target > 1.0) {
-            return 1; // (also a NaN, which no valid parameters give)
+        // (A NaN, which no valid parameters give, also takes the first branch.)
+        if target.is_nan() || target <= 1.0 {
+            return 1;
         }
         let exponent = libm::round(libm::log2(target));
         if exponent >= f64::from(Self::MAX_SIDE.trailing_zeros()) {

@@ -36,7 +36,7 @@ pub struct Sieve {
 
 impl Sieve {
     /// Sieve cells per conflict distance `D` aimed at by [`Sieve::side_for`].
-    pub const CELLS_PER_REACH: f64 = 5.0;
+    pub const CELLS_PER_REACH: f64 = 6.0;
 
     /// The largest side [`Sieve::side_for`] chooses: the fast engine draws a cell as
     /// `3 log2 M` bits of a random word, at least two cells to a word (and 128 MiB of bitmap).
@@ -51,17 +51,21 @@ impl Sieve {
 
     /// The fast engine's sieve side `M` for a domain of side `side` and conflict distance
     /// `reach`: the power of two nearest (on a log scale) to `CELLS_PER_REACH · side / reach`,
-    /// within `1..=MAX_SIDE`, so that a cell is about a fifth of `D` whatever the domain.
+    /// within `1..=MAX_SIDE`, so that a cell is about a sixth of `D` whatever the domain.
     ///
     /// A power of two lets the engine draw a first sphere's cell from the bits of one random
     /// word. The size trades the fraction of space the sieve can mark (cells must lie wholly
     /// within `D` of a centre, so finer is better) against the bitmap's place in the cache
     /// (`M³ / 8` bytes, each trial one random lookup). Measured (fast engine, whole process,
-    /// median CPU over 15–21 seeds on a 2-core Xeon with 2 MiB of L2 per core, paper's `D`):
-    /// for `L = 1`, `M = 128` (256 KiB) beats 256 (2 MiB) by 5–35% on the four benchmark
-    /// presets, and 64 and 512 are slower still; for `L = 2`, 256 beats 128 and 512; for
-    /// `L = 3`, 256 and 512 are even for the fine powder and 256 is faster for bimodal1 and
-    /// bimodal3. `5 L / D` gives 105, 209 and 314: 128, 256 and 256.
+    /// paper's `D`, case I std unless named, on a 2-core Xeon with 2 MiB of L2 per core):
+    /// - `L = 1` (median CPU over 15–21 seeds of the four benchmark presets): `M = 128`
+    ///   (256 KiB) beats 256 (2 MiB) by 5–35%; 64 and 512 are slower still;
+    /// - `L = 2` (seed 1): 256 beats 128 and 512 by about 1.7 times, for fine and bimodal1;
+    /// - `L = 3` (seed 1): with F scaled by `L³`, 512 beats 256 by 2.2 times for fine and
+    ///   loses by 7% for bimodal1; with the paper's F they tie for fine and 512 loses by 22%
+    ///   for bimodal1.
+    ///
+    /// `6 L / D` gives 126, 251 and 377: 128, 256 and 512.
     pub fn side_for(side: f64, reach: f64) -> usize {
         let target = Self::CELLS_PER_REACH * side / reach;
         // (A NaN, which no valid parameters give, also takes the first branch.)

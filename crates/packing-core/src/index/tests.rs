@@ -200,22 +200,25 @@ fn scaled_lookups_match_the_wrapped_point() {
     assert!(sure > 0 && marked > sure / 2, "the probes must see marked cells ({marked}, {sure} sure)");
 }
 
-/// The fast engine's sieve side: a power of two near `5 L / D` (128, 256, 256 for the paper's
+/// The fast engine's sieve side: a power of two near `6 L / D` (128, 256, 512 for the paper's
 /// `D` and `L = 1, 2, 3`), within `1..=MAX_SIDE`, and growing with the domain.
 #[test]
-fn sieve_side_is_the_power_of_two_nearest_five_cells_per_reach() {
-    assert_eq!([1.0, 2.0, 3.0].map(|l| Sieve::side_for(l, D)), [128, 256, 256]);
-    // Nearest on a log scale: the boundary is 256 √2 = 362.04; 363 rounds up, 361 down.
-    assert_eq!(Sieve::side_for(363.0 * D / 5.0, D), 512);
-    assert_eq!(Sieve::side_for(361.0 * D / 5.0, D), 256);
+fn sieve_side_is_the_power_of_two_nearest_six_cells_per_reach() {
+    assert_eq!([1.0, 2.0, 3.0].map(|l| Sieve::side_for(l, D)), [128, 256, 512]);
+    // Nearest on a log scale: the boundary is 256 √2 = 362.04 cells; 363 rounds up, 361 down.
+    let k = Sieve::CELLS_PER_REACH;
+    assert_eq!(Sieve::side_for(363.0 * D / k, D), 512);
+    assert_eq!(Sieve::side_for(361.0 * D / k, D), 256);
     assert_eq!(Sieve::side_for(1.0, 10.0), 1, "a reach beyond the domain");
     assert_eq!(Sieve::side_for(1.0, 1e-9), Sieve::MAX_SIDE, "capped");
     let mut last = 1;
-    for k in 1..400 {
-        let m = Sieve::side_for(0.05 * k as f64, D);
-        assert!(m.is_power_of_two() && m <= Sieve::MAX_SIDE && m >= last, "L = {}: {m}", 0.05 * k as f64);
-        let cells_per_reach = m as f64 * D / (0.05 * k as f64);
-        assert!(m == Sieve::MAX_SIDE || (5.0 / 2f64.sqrt()..=5.0 * 2f64.sqrt()).contains(&cells_per_reach) || m == 1);
+    for step in 1..400 {
+        let side = 0.05 * step as f64;
+        let m = Sieve::side_for(side, D);
+        assert!(m.is_power_of_two() && m <= Sieve::MAX_SIDE && m >= last, "L = {side}: {m}");
+        // Within a factor √2 of the aim, unless capped.
+        let cells_per_reach = m as f64 * D / side;
+        assert!(m == Sieve::MAX_SIDE || (k / 2f64.sqrt()..=k * 2f64.sqrt()).contains(&cells_per_reach), "L = {side}: {m}");
         last = m;
     }
 }

@@ -27,7 +27,8 @@ fn queries(c: &mut Criterion) {
     let domain = packing.domain();
     let reach = packing.spec.params.conflict_distance();
     let mut grid = CellGrid::new(domain, reach);
-    let mut sieve = Sieve::new(domain, reach, 256);
+    // The engine's sieve side for this domain (128 cells for the paper's).
+    let mut sieve = Sieve::new(domain, reach, Sieve::side_for(domain.side(), reach));
     for (id, (b, centres)) in packing.blocks.iter().zip(&packing.centres).enumerate() {
         grid.insert(id as u32, centres);
         sieve.mark_block(b, 0.02);
@@ -86,7 +87,8 @@ fn marking(c: &mut Criterion) {
         ("large_tilted", block([9, 9, 5], tilted)),
         ("small_tilted", block([2, 2, 1], tilted)),
     ] {
-        let mut sieve = Sieve::new(domain, reach, 256);
+        // The engine's sieve side for this domain (128 cells for the paper's).
+        let mut sieve = Sieve::new(domain, reach, Sieve::side_for(domain.side(), reach));
         c.bench_function(&format!("sieve::mark_block/{name}"), |bench| bench.iter(|| sieve.mark_block(black_box(&b), 0.02)));
         let mut grid = VoxelGrid::new(256, 1.0);
         c.bench_function(&format!("voxel::add_block/{name}"), |bench| {

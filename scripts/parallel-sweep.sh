@@ -8,7 +8,8 @@
 #
 # The recipe is the one line:
 #   parallel --line-buffer sweep run SWEEP --results DIR --threads T --shard {}/N ::: $(seq 1 N)
-# Rerunning the same command resumes: finished realizations are skipped.
+# Rerunning the same command resumes: finished realizations are skipped. Checked locally with
+# GNU parallel 20221122 (the same summary.csv as a one-process run); the ssh path is untested.
 set -euo pipefail
 
 sweep_file=${1:?usage: scripts/parallel-sweep.sh SWEEP.toml N [RESULTS_DIR] [THREADS_PER_SHARD]}

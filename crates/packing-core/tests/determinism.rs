@@ -131,3 +131,30 @@ fn pinned_fingerprint() {
         "blocks.csv of fine II std F=300 seed 42 (reference) changed: {hr:#018x}; see the comment on the pins"
     );
 }
+
+/// The spheres engine's pin (R17): FNV-1a of `spheres.csv` and of the result record without
+/// wall-clock fields (so that the voxel fractions are pinned too), for one small realization
+/// with pressure. Same rules as above, with `SPHERE_MODEL_VERSION`.
+const PINNED_SPHERE_VERSION: &str = "packing-core 0.1.0 spheres 1";
+const PIN_SPHERES: u64 = 0x1581_576a_c980_9cf8;
+const PIN_SPHERE_RESULT: u64 = 0x4c5e_a19e_f9cb_dbc9;
+
+#[test]
+fn pinned_sphere_fingerprint() {
+    use packing_core::spheres::{run_spheres, write_spheres, SphereFractions, SphereResult, SphereSpec, SPHERE_MODEL_VERSION};
+    let mut spec =
+        SphereSpec::new(params(20_000, Some(PRESS), EngineKind::Fast), packing_core::Powder::builtin("bimodal1").unwrap());
+    spec.fail_limit = 20_000;
+    let packing = run_spheres(&spec, 42, &mut packing_core::Silent).expect("a valid sphere run");
+    let mut csv = Vec::new();
+    write_spheres(&packing, &mut csv).expect("write spheres.csv");
+    let result = SphereResult::new(&packing, &SphereFractions::of(&packing)).without_wall_clock();
+    let json = serde_json::to_string(&result).expect("the record serializes");
+    let (hs, hr) = (fnv1a64(&csv), fnv1a64(json.as_bytes()));
+    assert_eq!(
+        SPHERE_MODEL_VERSION, PINNED_SPHERE_VERSION,
+        "SPHERE_MODEL_VERSION changed: re-pin (now spheres.csv = {hs:#018x}, result = {hr:#018x})"
+    );
+    assert_eq!(hs, PIN_SPHERES, "spheres.csv of bimodal1 press F=20000 seed 42 changed: {hs:#018x}");
+    assert_eq!(hr, PIN_SPHERE_RESULT, "the result record of bimodal1 press F=20000 seed 42 changed: {hr:#018x}");
+}

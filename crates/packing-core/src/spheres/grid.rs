@@ -8,7 +8,7 @@
 //! inserted, so the answer is exact whatever the cell side (two or three cells per axis when
 //! the query is no larger than `d_hi`).
 
-use crate::domain::PeriodicBox;
+use crate::domain::{floor_to_isize, PeriodicBox};
 
 /// The conflict test of R17 on a minimum-image difference `delta`: `|delta| <= s`, with
 /// `s = (d_i + d_j) / 2 + d_min` (compared squared; every index and checker uses this).
@@ -101,8 +101,8 @@ impl SphereGrid {
     #[inline]
     fn span(&self, x: f64, reach: f64) -> (usize, usize) {
         let m = self.m as isize;
-        let lo = ((x - reach) * self.inv_w).floor() as isize;
-        let hi = ((x + reach) * self.inv_w).floor() as isize;
+        let lo = floor_to_isize((x - reach) * self.inv_w);
+        let hi = floor_to_isize((x + reach) * self.inv_w);
         (lo.rem_euclid(m) as usize, ((hi - lo + 1) as usize).min(self.m))
     }
 

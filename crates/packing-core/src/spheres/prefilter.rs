@@ -12,7 +12,7 @@
 //! `1e-9` so rounding can only leave a cell unmarked, never mark a wrong one.
 
 use super::bits::Bits;
-use crate::domain::PeriodicBox;
+use crate::domain::{ceil_to_isize, floor_to_isize, PeriodicBox};
 
 const SAFETY: f64 = 1e-9;
 
@@ -125,7 +125,8 @@ fn mark_ball(grid: &mut Bits, c: [f64; 3], r: f64, h: f64, inv_h: f64) {
         return;
     }
     // Cells wholly inside [x - s, x + s] on an axis: ceil((x - s) / h) ..= floor((x + s) / h) - 1.
-    let inner = |x: f64, s: f64| (((x - s) * inv_h).ceil() as isize, ((x + s) * inv_h).floor() as isize - 1);
+    // (Exact integer rounding: without a rounding instruction `f64::ceil` is a library call.)
+    let inner = |x: f64, s: f64| (ceil_to_isize((x - s) * inv_h), floor_to_isize((x + s) * inv_h) - 1);
     let (z0, z1) = inner(c[2], r);
     for k in z0..=z1 {
         let fz = far(c[2], k, h);

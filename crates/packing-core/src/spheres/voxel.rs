@@ -14,6 +14,7 @@
 
 use super::SpherePacking;
 use crate::bitgrid::BitGrid;
+use crate::domain::{ceil_to_isize, floor_to_isize};
 use crate::voxel::Convention;
 use serde::{Deserialize, Serialize};
 
@@ -60,7 +61,7 @@ pub fn mark_sphere(grid: &mut BitGrid, h: f64, c: [f64; 3], d: f64, conv: Conven
         };
         t * t
     };
-    let range = |x: f64| ((x - rho) / h).floor() as isize - 1..=((x + rho) / h).floor() as isize + 1;
+    let range = |x: f64| floor_to_isize((x - rho) / h) - 1..=floor_to_isize((x + rho) / h) + 1;
     for k in range(c[2]) {
         let ez = axis2(c[2], k);
         if ez >= rho2 {
@@ -75,8 +76,8 @@ pub fn mark_sphere(grid: &mut BitGrid, h: f64, c: [f64; 3], d: f64, conv: Conven
             // The run from the half-chord, then its ends corrected by the predicate.
             let s = (rho2 - eyz).sqrt();
             let (mut a, mut b) = match conv {
-                Convention::Touched => (((c[0] - s) / h).floor() as isize, ((c[0] + s) / h).ceil() as isize - 1),
-                Convention::Centre => (((c[0] - s) / h - 0.5).floor() as isize + 1, ((c[0] + s) / h - 0.5).ceil() as isize - 1),
+                Convention::Touched => (floor_to_isize((c[0] - s) / h), ceil_to_isize((c[0] + s) / h) - 1),
+                Convention::Centre => (floor_to_isize((c[0] - s) / h - 0.5) + 1, ceil_to_isize((c[0] + s) / h - 0.5) - 1),
             };
             while a <= b && !inside(a) {
                 a += 1;

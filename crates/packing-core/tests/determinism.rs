@@ -135,9 +135,9 @@ fn pinned_fingerprint() {
 /// The spheres engine's pin (R17): FNV-1a of `spheres.csv` and of the result record without
 /// wall-clock fields (so that the voxel fractions are pinned too), for one small realization
 /// with pressure. Same rules as above, with `SPHERE_MODEL_VERSION`.
-const PINNED_SPHERE_VERSION: &str = "packing-core 0.1.0 spheres 1";
-const PIN_SPHERES: u64 = 0x1581_576a_c980_9cf8;
-const PIN_SPHERE_RESULT: u64 = 0x4c5e_a19e_f9cb_dbc9;
+const PINNED_SPHERE_VERSION: &str = "packing-core 0.1.0 spheres 2";
+const PIN_SPHERES: u64 = 0xa01b_0e09_7142_de07;
+const PIN_SPHERE_RESULT: u64 = 0x88a5_fdf2_b8d6_c95c;
 
 #[test]
 fn pinned_sphere_fingerprint() {

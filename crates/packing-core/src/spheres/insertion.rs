@@ -161,8 +161,12 @@ impl<'a> SphereSim<'a> {
         let d_min = p.d_min();
         let tables = spec.diameter_tables();
         let grids = tables.iter().map(|t| SphereGrid::new(domain, d_min, t.upper_quantile(GRID_KEY_TAIL) + d_min)).collect();
-        // Cells of about d_min / 2 (the voxels by default), at most 512 per side.
-        let m = ((2.0 * p.domain / d_min).ceil() as usize).clamp(16, 512);
+        // Cells of about d_min (128 per side for the paper's domain), at most 512 per side.
+        // Measured (median CPU of 3 seeds, each paper powder std and press): 128 cells take
+        // 2.2 to 3.6 times less than 256 (cells of d_min / 2, the voxels), whose tiers of 2 MiB
+        // each miss the cache and cost four times the marking; 96 is faster still for the
+        // large spheres but 1.5 to 1.7 times slower for the fine powder.
+        let m = ((p.domain / d_min).ceil() as usize).clamp(16, 512);
         let prefilter = (p.engine == EngineKind::Fast).then(|| Prefilter::new(domain, d_min, m, &[]));
         Self {
             spec,

@@ -98,10 +98,10 @@ const SPARE_MIN_WORDS: usize = 1 << 15;
 const SPARE_MAX: usize = 2;
 
 thread_local! {
-    /// The storage of large bitmaps dropped on this thread (a realization's sieve), for the
-    /// next bitmap of the same size (its voxel grid, or the next realization's sieve):
-    /// cleared memory already mapped, where fresh memory is faulted in page by page (512
-    /// faults for a 2 MiB grid, about a millisecond of a realization's CPU time).
+    /// The storage of large bitmaps dropped on this thread (a realization's sieve and voxel
+    /// grid), for the next bitmap of the same size (the next realization's on this thread,
+    /// in a sweep): cleared memory already mapped, where fresh memory is faulted in page by
+    /// page (512 faults for a 2 MiB grid, about a millisecond of a realization's CPU time).
     static SPARE: std::cell::RefCell<Vec<Vec<u64>>> = const { std::cell::RefCell::new(Vec::new()) };
 }
 

@@ -374,7 +374,8 @@ impl<'a> Simulation<'a> {
         let h = self.sieve.as_ref().map_or(0.0, Sieve::cell_side);
         let mut p = [0.0; 3];
         for a in 0..3 {
-            // (A cell index is below 2^21: through u32 the conversion is one instruction.)
+            // (A cell index is below `Sieve::MAX_SIDE`: through u32 the conversion is one
+            // instruction.)
             p[a] = self.domain.wrap((f64::from(cell[a] as u32) + random::unit(&mut self.rng)) * h);
         }
         p
@@ -382,7 +383,8 @@ impl<'a> Simulation<'a> {
 
     /// The fast engine's trials in a row whose first sphere falls in a marked sieve cell,
     /// drawn `⌊64 / 3b⌋` to a random word (each a uniform cell from `3 b` bits, `M = 2^b`:
-    /// three for `M = 128`, two for 256 to 1024): how many there were, and the first
+    /// five for `M = 16`, four for 32, three for 64 and 128, two for 256 to 1024; the
+    /// leftover bits are dropped): how many there were, and the first
     /// sphere's position (uniform in its cell) of the trial that found an open cell, or
     /// `None` when `cap` trials failed first. `None` instead (and nothing drawn) where it
     /// does not apply: the reference engine, or a sweep due after every failure (pressure
@@ -395,6 +397,7 @@ impl<'a> Simulation<'a> {
         let grid = self.sieve.as_ref()?.grid();
         let m = grid.side();
         let bits = m.trailing_zeros();
+        debug_assert!(m.is_power_of_two() && bits <= 10, "at least two cells to a word ({m} per side)");
         let mask = (m - 1) as u64;
         // (One cell per word when `M = 1`: no bit is needed, and the trial still counts.)
         let per_word = if bits == 0 { 1 } else { 64 / (3 * bits) };
@@ -661,6 +664,60 @@ impl<'a> Simulation<'a> {
 mod tests {
     use super::*;
 
+    /// The closed-cell run against a replay of its random words by hand: three 21-bit cells
+    /// `x | y << 7 | z << 14` from the low bits of each word up, the leftover bit dropped, a
+    /// cell looked up in the sieve's bitmap, the run ending at the first open cell or after
+    /// `cap` rejections, then the position uniform in that cell from three more words. The
+    /// count, the position's bits and the stream position afterwards must agree exactly, for
+    /// caps that end the run within a word, on a word's last cell, and never.
+    #[test]
+    fn closed_cell_run_replays_the_random_words() {
+        let spec = RunSpec {
+            params: ModelParams::default(),
+            powder: Powder::builtin("fine").unwrap(),
+            case: Case::builtin("I").unwrap(),
+        };
+        let mut sim = Simulation::new(&spec, 9);
+        let mut marks = random::stream(10);
+        let sieve = sim.sieve.as_mut().unwrap();
+        for _ in 0..2500 {
+            sieve.mark_sphere([0; 3].map(|_| random::unit(&mut marks)));
+        }
+        let marked = sieve.marked_fraction();
+        assert!((0.5..0.95).contains(&marked), "a mostly marked sieve: {marked}");
+        let h = sieve.cell_side();
+        let (mut found, mut capped) = (0, 0);
+        for round in 0..3000 {
+            let cap = [1, 2, 3, 4, 5, 7, u64::MAX][round % 7];
+            let mut replay = sim.rng.clone();
+            let (k, position) = sim.closed_cell_run(cap).expect("the fast engine without pressure");
+            let grid = sim.sieve.as_ref().unwrap().grid();
+            let (mut rejected, mut cell) = (0u64, None);
+            'words: loop {
+                let word = replay.next_u64();
+                for part in 0..3 {
+                    let w = word >> (21 * part);
+                    let c = [w & 127, (w >> 7) & 127, (w >> 14) & 127].map(|c| c as usize);
+                    if !grid.get(c[0], c[1], c[2]) {
+                        cell = Some(c);
+                        break 'words;
+                    }
+                    rejected += 1;
+                    if rejected >= cap {
+                        break 'words;
+                    }
+                }
+            }
+            assert_eq!(k, rejected, "round {round}, cap {cap}: rejections");
+            let want = cell.map(|c| c.map(|c| sim.domain.wrap((c as f64 + random::unit(&mut replay)) * h)));
+            assert_eq!(position.map(|p| p.map(f64::to_bits)), want.map(|p| p.map(f64::to_bits)), "round {round}, cap {cap}");
+            assert_eq!(sim.rng.next_u64(), replay.next_u64(), "round {round}: the stream position after the run");
+            found += usize::from(want.is_some());
+            capped += usize::from(want.is_none());
+        }
+        assert!(found > 500 && capped > 500, "both endings: {found} found, {capped} capped");
+    }
+
     /// The closed-cell run at `M = 128` (three cells to a random word): with the cells
     /// `x < 64` marked, the number of rejections before an open cell is geometric with
     /// `p = 1/2` (mean 1, variance 2), and the open cell found is uniform over the other
@@ -693,12 +750,13 @@ mod tests {
         }
         let mean = rejected.iter().sum::<f64>() / n as f64;
         let var = rejected.iter().map(|k| (k - mean).powi(2)).sum::<f64>() / (n - 1) as f64;
-        // Standard errors: sqrt(2 / n) = 0.008 for the mean, about sqrt(22 / n) = 0.027 for
-        // the variance (the geometric law's fourth central moment is 26 here).
+        // Standard errors: sqrt(2 / n) = 0.0082 for the mean, sqrt((38 - 4) / n) = 0.034 for
+        // the variance (the geometric law's fourth central moment is 38 here).
         assert!((mean - 1.0).abs() < 4.0 * 0.0082, "mean rejections {mean}");
-        assert!((var - 2.0).abs() < 4.0 * 0.03, "variance {var}");
+        assert!((var - 2.0).abs() < 4.0 * 0.034, "variance {var}");
         // Chi-square over the open cells of each axis: 64 bins in x, 128 in y and z; the
-        // bound is the mean plus 5 standard deviations (sqrt(2 df)).
+        // bound is the mean plus 5 standard deviations (sqrt(2 df)), a tail of about 1e-5 for
+        // these skewed laws.
         for (a, b) in bins.iter().enumerate() {
             let cells: Vec<u32> = if a == 0 { b[64..].to_vec() } else { b.to_vec() };
             let expected = n as f64 / cells.len() as f64;

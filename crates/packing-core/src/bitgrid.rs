@@ -106,17 +106,11 @@ thread_local! {
 }
 
 /// A periodic `n³` bitmap.
-#[derive(Debug)]
+#[derive(Debug, Clone)]
 pub struct BitGrid {
     n: usize,
     words_per_row: usize,
     bits: Vec<u64>,
-}
-
-impl Clone for BitGrid {
-    fn clone(&self) -> Self {
-        Self { n: self.n, words_per_row: self.words_per_row, bits: self.bits.clone() }
-    }
 }
 
 impl Drop for BitGrid {

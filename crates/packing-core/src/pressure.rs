@@ -40,6 +40,8 @@ impl Simulation<'_> {
             origin[axis] = self.domain.wrap(origin[axis] + delta);
             let block = &self.blocks[b];
             let domain = self.domain;
+            // A sphere at lattice offset `o` of the moved block.
+            let place = |o: [f64; 3]| domain.wrap3([origin[0] + o[0], origin[1] + o[1], origin[2] + o[2]]);
             let blocked = if self.fast {
                 // Corners first against the sieve of frozen blocks, then (a large block) exactly
                 // one by one (a refused move is mostly refused there), then every sphere:
@@ -51,18 +53,14 @@ impl Simulation<'_> {
                 }
                 let offsets = &self.offsets[b];
                 let [nx, ny, _] = block.shape.n;
-                let at = |i: u32, j: u32, k: u32| {
-                    let o = offsets[((k * ny + j) * nx + i) as usize];
-                    domain.wrap3([origin[0] + o[0], origin[1] + o[1], origin[2] + o[2]])
-                };
+                let at = |i: u32, j: u32, k: u32| place(offsets[((k * ny + j) * nx + i) as usize]);
                 let sieve = self.sieve.as_ref();
                 let few = block.shape.sphere_count() <= 8;
                 corners(block.shape.n).any(|(i, j, k)| sieve.is_some_and(|s| s.contains(at(i, j, k))))
                     || (!few && corners(block.shape.n).any(|(i, j, k)| self.grid.conflicts_shifted(at(i, j, k), id)))
                     || {
                         moved.clear();
-                        moved
-                            .extend(offsets.iter().map(|o| domain.wrap3([origin[0] + o[0], origin[1] + o[1], origin[2] + o[2]])));
+                        moved.extend(offsets.iter().map(|&o| place(o)));
                         if few {
                             moved.iter().any(|&c| self.grid.conflicts_shifted(c, id))
                         } else {
@@ -79,11 +77,7 @@ impl Simulation<'_> {
                 // The reference: every moved sphere checked in lattice order, the mover
                 // staying in the grid (its own spheres are skipped by their id).
                 let axes = LatticeAxes::new(&block.orientation, r);
-                let at = |i, j, k| {
-                    let o = axes.offset(i, j, k);
-                    domain.wrap3([origin[0] + o[0], origin[1] + o[1], origin[2] + o[2]])
-                };
-                fill_lattice(&mut moved, block.shape.n, at);
+                fill_lattice(&mut moved, block.shape.n, |i, j, k| place(axes.offset(i, j, k)));
                 self.grid.any_conflict(&moved, id)
             };
             if blocked {

@@ -356,10 +356,7 @@ impl<'a> Simulation<'a> {
         let sieve = self.sieve.as_ref()?;
         let m = sieve.grid().side();
         debug_assert!(m.is_power_of_two() && m <= Sieve::MAX_SIDE, "the sieve side is a power of two");
-        let bits = m.trailing_zeros();
-        let word = self.rng.next_u64();
-        let mask = (m - 1) as u64;
-        let cell = [0, 1, 2].map(|a| ((word >> (a as u32 * bits)) & mask) as usize);
+        let cell = cell_from_bits(self.rng.next_u64(), m.trailing_zeros());
         self.window.0 += 1;
         if sieve.grid().get(cell[0], cell[1], cell[2]) {
             self.window.1 += 1;
@@ -398,7 +395,6 @@ impl<'a> Simulation<'a> {
         let m = grid.side();
         let bits = m.trailing_zeros();
         debug_assert!(m.is_power_of_two() && bits <= 10, "at least two cells to a word ({m} per side)");
-        let mask = (m - 1) as u64;
         // (One cell per word when `M = 1`: no bit is needed, and the trial still counts.)
         let per_word = if bits == 0 { 1 } else { 64 / (3 * bits) };
         let mut rejected = 0u64;
@@ -413,10 +409,11 @@ impl<'a> Simulation<'a> {
                 let marked = if whole_words {
                     grid.get_flat_in_words((w & flat_mask) as usize)
                 } else {
-                    grid.get((w & mask) as usize, ((w >> bits) & mask) as usize, ((w >> (2 * bits)) & mask) as usize)
+                    let [x, y, z] = cell_from_bits(w, bits);
+                    grid.get(x, y, z)
                 };
                 if !marked {
-                    break 'draw Some([w & mask, (w >> bits) & mask, (w >> (2 * bits)) & mask].map(|c| c as usize));
+                    break 'draw Some(cell_from_bits(w, bits));
                 }
                 rejected += 1;
                 if rejected >= cap {
@@ -660,9 +657,22 @@ impl<'a> Simulation<'a> {
     }
 }
 
+/// The sieve cell `(x, y, z)` of bits `x | y << b | z << 2b` of a random word (the low `3 b`
+/// bits; `M = 2^b` cells per side).
+#[inline(always)]
+fn cell_from_bits(word: u64, bits: u32) -> [usize; 3] {
+    let mask = (1u64 << bits) - 1;
+    [0, 1, 2].map(|a| ((word >> (a * bits)) & mask) as usize)
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// The paper's settings with the fine powder, case I, no pressure: a sieve of 128 cells.
+    fn fine_spec() -> RunSpec {
+        RunSpec { params: ModelParams::default(), powder: Powder::builtin("fine").unwrap(), case: Case::builtin("I").unwrap() }
+    }
 
     /// The closed-cell run against a replay of its random words by hand: three 21-bit cells
     /// `x | y << 7 | z << 14` from the low bits of each word up, the leftover bit dropped, a
@@ -672,11 +682,7 @@ mod tests {
     /// caps that end the run within a word, on a word's last cell, and never.
     #[test]
     fn closed_cell_run_replays_the_random_words() {
-        let spec = RunSpec {
-            params: ModelParams::default(),
-            powder: Powder::builtin("fine").unwrap(),
-            case: Case::builtin("I").unwrap(),
-        };
+        let spec = fine_spec();
         let mut sim = Simulation::new(&spec, 9);
         let mut marks = random::stream(10);
         let sieve = sim.sieve.as_mut().unwrap();
@@ -724,11 +730,7 @@ mod tests {
     /// half, on each axis (so every third of a word is used, and uniformly).
     #[test]
     fn closed_cell_run_draws_uniform_cells_three_to_a_word() {
-        let spec = RunSpec {
-            params: ModelParams::default(),
-            powder: Powder::builtin("fine").unwrap(),
-            case: Case::builtin("I").unwrap(),
-        };
+        let spec = fine_spec();
         let mut sim = Simulation::new(&spec, 5);
         let sieve = sim.sieve.as_mut().unwrap();
         assert_eq!(sieve.grid().side(), 128);

@@ -12,7 +12,7 @@
 //! prefilters the moves of the others too.
 
 use crate::block::{lattice_offsets, LatticeAxes};
-use crate::index::{SphereIndex, NO_BLOCK};
+use crate::index::SphereIndex;
 use crate::random;
 use crate::rsa::Simulation;
 
@@ -45,8 +45,8 @@ impl Simulation<'_> {
             let blocked = if self.fast {
                 // Corners first against the sieve of frozen blocks, then (a large block) exactly
                 // one by one (a refused move is mostly refused there), then every sphere:
-                // against the sieve, then exactly, with the mover out of the grid so its own
-                // spheres are not scanned. The spheres come from the block's lattice offsets,
+                // against the sieve, then exactly from the side of the foreign spheres near
+                // the moved block ([`CellGrid::lattice_conflict`]). The spheres come from the block's lattice offsets,
                 // made once: the same values as `wrap(p0 + R · offset)` computed afresh.
                 if self.offsets[b].is_empty() {
                     lattice_offsets(&block.shape, &block.orientation, r, &mut self.offsets[b]);
@@ -65,11 +65,8 @@ impl Simulation<'_> {
                             moved.iter().any(|&c| self.grid.conflicts_shifted(c, id))
                         } else {
                             sieve.is_some_and(|s| moved.iter().any(|&c| s.contains(c))) || {
-                                // (With the mover out of the grid, no block is to be ignored.)
-                                self.grid.remove(id, &self.centres[b]);
-                                let hit = self.grid.any_conflict_batched(&moved, NO_BLOCK, &mut self.batch);
-                                self.grid.insert(id, if hit { &self.centres[b] } else { &moved });
-                                hit
+                                let axes = LatticeAxes::new(&block.orientation, r);
+                                self.grid.lattice_conflict(origin, &axes, block.shape.n, &moved, id, &mut self.batch)
                             }
                         }
                     }
@@ -87,11 +84,8 @@ impl Simulation<'_> {
                     frozen_any = true;
                 }
             } else {
-                if !self.fast || self.blocks[b].shape.sphere_count() <= 8 {
-                    // (The fast check of a large block put it back at its new place already.)
-                    self.grid.remove(id, &self.centres[b]);
-                    self.grid.insert(id, &moved);
-                }
+                self.grid.remove(id, &self.centres[b]);
+                self.grid.insert(id, &moved);
                 self.stats.moves += 1;
                 std::mem::swap(&mut self.centres[b], &mut moved);
                 self.blocks[b].origin = origin;

@@ -487,7 +487,7 @@ impl<'a> Simulation<'a> {
             let n = self.trial_centres.len();
             let corner_hit = n > 8
                 && [n - 1, nx as usize - 1, 0].iter().any(|&i| self.grid.conflicts_shifted(self.trial_centres[i], NO_BLOCK));
-            corner_hit || self.grid.any_conflict_batched(&self.trial_centres, NO_BLOCK, &mut self.batch)
+            corner_hit || self.grid.lattice_conflict(origin, &axes, shape.n, &self.trial_centres, NO_BLOCK, &mut self.batch)
         } else {
             self.grid.any_conflict(&self.trial_centres, NO_BLOCK)
         };

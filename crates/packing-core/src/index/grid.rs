@@ -2,7 +2,8 @@
 //! come from the cells that the cube `[p - D, p + D]` overlaps: two or three per axis.
 
 use super::{SphereIndex, NO_BLOCK};
-use crate::domain::{floor_to_isize, trunc_to_index, PeriodicBox};
+use crate::block::LatticeAxes;
+use crate::domain::{ceil_to_isize, floor_to_isize, trunc_to_index, PeriodicBox};
 
 #[derive(Debug, Clone, Copy)]
 struct Entry {
@@ -265,6 +266,122 @@ impl CellGrid {
                     };
                     if hit {
                         return true;
+                    }
+                }
+            }
+        }
+        false
+    }
+}
+
+impl CellGrid {
+    /// Whether any sphere of a block conflicts (R6) with an indexed sphere not of block
+    /// `ignore`: the same answer as [`SphereIndex::any_conflict`] of `centres`, found from the
+    /// foreign spheres' side. `centres` are the block's wrapped sphere centres in lattice
+    /// order (`i` fastest, then `j`, then `k`), `origin + axes.offset(i, j, k)` wrapped, for
+    /// `n` spheres per axis; `origin` is the first sphere's (wrapped) centre.
+    ///
+    /// A block's neighbourhood is mostly empty (in the pressed bimodal powders, three of four
+    /// cells around a moved block's spheres hold no foreign sphere), so instead of looking
+    /// around each sphere this takes the foreign spheres within `D` of the block's bounding
+    /// box, and tests each only
+    /// against the block's spheres that can be within `D` of it: with `λ_c` its lattice
+    /// coordinate `c_c · (q − p0) / r²` (`c_c` the lattice axis of length `r`), a sphere
+    /// `(i, j, k)` within `D` of `q` on every axis has `|i − λ_x| <= D ‖c_x‖₁ / r²`, and so on.
+    /// The box and the index ranges are widened by far more than their rounding (`1e-9 L`,
+    /// `1e-6` of an index), and each pair is then tested exactly as
+    /// [`SphereIndex::conflicts`] does, by minimum images of the stored coordinates.
+    ///
+    /// Falls back to [`CellGrid::any_conflict_batched`] when the grid has fewer than three
+    /// cells per side or the widened box spans nearly the whole domain on an axis.
+    #[allow(clippy::too_many_arguments)]
+    pub fn lattice_conflict(
+        &self,
+        origin: [f64; 3],
+        axes: &LatticeAxes,
+        n: [u32; 3],
+        centres: &[[f64; 3]],
+        ignore: u32,
+        scratch: &mut BatchScratch,
+    ) -> bool {
+        debug_assert_eq!(centres.len(), (n[0] * n[1] * n[2]) as usize, "one centre per lattice site");
+        let m = self.cells_per_side;
+        let l = self.domain.side();
+        let d = self.reach;
+        let width = l / m as f64;
+        // The bounding box of the lattice, unwrapped from the origin: on each axis, the sum
+        // of each lattice axis's most negative and most positive reach. (Written with plain
+        // comparisons: rustc 1.95 at opt-level 3 miscompiled the same box built with
+        // `f64::min` and `f64::max` over the eight corners, dropping a corner.)
+        let cols = &axes.0;
+        let mut lo = origin;
+        let mut hi = origin;
+        for (c, col) in cols.iter().enumerate() {
+            let ext = f64::from(n[c] - 1);
+            for a in 0..3 {
+                let v = ext * col[a];
+                if v < 0.0 {
+                    lo[a] += v;
+                } else {
+                    hi[a] += v;
+                }
+            }
+        }
+        let slack = 1e-9 * l;
+        let lo = lo.map(|x| x - d - slack);
+        let hi = hi.map(|x| x + d + slack);
+        if m < 3 || (0..3).any(|a| hi[a] - lo[a] >= l - 2.0 * width) {
+            return self.any_conflict_batched(centres, ignore, scratch);
+        }
+        // Lattice coordinates and reaches: λ_c = c_c · w / r², |i − λ_c| <= D ‖c_c‖₁ / r².
+        let inv_r2 = cols.map(|c| 1.0 / (c[0] * c[0] + c[1] * c[1] + c[2] * c[2]));
+        let reach: [f64; 3] =
+            std::array::from_fn(|c| d * (cols[c][0].abs() + cols[c][1].abs() + cols[c][2].abs()) * inv_r2[c] + 1e-6);
+        let mi = m as isize;
+        // The cells meeting `[lo, hi]` on one axis, unwrapped: (stored index, period shift).
+        let cells = |lo: f64, hi: f64| {
+            let first = floor_to_isize(lo * self.inv_width);
+            let last = floor_to_isize(hi * self.inv_width);
+            (first..=last).map(move |c| {
+                let k = c.div_euclid(mi);
+                ((c - k * mi) as usize, k as f64 * l)
+            })
+        };
+        let [nx, ny, nz] = n.map(|v| v as usize);
+        let range = |lam: f64, reach: f64, count: usize| {
+            let first = ceil_to_isize(lam - reach).max(0) as usize;
+            let last = floor_to_isize(lam + reach).min(count as isize - 1);
+            (first, last)
+        };
+        for (z, sz) in cells(lo[2], hi[2]) {
+            for (y, sy) in cells(lo[1], hi[1]) {
+                let row = (z * m + y) * m;
+                for (x, sx) in cells(lo[0], hi[0]) {
+                    for e in &self.cells[row + x] {
+                        let q = [e.p[0] + sx, e.p[1] + sy, e.p[2] + sz];
+                        let inside = (0..3).all(|a| q[a] >= lo[a] && q[a] <= hi[a]);
+                        if !inside || e.block == ignore {
+                            continue;
+                        }
+                        let w = [q[0] - origin[0], q[1] - origin[1], q[2] - origin[2]];
+                        let lam: [f64; 3] =
+                            std::array::from_fn(|c| (cols[c][0] * w[0] + cols[c][1] * w[1] + cols[c][2] * w[2]) * inv_r2[c]);
+                        let (i0, i1) = range(lam[0], reach[0], nx);
+                        let (j0, j1) = range(lam[1], reach[1], ny);
+                        let (k0, k1) = range(lam[2], reach[2], nz);
+                        if i1 < i0 as isize || j1 < j0 as isize || k1 < k0 as isize {
+                            continue;
+                        }
+                        for k in k0..=k1 as usize {
+                            for j in j0..=j1 as usize {
+                                let base = (k * ny + j) * nx;
+                                for p in &centres[base + i0..=base + i1 as usize] {
+                                    if (0..3).all(|a| self.domain.min_image(e.p[a] - p[a]).abs() <= d) {
+                                        return true;
+                                    }
+                                }
+                            }
+                        }
                     }
                 }
             }

@@ -222,3 +222,60 @@ fn sieve_side_is_the_power_of_two_nearest_six_cells_per_reach() {
         last = m;
     }
 }
+
+/// A block's lattice checked from the foreign spheres' side gives the answer of checking its
+/// spheres one by one, for rotated lattices of every size class of the paper, at every
+/// distance from their neighbours and across the periodic faces.
+#[test]
+fn lattice_conflict_matches_one_by_one() {
+    use crate::block::LatticeAxes;
+    use crate::{BlockShape, Orientation};
+    let r = 0.02;
+    // (0.2: four cells per side, where a large lattice's box spans nearly the whole side and
+    // the check falls back to the batched one.)
+    for side in [1.0, 0.45, 0.2] {
+        let domain = PeriodicBox::new(side);
+        let (mut hits, mut tried) = (0, 0);
+        for seed in 0..40 {
+            let mut rng = random::stream(7000 + seed);
+            let mut grid = CellGrid::new(domain, D);
+            let mut brute = BruteForce::new(domain, D);
+            let lattice = |rng: &mut random::Stream| {
+                let n = [2 + random::index(rng, 9) as u32, 1 + random::index(rng, 9) as u32, 1 + random::index(rng, 5) as u32];
+                let o = Orientation {
+                    theta_x: random::symmetric(rng, 0.0873),
+                    theta_y: random::symmetric(rng, 0.0873),
+                    theta_z: random::symmetric(rng, std::f64::consts::FRAC_PI_4),
+                };
+                let origin = [unit(rng) * side, unit(rng) * side, unit(rng) * side];
+                let axes = LatticeAxes::new(&o, r);
+                let mut centres = Vec::new();
+                for k in 0..n[2] {
+                    for j in 0..n[1] {
+                        for i in 0..n[0] {
+                            let d = axes.offset(i, j, k);
+                            centres.push(domain.wrap3([origin[0] + d[0], origin[1] + d[1], origin[2] + d[2]]));
+                        }
+                    }
+                }
+                (BlockShape { n }, axes, origin, centres)
+            };
+            for b in 0..(12.0 * side * side * side) as u32 + 1 {
+                let (_, _, _, centres) = lattice(&mut rng);
+                grid.insert(b, &centres);
+                brute.insert(b, &centres);
+            }
+            let mut scratch = BatchScratch::default();
+            for _ in 0..200 {
+                let (shape, axes, origin, centres) = lattice(&mut rng);
+                let ignore = if unit(&mut rng) < 0.3 { random::index(&mut rng, 3) as u32 } else { NO_BLOCK };
+                let want = centres.iter().any(|&c| brute.conflicts(c, ignore));
+                let got = grid.lattice_conflict(origin, &axes, shape.n, &centres, ignore, &mut scratch);
+                assert_eq!(got, want, "side {side} seed {seed}: {shape:?} at {origin:?}, ignoring {ignore}");
+                hits += usize::from(want);
+                tried += 1;
+            }
+        }
+        assert!(hits > tried / 20 && hits < tried * 19 / 20, "side {side}: both outcomes must be seen ({hits}/{tried})");
+    }
+}

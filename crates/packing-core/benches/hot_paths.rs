@@ -8,6 +8,7 @@
 #![allow(missing_docs)]
 
 use criterion::{black_box, criterion_group, criterion_main, Criterion};
+use packing_core::block::LatticeAxes;
 use packing_core::index::{BatchScratch, CellGrid, Sieve, SphereIndex, NO_BLOCK};
 use packing_core::random::{stream, unit};
 use packing_core::{
@@ -65,6 +66,17 @@ fn queries(c: &mut Criterion) {
         b.iter(|| {
             k = (k + 1) % blocks.len();
             black_box(grid.any_conflict_batched(&blocks[k], NO_BLOCK, &mut scratch))
+        })
+    });
+    // The same lattices checked from the foreign spheres' side (the fast engine's check).
+    let orientation = Orientation { theta_z: 0.3, ..Default::default() };
+    let axes = LatticeAxes::new(&orientation, 0.02);
+    let origins: Vec<[f64; 3]> = probes.iter().take(64).copied().collect();
+    c.bench_function("cell_grid::lattice_conflict/405", |b| {
+        let mut k = 0;
+        b.iter(|| {
+            k = (k + 1) % blocks.len();
+            black_box(grid.lattice_conflict(origins[k], &axes, [9, 9, 5], &blocks[k], NO_BLOCK, &mut scratch))
         })
     });
     c.bench_function("sieve::contains", |b| {

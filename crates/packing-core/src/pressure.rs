@@ -46,7 +46,8 @@ impl Simulation<'_> {
                 // Corners first against the sieve of frozen blocks, then (a large block) exactly
                 // one by one (a refused move is mostly refused there), then every sphere:
                 // against the sieve, then exactly from the side of the foreign spheres near
-                // the moved block ([`CellGrid::lattice_conflict`]). The spheres come from the block's lattice offsets,
+                // the moved block (`CellGrid::lattice_conflict`, the mover left in the grid and
+                // its own entries skipped). The spheres come from the block's lattice offsets,
                 // made once: the same values as `wrap(p0 + R · offset)` computed afresh.
                 if self.offsets[b].is_empty() {
                     lattice_offsets(&block.shape, &block.orientation, r, &mut self.offsets[b]);

@@ -284,17 +284,19 @@ impl CellGrid {
     /// A block's neighbourhood is mostly empty (in the pressed bimodal powders, three of four
     /// cells around a moved block's spheres hold no foreign sphere), so instead of looking
     /// around each sphere this takes the foreign spheres within `D` of the block's bounding
-    /// box, and tests each only
-    /// against the block's spheres that can be within `D` of it: with `λ_c` its lattice
-    /// coordinate `c_c · (q − p0) / r²` (`c_c` the lattice axis of length `r`), a sphere
-    /// `(i, j, k)` within `D` of `q` on every axis has `|i − λ_x| <= D ‖c_x‖₁ / r²`, and so on.
-    /// The box and the index ranges are widened by far more than their rounding (`1e-9 L`,
-    /// `1e-6` of an index), and each pair is then tested exactly as
-    /// [`SphereIndex::conflicts`] does, by minimum images of the stored coordinates.
+    /// box and tests each only against the block's spheres that can be within `D` of it:
+    /// with `λ_c` its lattice coordinate `c_c · (q − p0) / r²` (`c_c` the lattice axis of
+    /// length `r`), a sphere `(i, j, k)` within `D` of `q` on every axis has
+    /// `|i − λ_x| <= D ‖c_x‖₁ / r²`, and so on. The box and the index ranges are widened by
+    /// far more than their rounding (`1e-9 L`, `1e-6` of an index), so every foreign sphere
+    /// within `D` of a block sphere is met with that sphere in its range, and each pair is
+    /// tested exactly as [`SphereIndex::conflicts`] does, by minimum images of the stored
+    /// coordinates. The entries of `ignore` (a moving block left in the grid) are skipped as
+    /// they are met.
     ///
     /// Falls back to [`CellGrid::any_conflict_batched`] when the grid has fewer than three
-    /// cells per side or the widened box spans nearly the whole domain on an axis.
-    #[allow(clippy::too_many_arguments)]
+    /// cells per side or the widened box spans nearly the whole domain on an axis (then a
+    /// cell could be met twice).
     pub fn lattice_conflict(
         &self,
         origin: [f64; 3],

@@ -274,6 +274,12 @@ impl CellGrid {
     }
 }
 
+/// The fewest spheres for which [`CellGrid::lattice_conflict`] looks from the foreign side:
+/// for the fine powder's blocks of about 18 spheres in a dense packing the batched check was
+/// about 8% faster (fine I std at `L = 3`, interleaved), for blocks of 108 and 405 spheres in
+/// the pressed bimodal powders the foreign side is the faster by far.
+pub const LATTICE_CHECK_MIN: usize = 64;
+
 impl CellGrid {
     /// Whether any sphere of a block conflicts (R6) with an indexed sphere not of block
     /// `ignore`: the same answer as [`SphereIndex::any_conflict`] of `centres`, found from the
@@ -294,9 +300,10 @@ impl CellGrid {
     /// coordinates. The entries of `ignore` (a moving block left in the grid) are skipped as
     /// they are met.
     ///
-    /// Falls back to [`CellGrid::any_conflict_batched`] when the grid has fewer than three
-    /// cells per side or the widened box spans nearly the whole domain on an axis (then a
-    /// cell could be met twice).
+    /// Falls back to [`CellGrid::any_conflict_batched`] for blocks of fewer than
+    /// [`LATTICE_CHECK_MIN`] spheres, when the grid has fewer than three cells per side, or
+    /// when the widened box spans nearly the whole domain on an axis (then a cell could be
+    /// met twice).
     pub fn lattice_conflict(
         &self,
         origin: [f64; 3],
@@ -332,7 +339,7 @@ impl CellGrid {
         let slack = 1e-9 * l;
         let lo = lo.map(|x| x - d - slack);
         let hi = hi.map(|x| x + d + slack);
-        if m < 3 || (0..3).any(|a| hi[a] - lo[a] >= l - 2.0 * width) {
+        if m < 3 || centres.len() < LATTICE_CHECK_MIN || (0..3).any(|a| hi[a] - lo[a] >= l - 2.0 * width) {
             return self.any_conflict_batched(centres, ignore, scratch);
         }
         // Lattice coordinates and reaches: λ_c = c_c · w / r², |i − λ_c| <= D ‖c_c‖₁ / r².

@@ -287,8 +287,9 @@ impl CellGrid {
     /// order (`i` fastest, then `j`, then `k`), `origin + axes.offset(i, j, k)` wrapped, for
     /// `n` spheres per axis; `origin` is the first sphere's (wrapped) centre.
     ///
-    /// A block's neighbourhood is mostly empty (in the pressed bimodal powders, three of four
-    /// cells around a moved block's spheres hold no foreign sphere), so instead of looking
+    /// A block's neighbourhood is mostly empty (in bimodal3 VI press, three in four of the
+    /// cells that a checked block's spheres fall in have no foreign sphere in any of their 27
+    /// neighbouring cells, counted over seeds 1–3), so instead of looking
     /// around each sphere this takes the foreign spheres within `D` of the block's bounding
     /// box and tests each only against the block's spheres that can be within `D` of it:
     /// with `λ_c` its lattice coordinate `c_c · (q − p0) / r²` (`c_c` the lattice axis of

@@ -25,7 +25,9 @@ pub struct CellGrid {
 impl CellGrid {
     /// An empty grid for conflict distance `reach = D` (`0 < D < L / 2`).
     pub fn new(domain: PeriodicBox, reach: f64) -> Self {
-        let m = ((domain.side() / reach).floor() as usize).clamp(1, 256);
+        // Cells wider than D by a relative 1e-9 (not just at least D wide), so that two spheres
+        // whose difference rounds to D are always in the same or neighbouring cells.
+        let m = ((domain.side() / (reach * (1.0 + 1e-9))).floor() as usize).clamp(1, 256);
         Self { domain, reach, cells_per_side: m, inv_width: m as f64 / domain.side(), cells: vec![Vec::new(); m * m * m], len: 0 }
     }
 
@@ -49,16 +51,23 @@ impl CellGrid {
         (c[2] * self.cells_per_side + c[1]) * self.cells_per_side + c[0]
     }
 
-    /// The cells overlapped along one axis by `[x - D, x + D]`, wrapped, as (first, count).
+    /// The cells overlapped along one axis by `[x - D, x + D]`, wrapped, as (first, count),
+    /// widened by `1e-9` of a cell: a sphere whose difference from `x` rounds to exactly `D`
+    /// can lie just beyond `x ± D` in a cell of its own, and the minimum-image test counts it
+    /// as a conflict (R6 is inclusive).
     #[inline]
     fn span(&self, x: f64) -> (usize, usize) {
         let m = self.cells_per_side as isize;
-        let lo = floor_to_isize((x - self.reach) * self.inv_width);
-        let hi = floor_to_isize((x + self.reach) * self.inv_width);
+        let lo = floor_to_isize((x - self.reach) * self.inv_width - CELL_SLACK);
+        let hi = floor_to_isize((x + self.reach) * self.inv_width + CELL_SLACK);
         let count = ((hi - lo + 1) as usize).min(self.cells_per_side);
         (lo.rem_euclid(m) as usize, count)
     }
 }
+
+/// How far (in cells) the cell ranges of a query reach beyond `x ± D`: far above the
+/// rounding of the coordinates (about `1e-15` of a cell), far below a cell.
+const CELL_SLACK: f64 = 1e-9;
 
 /// Reusable buffers for [`CellGrid::any_conflict_batched`].
 #[derive(Debug, Clone, Default)]
@@ -142,6 +151,12 @@ impl CellGrid {
     /// the same answer as [`SphereIndex::conflicts`], with each neighbour cell across a
     /// periodic face shifted by one period instead of a minimum image per sphere (three or
     /// more cells per side; otherwise the plain query). The fast engine's single-sphere check.
+    ///
+    /// Across a periodic face `(q ± L) − p` can round differently from `min_image(q − p)` by
+    /// an ulp, so a pair whose distance on an axis rounds to exactly `D` may be judged
+    /// differently from [`SphereIndex::conflicts`]: a set of positions of measure zero, which
+    /// leaves the distribution of outcomes unchanged (found by review; the same holds for
+    /// [`CellGrid::any_conflict_batched`]).
     #[inline]
     pub fn conflicts_shifted(&self, p: [f64; 3], ignore: u32) -> bool {
         let m = self.cells_per_side;
@@ -152,8 +167,8 @@ impl CellGrid {
         let d = self.reach;
         // Per axis: the first cell (unwrapped), the count, and the period shift of each.
         let span = |x: f64| -> (isize, usize) {
-            let lo = floor_to_isize((x - d) * self.inv_width);
-            let hi = floor_to_isize((x + d) * self.inv_width);
+            let lo = floor_to_isize((x - d) * self.inv_width - CELL_SLACK);
+            let hi = floor_to_isize((x + d) * self.inv_width + CELL_SLACK);
             (lo, (hi - lo + 1) as usize)
         };
         let wrap = |c: isize| -> (usize, f64) {

@@ -279,3 +279,35 @@ fn lattice_conflict_matches_one_by_one() {
         assert!(hits > tried / 20 && hits < tried * 19 / 20, "side {side}: both outcomes must be seen ({hits}/{tried})");
     }
 }
+
+/// Two spheres whose difference rounds to exactly `D` conflict (R6 is inclusive) even when
+/// the foreign one lies just beyond `x − D`, in a cell of its own, and `L / D` is a whole
+/// number of cells. (Found by review: `0.24999999999999997 − 0.5` rounds to `−0.25`.)
+#[test]
+fn a_difference_that_rounds_to_d_conflicts_across_cells() {
+    use crate::block::LatticeAxes;
+    let (side, d) = (3.0, 0.25);
+    let domain = PeriodicBox::new(side);
+    let q = [1.0, 1.0, 0.249_999_999_999_999_97];
+    let p = [1.0, 1.0, 0.5];
+    assert_eq!(domain.min_image(q[2] - p[2]).abs(), d, "the difference rounds to D");
+    let mut grid = CellGrid::new(domain, d);
+    grid.insert(1, &[q]);
+    assert!(grid.conflicts(p, NO_BLOCK));
+    assert!(grid.conflicts_shifted(p, NO_BLOCK));
+    // A block of 4³ spheres 0.05 apart whose first sphere is p.
+    let axes = LatticeAxes([[0.05, 0.0, 0.0], [0.0, 0.05, 0.0], [0.0, 0.0, 0.05]]);
+    let mut centres = Vec::new();
+    for k in 0..4 {
+        for j in 0..4 {
+            for i in 0..4 {
+                let o = axes.offset(i, j, k);
+                centres.push(domain.wrap3([p[0] + o[0], p[1] + o[1], p[2] + o[2]]));
+            }
+        }
+    }
+    let mut scratch = BatchScratch::default();
+    assert!(grid.any_conflict(&centres, NO_BLOCK));
+    assert!(grid.any_conflict_batched(&centres, NO_BLOCK, &mut scratch));
+    assert!(grid.lattice_conflict(p, &axes, [4, 4, 4], &centres, NO_BLOCK, &mut scratch));
+}

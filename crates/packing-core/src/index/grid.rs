@@ -82,6 +82,8 @@ pub struct BatchScratch {
     member: Vec<u32>,
     order: Vec<u32>,
     near: Vec<[f64; 3]>,
+    /// The gathered neighbours across a periodic face, with their cells' period shifts.
+    near_face: Vec<([f64; 3], [f64; 3])>,
 }
 
 impl BatchScratch {
@@ -152,11 +154,11 @@ impl CellGrid {
     /// periodic face shifted by one period instead of a minimum image per sphere (three or
     /// more cells per side; otherwise the plain query). The fast engine's single-sphere check.
     ///
-    /// Across a periodic face `(q ± L) − p` can round differently from `min_image(q − p)` by
-    /// an ulp, so a pair whose distance on an axis rounds to exactly `D` may be judged
-    /// differently from [`SphereIndex::conflicts`]: a set of positions of measure zero, which
-    /// leaves the distribution of outcomes unchanged (found by review; the same holds for
-    /// [`CellGrid::any_conflict_batched`]).
+    /// Across a face the shift is added to the difference, `(q − p) ± L`, which is exactly
+    /// `min_image(q − p)` (one rounding of the same two values); `(q ± L) − p` could differ
+    /// by an ulp and judge a pair at a distance that rounds to `D` otherwise (found by review).
+    /// Within a face the plain difference is the minimum image wherever either can be
+    /// within `D` (`D` is at most a cell, a cell at most `L/3`).
     #[inline]
     pub fn conflicts_shifted(&self, p: [f64; 3], ignore: u32) -> bool {
         let m = self.cells_per_side;
@@ -192,9 +194,9 @@ impl CellGrid {
                     let (cx, sx) = wrap(x0 + dx);
                     for e in &self.cells[row + cx] {
                         if e.block != ignore
-                            && (e.p[0] + sx - p[0]).abs() <= d
-                            && (e.p[1] + sy - p[1]).abs() <= d
-                            && (e.p[2] + sz - p[2]).abs() <= d
+                            && (e.p[0] - p[0] + sx).abs() <= d
+                            && (e.p[1] - p[1] + sy).abs() <= d
+                            && (e.p[2] - p[2] + sz).abs() <= d
                         {
                             return true;
                         }
@@ -231,11 +233,15 @@ impl CellGrid {
             let (cx, cy, cz) = (cell % m, (cell / m) % m, cell / (m * m));
             let near = &mut scratch.near;
             near.clear();
+            let near_face = &mut scratch.near_face;
+            near_face.clear();
             let l = self.domain.side();
             if m >= 3 {
-                // With three or more cells per side, a neighbour across a face is shifted by
-                // one period, so plain differences are the minimum images. The three
-                // neighbours of a cell index along an axis, and their shifts:
+                // With three or more cells per side, the plain difference of a neighbour in a
+                // cell not across a face is its minimum image (wherever either can be within
+                // D); across a face the cell's period shift is added to the difference, which
+                // rounds as the minimum image does. The three neighbours of a cell index
+                // along an axis, and their shifts:
                 let around = |c: usize| -> ([usize; 3], [f64; 3]) {
                     let (lo, s_lo) = if c == 0 { (m - 1, -l) } else { (c - 1, 0.0) };
                     let (hi, s_hi) = if c == m - 1 { (0, l) } else { (c + 1, 0.0) };
@@ -246,13 +252,11 @@ impl CellGrid {
                     for (&y, &sy) in ys.iter().zip(&sys) {
                         let row = (z * m + y) * m;
                         for (&x, &sx) in xs.iter().zip(&sxs) {
-                            let cell = &self.cells[row + x];
-                            if FILTER {
-                                near.extend(
-                                    cell.iter().filter(|e| e.block != ignore).map(|e| [e.p[0] + sx, e.p[1] + sy, e.p[2] + sz]),
-                                );
+                            let cell = self.cells[row + x].iter().filter(|e| !FILTER || e.block != ignore);
+                            if sx == 0.0 && sy == 0.0 && sz == 0.0 {
+                                near.extend(cell.map(|e| e.p));
                             } else {
-                                near.extend(cell.iter().map(|e| [e.p[0] + sx, e.p[1] + sy, e.p[2] + sz]));
+                                near_face.extend(cell.map(|e| (e.p, [sx, sy, sz])));
                             }
                         }
                     }
@@ -267,7 +271,7 @@ impl CellGrid {
                     }
                 }
             }
-            if !near.is_empty() {
+            if !near.is_empty() || !near_face.is_empty() {
                 for &i in &scratch.order[members] {
                     let p = centres[i as usize];
                     let hit = if m < 3 {
@@ -278,6 +282,11 @@ impl CellGrid {
                         })
                     } else {
                         near.iter().any(|q| (q[0] - p[0]).abs() <= d && (q[1] - p[1]).abs() <= d && (q[2] - p[2]).abs() <= d)
+                            || near_face.iter().any(|(q, s)| {
+                                (q[0] - p[0] + s[0]).abs() <= d
+                                    && (q[1] - p[1] + s[1]).abs() <= d
+                                    && (q[2] - p[2] + s[2]).abs() <= d
+                            })
                     };
                     if hit {
                         return true;

@@ -311,3 +311,61 @@ fn a_difference_that_rounds_to_d_conflicts_across_cells() {
     assert!(grid.any_conflict_batched(&centres, NO_BLOCK, &mut scratch));
     assert!(grid.lattice_conflict(p, &axes, [4, 4, 4], &centres, NO_BLOCK, &mut scratch));
 }
+
+/// Across a periodic face the shifted checks round as the minimum image does: two pairs from
+/// review where `(q ± L) − p` and `min_image(q − p)` differ by an ulp about `D`, one a
+/// conflict the shifted form missed and one it reported falsely. Every check must agree
+/// with the box's own minimum-image test.
+#[test]
+fn shifted_checks_round_as_the_minimum_image() {
+    use crate::block::LatticeAxes;
+    let check = |l: f64, d: f64, axes: LatticeAxes, origin: [f64; 3], n: [u32; 3], q: [f64; 3]| {
+        let domain = PeriodicBox::new(l);
+        let mut centres = Vec::new();
+        for k in 0..n[2] {
+            for j in 0..n[1] {
+                for i in 0..n[0] {
+                    let o = axes.offset(i, j, k);
+                    centres.push(domain.wrap3([origin[0] + o[0], origin[1] + o[1], origin[2] + o[2]]));
+                }
+            }
+        }
+        let mut grid = CellGrid::new(domain, d);
+        let mut brute = BruteForce::new(domain, d);
+        grid.insert(1, &[q]);
+        brute.insert(1, &[q]);
+        let want = brute.any_conflict(&centres, NO_BLOCK);
+        let mut scratch = BatchScratch::default();
+        assert_eq!(grid.any_conflict(&centres, NO_BLOCK), want, "conflicts");
+        assert_eq!(centres.iter().any(|&c| grid.conflicts_shifted(c, NO_BLOCK)), want, "conflicts_shifted");
+        assert_eq!(grid.any_conflict_batched(&centres, NO_BLOCK, &mut scratch), want, "batched");
+        assert_eq!(grid.lattice_conflict(origin, &axes, n, &centres, NO_BLOCK, &mut scratch), want, "lattice");
+        want
+    };
+    let missed = check(
+        1.23456789e-1,
+        3.0392404713633484e-2,
+        LatticeAxes([
+            [0.00025427990610163616, -0.0002548153222933004, 1.6509931204633e-5],
+            [0.0002542799061016361, 0.0002548153222933005, 1.6509931204632996e-5],
+            [-2.3348568623438758e-5, -0.0, 0.00035960609184789095],
+        ]),
+        [0.12345678899999997, 0.10612722267973992, 0.0617283945],
+        [10, 9, 5],
+        [0.11406826311993609, 0.012808023071080123, 0.09383989241150381],
+    );
+    assert!(missed, "a conflict at exactly D");
+    let false_alarm = check(
+        0.2,
+        5.615784099341449e-2,
+        LatticeAxes([
+            [0.02608933305675115, 0.0, 0.002283402549652128],
+            [-0.0, 0.02618906692782021, 0.0],
+            [-0.002283402549652128, -0.0, 0.02608933305675115],
+        ]),
+        [0.19999999999999998, 0.19999999999999996, 0.07699841111624378],
+        [15, 1, 6],
+        [0.1438421590065855, 0.05615784099341444, 0.12600514644030986],
+    );
+    assert!(!false_alarm, "a pair an ulp beyond D");
+}

@@ -340,6 +340,9 @@ impl CellGrid {
     ) -> bool {
         debug_assert_eq!(centres.len(), (n[0] * n[1] * n[2]) as usize, "one centre per lattice site");
         let m = self.cells_per_side;
+        if m < 3 || centres.len() < LATTICE_CHECK_MIN {
+            return self.any_conflict_batched(centres, ignore, scratch);
+        }
         let l = self.domain.side();
         let d = self.reach;
         let width = l / m as f64;
@@ -364,7 +367,7 @@ impl CellGrid {
         let slack = 1e-9 * l;
         let lo = lo.map(|x| x - d - slack);
         let hi = hi.map(|x| x + d + slack);
-        if m < 3 || centres.len() < LATTICE_CHECK_MIN || (0..3).any(|a| hi[a] - lo[a] >= l - 2.0 * width) {
+        if (0..3).any(|a| hi[a] - lo[a] >= l - 2.0 * width) {
             return self.any_conflict_batched(centres, ignore, scratch);
         }
         // Lattice coordinates and reaches: λ_c = c_c · w / r², |i − λ_c| <= D ‖c_c‖₁ / r².
@@ -382,10 +385,11 @@ impl CellGrid {
             })
         };
         let [nx, ny, nz] = n.map(|v| v as usize);
+        // The lattice indices within `reach` of `lam` on an axis of `count` sites, if any.
         let range = |lam: f64, reach: f64, count: usize| {
-            let first = ceil_to_isize(lam - reach).max(0) as usize;
+            let first = ceil_to_isize(lam - reach).max(0);
             let last = floor_to_isize(lam + reach).min(count as isize - 1);
-            (first, last)
+            (first <= last).then_some(first as usize..=last as usize)
         };
         for (z, sz) in cells(lo[2], hi[2]) {
             for (y, sy) in cells(lo[1], hi[1]) {
@@ -400,16 +404,15 @@ impl CellGrid {
                         let w = [q[0] - origin[0], q[1] - origin[1], q[2] - origin[2]];
                         let lam: [f64; 3] =
                             std::array::from_fn(|c| (cols[c][0] * w[0] + cols[c][1] * w[1] + cols[c][2] * w[2]) * inv_r2[c]);
-                        let (i0, i1) = range(lam[0], reach[0], nx);
-                        let (j0, j1) = range(lam[1], reach[1], ny);
-                        let (k0, k1) = range(lam[2], reach[2], nz);
-                        if i1 < i0 as isize || j1 < j0 as isize || k1 < k0 as isize {
+                        let (Some(is), Some(js), Some(ks)) =
+                            (range(lam[0], reach[0], nx), range(lam[1], reach[1], ny), range(lam[2], reach[2], nz))
+                        else {
                             continue;
-                        }
-                        for k in k0..=k1 as usize {
-                            for j in j0..=j1 as usize {
+                        };
+                        for k in ks {
+                            for j in js.clone() {
                                 let base = (k * ny + j) * nx;
-                                for p in &centres[base + i0..=base + i1 as usize] {
+                                for p in &centres[base + is.start()..=base + is.end()] {
                                     if (0..3).all(|a| self.domain.min_image(e.p[a] - p[a]).abs() <= d) {
                                         return true;
                                     }

@@ -33,6 +33,21 @@ fn probe(rng: &mut random::Stream, side: f64) -> [f64; 3] {
     p
 }
 
+/// The wrapped sphere centres of a lattice in block order (`i` fastest, then `j`, then `k`):
+/// `wrap(origin + axes.offset(i, j, k))`.
+fn lattice_centres(domain: &PeriodicBox, origin: [f64; 3], axes: &crate::block::LatticeAxes, n: [u32; 3]) -> Vec<[f64; 3]> {
+    let mut centres = Vec::new();
+    for k in 0..n[2] {
+        for j in 0..n[1] {
+            for i in 0..n[0] {
+                let o = axes.offset(i, j, k);
+                centres.push(domain.wrap3([origin[0] + o[0], origin[1] + o[1], origin[2] + o[2]]));
+            }
+        }
+    }
+    centres
+}
+
 #[test]
 fn cell_grid_matches_brute_force() {
     for side in [1.0, 0.2, 2.0] {
@@ -249,15 +264,7 @@ fn lattice_conflict_matches_one_by_one() {
                 };
                 let origin = [unit(rng) * side, unit(rng) * side, unit(rng) * side];
                 let axes = LatticeAxes::new(&o, r);
-                let mut centres = Vec::new();
-                for k in 0..n[2] {
-                    for j in 0..n[1] {
-                        for i in 0..n[0] {
-                            let d = axes.offset(i, j, k);
-                            centres.push(domain.wrap3([origin[0] + d[0], origin[1] + d[1], origin[2] + d[2]]));
-                        }
-                    }
-                }
+                let centres = lattice_centres(&domain, origin, &axes, n);
                 (BlockShape { n }, axes, origin, centres)
             };
             for b in 0..(12.0 * side * side * side) as u32 + 1 {
@@ -297,15 +304,7 @@ fn a_difference_that_rounds_to_d_conflicts_across_cells() {
     assert!(grid.conflicts_shifted(p, NO_BLOCK));
     // A block of 4³ spheres 0.05 apart whose first sphere is p.
     let axes = LatticeAxes([[0.05, 0.0, 0.0], [0.0, 0.05, 0.0], [0.0, 0.0, 0.05]]);
-    let mut centres = Vec::new();
-    for k in 0..4 {
-        for j in 0..4 {
-            for i in 0..4 {
-                let o = axes.offset(i, j, k);
-                centres.push(domain.wrap3([p[0] + o[0], p[1] + o[1], p[2] + o[2]]));
-            }
-        }
-    }
+    let centres = lattice_centres(&domain, p, &axes, [4, 4, 4]);
     let mut scratch = BatchScratch::default();
     assert!(grid.any_conflict(&centres, NO_BLOCK));
     assert!(grid.any_conflict_batched(&centres, NO_BLOCK, &mut scratch));
@@ -321,15 +320,7 @@ fn shifted_checks_round_as_the_minimum_image() {
     use crate::block::LatticeAxes;
     let check = |l: f64, d: f64, axes: LatticeAxes, origin: [f64; 3], n: [u32; 3], q: [f64; 3]| {
         let domain = PeriodicBox::new(l);
-        let mut centres = Vec::new();
-        for k in 0..n[2] {
-            for j in 0..n[1] {
-                for i in 0..n[0] {
-                    let o = axes.offset(i, j, k);
-                    centres.push(domain.wrap3([origin[0] + o[0], origin[1] + o[1], origin[2] + o[2]]));
-                }
-            }
-        }
+        let centres = lattice_centres(&domain, origin, &axes, n);
         let mut grid = CellGrid::new(domain, d);
         let mut brute = BruteForce::new(domain, d);
         grid.insert(1, &[q]);

@@ -97,14 +97,12 @@ impl SphereGrid {
         self.cells[b].push(e);
     }
 
-    /// Cells overlapped along one axis by `[x - reach, x + reach]`: (first, count), widened
-    /// by `1e-9` of a cell so that a sphere at a distance that rounds to exactly the reach is
-    /// never in a cell left out (the test is inclusive).
+    /// Cells overlapped along one axis by `[x - reach, x + reach]`: (first, count).
     #[inline]
     fn span(&self, x: f64, reach: f64) -> (usize, usize) {
         let m = self.m as isize;
-        let lo = floor_to_isize((x - reach) * self.inv_w - 1e-9);
-        let hi = floor_to_isize((x + reach) * self.inv_w + 1e-9);
+        let lo = floor_to_isize((x - reach) * self.inv_w);
+        let hi = floor_to_isize((x + reach) * self.inv_w);
         (lo.rem_euclid(m) as usize, ((hi - lo + 1) as usize).min(self.m))
     }
 

@@ -9,6 +9,7 @@
 //! orientation = true          # orientation.csv (R14)
 //! kinetics = true             # kinetics.csv    (R16 samples)
 //! shell_width = 0.01953125    # Δr of R13 and R15, domain units (default 5/256)
+//! r_max = 0.25                # R13 and R15 up to this distance (default: the paper's L/2)
 //! lorentz_width = 1e-4        # Γ of R15, radians
 //! correlation_class = "paper" # "paper" (default), "all", or a class index (0-based)
 //! ```
@@ -17,7 +18,10 @@
 //! R15: class 0 for the built-in `bimodal1`, all blocks for every other powder — the same rule
 //! `sweep report` applies ([`crate::report::analysis_summary::correlation_class`]). The
 //! resolved outputs enter the parameter hash ([`crate::plan::params_hash`]), so changing
-//! them makes the results stale. Sphere fillers have no orientations: they write `rdf.csv`
+//! them makes the results stale. `r_max` (absent by default, meaning `L/2`) keeps the shells
+//! below it, exactly as they are up to `L/2`, and visits only the pairs within it: the cost
+//! of R13 and R15 falls from `B²/2` pairs to about `B² (2π/3) r_max³ / L³`, which is what
+//! makes them affordable on larger domains. Sphere fillers have no orientations: they write `rdf.csv`
 //! (of the sphere centres, by class) and `kinetics.csv` only.
 
 use packing_core::analysis::{AnalysisParams, PAPER_LORENTZ_WIDTH, PAPER_SHELL_WIDTH};
@@ -109,6 +113,8 @@ pub struct AnalysisSettings {
     pub kinetics: bool,
     /// Shell width `Δr` (domain units).
     pub shell_width: f64,
+    /// The largest distance of R13 and R15 (domain units); `None`: `L/2`.
+    pub r_max: Option<f64>,
     /// Lorentzian width `Γ` (radians).
     pub lorentz_width: f64,
     /// The blocks of R15.
@@ -123,6 +129,7 @@ impl Default for AnalysisSettings {
             orientation: true,
             kinetics: true,
             shell_width: PAPER_SHELL_WIDTH,
+            r_max: None,
             lorentz_width: PAPER_LORENTZ_WIDTH,
             correlation_class: CorrelationClass::Paper,
         }
@@ -130,14 +137,20 @@ impl Default for AnalysisSettings {
 }
 
 impl AnalysisSettings {
-    /// Checks the widths against a domain of side `domain`: `0 < Δr <= L/2`, `Γ > 0`, finite.
+    /// Checks the widths against a domain of side `domain`: `0 < Δr <= r_max <= L/2`,
+    /// `Γ > 0`, finite.
     pub fn validate(&self, domain: f64) -> Result<(), (&'static str, String)> {
-        let dr = self.shell_width;
-        if !(dr.is_finite() && dr > 0.0 && dr <= 0.5 * domain) {
-            return Err((
-                "shell_width",
-                format!("invalid shell_width = {dr}: must be positive and at most L/2 = {}", 0.5 * domain),
-            ));
+        let (dr, half) = (self.shell_width, 0.5 * domain);
+        if let Some(r) = self.r_max {
+            if !(r.is_finite() && r > 0.0 && r <= half) {
+                return Err(("r_max", format!("invalid r_max = {r}: must be positive and at most L/2 = {half}")));
+            }
+            if dr.is_finite() && dr > r {
+                return Err(("r_max", format!("invalid r_max = {r}: must be at least the shell width {dr}")));
+            }
+        }
+        if !(dr.is_finite() && dr > 0.0 && dr <= half) {
+            return Err(("shell_width", format!("invalid shell_width = {dr}: must be positive and at most L/2 = {half}")));
         }
         let w = self.lorentz_width;
         if !(w.is_finite() && w > 0.0) {
@@ -155,6 +168,7 @@ impl AnalysisSettings {
             kinetics: self.kinetics,
             params: AnalysisParams {
                 shell_width: self.shell_width,
+                r_max: self.r_max,
                 lorentz_width: self.lorentz_width,
                 correlation_class: self.correlation_class.for_powder(powder),
                 ..AnalysisParams::default()
@@ -171,6 +185,7 @@ impl AnalysisSettings {
             kinetics: self.kinetics,
             params: AnalysisParams {
                 shell_width: self.shell_width,
+                r_max: self.r_max,
                 lorentz_width: PAPER_LORENTZ_WIDTH,
                 correlation_class: None,
                 ..AnalysisParams::default()

@@ -157,6 +157,9 @@ pub struct AnalysisArgs {
     /// Do not write kinetics.csv (R16 samples).
     #[arg(long)]
     pub no_kinetics: bool,
+    /// R13 and R15 up to this distance (domain units, at most L/2; default: the paper's L/2).
+    #[arg(long, value_name = "R")]
+    pub r_max: Option<f64>,
     /// The blocks of R15: "paper" (class 0 for bimodal1, else all), "all", or a class index.
     #[arg(long, value_name = "paper|all|K", default_value = "paper")]
     pub correlation_class: String,

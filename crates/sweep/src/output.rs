@@ -75,15 +75,16 @@ pub fn write_realization(dir: &Path, packing: &Packing, outputs: &AnalysisOutput
     write_atomic(&dir.join("blocks.csv"), |w| Ok(packing_core::io::write_blocks(packing, w)?))?;
     let start = Instant::now();
     let p = &outputs.params;
+    let shells = p.shells(packing.domain().side());
     // R13 and R15 from one pass over the pairs when both are asked for.
     let (rdf, corr) = match (outputs.rdf, outputs.correlation) {
         (true, true) => {
-            let f = PairFunctions::of(packing, p.shell_width, p.lorentz_width, p.correlation_class);
+            let f = PairFunctions::of_in(packing, shells, p.lorentz_width, p.correlation_class);
             (Some(f.rdf), Some(f.correlation))
         }
         (rdf, corr) => (
-            rdf.then(|| Rdf::of(packing, p.shell_width)),
-            corr.then(|| Correlation::of(packing, p.shell_width, p.lorentz_width, p.correlation_class)),
+            rdf.then(|| Rdf::of_in(packing, shells)),
+            corr.then(|| Correlation::of_in(packing, shells, p.lorentz_width, p.correlation_class)),
         ),
     };
     if let Some(rdf) = &rdf {
@@ -131,7 +132,8 @@ pub fn write_sphere_realization(dir: &Path, packing: &SpherePacking, outputs: &A
     if outputs.rdf {
         let centres: Vec<[f64; 3]> = packing.spheres.iter().map(|s| s.centre).collect();
         let classes: Vec<u32> = packing.spheres.iter().map(|s| s.class).collect();
-        let rdf = Rdf::compute(&centres, &classes, &packing.domain(), outputs.params.shell_width);
+        let shells = outputs.params.shells(packing.domain().side());
+        let rdf = Rdf::compute_in(&centres, &classes, &packing.domain(), shells);
         write_atomic(&dir.join("rdf.csv"), |w| Ok(export::write_rdf(&rdf, w)?))?;
     }
     if outputs.kinetics {

@@ -190,12 +190,7 @@ fn error(s: &SweepSpec, message: &str) -> SpecError {
 /// Checks the `[analysis]` table against one realization's domain and powder.
 fn check_analysis(s: &SweepSpec, params: &packing_core::ModelParams, powder: &packing_core::Powder) -> Result<(), SpecError> {
     s.analysis.validate(params.domain).map_err(|(key, m)| {
-        s.error_at_key(
-            "analysis",
-            key,
-            m,
-            "Δr must fit the RDF's range L/2 and Γ must be positive; remove the key for the paper's value",
-        )
+        s.error_at_key("analysis", key, m, "0 < Δr <= r_max <= L/2 and Γ > 0; remove the key for the paper's value")
     })?;
     if let CorrelationClass::Class(k) = s.analysis.correlation_class {
         if k as usize >= powder.classes.len() {

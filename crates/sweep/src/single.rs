@@ -128,6 +128,7 @@ pub fn analysis_settings(a: &AnalysisArgs) -> anyhow::Result<AnalysisSettings> {
         orientation: !a.no_orientation,
         kinetics: !a.no_kinetics,
         correlation_class,
+        r_max: a.r_max,
         ..AnalysisSettings::default()
     })
 }

@@ -96,3 +96,48 @@ fn an_analysis_table_switches_files_off_and_changes_make_results_stale() {
         assert_eq!(first_line(&d.join("rdf.csv")), HEADERS[0].1);
     }
 }
+
+/// `--r-max` keeps the shells below it: rdf.csv and correlation.csv end at `r_max`, each row
+/// before the last the same as with the paper's `L/2` (same pairs, same `g`), the last cut
+/// at `r_max`; a cutoff beyond `L/2` is refused before anything is written.
+#[test]
+fn r_max_keeps_the_shells_below_it() {
+    let tmp = tempfile::tempdir().unwrap();
+    let run = |dir: &Path, extra: &[&str]| {
+        sweep()
+            .args(["single", "--powder", "fine", "--case", "VI", "--seed", "5", "--fail-limit", "2000", "--out"])
+            .arg(dir)
+            .args(extra)
+            .assert()
+            .code(0);
+    };
+    let (half, cut) = (tmp.path().join("half"), tmp.path().join("cut"));
+    run(&half, &[]);
+    // 0.2 = 10.24 shells of 5/256: ten full ones and a cut one.
+    run(&cut, &["--r-max", "0.2"]);
+    for file in ["rdf.csv", "correlation.csv"] {
+        let read = |d: &Path| std::fs::read_to_string(d.join(file)).unwrap();
+        let (a, b) = (read(&half), read(&cut));
+        let (a, b): (Vec<&str>, Vec<&str>) = (a.lines().collect(), b.lines().collect());
+        assert_eq!(b.len(), 1 + 11, "{file}: header and 11 shells");
+        let [lo, hi]: [f64; 2] = std::array::from_fn(|c| b[11].split(',').nth(1 + c).unwrap().parse().unwrap());
+        assert_eq!((lo, hi), (10.0 * 5.0 / 256.0, 0.2), "{file}: the last shell");
+        if file == "rdf.csv" {
+            // Counts and g are sums of integers: the same bytes in every full shell.
+            assert_eq!(a[..11], b[..11], "{file}");
+        } else {
+            // Weight sums in another order of the pairs: equal to rounding.
+            for (x, y) in a[1..11].iter().zip(&b[1..11]) {
+                for (p, q) in x.split(',').zip(y.split(',')).skip(4) {
+                    let (p, q): (f64, f64) = (p.parse().unwrap(), q.parse().unwrap());
+                    assert!((p - q).abs() <= 1e-12 * p.abs(), "{file}: {x} vs {y}");
+                }
+            }
+        }
+    }
+    let bad = tmp.path().join("bad");
+    let out = sweep().args(["single", "--powder", "fine", "--r-max", "0.6", "--out"]).arg(&bad).assert().code(2);
+    let err = String::from_utf8_lossy(&out.get_output().stderr).into_owned();
+    assert!(err.contains("invalid r_max = 0.6: must be positive and at most L/2 = 0.5"), "{err}");
+    assert!(!bad.exists(), "nothing written");
+}

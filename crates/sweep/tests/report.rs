@@ -151,7 +151,10 @@ fn report_of_the_smoke_sweep_holds_the_summaries_numbers() {
     assert_eq!(kinetics.len(), 2 * summary.len(), "trials and time fits per group");
     for k in &kinetics {
         let gamma = num(k, "gamma_mean");
-        assert!(gamma > 0.0 && gamma < 3.0, "{}: γ = {gamma}", k["group"]);
+        // Against trials γ is a property of the packing; against wall time it moves with the
+        // machine's load (a busy core stretches the clock), so only its sign is checked.
+        let top = if k["axis"] == "trials" { 3.0 } else { f64::INFINITY };
+        assert!(gamma > 0.0 && gamma < top, "{} ({}): γ = {gamma}", k["group"], k["axis"]);
     }
     sweep().arg("report").arg(&dir).assert().code(0);
     for (f, b) in files.iter().zip(&before) {
@@ -165,4 +168,28 @@ fn report_of_a_folder_that_is_no_sweep_is_bad_input() {
     let out = sweep().arg("report").arg(tmp.path()).assert().code(2);
     let err = String::from_utf8_lossy(&out.get_output().stderr).to_string();
     assert!(err.contains("not a sweep's results folder"), "{err}");
+}
+
+/// With `[analysis] r_max` the report works in the sweep's shells: `rdf_summary.csv` ends at
+/// `r_max`, and each of its means is the mean over replicas of the realizations' own
+/// `rdf.csv` (the same pass, the same shells).
+#[test]
+fn report_follows_the_sweeps_cutoff() {
+    let tmp = tempfile::tempdir().unwrap();
+    let text = format!("{}\n[analysis]\nr_max = 0.15\n", common::tiny("cut", "\"fine\"", 2, 1500));
+    let file = common::write_sweep(tmp.path(), "cut.toml", &text);
+    let results = tmp.path().join("results");
+    sweep().arg("run").arg(&file).arg("--results").arg(&results).assert().code(0);
+    let dir = results.join("cut");
+    sweep().arg("report").arg(&dir).assert().code(0);
+    let summary = csv_rows(&dir.join("rdf_summary.csv"));
+    let g: Vec<&Row> = summary.iter().filter(|r| r["group"] == "fine-I-std" && r["function"] == "g").collect();
+    // 0.15 = 7.68 shells of 5/256: seven full ones and a cut one.
+    assert_eq!(g.len(), 8);
+    let own: Vec<Vec<Row>> = (1..=2).map(|k| csv_rows(&dir.join(format!("realizations/fine-I-std-r{k:02}/rdf.csv")))).collect();
+    for (k, row) in g.iter().enumerate() {
+        let mean = (num(&own[0][k], "g") + num(&own[1][k], "g")) / 2.0;
+        same(num(row, "mean"), mean, 12, &format!("shell {k}"));
+        assert_eq!(num(&own[0][k], "r_hi"), if k == 7 { 0.15 } else { (k + 1) as f64 * 5.0 / 256.0 });
+    }
 }

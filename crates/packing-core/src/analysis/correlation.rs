@@ -378,8 +378,22 @@ impl Correlation {
         width: f64,
         class: Option<u32>,
     ) -> Correlation {
+        Correlation::compute_in(centres, orientations, domain, Shells::new(dr, domain.side()), width, class)
+    }
+
+    /// [`Correlation::compute`] in the given shells (up to their `r_max <= L/2`).
+    ///
+    /// # Panics
+    /// If `centres` and `orientations` differ in length.
+    pub fn compute_in(
+        centres: &[[f64; 3]],
+        orientations: &[Orientation],
+        domain: &PeriodicBox,
+        shells: Shells,
+        width: f64,
+        class: Option<u32>,
+    ) -> Correlation {
         assert_eq!(centres.len(), orientations.len(), "one orientation per centre");
-        let shells = Shells::new(dr, domain.side());
         let types = vec![0u32; centres.len()];
         Correlation::from_sums(
             &pair_sums(centres, &types, Some(orientations), domain, &shells, width),
@@ -429,6 +443,11 @@ impl Correlation {
 
     /// The functions of a packing's blocks, all of them or those of `class` only.
     pub fn of(packing: &Packing, dr: f64, width: f64, class: Option<u32>) -> Correlation {
+        Correlation::of_in(packing, Shells::new(dr, packing.domain().side()), width, class)
+    }
+
+    /// [`Correlation::of`] in the given shells.
+    pub fn of_in(packing: &Packing, shells: Shells, width: f64, class: Option<u32>) -> Correlation {
         let domain = packing.domain();
         let r = packing.spec.params.radius;
         let (centres, orientations): (Vec<_>, Vec<_>) = packing
@@ -437,7 +456,7 @@ impl Correlation {
             .filter(|b| class.is_none_or(|c| b.class == c))
             .map(|b| (b.centre_of_mass(r, &domain), b.orientation))
             .unzip();
-        Correlation::compute(&centres, &orientations, &domain, dr, width, class)
+        Correlation::compute_in(&centres, &orientations, &domain, shells, width, class)
     }
 
     /// Means over the shells of `(g, g_z, g_x, g_y, g_u)` (the paper's red lines).

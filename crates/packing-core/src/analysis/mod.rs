@@ -15,7 +15,10 @@
 //! [`AnalysisParams`]; [`export`] writes `rdf.csv`, `correlation.csv`, `orientation.csv` and
 //! `kinetics.csv`. For a 3,000-block packing the pass visits 4.5 million pairs: about 12 ms
 //! with aligned blocks (counts only), about 40 ms with every angle random (Lorentzian
-//! weights of the 2.3 million pairs within `L/2`), single-threaded in release.
+//! weights of the 2.3 million pairs within `L/2`), single-threaded in release. A shorter
+//! cutoff ([`AnalysisParams::r_max`]) keeps the shells below it and visits only the pairs
+//! that can be within it, so the cost falls as `r_max³` and stays linear in the number of
+//! blocks on larger domains.
 
 pub mod correlation;
 pub mod export;
@@ -42,6 +45,10 @@ use serde::{Deserialize, Serialize};
 pub struct AnalysisParams {
     /// Shell width `Δr` of R13 and R15 (domain units).
     pub shell_width: f64,
+    /// The largest distance of R13 and R15 (domain units, at most `L/2`); `None`: the
+    /// paper's `L/2`. A shorter cutoff visits only the pairs within it (see [`pairs`]).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub r_max: Option<f64>,
     /// Lorentzian width `Γ` of R15 (radians).
     pub lorentz_width: f64,
     /// Restrict R15 to this class (the paper uses class 0 for bimodal1); `None`: all blocks.
@@ -54,9 +61,21 @@ impl Default for AnalysisParams {
     fn default() -> Self {
         AnalysisParams {
             shell_width: PAPER_SHELL_WIDTH,
+            r_max: None,
             lorentz_width: PAPER_LORENTZ_WIDTH,
             correlation_class: None,
             fit_range: FitRange::FirstClass,
+        }
+    }
+}
+
+impl AnalysisParams {
+    /// The shells of R13 and R15 in a domain of side `side` (up to `r_max`, or `L/2`); the
+    /// caller has checked that `0 < Δr <= r_max <= L/2`.
+    pub fn shells(&self, side: f64) -> Shells {
+        match self.r_max {
+            Some(r) => Shells::up_to(self.shell_width, r),
+            None => Shells::new(self.shell_width, side),
         }
     }
 }
@@ -77,7 +96,8 @@ pub struct Analysis {
 impl Analysis {
     /// Runs R13–R16 on `packing`.
     pub fn of(packing: &Packing, params: &AnalysisParams) -> Analysis {
-        let pair = PairFunctions::of(packing, params.shell_width, params.lorentz_width, params.correlation_class);
+        let shells = params.shells(packing.domain().side());
+        let pair = PairFunctions::of_in(packing, shells, params.lorentz_width, params.correlation_class);
         Analysis {
             rdf: pair.rdf,
             orientation: OrientationStats::of(packing),

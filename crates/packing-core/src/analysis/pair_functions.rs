@@ -1,20 +1,24 @@
-//! One all-pairs pass for the RDFs (SPEC R13) and the orientational correlation functions
-//! (SPEC R15) together.
+//! One pass over the pairs for the RDFs (SPEC R13) and the orientational correlation
+//! functions (SPEC R15) together.
 //!
-//! Both count pairs in the same [`Shells`] up to `L/2`, where a cell list does not help (about
-//! 52% of all pairs are closer), so the squared distance and the shell of each of the
-//! `B (B − 1) / 2` pairs are computed once ([`SquaredShellIndex`], exactly
-//! [`Shells::index`] of the distance), counted by pair of types for R13, and the pairs
-//! within `L/2` get their four Lorentzian weights for R15 (every pair, no tail is cut).
-//! [`Rdf::compute`] and [`Correlation::compute`] run the same pass, so
+//! Both count pairs in the same [`Shells`] up to `r_max`. At the paper's `r_max = L/2` a cell
+//! list does not help (about 52% of all pairs are closer), so the squared distance and the
+//! shell of each of the `B (B − 1) / 2` pairs are computed once ([`SquaredShellIndex`],
+//! exactly [`Shells::index`] of the distance); up to a shorter `r_max` only the pairs that
+//! the [`Columns`] find within reach are. The pairs are counted by pair of types for R13,
+//! and those within `r_max` get their four Lorentzian weights for R15 (every pair, no tail
+//! is cut). [`Rdf::compute`] and [`Correlation::compute`] run the same pass, so
 //! [`PairFunctions::compute`] gives bit for bit what they give separately.
 //!
-//! Summation order: the weights of the pairs within `L/2` of one row `i` (partners `j > i`
-//! in increasing order) go in turn to four copies of the shell sums, which are added up
-//! at the end: the order depends only on the input, never on the machine or threads.
+//! Summation order: the weights of the pairs within `r_max` of one row `i` (its partners
+//! `j > i` in the columns' order: increasing `j` at `L/2`) go in turn to four copies of the
+//! shell sums, which are added up at the end: the order depends only on the input, never on
+//! the machine or threads. The counts are integers, the same whatever the order, so a
+//! shorter `r_max` gives the same counts in the shells it keeps; its weight sums agree to
+//! rounding.
 
 use super::correlation::{pair_weights, shared_reciprocal_is_safe, u_weight_fraction, Correlation};
-use super::pairs::for_each_squared_row;
+use super::pairs::Columns;
 use super::rdf::{centres_and_classes, Rdf};
 use super::shells::{Shells, SquaredShellIndex};
 #[cfg(test)]
@@ -52,9 +56,23 @@ impl PairFunctions {
         dr: f64,
         width: f64,
     ) -> PairFunctions {
+        PairFunctions::compute_in(centres, types, orientations, domain, Shells::new(dr, domain.side()), width)
+    }
+
+    /// [`PairFunctions::compute`] in the given shells (up to their `r_max <= L/2`).
+    ///
+    /// # Panics
+    /// If the three slices differ in length.
+    pub fn compute_in(
+        centres: &[[f64; 3]],
+        types: &[u32],
+        orientations: &[Orientation],
+        domain: &PeriodicBox,
+        shells: Shells,
+        width: f64,
+    ) -> PairFunctions {
         assert_eq!(centres.len(), types.len(), "one type label per centre");
         assert_eq!(centres.len(), orientations.len(), "one orientation per centre");
-        let shells = Shells::new(dr, domain.side());
         let sums = pair_sums(centres, types, Some(orientations), domain, &shells, width);
         PairFunctions {
             rdf: Rdf::from_sums(&sums, shells, domain),
@@ -66,12 +84,20 @@ impl PairFunctions {
     /// only): one pass when R15 takes every block (then `class`, if given, is only
     /// recorded), otherwise two, R15 on the blocks of `class` alone.
     pub fn of(packing: &Packing, dr: f64, width: f64, class: Option<u32>) -> PairFunctions {
+        PairFunctions::of_in(packing, Shells::new(dr, packing.domain().side()), width, class)
+    }
+
+    /// [`PairFunctions::of`] in the given shells.
+    pub fn of_in(packing: &Packing, shells: Shells, width: f64, class: Option<u32>) -> PairFunctions {
         if class.is_some_and(|c| packing.blocks.iter().any(|b| b.class != c)) {
-            return PairFunctions { rdf: Rdf::of(packing, dr), correlation: Correlation::of(packing, dr, width, class) };
+            return PairFunctions {
+                rdf: Rdf::of_in(packing, shells),
+                correlation: Correlation::of_in(packing, shells, width, class),
+            };
         }
         let (centres, types) = centres_and_classes(packing);
         let orientations: Vec<Orientation> = packing.blocks.iter().map(|b| b.orientation).collect();
-        let mut f = PairFunctions::compute(&centres, &types, &orientations, &packing.domain(), dr, width);
+        let mut f = PairFunctions::compute_in(&centres, &types, &orientations, &packing.domain(), shells, width);
         f.correlation.class = class;
         f
     }
@@ -124,8 +150,13 @@ pub(crate) fn pair_sums(
     for &t in types {
         counts[t as usize] += 1;
     }
+    // The points in column order (the input order when all pairs are visited), and their
+    // types and orientations in the same order.
+    let columns = Columns::new(centres, domain, shells.r_max);
+    let types: Vec<u32> = columns.order.iter().map(|&i| types[i as usize]).collect();
+    let orientations: Option<Vec<Orientation>> = orientations.map(|o| columns.order.iter().map(|&i| o[i as usize]).collect());
     // lanes[lane * stride + (a * k + b) * row_len + shell] with a <= b, shell `bins`
-    // collecting the pairs beyond L/2.
+    // collecting the pairs beyond r_max.
     let row_len = bins + 1;
     let stride = k * k * row_len;
     // offset[ti * k + tj]: the start of the histogram of the types (min, max).
@@ -135,7 +166,7 @@ pub(crate) fn pair_sums(
     let h2 = 0.25 * width * width;
 
     // Structure of arrays: θz, θx, θy, then the components of u (R4).
-    let values: [Vec<f64>; 6] = match orientations {
+    let values: [Vec<f64>; 6] = match &orientations {
         Some(o) => {
             let u: Vec<[f64; 3]> = o.iter().map(Orientation::axis_u).collect();
             [
@@ -158,48 +189,57 @@ pub(crate) fn pair_sums(
     let shared = shared_reciprocal_is_safe(h2, &[&values[0], &values[1], &values[2]]);
     let weighted = orientations.is_some() && varies.iter().any(|&v| v);
     let mut sums = vec![[0.0f64; 4]; if weighted { LANES * row_len } else { 0 }];
-    // The partners within L/2 of the current row (offsets from i + 1), their shells, their
-    // values, the fractions of their u weights, and their four weights side by side (so
-    // that the scatter adds them as one block).
+    // The partners within r_max of the current row (indices), their shells, their values,
+    // the fractions of their u weights, and their four weights side by side (so that the
+    // scatter adds them as one block).
     let (mut js, mut ks) = (vec![0u32; if weighted { n } else { 0 }], vec![0u32; if weighted { n } else { 0 }]);
     let mut gathered: [Vec<f64>; 6] = std::array::from_fn(|_| vec![0.0; if weighted { n } else { 0 }]);
     let mut fractions: [Vec<f64>; 2] = std::array::from_fn(|_| vec![0.0; if weighted { n } else { 0 }]);
     let mut w4 = vec![[0.0f64; 4]; if weighted { n } else { 0 }];
     let beyond = bins as u32;
 
-    for_each_squared_row(centres, domain, |i, r2| {
+    columns.for_each_row(|i, runs, r2| {
         let off = &offset[types[i] as usize * k..][..k];
-        let tj = &types[i + 1..];
         if !weighted {
-            let mut quads = r2.chunks_exact(LANES).zip(tj.chunks_exact(LANES));
-            for (r4, t4) in &mut quads {
-                for lane in 0..LANES {
-                    lanes[lane * stride + off[t4[lane] as usize] + index.bin(r4[lane]) as usize] += 1;
+            // (Counts: which lane a pair goes to does not change the totals.)
+            let mut at = 0;
+            for run in runs {
+                let (r2, tj) = (&r2[at..at + run.len()], &types[run.clone()]);
+                at += run.len();
+                let mut quads = r2.chunks_exact(LANES).zip(tj.chunks_exact(LANES));
+                for (r4, t4) in &mut quads {
+                    for lane in 0..LANES {
+                        lanes[lane * stride + off[t4[lane] as usize] + index.bin(r4[lane]) as usize] += 1;
+                    }
                 }
-            }
-            let rest = r2.len() / LANES * LANES;
-            for (lane, (&r, &t)) in r2[rest..].iter().zip(&tj[rest..]).enumerate() {
-                lanes[lane * stride + off[t as usize] + index.bin(r) as usize] += 1;
+                let rest = r2.len() / LANES * LANES;
+                for (lane, (&r, &t)) in r2[rest..].iter().zip(&tj[rest..]).enumerate() {
+                    lanes[lane * stride + off[t as usize] + index.bin(r) as usize] += 1;
+                }
             }
             return;
         }
-        // Count, and keep the pairs within L/2 (branch-free compaction).
+        // Count, and keep the pairs within r_max (branch-free compaction).
         let mut m = 0;
-        for (t, (&r, &ty)) in r2.iter().zip(tj).enumerate() {
-            let s = index.bin(r);
-            lanes[(t % LANES) * stride + off[ty as usize] + s as usize] += 1;
-            js[m] = t as u32;
-            ks[m] = s;
-            m += usize::from(s < beyond);
+        let mut at = 0;
+        for run in runs {
+            let (r2, tj) = (&r2[at..at + run.len()], &types[run.clone()]);
+            for (t, (&r, &ty)) in r2.iter().zip(tj).enumerate() {
+                let s = index.bin(r);
+                lanes[((at + t) % LANES) * stride + off[ty as usize] + s as usize] += 1;
+                js[m] = (run.start + t) as u32;
+                ks[m] = s;
+                m += usize::from(s < beyond);
+            }
+            at += run.len();
         }
         let (js, ks) = (&js[..m], &ks[..m]);
         {
-            let rows = &table[i + 1..];
             let [gz, gx, gy, g0, g1, g2] = &mut gathered;
             let outputs =
                 gz[..m].iter_mut().zip(&mut gx[..m]).zip(&mut gy[..m]).zip(&mut g0[..m]).zip(&mut g1[..m]).zip(&mut g2[..m]);
             for ((((((oz, ox), oy), o0), o1), o2), &j) in outputs.zip(js) {
-                let v = &rows[j as usize];
+                let v = &table[j as usize];
                 (*oz, *ox, *oy, *o0, *o1, *o2) = (v[0], v[1], v[2], v[3], v[4], v[5]);
             }
         }
@@ -287,15 +327,23 @@ mod tests {
         }
     }
 
-    /// The weight sums against the definition (every pair within L/2, the direct Lorentzian
-    /// of each angle, shells by `Shells::index` of the box's distance), relatively within
-    /// a few ulp plus the rounding of summing in another order.
+    /// The weight sums against the definition (every pair within `r_max`, the direct
+    /// Lorentzian of each angle, shells by `Shells::index` of the box's distance), relatively
+    /// within a few ulp plus the rounding of summing in another order: up to `L/2` (all
+    /// pairs) and up to shorter cutoffs (the columns of [`Columns`]).
     #[test]
     fn weight_sums_match_the_definition() {
         let domain = PeriodicBox::new(1.0);
         let (c, t, o) = blocks(7, 900);
-        let shells = Shells::new(PAPER_SHELL_WIDTH, 1.0);
-        let sums = pair_sums(&c, &t, Some(&o), &domain, &shells, PAPER_LORENTZ_WIDTH);
+        let cut = |r: f64| Shells::up_to(PAPER_SHELL_WIDTH, r);
+        for shells in [Shells::new(PAPER_SHELL_WIDTH, 1.0), cut(0.3), cut(0.1), cut(PAPER_SHELL_WIDTH)] {
+            weight_sums_match_the_definition_in(&c, &t, &o, &domain, shells);
+        }
+    }
+
+    fn weight_sums_match_the_definition_in(c: &[[f64; 3]], t: &[u32], o: &[Orientation], domain: &PeriodicBox, shells: Shells) {
+        let domain = *domain;
+        let sums = pair_sums(c, t, Some(o), &domain, &shells, PAPER_LORENTZ_WIDTH);
         let mut def = vec![[0.0f64; 4]; shells.count()];
         let mut count = vec![0u64; shells.count()];
         for i in 0..c.len() {
@@ -311,11 +359,17 @@ mod tests {
                 }
             }
         }
-        assert_eq!(sums.pairs(shells.count()), count);
+        assert_eq!(sums.pairs(shells.count()), count, "r_max {}", shells.r_max);
         let got = sums.weights.unwrap();
         for (k, (g, d)) in got.iter().zip(&def).enumerate() {
             for ch in 0..4 {
-                assert!((g[ch] - d[ch]).abs() <= 1e-12 * d[ch], "shell {k}, channel {ch}: {} vs {}", g[ch], d[ch]);
+                assert!(
+                    (g[ch] - d[ch]).abs() <= 1e-12 * d[ch],
+                    "r_max {}, shell {k}, channel {ch}: {} vs {}",
+                    shells.r_max,
+                    g[ch],
+                    d[ch]
+                );
             }
         }
     }

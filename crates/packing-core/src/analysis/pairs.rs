@@ -10,8 +10,14 @@
 //!   are closer than `L/2`, so a cell list could skip at most half of the distance
 //!   computations; a plain loop over the 4.5 million pairs of a 3,000-block packing takes
 //!   a few milliseconds.
+//!
+//! The pass of R13 and R15 ([`super::pair_functions`]) takes its pairs from [`Columns`]: the
+//! points sorted into columns along `x`, each point's partners as runs of consecutive points,
+//! so that the distance loop stays contiguous and vectorised. Up to `L/2` that is every pair
+//! in input order ([`for_each_squared_row`]); up to a shorter cutoff `r_max` only the pairs
+//! that can be closer, about `B² (2π/3) r_max³ / L³` of them instead of `B²/2`.
 
-use crate::domain::PeriodicBox;
+use crate::domain::{trunc_to_index, PeriodicBox};
 
 /// Calls `row(i, js, ds)` for every point `i` with the partners `j > i` at minimum-image
 /// distance `d < r_max` (`js[t]` at distance `ds[t]`); rows without partners are skipped.
@@ -59,14 +65,218 @@ pub fn for_each_squared_row(points: &[[f64; 3]], domain: &PeriodicBox, mut row: 
     for i in 0..n.saturating_sub(1) {
         let (xi, yi, zi) = (w.x[i], w.y[i], w.z[i]);
         let out = &mut r2[..n - i - 1];
-        let (xs, ys, zs) = (&w.x[i + 1..], &w.y[i + 1..], &w.z[i + 1..]);
-        for (((r, &xj), &yj), &zj) in out.iter_mut().zip(xs).zip(ys).zip(zs) {
-            let dx = image_abs(xj - xi, l);
-            let dy = image_abs(yj - yi, l);
-            let dz = image_abs(zj - zi, l);
-            *r = dx * dx + dy * dy + dz * dz;
-        }
+        squared_distances([xi, yi, zi], &w.x[i + 1..], &w.y[i + 1..], &w.z[i + 1..], l, out);
         row(i, out);
+    }
+}
+
+/// The points sorted into columns along `x`, for the pairs closer than a cutoff
+/// `r_max <= L/2` (SPEC R13, R15) without visiting the pairs that are farther.
+///
+/// The `(y, z)` plane is cut into `m × m` squares of side `L/m`; a column holds the points
+/// over one square, sorted by `x`, and the points are renumbered in column order
+/// ([`Columns::order`]). For a point `p`, a column can hold a partner only if its square comes
+/// within `r_max` of `(p_y, p_z)` (minimum image) at a distance `δ`; the partners then lie in
+/// `|x − p_x| <= √(r_max² − δ²)`, at most two runs of consecutive points of the column
+/// (across the periodic face), found by bisection. Each unordered pair is visited once, from
+/// its lower index (partners in a later column, or later in the same one). The bounds are
+/// widened by a relative `1e-9`, so every pair closer than `r_max` is visited, and a few
+/// just beyond it may be, which the caller's shell test then drops: the pairs are those of
+/// [`for_each_squared_row`] whose squared distance is below `r_max²` (bit-identical values),
+/// and maybe some more.
+///
+/// With `m = 1` and `r_max = L/2` the single column is every point in input order and the
+/// run of `i` is `i + 1..n`: the all-pairs method.
+pub struct Columns {
+    /// `order[k]`: the input index of the `k`-th point in column order.
+    pub order: Vec<u32>,
+    x: Vec<f64>,
+    y: Vec<f64>,
+    z: Vec<f64>,
+    /// The column `cz m + cy` of each point, in column order.
+    column: Vec<u32>,
+    /// Points of column `c`: `start[c]..start[c + 1]`.
+    start: Vec<usize>,
+    /// Columns per axis.
+    m: usize,
+    /// Column offsets per axis, distinct modulo `m`.
+    offsets: Vec<usize>,
+    l: f64,
+    /// `r_max²`, widened.
+    reach2: f64,
+    /// Every `x` range is the whole column (`2 r_max >= L`).
+    whole_x: bool,
+}
+
+/// Relative widening of the bounds of [`Columns`].
+const COLUMN_SLACK: f64 = 1e-9;
+
+impl Columns {
+    /// The columns for pairs closer than `r_max` (`0 < r_max <= L/2`), `m` per axis as
+    /// [`Columns::count_for`] chooses.
+    pub fn new(points: &[[f64; 3]], domain: &PeriodicBox, r_max: f64) -> Self {
+        Columns::with_count(points, domain, r_max, Columns::count_for(points.len(), domain.side(), r_max))
+    }
+
+    /// Columns per axis for `n` points and cutoff `r_max`: 1 (all pairs, in input order) at
+    /// `r_max = L/2`, where skipping the farther pairs does not pay for the columns (measured:
+    /// the same time with 3 to 8 columns for the fine powder); otherwise squares of side
+    /// about `0.6 r_max` and at least 80 points per column on average, the broad optimum of
+    /// `time_pass` for the fine powder (3,052 blocks) at `r_max` = 0.15, 0.25 and 0.35.
+    pub fn count_for(n: usize, side: f64, r_max: f64) -> usize {
+        if 2.0 * r_max * (1.0 + COLUMN_SLACK) >= side {
+            return 1;
+        }
+        let by_reach = (1.7 * side / r_max).floor().min(1e4) as usize;
+        let by_points = ((n as f64) / 80.0).sqrt().floor() as usize;
+        by_reach.min(by_points).clamp(1, 1 << 15)
+    }
+
+    /// The columns with `m >= 1` squares per axis.
+    pub fn with_count(points: &[[f64; 3]], domain: &PeriodicBox, r_max: f64, m: usize) -> Self {
+        assert!(points.len() < u32::MAX as usize, "point indices must fit in u32");
+        assert!((1..=1 << 15).contains(&m), "1 to 32768 columns per axis");
+        let l = domain.side();
+        let w = Wrapped::new(points, domain);
+        let n = points.len();
+        let whole_x = 2.0 * r_max * (1.0 + COLUMN_SLACK) >= l;
+        let cell = |v: f64| trunc_to_index(v / l * m as f64).min(m - 1);
+        let key: Vec<u32> = (0..n).map(|i| (cell(w.z[i]) * m + cell(w.y[i])) as u32).collect();
+        let mut order: Vec<u32> = (0..n as u32).collect();
+        if !(m == 1 && whole_x) {
+            order.sort_unstable_by(|&a, &b| {
+                let (a, b) = (a as usize, b as usize);
+                key[a].cmp(&key[b]).then(w.x[a].total_cmp(&w.x[b])).then(a.cmp(&b))
+            });
+        }
+        let mut start = vec![0usize; m * m + 1];
+        for &k in &key {
+            start[k as usize + 1] += 1;
+        }
+        for c in 0..m * m {
+            start[c + 1] += start[c];
+        }
+        let pick = |v: &[f64]| order.iter().map(|&i| v[i as usize]).collect::<Vec<f64>>();
+        // Offsets -R..=R with R covering r_max from anywhere in a square, all m if they wrap.
+        let reach = (r_max * (1.0 + COLUMN_SLACK) / (l / m as f64)).floor() as usize + 1;
+        let offsets = if 2 * reach + 1 >= m { (0..m).collect() } else { (0..=reach).chain(m - reach..m).collect() };
+        Columns {
+            x: pick(&w.x),
+            y: pick(&w.y),
+            z: pick(&w.z),
+            column: order.iter().map(|&i| key[i as usize]).collect(),
+            order,
+            start,
+            m,
+            offsets,
+            l,
+            reach2: r_max * r_max * (1.0 + COLUMN_SLACK),
+            whole_x,
+        }
+    }
+
+    /// The distance from `v` to the edge `[c L/m, (c + 1) L/m]` of square `c` along one axis
+    /// (minimum image; 0 inside), widened by a relative `COLUMN_SLACK` of the side.
+    #[inline]
+    fn gap(&self, v: f64, c: usize) -> f64 {
+        let s = self.l / self.m as f64;
+        let (lo, hi) = (c as f64 * s, (c + 1) as f64 * s);
+        let e = COLUMN_SLACK * self.l;
+        if v >= lo - e && v <= hi + e {
+            return 0.0;
+        }
+        // Forward to `lo` and backward to `hi`, each across the face if need be.
+        let ahead = if lo > v { lo - v } else { lo - v + self.l };
+        let behind = if v > hi { v - hi } else { v - hi + self.l };
+        (ahead.min(behind) - e).max(0.0)
+    }
+
+    /// The first index in `range` (points of one column, sorted by `x`) with `x >= v`.
+    #[inline]
+    fn first_at_or_after(&self, range: std::ops::Range<usize>, v: f64) -> usize {
+        range.start + self.x[range].partition_point(|&x| x < v)
+    }
+
+    /// Calls `row(i, runs, r2)` for every point `i` (column order) with partners: the
+    /// partners `j > i` within reach as `runs` of consecutive indices, and their squared
+    /// minimum-image distances `r2`, run after run.
+    pub fn for_each_row(&self, mut row: impl FnMut(usize, &[std::ops::Range<usize>], &[f64])) {
+        let n = self.x.len();
+        let m = self.m;
+        let mut runs: Vec<std::ops::Range<usize>> = Vec::new();
+        let mut r2 = vec![0.0f64; n];
+        for i in 0..n {
+            runs.clear();
+            let (xi, yi, zi) = (self.x[i], self.y[i], self.z[i]);
+            let own = self.column[i] as usize;
+            let (cy, cz) = (own % m, own / m);
+            for &oz in &self.offsets {
+                let cz2 = (cz + oz) % m;
+                let gz = self.gap(zi, cz2);
+                let left_z = self.reach2 - gz * gz;
+                if left_z < 0.0 {
+                    continue;
+                }
+                for &oy in &self.offsets {
+                    let c2 = cz2 * m + (cy + oy) % m;
+                    if c2 < own {
+                        continue;
+                    }
+                    let gy = self.gap(yi, c2 % m);
+                    let left = left_z - gy * gy;
+                    if left < 0.0 {
+                        continue;
+                    }
+                    let lower = if c2 == own { i + 1 } else { self.start[c2] };
+                    let column = self.start[c2]..self.start[c2 + 1];
+                    let mut push = |a: usize, b: usize| {
+                        let a = a.max(lower);
+                        if a < b {
+                            runs.push(a..b);
+                        }
+                    };
+                    let half = left.sqrt() * (1.0 + COLUMN_SLACK) + COLUMN_SLACK * self.l;
+                    if self.whole_x || 2.0 * half >= self.l {
+                        push(column.start, column.end);
+                        continue;
+                    }
+                    let (lo, hi) = (xi - half, xi + half);
+                    let at = |v: f64| self.first_at_or_after(column.clone(), v);
+                    // `x > hi` starts where `x >= next_up(hi)` does; `at` of a slightly larger
+                    // bound only adds candidates.
+                    if lo < 0.0 {
+                        push(column.start, at(hi + COLUMN_SLACK * self.l));
+                        push(at(lo + self.l), column.end);
+                    } else if hi >= self.l {
+                        push(column.start, at(hi - self.l + COLUMN_SLACK * self.l));
+                        push(at(lo), column.end);
+                    } else {
+                        push(at(lo), at(hi + COLUMN_SLACK * self.l));
+                    }
+                }
+            }
+            let mut len = 0;
+            for run in &runs {
+                let out = &mut r2[len..len + run.len()];
+                squared_distances([xi, yi, zi], &self.x[run.clone()], &self.y[run.clone()], &self.z[run.clone()], self.l, out);
+                len += run.len();
+            }
+            if len > 0 {
+                row(i, &runs, &r2[..len]);
+            }
+        }
+    }
+}
+
+/// `out[t]`: the squared minimum-image distance from `p` to point `t` of `(xs, ys, zs)`
+/// (coordinates in `[0, L)`), in a branch-free loop that the compiler vectorises.
+#[inline(always)]
+fn squared_distances(p: [f64; 3], xs: &[f64], ys: &[f64], zs: &[f64], l: f64, out: &mut [f64]) {
+    for (((r, &xj), &yj), &zj) in out.iter_mut().zip(xs).zip(ys).zip(zs) {
+        let dx = image_abs(xj - p[0], l);
+        let dy = image_abs(yj - p[1], l);
+        let dz = image_abs(zj - p[2], l);
+        *r = dx * dx + dy * dy + dz * dz;
     }
 }
 
@@ -251,6 +461,76 @@ mod tests {
                 b.sort_unstable();
                 assert_eq!(a, c, "seed {seed}, r_max {r_max}: all pairs against the definition");
                 assert_eq!(a, b, "seed {seed}, r_max {r_max}: cell list against all pairs");
+            }
+        }
+    }
+
+    /// The columns visit every pair closer than `r_max` exactly once, from its lower index,
+    /// with the squared distance of the all-pairs rows bit for bit, whatever the number of
+    /// columns (offsets that wrap, one or two columns, the chosen count), on random points,
+    /// points on the squares' edges and pairs just inside `r_max` across the faces.
+    #[test]
+    fn columns_visit_every_pair_within_the_cutoff_once() {
+        for (side, seed) in [(1.0, 1u64), (2.0, 2), (0.37, 3)] {
+            let domain = PeriodicBox::new(side);
+            let mut rng = stream(seed);
+            let mut pts: Vec<[f64; 3]> = (0..500).map(|_| [0.0; 3].map(|_| side * (3.0 * unit(&mut rng) - 1.0))).collect();
+            for k in 0..=12 {
+                let e = side * k as f64 / 12.0;
+                pts.push([e, e, 0.5 * side]);
+                pts.push([0.0, e, side - e]);
+            }
+            let base = pts.len();
+            let mut all = std::collections::HashMap::new();
+            for r_frac in [0.5, 0.31, 0.125, 0.05] {
+                let r_max = r_frac * side;
+                // Partners just inside r_max of a few points, some across a face.
+                pts.truncate(base);
+                for t in 0..40 {
+                    let a = pts[t];
+                    let dir = [0.0; 3].map(|_| unit(&mut rng) - 0.5);
+                    let norm = dir.iter().map(|d| d * d).sum::<f64>().sqrt();
+                    let shrink = if t % 2 == 0 { 1.0 - 1e-12 } else { 1.0 - f64::EPSILON };
+                    pts.push(std::array::from_fn(|c| a[c] + dir[c] / norm * r_max * shrink));
+                }
+                all.clear();
+                for_each_squared_row(&pts, &domain, |i, r2| {
+                    for (t, &x) in r2.iter().enumerate() {
+                        all.insert((i as u32, (i + 1 + t) as u32), x.to_bits());
+                    }
+                });
+                let n = pts.len();
+                for m in [1, 2, 3, 5, 8, 13, Columns::count_for(n, side, r_max)] {
+                    let c = Columns::with_count(&pts, &domain, r_max, m);
+                    let mut seen = std::collections::HashMap::new();
+                    c.for_each_row(|i, runs, r2| {
+                        let mut at = 0;
+                        for run in runs {
+                            for (t, j) in run.clone().enumerate() {
+                                assert!(j > i, "m {m}: partner {j} of {i} not later");
+                                let (a, b) = (c.order[i], c.order[j]);
+                                let key = (a.min(b), a.max(b));
+                                assert!(seen.insert(key, r2[at + t].to_bits()).is_none(), "m {m}: pair {key:?} twice");
+                            }
+                            at += run.len();
+                        }
+                    });
+                    for (key, &bits) in &all {
+                        let x = f64::from_bits(bits);
+                        match seen.get(key) {
+                            Some(&got) => assert_eq!(got, bits, "side {side}, r_max {r_max}, m {m}, pair {key:?}"),
+                            None => assert!(
+                                x >= r_max * r_max,
+                                "side {side}, r_max {r_max}, m {m}: pair {key:?} at {} missed",
+                                x.sqrt()
+                            ),
+                        }
+                    }
+                    assert!(seen.keys().all(|k| all.contains_key(k)));
+                    if r_frac == 0.5 && m == 1 {
+                        assert_eq!(seen.len(), all.len(), "every pair at L/2");
+                    }
+                }
             }
         }
     }

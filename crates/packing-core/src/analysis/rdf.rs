@@ -61,8 +61,15 @@ impl Rdf {
     /// # Panics
     /// If `centres` and `types` differ in length.
     pub fn compute(centres: &[[f64; 3]], types: &[u32], domain: &PeriodicBox, dr: f64) -> Rdf {
+        Rdf::compute_in(centres, types, domain, Shells::new(dr, domain.side()))
+    }
+
+    /// [`Rdf::compute`] in the given shells (up to their `r_max <= L/2`).
+    ///
+    /// # Panics
+    /// If `centres` and `types` differ in length.
+    pub fn compute_in(centres: &[[f64; 3]], types: &[u32], domain: &PeriodicBox, shells: Shells) -> Rdf {
         assert_eq!(centres.len(), types.len(), "one type label per centre");
-        let shells = Shells::new(dr, domain.side());
         Rdf::from_sums(&pair_sums(centres, types, None, domain, &shells, 0.0), shells, domain)
     }
 
@@ -92,8 +99,13 @@ impl Rdf {
 
     /// The RDFs of a packing's centres of mass, typed by size class.
     pub fn of(packing: &Packing, dr: f64) -> Rdf {
+        Rdf::of_in(packing, Shells::new(dr, packing.domain().side()))
+    }
+
+    /// [`Rdf::of`] in the given shells.
+    pub fn of_in(packing: &Packing, shells: Shells) -> Rdf {
         let (centres, types) = centres_and_classes(packing);
-        Rdf::compute(&centres, &types, &packing.domain(), dr)
+        Rdf::compute_in(&centres, &types, &packing.domain(), shells)
     }
 
     /// The partial function `g_ab` (either order), if it has pairs.

@@ -1,22 +1,25 @@
-//! Spherical shells `[r, r + Δr)` around a block, from `r = 0` up to `L/2` (SPEC R13, R15).
+//! Spherical shells `[r, r + Δr)` around a block, from `r = 0` up to `r_max` (SPEC R13, R15):
+//! the paper's `r_max = L/2`, or a shorter cutoff ([`Shells::up_to`]).
 //!
-//! Shell `k` is `[k Δr, min((k + 1) Δr, L/2))`: all shells have width `Δr` except the last,
-//! which is cut at `L/2` when `L/2` is not a multiple of `Δr` (the paper's `Δr = 5/256`,
+//! Shell `k` is `[k Δr, min((k + 1) Δr, r_max))`: all shells have width `Δr` except the last,
+//! which is cut at `r_max` when `r_max` is not a multiple of `Δr` (the paper's `Δr = 5/256`,
 //! `L = 1`: 25 full shells and a last one of width `0.6 Δr`). Up to `L/2` every shell lies
 //! inside the minimum-image cube, so its volume is the exact `(4π/3)(r_hi³ − r_lo³)` and a
-//! uniform random set of points fills it in proportion.
+//! uniform random set of points fills it in proportion. With `r_max < L/2` the shells are
+//! the same ones as with `L/2` (bit for bit the same counts), only fewer, the last perhaps
+//! cut at `r_max`.
 
 use serde::{Deserialize, Serialize};
 
 /// The paper's shell width `Δr = 5/256` (SPEC R13).
 pub const PAPER_SHELL_WIDTH: f64 = 5.0 / 256.0;
 
-/// The shells of an RDF: width `dr`, cut at `r_max = L/2`.
+/// The shells of an RDF: width `dr`, cut at `r_max` (`L/2` unless chosen shorter).
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct Shells {
     /// Shell width `Δr`.
     pub dr: f64,
-    /// The largest distance counted (exclusive), `L/2`.
+    /// The largest distance counted (exclusive), at most `L/2`.
     pub r_max: f64,
 }
 
@@ -26,6 +29,13 @@ impl Shells {
     pub fn new(dr: f64, side: f64) -> Self {
         debug_assert!(dr > 0.0 && dr.is_finite() && side > 0.0 && side.is_finite());
         Shells { dr, r_max: 0.5 * side }
+    }
+
+    /// Shells of width `dr` up to `r_max`. The caller guarantees `0 < dr` and
+    /// `0 < dr <= r_max <= L/2`, all finite.
+    pub fn up_to(dr: f64, r_max: f64) -> Self {
+        debug_assert!(dr > 0.0 && dr.is_finite() && r_max > 0.0 && r_max.is_finite());
+        Shells { dr, r_max }
     }
 
     /// Number of shells, the last one possibly narrower.
@@ -42,7 +52,7 @@ impl Shells {
         k as f64 * self.dr
     }
 
-    /// The outer radius of shell `k` (`L/2` for the last).
+    /// The outer radius of shell `k` (`r_max` for the last).
     pub fn r_hi(&self, k: usize) -> f64 {
         if k + 1 >= self.count() {
             self.r_max
@@ -57,7 +67,7 @@ impl Shells {
         4.0 / 3.0 * std::f64::consts::PI * (b * b * b - a * a * a)
     }
 
-    /// The shell holding distance `d`, or `None` when `d >= L/2` (or `d` is not a number).
+    /// The shell holding distance `d`, or `None` when `d >= r_max` (or `d` is not a number).
     #[inline]
     pub fn index(&self, d: f64) -> Option<usize> {
         self.indexer().index(d)
@@ -78,7 +88,7 @@ pub struct ShellIndex {
 }
 
 impl ShellIndex {
-    /// The shell holding distance `d`, or `None` when `d >= L/2` (or `d` is not a number).
+    /// The shell holding distance `d`, or `None` when `d >= r_max` (or `d` is not a number).
     #[inline(always)]
     pub fn index(&self, d: f64) -> Option<usize> {
         // Written so that NaN also falls outside.
@@ -89,10 +99,10 @@ impl ShellIndex {
         }
     }
 
-    /// The shell of a distance known to be in `[0, L/2)`.
+    /// The shell of a distance known to be in `[0, r_max)`.
     #[inline(always)]
     pub fn bin(&self, d: f64) -> usize {
-        // `d / dr` of a distance just below `L/2` may round up to the count.
+        // `d / dr` of a distance just below `r_max` may round up to the count.
         ((d / self.dr) as usize).min(self.last)
     }
 }
@@ -102,7 +112,7 @@ impl ShellIndex {
 ///
 /// `r² ↦ shell of √r²` is monotone, so it is fixed by the thresholds `T_k`, the smallest
 /// `r²` (as `f64`) whose shell is at least `k` (found by bisection on the bit patterns, which
-/// order non-negative floats), `T_count` being the first `r²` with `√r² >= L/2`. A lookup
+/// order non-negative floats), `T_count` being the first `r²` with `√r² >= r_max`. A lookup
 /// table on the leading bits of `r²` (exponent and a few mantissa bits, so that each cell
 /// holds at most one threshold) gives a first guess that one comparison with the next
 /// threshold corrects; if no such table is small enough, the correction is a loop.
@@ -161,13 +171,13 @@ impl SquaredShellIndex {
         (3..=12).map(build).find(|t| t.single && t.first.len() <= 1 << 16).unwrap_or_else(|| build(12))
     }
 
-    /// The smallest `r²` with `√r² >= L/2`: `r² < cutoff()` exactly when the distance is in
+    /// The smallest `r²` with `√r² >= r_max`: `r² < cutoff()` exactly when the distance is in
     /// a shell.
     pub fn cutoff(&self) -> f64 {
         f64::from_bits(self.thresholds[self.thresholds.len() - 2])
     }
 
-    /// The shell of the distance `√r2` for a non-negative `r2`, or `count` when `√r2 >= L/2`.
+    /// The shell of the distance `√r2` for a non-negative `r2`, or `count` when `√r2 >= r_max`.
     #[inline(always)]
     pub fn bin(&self, r2: f64) -> u32 {
         let bits = r2.to_bits();

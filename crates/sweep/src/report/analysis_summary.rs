@@ -10,8 +10,9 @@
 //! - `kinetics_summary.csv`: the exponent `γ` of `φ ~ t^γ` (R16) against trials and against
 //!   wall time, mean ± sem over replicas, with the mean `R²` and fit range.
 //!
-//! Settings are the paper's: `Δr = 5/256`, `Γ = 1e-4`, the fit over the first class
-//! ([`FitRange::FirstClass`]). The RDF uses the SPEC's `ρ₂ = N₂ / V` (see
+//! Settings are the sweep's `[analysis]` shell width `Δr`, cutoff `r_max` and width `Γ`
+//! (the paper's `5/256`, `L/2` and `1e-4` by default, as the per-realization files), and the
+//! fit over the first class ([`FitRange::FirstClass`]). The RDF uses the SPEC's `ρ₂ = N₂ / V` (see
 //! [`packing_core::analysis::rdf`]). As in the paper, R15 omits the small blocks of
 //! `bimodal1` (class 0 only); every other powder uses all blocks. Table 5 (R14) always uses
 //! all blocks. Mean, sem: [`Stats`] (sample std over `√n`; empty sem for one replica). Rows
@@ -22,10 +23,7 @@
 use super::data::{GroupData, Replica};
 use crate::aggregate::{identity, num, write_csv, Stats, Table};
 use crate::plan::Plan;
-use packing_core::analysis::{
-    fit_kinetics, Correlation, FitAxis, FitRange, OrientationStats, PowerLawFit, Rdf, Shells, PAPER_LORENTZ_WIDTH,
-    PAPER_SHELL_WIDTH,
-};
+use packing_core::analysis::{fit_kinetics, Correlation, FitAxis, FitRange, OrientationStats, PowerLawFit, Rdf, Shells};
 use packing_core::{Orientation, PeriodicBox};
 use std::path::Path;
 
@@ -40,6 +38,8 @@ pub struct Curve {
     pub name: &'static str,
     /// Shell midpoints.
     pub r_mid: Vec<f64>,
+    /// The outer edge of the last shell (`L/2`, or the sweep's `r_max`).
+    pub r_max: f64,
     /// Per shell, the statistics over the replicas that have the function.
     pub bins: Vec<Option<Stats>>,
 }
@@ -98,12 +98,12 @@ struct ReplicaAnalysis {
     orientation: Option<OrientationStats>,
 }
 
-fn analyse(rep: &Replica, corr_class: Option<u32>) -> ReplicaAnalysis {
+fn analyse(rep: &Replica, shells: Shells, width: f64, corr_class: Option<u32>) -> ReplicaAnalysis {
     let domain = PeriodicBox::new(rep.result.domain);
     let centres: Vec<[f64; 3]> = rep.blocks.iter().map(|b| [b.cx, b.cy, b.cz]).collect();
     let types: Vec<u32> = rep.blocks.iter().map(|b| b.class).collect();
     let orientations: Vec<Orientation> = rep.blocks.iter().map(|b| b.block().orientation).collect();
-    let rdf = Rdf::compute(&centres, &types, &domain, PAPER_SHELL_WIDTH);
+    let rdf = Rdf::compute_in(&centres, &types, &domain, shells);
     let (cc, co): (Vec<[f64; 3]>, Vec<Orientation>) = centres
         .iter()
         .zip(&orientations)
@@ -111,7 +111,7 @@ fn analyse(rep: &Replica, corr_class: Option<u32>) -> ReplicaAnalysis {
         .filter(|(_, &t)| corr_class.is_none_or(|c| t == c))
         .map(|((c, o), _)| (*c, *o))
         .unzip();
-    let corr = Correlation::compute(&cc, &co, &domain, PAPER_SHELL_WIDTH, PAPER_LORENTZ_WIDTH, corr_class);
+    let corr = Correlation::compute_in(&cc, &co, &domain, shells, width, corr_class);
     ReplicaAnalysis { rdf, corr, orientation: OrientationStats::compute(&orientations) }
 }
 
@@ -124,7 +124,7 @@ fn curve(name: &'static str, shells: &Shells, per_replica: &[Option<&[f64]>]) ->
             Stats::of(&xs)
         })
         .collect();
-    Curve { name, r_mid, bins }
+    Curve { name, r_mid, r_max: shells.r_max, bins }
 }
 
 fn fit_summary(group: &GroupData, axis: FitAxis) -> FitSummary {
@@ -142,15 +142,15 @@ impl GroupAnalysis {
     /// Runs the analyses on every replica of `group` and summarises them.
     pub fn of(group: &GroupData) -> GroupAnalysis {
         let corr_class = correlation_class(&group.first.powder);
+        let params = &group.first.analysis.params;
+        let shells = params.shells(group.first.spec.params.domain);
         // Block fillers only: a sphere replica has no blocks (and an empty point set has no RDF).
         let each: Vec<ReplicaAnalysis> = group
             .replicas
             .iter()
             .filter(|r| r.shape == "blocks" && !r.blocks.is_empty())
-            .map(|r| analyse(r, corr_class))
+            .map(|r| analyse(r, shells, params.lorentz_width, corr_class))
             .collect();
-        let side = group.first.spec.params.domain;
-        let shells = Shells::new(PAPER_SHELL_WIDTH, side);
         let rdf = RDF_FUNCTIONS
             .iter()
             .map(|&name| {

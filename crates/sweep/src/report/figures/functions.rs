@@ -1,6 +1,7 @@
 //! Fig. 8 (RDF panels, SPEC R13) and Fig. 9 (orientational correlation panels with the mean
 //! over the shells, SPEC R15), one PNG per powder. Each curve is the mean over replicas per
-//! shell (shell midpoints, `Δr = 5/256`, up to `L/2`), its band ± sem; the values are those
+//! shell (shell midpoints, the sweep's `Δr`, by default the paper's `5/256`, up to `L/2` or
+//! the sweep's `r_max`, where the axis ends), its band ± sem; the values are those
 //! of `rdf_summary.csv` and `correlation_summary.csv`.
 //!
 //! - Fig. 8: rows `g_ll, g_ls, g_ss` (bimodal) or `g` (monomodal), columns std / press,
@@ -36,7 +37,8 @@ fn panel<DB: DrawingBackend>(
 where
     DB::ErrorType: 'static,
 {
-    let r_max = lines.iter().flat_map(|l| l.curve.r_mid.last()).fold(0.5f64, |a, &b| a.max(b));
+    let r_max = lines.iter().map(|l| l.curve.r_max).fold(0.0f64, f64::max);
+    let r_max = if r_max > 0.0 { r_max } else { 0.5 };
     let top = lines
         .iter()
         .flat_map(|l| l.curve.bins.iter().flatten().map(|s| s.mean + s.sem.unwrap_or(0.0)))
@@ -50,7 +52,7 @@ where
         .build_cartesian_2d(0.0..r_max, 0.0..top)?;
     chart
         .configure_mesh()
-        .x_desc("distance r (domain units, L = 1)")
+        .x_desc("distance r (domain units)")
         .y_desc(y_desc)
         .label_style((FONT, style::TICK))
         .axis_desc_style((FONT, style::LABEL - 2))
@@ -152,6 +154,21 @@ fn ordered<T: Clone + PartialEq>(items: impl Iterator<Item = T>) -> Vec<T> {
     v
 }
 
+/// The analysis settings of a powder's groups for a caption: `Δr = 5/256` or the sweep's
+/// width, and the cutoff when it is not `L/2`.
+fn shells_text(group: &GroupData) -> String {
+    let p = &group.first.analysis.params;
+    let dr = if p.shell_width == packing_core::analysis::PAPER_SHELL_WIDTH {
+        "Δr = 5/256".to_string()
+    } else {
+        format!("Δr = {}", p.shell_width)
+    };
+    match p.r_max {
+        Some(r) => format!("{dr}, up to r_max = {r}"),
+        None => format!("{dr}, up to L/2"),
+    }
+}
+
 fn function_desc(name: &str) -> &'static str {
     match name {
         "g" => "g: all blocks",
@@ -202,8 +219,9 @@ pub fn draw_rdf(root: &Path, groups: &[GroupData], analyses: &[GroupAnalysis]) -
             file,
             title: format!("Fig. 8: radial distribution functions, {powder}"),
             caption: format!(
-                "RDFs of the centres of mass (SPEC R13, Δr = 5/256, ρ₂ = N₂/V) for {powder}: {} per row, \
+                "RDFs of the centres of mass (SPEC R13, {}, ρ₂ = N₂/V) for {powder}: {} per row, \
                  {} per column, one curve per case; mean over replicas with a ± sem band. Dashed grey: the ideal gas g = 1.",
+                shells_text(mine[0].0),
                 functions.join(", "),
                 pressures.join(" / ")
             ),
@@ -264,10 +282,12 @@ pub fn draw_correlation(root: &Path, groups: &[GroupData], analyses: &[GroupAnal
             file,
             title: format!("Fig. 9: orientational correlation functions, {powder}"),
             caption: format!(
-                "g_x, g_y, g_z, g_u (SPEC R15, Lorentzian Γ = 1e-4, Δr = 5/256) for {powder}{}: one row per case, \
+                "g_x, g_y, g_z, g_u (SPEC R15, Lorentzian Γ = {:e}, {}) for {powder}{}: one row per case, \
                  one curve per pressure ({}), mean over replicas with a ± sem band; the dashed line of the same colour \
                  is the mean over the shells (the paper's red line; `orientation_summary.csv`, `corr_mean_*`). \
                  Aligned angles give the Lorentzian's maximum, so there g_k equals g; random angles give g_k near 0.",
+                mine[0].0.first.analysis.params.lorentz_width,
+                shells_text(mine[0].0),
                 if class.is_some() { ", large blocks only (as in the paper)" } else { "" },
                 pressures.join(", ")
             ),

@@ -1,5 +1,5 @@
 //! Random sequential addition (SPEC R7, R8): the insertion loop, class by class, with the
-//! optional diffusion sweep after each failed trial (R9, in [`crate::pressure`]).
+//! optional diffusion sweep after each failed trial (R9, in `pressure`).
 //!
 //! Two engines share this loop and have the same outcome distribution (R7):
 //! - **reference**: every trial draws size, orientation and position, builds all its spheres

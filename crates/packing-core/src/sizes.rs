@@ -136,7 +136,7 @@ impl SizeTable {
     /// One size draw with exactly the distribution of [`SizeTable::draw`], from one random
     /// word in almost every draw (the fast engine's).
     ///
-    /// `draw` inverts a 53-bit uniform `v / 2^53` per axis. Its leading [`PREFIX_BITS`] bits
+    /// `draw` inverts a 53-bit uniform `v / 2^53` per axis. Its leading `PREFIX_BITS` bits
     /// are uniform, and the rest are uniform and independent of them; so the leading bits of
     /// all three axes are taken from one word, and the rest are drawn (one more word) only
     /// when the table does not already know the answer from the leading bits alone, which

@@ -11,7 +11,7 @@
 //!     error.json          {id, seed, params_hash, error}: the last attempt failed
 //! ```
 //!
-//! `done.json` is small so that [`status_of`] reads only it: a realization is *done* when its
+//! `done.json` is small so that [`Layout::status_of`] reads only it: a realization is *done* when its
 //! `done.json` carries the plan's parameter hash, *failed* when an `error.json` is there,
 //! *stale* when a `done.json` with another hash is there, and *pending* otherwise.
 
@@ -177,7 +177,7 @@ pub fn read_json<T: for<'de> Deserialize<'de>>(path: &Path) -> Option<T> {
     serde_json::from_slice(&bytes).ok()
 }
 
-/// Reads a realization's `result.json` as a block [`RunResult`]; a sphere record
+/// Reads a realization's `result.json` as a block [`packing_core::RunResult`]; a sphere record
 /// (`"shape": "spheres"`, SPEC R17) gets the block record's fields it lacks (`case` as
 /// given, zero angle ranges, `sieve_rejections` = its `prefilter_rejections`), so the
 /// summaries read both alike. Returns the record and its shape (`"blocks"` when absent).

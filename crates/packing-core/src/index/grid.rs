@@ -326,7 +326,7 @@ impl CellGrid {
     /// they are met.
     ///
     /// Falls back to [`CellGrid::any_conflict_batched`] for blocks of fewer than
-    /// [`LATTICE_CHECK_MIN`] spheres, when the grid has fewer than three cells per side, or
+    /// `LATTICE_CHECK_MIN` spheres, when the grid has fewer than three cells per side, or
     /// when the widened box spans nearly the whole domain on an axis (then a cell could be
     /// met twice).
     pub fn lattice_conflict(

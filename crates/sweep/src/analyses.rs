@@ -141,16 +141,16 @@ impl AnalysisSettings {
     /// `Γ > 0`, finite.
     pub fn validate(&self, domain: f64) -> Result<(), (&'static str, String)> {
         let (dr, half) = (self.shell_width, 0.5 * domain);
+        if !(dr.is_finite() && dr > 0.0 && dr <= half) {
+            return Err(("shell_width", format!("invalid shell_width = {dr}: must be positive and at most L/2 = {half}")));
+        }
         if let Some(r) = self.r_max {
             if !(r.is_finite() && r > 0.0 && r <= half) {
                 return Err(("r_max", format!("invalid r_max = {r}: must be positive and at most L/2 = {half}")));
             }
-            if dr.is_finite() && dr > r {
+            if dr > r {
                 return Err(("r_max", format!("invalid r_max = {r}: must be at least the shell width {dr}")));
             }
-        }
-        if !(dr.is_finite() && dr > 0.0 && dr <= half) {
-            return Err(("shell_width", format!("invalid shell_width = {dr}: must be positive and at most L/2 = {half}")));
         }
         let w = self.lorentz_width;
         if !(w.is_finite() && w > 0.0) {

@@ -236,7 +236,9 @@ impl Columns {
                         }
                     };
                     let half = left.sqrt() * (1.0 + COLUMN_SLACK) + COLUMN_SLACK * self.l;
-                    if self.whole_x || 2.0 * half >= self.l {
+                    // The two runs across a face below reach `e = COLUMN_SLACK L` beyond their
+                    // bounds: they would overlap once `2 half + e >= L`.
+                    if self.whole_x || 2.0 * half + COLUMN_SLACK * self.l >= self.l {
                         push(column.start, column.end);
                         continue;
                     }
@@ -527,6 +529,10 @@ mod tests {
                         }
                     }
                     assert!(seen.keys().all(|k| all.contains_key(k)));
+                    // (Review) just below L/2 the two runs across a face must not overlap.
+                    let near = [[0.1 * side, 0.5 * side, 0.5 * side], [(0.6 + 5e-10) * side, 0.5 * side, 0.5 * side]];
+                    let c = Columns::with_count(&near, &domain, 0.5 * side * (1.0 - 4e-9), m);
+                    c.for_each_row(|_, runs, _| assert!(runs.iter().map(|r| r.len()).sum::<usize>() <= 1, "m {m}: {runs:?}"));
                     if r_frac == 0.5 && m == 1 {
                         assert_eq!(seen.len(), all.len(), "every pair at L/2");
                     }

@@ -120,8 +120,8 @@ fn plot(path: &Path, shown: &[&GroupData], n: usize, k: usize) -> DrawResult<()>
         chart
             .configure_mesh()
             .disable_mesh()
-            .x_desc("x (L = 1)")
-            .y_desc("y")
+            .x_desc(format!("x (domain units, L = {side})"))
+            .y_desc("y (domain units)")
             .x_labels(5)
             .y_labels(5)
             .label_style((FONT, style::TICK))
@@ -143,7 +143,8 @@ fn plot(path: &Path, shown: &[&GroupData], n: usize, k: usize) -> DrawResult<()>
                 }
                 rects.push(Rectangle::new(
                     [(start as f64 * h, j as f64 * h), (i as f64 * h, (j + 1) as f64 * h)],
-                    class_colour(c).filled(),
+                    // A monomodal powder's classes share one colour (the legend's).
+                    class_colour(if monomodal { 0 } else { c }).filled(),
                 ));
             }
         }

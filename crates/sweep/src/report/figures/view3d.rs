@@ -111,7 +111,8 @@ fn wrap_interval(lo: f64, hi: f64, side: f64) -> Vec<(f64, f64)> {
     }
 }
 
-fn render(rep: &Replica) -> Canvas {
+/// The packing's picture; a monomodal powder's classes share one colour (the legend's).
+fn render(rep: &Replica, monomodal: bool) -> Canvas {
     let side = rep.result.domain;
     let r = rep.result.radius;
     let domain = PeriodicBox::new(side);
@@ -119,7 +120,7 @@ fn render(rep: &Replica) -> Canvas {
     let mut canvas = Canvas::new();
     for (index, row) in rep.blocks.iter().enumerate() {
         let block = row.block();
-        let c = class_colour(row.class as usize);
+        let c = class_colour(if monomodal { 0 } else { row.class as usize });
         // A deterministic ±8 % jitter per block.
         let jitter = 0.92 + 0.16 * ((index as u64).wrapping_mul(0x9E37_79B9_7F4A_7C15) >> 40) as f64 / (1u64 << 24) as f64;
         let base = [f64::from(c.0) * jitter, f64::from(c.1) * jitter, f64::from(c.2) * jitter];
@@ -179,7 +180,7 @@ pub fn draw(root: &Path, groups: &[GroupData]) -> anyhow::Result<Option<Figure>>
 
 fn plot(path: &Path, g: &GroupData, rep: &Replica) -> DrawResult<()> {
     style::init();
-    let canvas = render(rep);
+    let canvas = render(rep, g.first.spec.powder.is_monomodal());
     let area = BitMapBackend::new(path, (W as u32, H as u32 + 60)).into_drawing_area();
     area.fill(&WHITE)?;
     for (i, &on) in canvas.set.iter().enumerate() {

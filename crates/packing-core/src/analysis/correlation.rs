@@ -8,10 +8,13 @@
 //! ```
 //!
 //! of `Δ = θ(i) − θ(j)` for `g_z, g_x, g_y` (radians, no periodic wrap: the angles lie in
-//! `[−π/4, π/4]`), and of the angle between the orientation vectors `u` (R4) for `g_u`,
-//! computed as `atan2(|u_i × u_j|, u_i · u_j)` (the same as `acos` of the clamped dot product,
-//! but accurate for nearly parallel vectors; the `atan` is a branch-free rational
-//! approximation within a few ulp of `libm`'s). The weight is 1 for equal angles, so a set of
+//! `[−π/4, π/4]`), and of the angle `α` between the orientation vectors `u` (R4) for `g_u`.
+//! The pass takes `α` from the chord `|u_i − u_j| = 2 sin(α/2)` up to 77° (Cephes' `asin`
+//! rational form, no square root or division; the differences of nearly equal components
+//! are exact, so it stays within a few ulp of the true angle however small), and beyond from
+//! `atan2(|u_i × u_j|, u_i · u_j)` (the `atan` a branch-free rational approximation within a
+//! few ulp of `libm`'s; its cross product cancels for nearly parallel vectors, which that
+//! range excludes). [`angle_between`] is the `atan2` form for every angle. The weight is 1 for equal angles, so a set of
 //! identically oriented blocks has `g_z = g_x = g_y = g_u = g`. The normalisation is that of
 //! `g`: `g_k(r) = V Σ_pairs w / (P V_shell)` with `P = B (B − 1) / 2`.
 //!
@@ -45,7 +48,9 @@ fn lorentz_weight_h2(delta: f64, h2: f64) -> f64 {
     h2 / (delta * delta + h2)
 }
 
-/// The angle between two unit vectors, in `[0, π]`: `atan2(|u × v|, u · v)`.
+/// The angle between two unit vectors, in `[0, π]`: `atan2(|u × v|, u · v)`. For a small
+/// angle `α` the cross product cancels, which costs a relative error of about `ε / α`; the
+/// R15 pass takes such angles from the chord instead.
 #[inline(always)]
 pub fn angle_between(u: [f64; 3], v: [f64; 3]) -> f64 {
     let c = [u[1] * v[2] - u[2] * v[1], u[2] * v[0] - u[0] * v[2], u[0] * v[1] - u[1] * v[0]];
@@ -59,23 +64,77 @@ pub fn angle_between(u: [f64; 3], v: [f64; 3]) -> f64 {
     }
 }
 
-/// [`lorentz_weight_h2`] of [`angle_between`]`(u, v)` with two divisions instead of five:
-/// the argument of the `atan` is reduced straight from the cross and dot products (the
-/// octant by `lo = min(c, |d|)` and `hi = max(c, |d|)`, then `t = lo/hi` or
-/// `(lo − hi)/(lo + hi)`, by masks and sign flips), and the last two divisions (the Cephes
-/// `p/q` and the Lorentzian) are merged: with `α = (a q + t z p)/q`,
-/// `w = h² q² / ((a q + t z p)² + h² q²)`. Rounding differs from the two-step form by a few
-/// ulp of `α` (no cancellation: `q > 190`, and `t z p / q` is at most a tenth of `t`), which
-/// changes `w` by at most about twice that relatively (tested against the exact form).
+/// The Lorentzian weight of the angle between `u` and `v` as the R15 pass computes it
+/// ([`u_weight_fraction_either`]), as one quotient.
 #[cfg(test)]
 #[inline(always)]
 fn u_weight(u: [f64; 3], v: [f64; 3], h2: f64) -> f64 {
-    let (num, den) = u_weight_fraction(u, v, h2);
+    let (num, den) = u_weight_fraction_either(u, v, h2);
     num / den
 }
 
+/// The fraction of the R15 pass for `u`: [`u_weight_fraction_chord`] up to `CHORD_LIMIT`,
+/// [`u_weight_fraction`] beyond, as the pass chooses them (one pair at a time).
+#[cfg(test)]
+pub(crate) fn u_weight_fraction_either(u: [f64; 3], v: [f64; 3], h2: f64) -> (f64, f64) {
+    let (num, den, d2) = u_weight_fraction_chord(u, v, h2);
+    if d2 > CHORD_LIMIT {
+        u_weight_fraction(u, v, h2)
+    } else {
+        (num, den)
+    }
+}
+
+/// The largest squared chord `|u − v|²` that [`u_weight_fraction_chord`] takes: `(2 · 0.625)²`,
+/// the end of the Cephes `asin` rational form (angles up to `2 asin(0.625) ≈ 77.4°`).
+pub(crate) const CHORD_LIMIT: f64 = 1.5625;
+
+/// The Cephes `asin` rational approximation's numerator coefficients, as published.
+#[allow(clippy::excessive_precision)]
+const ASIN_P: [f64; 6] = [
+    4.253011369004428248960e-3,
+    -6.019598008014123785661e-1,
+    5.444622390564711410273e0,
+    -1.626247967210700244449e1,
+    1.956261983317594739197e1,
+    -8.198089802484824371615e0,
+];
+/// Its denominator coefficients (the leading one is 1).
+#[allow(clippy::excessive_precision)]
+const ASIN_Q: [f64; 5] = [
+    -1.474091372988853791896e1,
+    7.049610280856842141659e1,
+    -1.471791292232726029859e2,
+    1.395105614657485689735e2,
+    -4.918853881490881290097e1,
+];
+
+/// The numerator and denominator of the Lorentzian weight of the angle `α` between the unit
+/// vectors `u` and `v`, as [`u_weight_fraction`], from the chord `d² = |u − v|²` without a
+/// square root or a division, and `d²` itself: valid for `d² <= CHORD_LIMIT`, where the
+/// caller keeps it (and takes [`u_weight_fraction`] beyond).
+///
+/// `α = 2 asin(y)` with `y = d/2`, and Cephes' `asin(y) = y + y z P(z)/Q(z)`, `z = y² = d²/4`
+/// (for `y <= 0.625`), so `α² = d² ((Q + z P) / Q)²` and
+/// `w = h² Q² / (d² (Q + z P)² + h² Q²)`. Unit vectors whose norms are `1 + δ` change `α²`
+/// relatively by about `δ` (their mismatch `(|u| − |v|)²` adds `δ²` to `d²`), as the cross
+/// product changes `atan2`'s argument; tested against the two-step form within 64 ulp.
+#[allow(clippy::excessive_precision)]
+#[inline(always)]
+pub(crate) fn u_weight_fraction_chord(u: [f64; 3], v: [f64; 3], h2: f64) -> (f64, f64, f64) {
+    let (a, b, c) = (u[0] - v[0], u[1] - v[1], u[2] - v[2]);
+    let d2 = a * a + b * b + c * c;
+    let z = 0.25 * d2;
+    let p = ((((ASIN_P[0] * z + ASIN_P[1]) * z + ASIN_P[2]) * z + ASIN_P[3]) * z + ASIN_P[4]) * z + ASIN_P[5];
+    let q = ((((z + ASIN_Q[0]) * z + ASIN_Q[1]) * z + ASIN_Q[2]) * z + ASIN_Q[3]) * z + ASIN_Q[4];
+    let s = q + z * p;
+    let hq = h2 * (q * q);
+    (hq, d2 * (s * s) + hq, d2)
+}
+
 /// The four R15 weights `[w_z, w_x, w_y, w_u]` of a pair with angle differences `dz, dx,
-/// dy` and the fraction `hq / eu` of [`u_weight_fraction`] for `u`, with one division for
+/// dy` and the fraction `hq / eu` for `u` ([`u_weight_fraction_chord`] or
+/// [`u_weight_fraction`]), with one division for
 /// the four Lorentzians instead of four.
 ///
 /// With `e_c = Δ_c² + h²`, each weight is its numerator (`h²`, or `hq`) times the product of
@@ -127,7 +186,17 @@ const Q: [f64; 5] = [
 ];
 
 /// The numerator `h² q²` and denominator `(α q)² + h² q²` of the Lorentzian weight of the
-/// angle `α` between `u` and `v` (see [`u_weight`]; `q` is the Cephes denominator).
+/// angle `α = atan2(|u × v|, u · v)` between `u` and `v` (`q` is the Cephes `atan`
+/// denominator), for the angles beyond the chord form's range.
+///
+/// [`lorentz_weight_h2`] of [`angle_between`]`(u, v)` with two divisions instead of five:
+/// the argument of the `atan` is reduced straight from the cross and dot products (the
+/// octant by `lo = min(c, |d|)` and `hi = max(c, |d|)`, then `t = lo/hi` or
+/// `(lo − hi)/(lo + hi)`, by masks and sign flips), and the last two divisions (the Cephes
+/// `p/q` and the Lorentzian) are merged: with `α = (a q + t z p)/q`,
+/// `w = h² q² / ((a q + t z p)² + h² q²)`. Rounding differs from the two-step form by a few
+/// ulp of `α` (no cancellation: `q > 190`, and `t z p / q` is at most a tenth of `t`), which
+/// changes `w` by at most about twice that relatively (tested against Kahan's angle).
 #[allow(clippy::excessive_precision)]
 #[inline(always)]
 pub(crate) fn u_weight_fraction(u: [f64; 3], v: [f64; 3], h2: f64) -> (f64, f64) {
@@ -235,10 +304,44 @@ mod tests {
         assert_eq!(atan_nonneg(f64::INFINITY), std::f64::consts::FRAC_PI_2);
     }
 
-    /// The merged-division weight of `u` against the two-step one (the direct
-    /// `lorentz_weight(angle_between(u, v))`), relatively, over angles from 0 to π (nearly
-    /// parallel and antiparallel vectors, the reduction edges, random): within 64 ulp (about
-    /// 5 ulp seen).
+    /// The angle between two vectors by Kahan's `2 atan2(|u − v|, |u + v|)` with `libm`: the
+    /// differences of nearly equal components are exact, so unlike `atan2(|u × v|, u · v)`,
+    /// whose cross product cancels, it stays within a few ulp of the true angle of the
+    /// vectors as given down to the smallest angles.
+    fn kahan_angle(u: [f64; 3], v: [f64; 3]) -> f64 {
+        let norm = |a: [f64; 3]| (a[0] * a[0] + a[1] * a[1] + a[2] * a[2]).sqrt();
+        2.0 * libm::atan2(norm([u[0] - v[0], u[1] - v[1], u[2] - v[2]]), norm([u[0] + v[0], u[1] + v[1], u[2] + v[2]]))
+    }
+
+    /// The chord form and the cross-product form differ by up to about `ε / α` relatively
+    /// near `α ~ Γ/2`, where the cross product cancels: against Kahan's angle the chord form
+    /// is within 16 ulp (measured: 3) and the cross-product form is not (measured: 1.2e-12,
+    /// about 5,000 ulp), so the chord form is the more accurate of the two where it applies.
+    #[test]
+    fn the_chord_form_is_the_accurate_one_for_small_angles() {
+        let mut rng = stream(14);
+        let h2 = 0.25 * PAPER_LORENTZ_WIDTH * PAPER_LORENTZ_WIDTH;
+        let (mut chord, mut cross) = (0.0f64, 0.0f64);
+        for _ in 0..20_000 {
+            let o = Orientation { theta_x: unit(&mut rng) - 0.5, theta_y: unit(&mut rng) - 0.5, theta_z: unit(&mut rng) };
+            let mut p = o;
+            p.theta_z += 10f64.powf(-6.0 + 2.0 * unit(&mut rng));
+            let (u, v) = (o.axis_u(), p.axis_u());
+            let exact = lorentz_weight_h2(kahan_angle(u, v), h2);
+            let (num, den, d2) = u_weight_fraction_chord(u, v, h2);
+            assert!(d2 <= CHORD_LIMIT);
+            let (a, b) = u_weight_fraction(u, v, h2);
+            chord = chord.max((num / den - exact).abs() / exact);
+            cross = cross.max((a / b - exact).abs() / exact);
+        }
+        assert!(chord < 16.0 * f64::EPSILON, "chord form: {chord:e}");
+        assert!(cross > chord, "cross-product form {cross:e}, chord form {chord:e}");
+    }
+
+    /// The weight of `u` as the pass computes it (the chord form up to 77°, the merged
+    /// cross-product form beyond) against the two-step one of Kahan's angle, relatively, over
+    /// angles from 0 to π (nearly parallel and antiparallel vectors, the reduction edges,
+    /// random): within 16 ulp (about 6 seen).
     #[test]
     fn merged_u_weight_matches_the_two_step_one() {
         let mut rng = stream(12);
@@ -270,10 +373,10 @@ mod tests {
             let nw = (w[0] * w[0] + w[1] * w[1] + w[2] * w[2]).sqrt();
             let w = w.map(|x| x / nw);
             let v = [0, 1, 2].map(|c| p[0] * u[c] + p[1] * w[c]);
-            let (fast, exact) = (u_weight(u, v, h2), lorentz_weight_h2(angle_between(u, v), h2));
+            let (fast, exact) = (u_weight(u, v, h2), lorentz_weight_h2(kahan_angle(u, v), h2));
             worst = worst.max((fast - exact).abs() / exact);
         }
-        assert!(worst < 64.0 * f64::EPSILON, "worst relative error {worst:e}");
+        assert!(worst < 16.0 * f64::EPSILON, "worst relative error {worst:e}");
         let x = [1.0, 0.0, 0.0];
         assert_eq!(u_weight(x, x, h2), 1.0);
         for (v, a) in [([0.0, 1.0, 0.0], std::f64::consts::FRAC_PI_2), ([-1.0, 0.0, 0.0], PI)] {
@@ -305,7 +408,7 @@ mod tests {
             let u = o(&mut rng).axis_u();
             let v = if unit(&mut rng) < 0.3 { u } else { o(&mut rng).axis_u() };
             let (dz, dx, dy) = (delta(&mut rng), delta(&mut rng), delta(&mut rng));
-            let (hq, eu) = u_weight_fraction(u, v, h2);
+            let (hq, eu) = u_weight_fraction_either(u, v, h2);
             let fast = pair_weights(dz, dx, dy, hq, eu, h2, true);
             let direct = [lorentz_weight_h2(dz, h2), lorentz_weight_h2(dx, h2), lorentz_weight_h2(dy, h2), u_weight(u, v, h2)];
             for c in 0..4 {

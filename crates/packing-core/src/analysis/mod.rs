@@ -14,7 +14,7 @@
 //! [`Rdf`] and [`Correlation`] separately). [`Analysis::of`] runs them all with
 //! [`AnalysisParams`]; [`export`] writes `rdf.csv`, `correlation.csv`, `orientation.csv` and
 //! `kinetics.csv`. For a 3,000-block packing the pass visits 4.5 million pairs: about 12 ms
-//! with aligned blocks (counts only), about 40 ms with every angle random (Lorentzian
+//! with aligned blocks (counts only), about 38 ms with every angle random (Lorentzian
 //! weights of the 2.3 million pairs within `L/2`), single-threaded in release. A shorter
 //! cutoff ([`AnalysisParams::r_max`]) keeps the shells below it and visits only the pairs
 //! that can be within it, so the cost falls as `r_max³` and stays linear in the number of

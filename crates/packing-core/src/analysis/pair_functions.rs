@@ -17,7 +17,9 @@
 //! shorter `r_max` gives the same counts in the shells it keeps; its weight sums agree to
 //! rounding.
 
-use super::correlation::{pair_weights, shared_reciprocal_is_safe, u_weight_fraction, Correlation};
+use super::correlation::{
+    pair_weights, shared_reciprocal_is_safe, u_weight_fraction, u_weight_fraction_chord, Correlation, CHORD_LIMIT,
+};
 use super::pairs::Columns;
 use super::rdf::{centres_and_classes, Rdf};
 use super::shells::{Shells, SquaredShellIndex};
@@ -194,7 +196,7 @@ pub(crate) fn pair_sums(
     // scatter adds them as one block).
     let (mut js, mut ks) = (vec![0u32; if weighted { n } else { 0 }], vec![0u32; if weighted { n } else { 0 }]);
     let mut gathered: [Vec<f64>; 6] = std::array::from_fn(|_| vec![0.0; if weighted { n } else { 0 }]);
-    let mut fractions: [Vec<f64>; 2] = std::array::from_fn(|_| vec![0.0; if weighted { n } else { 0 }]);
+    let mut fractions: [Vec<f64>; 3] = std::array::from_fn(|_| vec![0.0; if weighted { n } else { 0 }]);
     let mut w4 = vec![[0.0f64; 4]; if weighted { n } else { 0 }];
     let beyond = bins as u32;
 
@@ -248,9 +250,18 @@ pub(crate) fn pair_sums(
         let ui = [values[3][i], values[4][i], values[5][i]];
         // Two stages (the u fraction, then the four weights): shorter dependency chains
         // keep more pairs in flight.
-        let [hq, eu] = &mut fractions;
-        for ((((o, e), v0), v1), v2) in hq[..m].iter_mut().zip(&mut eu[..m]).zip(&g0[..m]).zip(&g1[..m]).zip(&g2[..m]) {
-            (*o, *e) = u_weight_fraction(ui, [*v0, *v1, *v2], h2);
+        // The u fraction from the chord (no root, no division), then the pairs whose angle
+        // is beyond the chord form's range (above 77°, few in the paper's cases) again from
+        // the cross and dot products.
+        let [hq, eu, d2] = &mut fractions;
+        let chords = hq[..m].iter_mut().zip(&mut eu[..m]).zip(&mut d2[..m]).zip(&g0[..m]).zip(&g1[..m]).zip(&g2[..m]);
+        for (((((o, e), c), v0), v1), v2) in chords {
+            (*o, *e, *c) = u_weight_fraction_chord(ui, [*v0, *v1, *v2], h2);
+        }
+        for (q, &c) in d2[..m].iter().enumerate() {
+            if c > CHORD_LIMIT {
+                (hq[q], eu[q]) = u_weight_fraction(ui, [g0[q], g1[q], g2[q]], h2);
+            }
         }
         let inputs = gz[..m].iter().zip(&gx[..m]).zip(&gy[..m]).zip(&hq[..m]).zip(&eu[..m]);
         for (((((bz, bx), by), &hq), &eu), o) in inputs.zip(&mut w4[..m]) {

@@ -229,6 +229,24 @@ impl AnalysisOutputs {
 mod tests {
     use super::*;
 
+    /// The resolved outputs enter the parameter hash as JSON: without `r_max` they serialise
+    /// exactly as before it existed (so results made then are not stale), with it the key
+    /// appears (so they are).
+    #[test]
+    fn r_max_enters_the_hash_only_when_set() {
+        let fine = Powder::builtin("fine").unwrap();
+        let json = |s: AnalysisSettings| serde_json::to_string(&s.resolve(&fine)).unwrap();
+        let plain = json(AnalysisSettings::default());
+        assert!(!plain.contains("r_max"), "{plain}");
+        let cut = json(AnalysisSettings { r_max: Some(0.25), ..AnalysisSettings::default() });
+        assert!(cut.contains("\"r_max\":0.25"), "{cut}");
+        assert_eq!(cut.replace(",\"r_max\":0.25", ""), plain);
+        let t: AnalysisSettings = toml::from_str("r_max = 0.2").unwrap();
+        assert_eq!(t.r_max, Some(0.2));
+        assert_eq!(t.validate(1.0), Ok(()));
+        assert_eq!(t.validate(0.3).unwrap_err().0, "r_max");
+    }
+
     #[test]
     fn the_paper_rule_restricts_bimodal1_only() {
         let s = AnalysisSettings::default();

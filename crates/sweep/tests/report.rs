@@ -160,6 +160,11 @@ fn report_of_the_smoke_sweep_holds_the_summaries_numbers() {
     for (f, b) in files.iter().zip(&before) {
         assert_eq!(&std::fs::read(dir.join(f)).unwrap(), b, "{f} changed on a re-run");
     }
+    // The replicas are analysed on all cores: one thread gives the same bytes.
+    sweep().env("RAYON_NUM_THREADS", "1").arg("report").arg(&dir).assert().code(0);
+    for (f, b) in files.iter().zip(&before) {
+        assert_eq!(&std::fs::read(dir.join(f)).unwrap(), b, "{f} changed with one thread");
+    }
 }
 
 #[test]

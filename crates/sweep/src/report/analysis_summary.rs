@@ -25,6 +25,7 @@ use crate::aggregate::{identity, num, write_csv, Stats, Table};
 use crate::plan::Plan;
 use packing_core::analysis::{fit_kinetics, Correlation, FitAxis, FitRange, OrientationStats, PowerLawFit, Rdf, Shells};
 use packing_core::{Orientation, PeriodicBox};
+use rayon::prelude::*;
 use std::path::Path;
 
 /// Names of the RDFs, in file order.
@@ -145,9 +146,11 @@ impl GroupAnalysis {
         let params = &group.first.analysis.params;
         let shells = params.shells(group.first.spec.params.domain);
         // Block fillers only: a sphere replica has no blocks (and an empty point set has no RDF).
+        // The replicas on all cores; `collect` keeps their order, so the sums below run in
+        // replica order whatever the threads.
         let each: Vec<ReplicaAnalysis> = group
             .replicas
-            .iter()
+            .par_iter()
             .filter(|r| r.shape == "blocks" && !r.blocks.is_empty())
             .map(|r| analyse(r, shells, params.lorentz_width, corr_class))
             .collect();

@@ -24,6 +24,7 @@ use crate::error::{self, Failure};
 use crate::layout::Layout;
 use crate::output::write_atomic;
 use analysis_summary::GroupAnalysis;
+use rayon::prelude::*;
 
 /// Runs `sweep report`.
 pub fn main(args: &ReportArgs) -> Result<(), Failure> {
@@ -46,7 +47,8 @@ fn run(dir: &std::path::Path, plan: &crate::plan::Plan, reference: Option<&std::
     if !dir.join("summary.csv").is_file() {
         crate::aggregate::main_for(&layout, plan, reference)?;
     }
-    let analyses: Vec<GroupAnalysis> = groups.iter().map(GroupAnalysis::of).collect();
+    // Groups and their replicas on all cores, collected in plan order.
+    let analyses: Vec<GroupAnalysis> = groups.par_iter().map(GroupAnalysis::of).collect();
     analysis_summary::write(dir, plan, &groups, &analyses)?;
     let reference = reference.map(std::path::Path::to_path_buf).unwrap_or_else(crate::paper::default_reference);
     let text = markdown::build(dir, plan, &groups, &analyses, &counts, &reference)?;

@@ -19,7 +19,7 @@
 //! `g`: `g_k(r) = V Σ_pairs w / (P V_shell)` with `P = B (B − 1) / 2`.
 //!
 //! The mean of each function over the shells (the paper's red line) is the plain arithmetic
-//! mean over all shells up to `L/2`, the narrower last shell included.
+//! mean over all shells up to `L/2` (or the shorter `r_max`), the narrower last shell included.
 //!
 //! The paper omits the small blocks of bimodal1: [`Correlation::of`] takes an optional class
 //! to restrict the blocks to; the pure [`Correlation::compute`] takes whatever blocks it is

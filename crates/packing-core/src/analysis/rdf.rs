@@ -1,7 +1,8 @@
 //! Radial distribution functions between block types, SPEC R13.
 //!
 //! Distances are between centres of mass (minimum image), counted in the [`Shells`]
-//! `[r, r + Δr)` up to `L/2` (or a shorter `r_max`, [`Rdf::compute_in`]). For types `a` (the centre block) and `b` (its neighbours):
+//! `[r, r + Δr)` up to `L/2` (or a shorter `r_max`, [`Rdf::compute_in`]). For types `a`
+//! (the centre block) and `b` (its neighbours):
 //!
 //! ```text
 //! g_ab(r) = S_ab(r) / (ρ_b V_shell(r)),   S_ab(r) = C_ab(r) / N_a,

@@ -274,9 +274,8 @@ struct Reference {
 }
 
 impl Reference {
-    fn of(points: &[[f64; 3]], types: &[u32], orientations: &[Orientation], domain: &PeriodicBox, dr: f64) -> Self {
+    fn of(points: &[[f64; 3]], types: &[u32], orientations: &[Orientation], domain: &PeriodicBox, shells: Shells) -> Self {
         use packing_core::analysis::correlation::{angle_between, lorentz_weight};
-        let shells = Shells::new(dr, domain.side());
         let k = types.iter().max().map_or(0, |&t| t as usize + 1);
         let mut counts = vec![vec![0u64; shells.count()]; k * k];
         let mut sums = vec![[0.0f64; 5]; shells.count()];
@@ -302,9 +301,10 @@ impl Reference {
 
 /// The optimised R13 and R15 against [`Reference`] on random configurations: several types,
 /// blocks rotated about all axes, about z only, identical, or drawn from a few orientations
-/// (many exactly equal angles), in boxes of two sizes. The RDF is exact (same shells, same
-/// counts, same normalised values); the weight sums agree to 1e-12 per shell (the order of
-/// summation differs).
+/// (many exactly equal angles), in boxes of two sizes, up to `L/2` and (every other seed) up
+/// to shorter cutoffs, where the pairs come from the columns. The RDF is exact (same shells,
+/// same counts, same normalised values); the weight sums agree to 1e-12 per shell (the order
+/// of summation differs).
 #[test]
 fn optimised_pair_loops_match_the_reference() {
     for seed in 0..12u64 {
@@ -329,14 +329,15 @@ fn optimised_pair_loops_match_the_reference() {
                 _ => few[t % few.len()],
             })
             .collect();
-        let reference = Reference::of(&pts, &types, &orientations, &domain, dr);
-        let shells = Shells::new(dr, side);
+        let shells =
+            if seed % 2 == 1 { Shells::up_to(dr, [0.3, 0.11, 0.45][seed as usize % 3] * side) } else { Shells::new(dr, side) };
+        let reference = Reference::of(&pts, &types, &orientations, &domain, shells);
         let v = domain.volume();
         let g_of = |h: &[f64], pairs: f64| -> Vec<f64> {
             h.iter().enumerate().map(|(s, &c)| v * c / (pairs * shells.volume(s))).collect()
         };
 
-        let rdf = Rdf::compute(&pts, &types, &domain, dr);
+        let rdf = Rdf::compute_in(&pts, &types, &domain, shells);
         let k = kinds as usize;
         let mut all = vec![0u64; shells.count()];
         for a in 0..k {
@@ -356,7 +357,7 @@ fn optimised_pair_loops_match_the_reference() {
         let counts: Vec<f64> = reference.sums.iter().map(|r| r[0]).collect();
         assert_eq!(rdf.g, g_of(&counts, pairs), "seed {seed}: g exactly");
 
-        let c = Correlation::compute(&pts, &orientations, &domain, dr, PAPER_LORENTZ_WIDTH, None);
+        let c = Correlation::compute_in(&pts, &orientations, &domain, shells, PAPER_LORENTZ_WIDTH, None);
         assert_eq!(c.g, rdf.g, "seed {seed}");
         for (col, f) in [(1, &c.g_z), (2, &c.g_x), (3, &c.g_y), (4, &c.g_u)] {
             let sums: Vec<f64> = reference.sums.iter().map(|r| r[col]).collect();

@@ -2,8 +2,8 @@
 //! analyses (SPEC R13–R15), over seeds 1..=S, single-threaded.
 //!
 //! `cargo run --release -p packing-core --example time_parts -- POWDER CASE [std|press] [S] [R_MAX]`
-//! (defaults: fine I std 8 half, `half` meaning the paper's `L/2`). Wall-clock figures on a shared machine: compare parts of one
-//! run with each other, not runs on different days.
+//! (defaults: fine I std 8 half, `half` meaning the paper's `L/2`). Wall-clock figures on a
+//! shared machine: compare parts of one run with each other, not runs on different days.
 
 use packing_core::analysis::{Correlation, OrientationStats, PairFunctions, Rdf, PAPER_LORENTZ_WIDTH};
 use packing_core::{run, Fractions, Silent};

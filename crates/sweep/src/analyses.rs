@@ -21,8 +21,8 @@
 //! them makes the results stale. `r_max` (absent by default, meaning `L/2`) keeps the shells
 //! below it, exactly as they are up to `L/2`, and visits only the pairs within it: the cost
 //! of R13 and R15 falls from `B²/2` pairs to about `B² (2π/3) r_max³ / L³`, which is what
-//! makes them affordable on larger domains. Sphere fillers have no orientations: they write `rdf.csv`
-//! (of the sphere centres, by class) and `kinetics.csv` only.
+//! makes them affordable on larger domains. Sphere fillers have no orientations: they write
+//! `rdf.csv` (of the sphere centres, by class) and `kinetics.csv` only.
 
 use packing_core::analysis::{AnalysisParams, PAPER_LORENTZ_WIDTH, PAPER_SHELL_WIDTH};
 use packing_core::Powder;

@@ -14,9 +14,10 @@
 //! are exact, so it stays within a few ulp of the true angle however small), and beyond from
 //! `atan2(|u_i × u_j|, u_i · u_j)` (the `atan` a branch-free rational approximation within a
 //! few ulp of `libm`'s; its cross product cancels for nearly parallel vectors, which that
-//! range excludes). [`angle_between`] is the `atan2` form for every angle. The weight is 1 for equal angles, so a set of
-//! identically oriented blocks has `g_z = g_x = g_y = g_u = g`. The normalisation is that of
-//! `g`: `g_k(r) = V Σ_pairs w / (P V_shell)` with `P = B (B − 1) / 2`.
+//! range excludes). [`angle_between`] is the `atan2` form for every angle. The weight is 1
+//! for equal angles, so a set of identically oriented blocks has `g_z = g_x = g_y = g_u = g`.
+//! The normalisation is that of `g`: `g_k(r) = V Σ_pairs w / (P V_shell)` with
+//! `P = B (B − 1) / 2`.
 //!
 //! The mean of each function over the shells (the paper's red line) is the plain arithmetic
 //! mean over all shells up to `L/2` (or the shorter `r_max`), the narrower last shell included.

@@ -12,8 +12,8 @@
 //!
 //! Settings are the sweep's `[analysis]` shell width `Δr`, cutoff `r_max` and width `Γ`
 //! (the paper's `5/256`, `L/2` and `1e-4` by default, as the per-realization files), and the
-//! fit over the first class ([`FitRange::FirstClass`]). The RDF uses the SPEC's `ρ₂ = N₂ / V` (see
-//! [`packing_core::analysis::rdf`]). As in the paper, R15 omits the small blocks of
+//! fit over the first class ([`FitRange::FirstClass`]). The RDF uses the SPEC's
+//! `ρ₂ = N₂ / V` (see [`packing_core::analysis::rdf`]). As in the paper, R15 omits the small blocks of
 //! `bimodal1` (class 0 only); every other powder uses all blocks. Table 5 (R14) always uses
 //! all blocks. Mean, sem: [`Stats`] (sample std over `√n`; empty sem for one replica). Rows
 //! come in plan order of groups, then function, then shell outward, and the sums run over

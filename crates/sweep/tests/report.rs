@@ -160,10 +160,27 @@ fn report_of_the_smoke_sweep_holds_the_summaries_numbers() {
     for (f, b) in files.iter().zip(&before) {
         assert_eq!(&std::fs::read(dir.join(f)).unwrap(), b, "{f} changed on a re-run");
     }
-    // The replicas are analysed on all cores: one thread gives the same bytes.
-    sweep().env("RAYON_NUM_THREADS", "1").arg("report").arg(&dir).assert().code(0);
+    // The replicas are analysed on all cores: one thread and four give the same bytes, the
+    // report and its figures included.
+    let mut outputs: Vec<String> = files.iter().map(|f| f.to_string()).collect();
+    outputs.push("report.md".into());
+    outputs.extend(
+        std::fs::read_dir(&dir)
+            .unwrap()
+            .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+            .filter(|f| f.ends_with(".png")),
+    );
+    let with = |threads: &str| -> Vec<Vec<u8>> {
+        sweep().env("RAYON_NUM_THREADS", threads).arg("report").arg(&dir).assert().code(0);
+        outputs.iter().map(|f| std::fs::read(dir.join(f)).unwrap()).collect()
+    };
+    let (one, four) = (with("1"), with("4"));
+    assert!(outputs.len() > files.len() + 5, "{outputs:?}");
+    for ((f, a), b) in outputs.iter().zip(&one).zip(&four) {
+        assert!(a == b, "{f} differs between one thread and four");
+    }
     for (f, b) in files.iter().zip(&before) {
-        assert_eq!(&std::fs::read(dir.join(f)).unwrap(), b, "{f} changed with one thread");
+        assert_eq!(&std::fs::read(dir.join(f)).unwrap(), b, "{f} changed with the thread count");
     }
 }
 

@@ -11,7 +11,8 @@
 //! `[−π/4, π/4]`), and of the angle `α` between the orientation vectors `u` (R4) for `g_u`.
 //! The pass takes `α` from the chord `|u_i − u_j| = 2 sin(α/2)` up to 77° (Cephes' `asin`
 //! rational form, no square root or division; the differences of nearly equal components
-//! are exact, so it stays within a few ulp of the true angle however small), and beyond from
+//! are exact, so its weight stays within a few ulp of the true one at the paper's `Γ`, down
+//! to the floor that the vectors' norms set, see `u_weight_fraction_chord`), and beyond from
 //! `atan2(|u_i × u_j|, u_i · u_j)` (the `atan` a branch-free rational approximation within a
 //! few ulp of `libm`'s; its cross product cancels for nearly parallel vectors, which that
 //! range excludes). [`angle_between`] is the `atan2` form for every angle. The weight is 1
@@ -118,8 +119,10 @@ const ASIN_Q: [f64; 5] = [
 /// `α = 2 asin(y)` with `y = d/2`, and Cephes' `asin(y) = y + y z P(z)/Q(z)`, `z = y² = d²/4`
 /// (for `y <= 0.625`), so `α² = d² ((Q + z P) / Q)²` and
 /// `w = h² Q² / (d² (Q + z P)² + h² Q²)`. Unit vectors whose norms are `1 + δ` change `α²`
-/// relatively by about `δ` (their mismatch `(|u| − |v|)²` adds `δ²` to `d²`), as the cross
-/// product changes `atan2`'s argument; tested against the two-step form within 64 ulp.
+/// relatively by about `δ`, and their mismatch adds `(|u| − |v|)² ~ δ²` to `d²`: a floor that
+/// changes `w` relatively by about `δ² / h²`, nothing at the paper's `h² = 2.5e-9` (`δ ~ 1e-16`),
+/// but 5e-12 at `h² = 1e-20` (a review's probe; the cross-product form was worse there, as
+/// everywhere below 77°). Tested against Kahan's angle within 16 ulp (3 seen).
 #[allow(clippy::excessive_precision)]
 #[inline(always)]
 pub(crate) fn u_weight_fraction_chord(u: [f64; 3], v: [f64; 3], h2: f64) -> (f64, f64, f64) {
@@ -135,12 +138,12 @@ pub(crate) fn u_weight_fraction_chord(u: [f64; 3], v: [f64; 3], h2: f64) -> (f64
 
 /// The four R15 weights `[w_z, w_x, w_y, w_u]` of a pair with angle differences `dz, dx,
 /// dy` and the fraction `hq / eu` for `u` ([`u_weight_fraction_chord`] or
-/// [`u_weight_fraction`]), with one division for
-/// the four Lorentzians instead of four.
+/// [`u_weight_fraction`]), with one division for the four Lorentzians instead of four.
 ///
 /// With `e_c = Δ_c² + h²`, each weight is its numerator (`h²`, or `hq`) times the product of
 /// the three other denominators times `1 / (e_z e_x e_y e_u)`. Every `e_c` lies in
-/// `[h², Δ_c² + h²]` and `e_u` in `[h² q², ((π q)² + h² q²)]` with `190 < q < 600`, so the
+/// `[h², Δ_c² + h²]` and `e_u` in `[h² q², ((π q)² + h² q²)]` with `13 < q < 600` (the chord
+/// form's `Q` from 13.3 to 49.2 up to 77°, the `atan` form's `q` from 190 to 600 beyond), so the
 /// product stays far from underflow and overflow when `h²` is in `[1e-70, 1e20]` and the
 /// angles below `1e10` radians in magnitude ([`shared_reciprocal_is_safe`]); otherwise
 /// (`shared` false) the four quotients are taken directly. Rounding: a weight takes up to

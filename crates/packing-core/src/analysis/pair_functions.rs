@@ -194,10 +194,11 @@ pub(crate) fn pair_sums(
     // The partners within r_max of the current row (indices), their shells, their values,
     // the fractions of their u weights, and their four weights side by side (so that the
     // scatter adds them as one block).
-    let (mut js, mut ks) = (vec![0u32; if weighted { n } else { 0 }], vec![0u32; if weighted { n } else { 0 }]);
-    let mut gathered: [Vec<f64>; 6] = std::array::from_fn(|_| vec![0.0; if weighted { n } else { 0 }]);
-    let mut fractions: [Vec<f64>; 3] = std::array::from_fn(|_| vec![0.0; if weighted { n } else { 0 }]);
-    let mut w4 = vec![[0.0f64; 4]; if weighted { n } else { 0 }];
+    let cap = if weighted { n } else { 0 };
+    let (mut js, mut ks) = (vec![0u32; cap], vec![0u32; cap]);
+    let mut gathered: [Vec<f64>; 6] = std::array::from_fn(|_| vec![0.0; cap]);
+    let mut fractions: [Vec<f64>; 3] = std::array::from_fn(|_| vec![0.0; cap]);
+    let mut w4 = vec![[0.0f64; 4]; cap];
     let beyond = bins as u32;
 
     columns.for_each_row(|i, runs, r2| {
@@ -248,11 +249,10 @@ pub(crate) fn pair_sums(
         let [gz, gx, gy, g0, g1, g2] = &gathered;
         let (az, ax, ay) = (values[0][i], values[1][i], values[2][i]);
         let ui = [values[3][i], values[4][i], values[5][i]];
-        // Two stages (the u fraction, then the four weights): shorter dependency chains
-        // keep more pairs in flight.
-        // The u fraction from the chord (no root, no division), then the pairs whose angle
-        // is beyond the chord form's range (above 77°, few in the paper's cases) again from
-        // the cross and dot products.
+        // Two stages (the u fraction, then the four weights): shorter dependency chains keep
+        // more pairs in flight. The u fraction from the chord (no root, no division), then
+        // again from the cross and dot products for the pairs whose angle is beyond the chord
+        // form's range (above 77°, few in the paper's cases).
         let [hq, eu, d2] = &mut fractions;
         let chords = hq[..m].iter_mut().zip(&mut eu[..m]).zip(&mut d2[..m]).zip(&g0[..m]).zip(&g1[..m]).zip(&g2[..m]);
         for (((((o, e), c), v0), v1), v2) in chords {
@@ -281,7 +281,7 @@ pub(crate) fn pair_sums(
             *h += c;
         }
     }
-    // Drop the beyond-L/2 shell of each pair of types.
+    // Drop the beyond-r_max shell of each pair of types.
     let hist: Vec<u64> = hist.chunks_exact(row_len).flat_map(|h| h[..bins].iter().copied()).collect();
     let weights = orientations.map(|_| {
         (0..bins)

@@ -202,7 +202,9 @@ impl Columns {
     /// minimum-image distances `r2`, run after run.
     pub fn for_each_row(&self, mut row: impl FnMut(usize, &[std::ops::Range<usize>], &[f64])) {
         let n = self.x.len();
-        let m = self.m;
+        let (m, l) = (self.m, self.l);
+        // The absolute slack of the x bounds.
+        let e = COLUMN_SLACK * l;
         let mut runs: Vec<std::ops::Range<usize>> = Vec::new();
         let mut r2 = vec![0.0f64; n];
         for i in 0..n {
@@ -235,10 +237,10 @@ impl Columns {
                             runs.push(a..b);
                         }
                     };
-                    let half = left.sqrt() * (1.0 + COLUMN_SLACK) + COLUMN_SLACK * self.l;
-                    // The two runs across a face below reach `e = COLUMN_SLACK L` beyond their
-                    // bounds: they would overlap once `2 half + e >= L`.
-                    if self.whole_x || 2.0 * half + COLUMN_SLACK * self.l >= self.l {
+                    let half = left.sqrt() * (1.0 + COLUMN_SLACK) + e;
+                    // The two runs across a face below reach `e` beyond their bounds: they
+                    // would overlap once `2 half + e >= L`.
+                    if self.whole_x || 2.0 * half + e >= l {
                         push(column.start, column.end);
                         continue;
                     }
@@ -247,20 +249,20 @@ impl Columns {
                     // `x > hi` starts where `x >= next_up(hi)` does; `at` of a slightly larger
                     // bound only adds candidates.
                     if lo < 0.0 {
-                        push(column.start, at(hi + COLUMN_SLACK * self.l));
-                        push(at(lo + self.l), column.end);
-                    } else if hi >= self.l {
-                        push(column.start, at(hi - self.l + COLUMN_SLACK * self.l));
+                        push(column.start, at(hi + e));
+                        push(at(lo + l), column.end);
+                    } else if hi >= l {
+                        push(column.start, at(hi - l + e));
                         push(at(lo), column.end);
                     } else {
-                        push(at(lo), at(hi + COLUMN_SLACK * self.l));
+                        push(at(lo), at(hi + e));
                     }
                 }
             }
             let mut len = 0;
             for run in &runs {
                 let out = &mut r2[len..len + run.len()];
-                squared_distances([xi, yi, zi], &self.x[run.clone()], &self.y[run.clone()], &self.z[run.clone()], self.l, out);
+                squared_distances([xi, yi, zi], &self.x[run.clone()], &self.y[run.clone()], &self.z[run.clone()], l, out);
                 len += run.len();
             }
             if len > 0 {

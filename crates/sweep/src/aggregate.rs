@@ -1,6 +1,7 @@
 //! `sweep aggregate`: the finished realizations of a plan summarised per group (every
-//! identity field but the replica) into `summary.csv`, their wall-clock into `timing.csv`, and
-//! the paper comparison into `paper_comparison.csv` ([`crate::paper`]).
+//! identity field but the replica) into `summary.csv`, their wall-clock into `timing.csv`
+//! (generation and analyses), and the paper comparison into `paper_comparison.csv`
+//! ([`crate::paper`]).
 //!
 //! For each quantity `x` over the `n` finished replicas of a group: `mean = Σx / n`,
 //! `std` the sample standard deviation (`n - 1` in the denominator; empty for `n < 2`),
@@ -11,7 +12,7 @@
 
 use crate::cli::AggregateArgs;
 use crate::error::{self, Failure};
-use crate::layout::{read_result, Layout, Status};
+use crate::layout::{read_json, read_result, Done, Layout, Status};
 use crate::output::write_atomic;
 use crate::plan::{Plan, Realization};
 use packing_core::RunResult;
@@ -39,6 +40,8 @@ pub struct Group<'a> {
     pub planned: usize,
     /// Results of the finished ones, in replica order.
     pub results: Vec<RunResult>,
+    /// Wall-clock seconds of their analyses, from `done.json` (`None` where not recorded).
+    pub analysis_s: Vec<Option<f64>>,
 }
 
 /// Writes summary.csv, timing.csv and (with reference tables) paper_comparison.csv.
@@ -63,13 +66,15 @@ fn collect<'a>(layout: &Layout, plan: &'a Plan) -> anyhow::Result<Vec<Group<'a>>
     let mut groups: Vec<Group> = Vec::new();
     for r in &plan.realizations {
         if groups.last().is_none_or(|g| g.first.group != r.group) {
-            groups.push(Group { first: r, planned: 0, results: Vec::new() });
+            groups.push(Group { first: r, planned: 0, results: Vec::new(), analysis_s: Vec::new() });
         }
         let g = groups.last_mut().expect("a group");
         g.planned += 1;
         if layout.status_of(r) == Status::Done {
             let (result, _) = read_result(&layout.dir(&r.id).join("result.json"), &r.case)?;
             g.results.push(result);
+            let done: Option<Done> = read_json(&layout.dir(&r.id).join("done.json"));
+            g.analysis_s.push(done.and_then(|d| d.analysis_s));
         }
     }
     Ok(groups)
@@ -237,12 +242,22 @@ fn timing_rows(plan: &Plan, groups: &[Group]) -> Table {
         header = h;
         let xs: Vec<f64> = g.results.iter().map(|r| r.elapsed_s).collect();
         let s = Stats::of(&xs);
+        // The analyses' times only when every replica has one (results of older versions
+        // lack it).
+        let analyses: Option<Vec<f64>> = g.analysis_s.iter().copied().collect();
+        let a = analyses.as_deref().and_then(Stats::of);
+        let total = |v: &[f64]| v.iter().sum::<f64>();
+        let ratio = analyses.as_deref().filter(|_| total(&xs) > 0.0).map(|v| total(v) / total(&xs));
         for (name, v) in [
             ("n", Some(g.results.len() as f64)),
             ("elapsed_s_mean", s.map(|s| s.mean)),
             ("elapsed_s_min", s.map(|s| s.min)),
             ("elapsed_s_max", s.map(|s| s.max)),
-            ("elapsed_s_total", s.map(|_| xs.iter().sum())),
+            ("elapsed_s_total", s.map(|_| total(&xs))),
+            ("analysis_s_mean", a.map(|a| a.mean)),
+            ("analysis_s_max", a.map(|a| a.max)),
+            ("analysis_s_total", a.map(|_| total(analyses.as_deref().unwrap_or_default()))),
+            ("analysis_per_generation", ratio),
         ] {
             header.push(name.into());
             row.push(num(v));

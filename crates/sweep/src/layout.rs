@@ -7,7 +7,7 @@
 //!   summary.csv  timing.csv  paper_comparison.csv        (sweep aggregate)
 //!   realizations/<id>/
 //!     blocks.csv  result.json                            (the contract of `sweep single`)
-//!     done.json           {id, seed, params_hash, version}: written last, marks it finished
+//!     done.json           {id, seed, params_hash, version, analysis_s}: written last, marks it finished
 //!     error.json          {id, seed, params_hash, error}: the last attempt failed
 //! ```
 //!
@@ -55,6 +55,10 @@ pub struct Done {
     pub params_hash: String,
     /// Model version.
     pub version: String,
+    /// Wall-clock seconds of the analyses (computing and writing them; not deterministic),
+    /// for `timing.csv`. Absent in results written before it was recorded.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub analysis_s: Option<f64>,
 }
 
 /// The record of a failed attempt.

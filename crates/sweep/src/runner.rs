@@ -146,7 +146,13 @@ fn run_one(layout: &Layout, r: &Realization, stop: &AtomicBool, progress: &Sweep
             Shape::Blocks => MODEL_VERSION,
             Shape::Spheres => SPHERE_MODEL_VERSION,
         };
-        let done = Done { id: r.id.clone(), seed: r.seed, params_hash: r.params_hash.clone(), version: version.into() };
+        let done = Done {
+            id: r.id.clone(),
+            seed: r.seed,
+            params_hash: r.params_hash.clone(),
+            version: version.into(),
+            analysis_s: Some(written.analysis_s),
+        };
         write_json(&dir.join("done.json"), &done)?;
         Ok(Some(written))
     })();

@@ -2,7 +2,7 @@
 //! stale results, determinism across thread counts and shards, Ctrl-C.
 
 mod common;
-use common::{files_named, result_without_clock, sweep, tiny, write_sweep};
+use common::{done_without_clock, files_named, result_without_clock, sweep, tiny, write_sweep};
 use std::path::Path;
 
 fn status_line(file: &Path, results: &Path) -> String {
@@ -45,6 +45,60 @@ fn a_sweep_runs_resumes_and_reports() {
     let line = plan.lines().find(|l| l.starts_with("fine-II-press-r02")).unwrap();
     let seed: u64 = line.split_whitespace().nth(1).unwrap().parse().unwrap();
     assert_eq!(result_without_clock(&r.join("result.json")).seed, seed);
+}
+
+/// `timing.csv` holds each group's generation and analysis times from `result.json` and
+/// `done.json`; a replica without a recorded analysis time (results of older versions) leaves
+/// its group's analysis cells empty, and the others keep theirs.
+#[test]
+fn timing_holds_the_generation_and_analysis_times() {
+    let tmp = tempfile::tempdir().unwrap();
+    let file = write_sweep(tmp.path(), "t.toml", &tiny("t", "\"fine\"", 2, 500));
+    let results = tmp.path().join("res");
+    sweep().arg("run").arg(&file).arg("--results").arg(&results).assert().code(0);
+    let root = results.join("t");
+    let number = |p: &Path, key: &str| -> f64 {
+        let v: serde_json::Value = serde_json::from_slice(&std::fs::read(p).unwrap()).unwrap();
+        v[key].as_f64().unwrap_or_else(|| panic!("{}: {key}", p.display()))
+    };
+    let read_timing = || {
+        let mut r = csv::Reader::from_path(root.join("timing.csv")).unwrap();
+        let header = r.headers().unwrap().clone();
+        let rows: Vec<csv::StringRecord> = r.records().map(Result::unwrap).collect();
+        (header, rows)
+    };
+    let (header, rows) = read_timing();
+    let col = |name: &str| header.iter().position(|h| h == name).unwrap_or_else(|| panic!("no column {name}"));
+    let close = |a: f64, b: f64| (a - b).abs() <= 1e-12 * b.abs().max(1e-300);
+    assert_eq!(rows.len(), 4);
+    for row in &rows {
+        let group = &row[0];
+        let dir = |k: u32| root.join(format!("realizations/{group}-r0{k}"));
+        let gen: Vec<f64> = (1..=2).map(|k| number(&dir(k).join("result.json"), "elapsed_s")).collect();
+        let ana: Vec<f64> = (1..=2).map(|k| number(&dir(k).join("done.json"), "analysis_s")).collect();
+        let cell =
+            |name: &str| row[col(name)].parse::<f64>().unwrap_or_else(|_| panic!("{group}: {name} = {:?}", &row[col(name)]));
+        assert!(close(cell("elapsed_s_total"), gen[0] + gen[1]), "{group}");
+        assert!(close(cell("analysis_s_mean"), (ana[0] + ana[1]) / 2.0), "{group}");
+        assert!(close(cell("analysis_s_max"), ana[0].max(ana[1])), "{group}");
+        assert!(close(cell("analysis_s_total"), ana[0] + ana[1]), "{group}");
+        assert!(close(cell("analysis_per_generation"), (ana[0] + ana[1]) / (gen[0] + gen[1])), "{group}");
+    }
+    // A done.json as older versions wrote it: still done, its analysis time unknown.
+    let old = root.join("realizations/fine-II-std-r02/done.json");
+    let mut v: serde_json::Value = serde_json::from_slice(&std::fs::read(&old).unwrap()).unwrap();
+    v.as_object_mut().unwrap().remove("analysis_s");
+    std::fs::write(&old, serde_json::to_vec_pretty(&v).unwrap()).unwrap();
+    sweep().arg("aggregate").arg(&file).arg("--results").arg(&results).assert().code(0);
+    assert!(status_line(&file, &results).contains("8 done"));
+    let (_, rows) = read_timing();
+    for row in &rows {
+        let blank = row[0] == *"fine-II-std";
+        for name in ["analysis_s_mean", "analysis_s_max", "analysis_s_total", "analysis_per_generation"] {
+            assert_eq!(row[col(name)].is_empty(), blank, "{}: {name}", &row[0]);
+        }
+        assert!(!row[col("elapsed_s_total")].is_empty());
+    }
 }
 
 #[test]
@@ -154,6 +208,8 @@ fn threads_and_shards_give_identical_results() {
             let (x, y) = (root("t1").join(n), root(other).join(n));
             if n.ends_with("result.json") {
                 assert_eq!(result_without_clock(&x), result_without_clock(&y), "{other}/{}", n.display());
+            } else if n.ends_with("done.json") {
+                assert_eq!(done_without_clock(&x), done_without_clock(&y), "{other}/{}", n.display());
             } else {
                 assert_eq!(std::fs::read(&x).unwrap(), std::fs::read(&y).unwrap(), "{other}/{}", n.display());
             }

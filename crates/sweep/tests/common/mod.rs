@@ -46,6 +46,14 @@ pub fn files_named(root: &Path, names: &[&str]) -> Vec<PathBuf> {
     out
 }
 
+/// A done.json without its wall-clock field (`analysis_s`), for comparisons.
+pub fn done_without_clock(path: &Path) -> serde_json::Value {
+    let mut v: serde_json::Value = serde_json::from_slice(&std::fs::read(path).expect("read done")).expect("parse done");
+    let clock = v.as_object_mut().expect("an object").remove("analysis_s");
+    assert!(clock.is_some_and(|c| c.as_f64().is_some_and(|s| s >= 0.0)), "{}: analysis_s", path.display());
+    v
+}
+
 /// A result.json without its wall-clock fields, for comparisons.
 pub fn result_without_clock(path: &Path) -> packing_core::RunResult {
     let r: packing_core::RunResult = serde_json::from_slice(&std::fs::read(path).expect("read result")).expect("parse result");

@@ -119,6 +119,10 @@ pub struct SingleArgs {
     /// unless --fail-limit is given).
     #[arg(long, value_enum, default_value = "blocks")]
     pub shape: ShapeArg,
+    /// Spheres only: how a sphere's n is rounded from its Gaussian draw: floor (SPEC R3/R17,
+    /// mean diameter about l - r/2) or round (mean diameter l, as the paper's Table 6 says).
+    #[arg(long, value_enum, value_name = "RULE")]
+    pub diameter: Option<DiameterArg>,
     /// Orientation case: I, II, III, IV, V, VI (default I; blocks only).
     #[arg(long = "case")]
     pub case: Option<String>,
@@ -210,6 +214,15 @@ pub enum ShapeArg {
     Blocks,
     /// Spheres (the paper's Table 6).
     Spheres,
+}
+
+/// `--diameter`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
+pub enum DiameterArg {
+    /// n = floor(X), as a block's side (the default).
+    Floor,
+    /// n = round(X): mean diameter equal to the longest side.
+    Round,
 }
 
 /// `--small-draw`.

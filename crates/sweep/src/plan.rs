@@ -13,7 +13,7 @@
 
 use crate::analyses::{AnalysisOutputs, CorrelationClass};
 use crate::spec::{with_value, Shape, SpecError, SweepSpec, SPHERE_ID_PART};
-use packing_core::spheres::{SphereSpec, SPHERE_MODEL_VERSION};
+use packing_core::spheres::{DiameterRule, SphereSpec, SPHERE_MODEL_VERSION};
 use packing_core::{Case, ParamError, RunSpec, MODEL_VERSION};
 
 const HINT: &str = "every combination must be a valid model run (SPEC ranges); change the value or drop the combination";
@@ -42,6 +42,8 @@ pub struct Realization {
     /// What runs. For spheres, `spec.case` is the aligned case I (unused) and
     /// `spec.params.fail_limit` is the spheres' `F` ([`Realization::sphere_spec`]).
     pub spec: RunSpec,
+    /// Spheres only: how the size is rounded from its draw (`[spheres] diameter`).
+    pub diameter: DiameterRule,
     /// The analysis files it writes, and their settings.
     pub analysis: AnalysisOutputs,
     /// Hash of the resolved parameters, seed, model version and analysis outputs (16 hex digits).
@@ -54,7 +56,12 @@ pub const NO_CASE: &str = "-";
 impl Realization {
     /// What a sphere realization runs (its `F` is `spec.params.fail_limit`).
     pub fn sphere_spec(&self) -> SphereSpec {
-        SphereSpec { params: self.spec.params.clone(), powder: self.spec.powder.clone(), fail_limit: self.spec.params.fail_limit }
+        SphereSpec {
+            params: self.spec.params.clone(),
+            powder: self.spec.powder.clone(),
+            fail_limit: self.spec.params.fail_limit,
+            diameter: self.diameter,
+        }
     }
 
     /// The parameter hash: see [`params_hash`] and [`sphere_params_hash`].
@@ -110,10 +117,13 @@ impl Plan {
                         }
                         let checked = match shape {
                             Shape::Blocks => params.validate(powder, case),
-                            Shape::Spheres => {
-                                SphereSpec { params: params.clone(), powder: powder.clone(), fail_limit: params.fail_limit }
-                                    .validate()
+                            Shape::Spheres => SphereSpec {
+                                params: params.clone(),
+                                powder: powder.clone(),
+                                fail_limit: params.fail_limit,
+                                diameter: s.sphere_diameter,
                             }
+                            .validate(),
                         };
                         checked.map_err(|e| {
                             let message = format!("{}-{id_part}-{}: {e}", powder.name, pressure.name);
@@ -156,6 +166,7 @@ impl Plan {
                                 replica,
                                 seed,
                                 spec: spec.clone(),
+                                diameter: s.sphere_diameter,
                                 analysis,
                                 params_hash: String::new(),
                             };
@@ -334,6 +345,26 @@ mod tests {
         assert_eq!(own.realizations[0].sphere_spec().fail_limit, 900);
         assert_eq!(own.realizations[0].seed, s.seed);
         assert_ne!(own.realizations[0].params_hash, s.params_hash);
+    }
+
+    /// `[spheres] diameter`: `floor` is the default and leaves the hash as it was (results of
+    /// earlier versions stay done); `round` reaches the spec and changes the hash, not the seed.
+    #[test]
+    fn the_diameter_rule_enters_the_hash_only_when_round() {
+        use packing_core::spheres::DiameterRule;
+        let base = "name='a'\nseed=1\nreplicas=1\nshape='spheres'\npowders=['fine']\n";
+        let none = plan(base);
+        let floor = plan(&format!("{base}[spheres]\ndiameter='floor'\n"));
+        let round = plan(&format!("{base}[spheres]\ndiameter='round'\n"));
+        let (n, f, r) = (&none.realizations[0], &floor.realizations[0], &round.realizations[0]);
+        assert_eq!((n.diameter, f.diameter, r.diameter), (DiameterRule::Floor, DiameterRule::Floor, DiameterRule::Round));
+        assert_eq!(n.params_hash, f.params_hash);
+        assert_ne!(n.params_hash, r.params_hash);
+        assert_eq!(n.seed, r.seed);
+        assert_eq!(r.sphere_spec().diameter, DiameterRule::Round);
+        assert_eq!(r.sphere_spec().fail_limit, packing_core::spheres::SPHERE_FAIL_LIMIT);
+        let json = |r: &Realization| serde_json::to_string(&r.sphere_spec()).unwrap();
+        assert!(!json(n).contains("diameter") && json(r).contains("\"diameter\":\"round\""), "{}", json(r));
     }
 
     #[test]

@@ -3,12 +3,12 @@
 //! `result.json` atomically.
 
 use crate::analyses::{AnalysisSettings, CorrelationClass};
-use crate::cli::{AnalysisArgs, EngineArg, ModelArgs, RedrawArg, ShapeArg, SingleArgs, SmallDrawArg};
+use crate::cli::{AnalysisArgs, DiameterArg, EngineArg, ModelArgs, RedrawArg, ShapeArg, SingleArgs, SmallDrawArg};
 use crate::error::{self, Failure};
 use crate::output::{prepare_dir, write_realization, write_sphere_realization};
 use crate::progress::SingleProgress;
 use anyhow::{anyhow, Context};
-use packing_core::spheres::{run_spheres, SphereSpec, SPHERE_FAIL_LIMIT};
+use packing_core::spheres::{run_spheres, DiameterRule, SphereSpec, SPHERE_FAIL_LIMIT};
 use packing_core::{
     run, AngleRanges, Case, EngineKind, ModelParams, Powder, RedrawRule, RunError, RunSpec, SizeClass, SmallDraw,
 };
@@ -17,6 +17,10 @@ use packing_core::{
 pub fn main(args: &SingleArgs) -> Result<(), Failure> {
     if args.shape == ShapeArg::Spheres {
         return spheres(args);
+    }
+    if let Some(d) = args.diameter {
+        let name = if d == DiameterArg::Round { "round" } else { "floor" };
+        return Err(error::input(anyhow!("invalid --diameter {name} without --shape spheres: it sets the spheres' size draw")));
     }
     let spec = resolve(args).map_err(error::input)?;
     spec.params.validate(&spec.powder, &spec.case).map_err(error::input)?;
@@ -56,7 +60,11 @@ fn spheres(args: &SingleArgs) -> Result<(), Failure> {
     }
     let spec = resolve(args).map_err(error::input)?;
     let fail_limit = args.model.fail_limit.unwrap_or(SPHERE_FAIL_LIMIT);
-    let spec = SphereSpec { params: ModelParams { fail_limit, ..spec.params }, powder: spec.powder, fail_limit };
+    let diameter = match args.diameter {
+        None | Some(DiameterArg::Floor) => DiameterRule::Floor,
+        Some(DiameterArg::Round) => DiameterRule::Round,
+    };
+    let spec = SphereSpec { params: ModelParams { fail_limit, ..spec.params }, powder: spec.powder, fail_limit, diameter };
     spec.validate().map_err(error::input)?;
     let analysis = analysis_settings(&args.analysis).map_err(error::input)?;
     analysis.validate(spec.params.domain).map_err(|(_, m)| error::input(anyhow!(m)))?;

@@ -17,7 +17,10 @@
 //!
 //! `shape = "spheres"` (or `shape = ["blocks", "spheres"]`) adds sphere fillers (SPEC R17):
 //! powders × pressures × `[sweep]` values × replicas, without cases (`cases` is then only
-//! needed for blocks); `[spheres] fail_limit` is their `F` (default 2,000,000).
+//! needed for blocks); `[spheres] fail_limit` is their `F` (default 2,000,000) and
+//! `[spheres] diameter` how a sphere's `n` is rounded from its draw: `"floor"` (R3, the
+//! default) or `"round"` (mean diameter equal to the longest side, as the paper's Table 6
+//! caption says).
 //!
 //! Every error names the file, line, column and key, with a hint; [`load`] returns nothing
 //! runnable unless the whole file is valid.
@@ -25,6 +28,7 @@
 use crate::analyses::AnalysisSettings;
 use crate::location::{find_key, locate, Location};
 use packing_core::powder::{CASE_NAMES, POWDER_NAMES};
+use packing_core::spheres::DiameterRule;
 use packing_core::{AngleRanges, Case, ModelParams, Powder, SizeClass, PRESS};
 use serde::de::{self, MapAccess, Visitor};
 use serde::{Deserialize, Deserializer};
@@ -124,6 +128,8 @@ pub struct SweepSpec {
     pub shapes: Vec<Shape>,
     /// Consecutive failures that end a sphere class (`[spheres] fail_limit`).
     pub sphere_fail_limit: u64,
+    /// How a sphere's size is rounded from its draw (`[spheres] diameter`, default `floor`).
+    pub sphere_diameter: DiameterRule,
     /// Cases, in file order (empty when only spheres run).
     pub cases: Vec<Case>,
     /// Pressure settings, in file order.
@@ -183,7 +189,10 @@ struct RawSweep {
 #[derive(Deserialize)]
 #[serde(deny_unknown_fields)]
 struct RawSpheres {
+    #[serde(default = "packing_core::spheres::default_sphere_fail_limit")]
     fail_limit: u64,
+    #[serde(default)]
+    diameter: DiameterRule,
 }
 
 /// A single value (written as a string) or a list of them.
@@ -368,6 +377,7 @@ pub fn parse(file: &Path, text: String) -> Result<SweepSpec, SpecError> {
         Some(t) => t.get_ref().fail_limit,
         None => packing_core::spheres::SPHERE_FAIL_LIMIT,
     };
+    let sphere_diameter = raw.spheres.as_ref().map_or(DiameterRule::Floor, |t| t.get_ref().diameter);
     let no_cases = Spanned::new(0..0, Vec::new());
     let raw_cases = match (&raw.cases, blocks) {
         (Some(c), true) => c,
@@ -478,6 +488,7 @@ pub fn parse(file: &Path, text: String) -> Result<SweepSpec, SpecError> {
         powders,
         shapes,
         sphere_fail_limit,
+        sphere_diameter,
         cases,
         pressures,
         axes,

@@ -48,14 +48,22 @@ fn bad_files_fail_with_their_message() {
 
 #[test]
 fn the_shipped_sweep_files_are_valid() {
-    for f in ["smoke.toml", "paper-table3.toml", "paper-table6.toml", "granular-iv.toml"] {
+    for f in [
+        "smoke.toml",
+        "paper-table3.toml",
+        "paper-table6.toml",
+        "paper-table6-round.toml",
+        "granular-iv.toml",
+        "larger-domain.toml",
+    ] {
         let path = common::sweeps_dir().join(f);
         let out = sweep().arg("plan").arg(&path).arg("--results").arg("/nonexistent").output().unwrap();
         assert!(out.status.success(), "{f}: {}", String::from_utf8_lossy(&out.stderr));
         let n = String::from_utf8(out.stdout).unwrap().lines().count() - 1;
         let expected = match f {
             "paper-table3.toml" => 5 * 6 * 2 * 5,
-            "paper-table6.toml" => 5 * 2 * 5,
+            "paper-table6.toml" | "paper-table6-round.toml" => 5 * 2 * 5,
+            "larger-domain.toml" => 2 * 2 * 2 * 3,
             "granular-iv.toml" => 5,
             _ => n,
         };

@@ -64,6 +64,41 @@ fn single_writes_a_sphere_realization() {
     sweep().args(["single", "--shape", "spheres", "--case", "II", "--out"]).arg(tmp.path().join("x")).assert().code(2);
 }
 
+/// `--diameter round`: recorded in result.json, each class's mean diameter about its longest
+/// side (0.06 for the fine powder, against `l − r/2` = 0.05 under the default floor rule, which
+/// is not recorded), and the drawn diameters follow it; refused without `--shape spheres`.
+#[test]
+fn the_round_diameter_rule_is_recorded_and_drawn() {
+    let tmp = tempfile::tempdir().unwrap();
+    let run = |dir: &str, extra: &[&str]| {
+        let out = tmp.path().join(dir);
+        let mut args = vec!["single", "--shape", "spheres", "--powder", "fine", "--fail-limit", "2000", "--seed", "3"];
+        args.extend_from_slice(extra);
+        sweep().args(args).arg("--out").arg(&out).assert().code(0);
+        let r: serde_json::Value = serde_json::from_slice(&std::fs::read(out.join("result.json")).unwrap()).unwrap();
+        let drawn: Vec<f64> = std::fs::read_to_string(out.join("spheres.csv"))
+            .unwrap()
+            .lines()
+            .skip(1)
+            .map(|l| l.split(',').nth(1).unwrap().parse().unwrap())
+            .collect();
+        (r, drawn.iter().sum::<f64>() / drawn.len() as f64)
+    };
+    let (floor, floor_drawn) = run("floor", &[]);
+    let (round, round_drawn) = run("round", &["--diameter", "round"]);
+    assert!(floor.get("diameter").is_none(), "the default is not recorded");
+    assert_eq!(round["diameter"].as_str(), Some("round"));
+    let mean = |r: &serde_json::Value| r["mean_diameters"][0].as_f64().unwrap();
+    assert!((mean(&floor) - 0.05).abs() < 0.002, "{}", mean(&floor));
+    assert!((mean(&round) - 0.06).abs() < 0.001, "{}", mean(&round));
+    // The drawn spheres (small ones are placed more easily, so below the draw's mean).
+    assert!(round_drawn > floor_drawn + 0.005, "{round_drawn} vs {floor_drawn}");
+    let refused = sweep().args(["single", "--diameter", "round", "--out"]).arg(tmp.path().join("blocks")).output().unwrap();
+    assert_eq!(refused.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&refused.stderr).contains("--diameter"));
+    assert!(!tmp.path().join("blocks").exists(), "nothing written");
+}
+
 #[test]
 fn blocks_and_spheres_run_aggregate_and_fill_table_6() {
     let tmp = tempfile::tempdir().unwrap();
@@ -141,4 +176,5 @@ fn blocks_and_spheres_run_aggregate_and_fill_table_6() {
     let blocks: Vec<&str> = summary.iter().filter(|s| s["shape"] == "blocks").map(|s| s["group"].as_str()).collect();
     assert_eq!(t3.iter().map(|r| r[0].as_str()).collect::<Vec<_>>(), blocks);
     assert!(md.contains("[spheres] fail_limit = 300"), "the report says the spheres' F is not the paper's");
+    assert!(md.contains("Sphere sizes: `n = floor(X)`"), "Table 6 states the diameter rule");
 }

@@ -1,6 +1,8 @@
 //! The diameter draw of SPEC R17: `d = (n + 1) r`, with `n` drawn as in R3 from the class's
 //! longest mean side `l`: `n = floor(X)`, `X ~ Normal((l - r) / r, σ²)`, draws `n < 1`
-//! clamped or redrawn (`small_draw`).
+//! clamped or redrawn (`small_draw`). So the mean diameter is about `l − r/2`, where the
+//! paper's Table 6 caption says the mean diameters equal the longest sides: R17 leaves this
+//! open, and [`DiameterRule::Round`] (`n = round(X)`, mean about `l`) is the other reading.
 //!
 //! The probabilities are those of one axis of [`SizeTable`] for the cube class `(l, l, l)`;
 //! one uniform number is inverted through their cumulative sum, an exact equivalent of
@@ -10,6 +12,36 @@ use crate::params::SmallDraw;
 use crate::powder::SizeClass;
 use crate::random::{self, Stream};
 use crate::sizes::SizeTable;
+use serde::{Deserialize, Serialize};
+
+/// How a sphere's `n` comes from its Gaussian draw `X ~ Normal((l − r) / r, σ²)` (SPEC R17;
+/// the paper does not say).
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum DiameterRule {
+    /// `n = floor(X)`, as for a block's side (R3), the SPEC's reading: mean diameter about
+    /// `l − r/2`.
+    #[default]
+    Floor,
+    /// `n = round(X) = floor(X + 1/2)`: mean diameter about `l`, as the paper's Table 6
+    /// caption states ("the average diameters ... are equal to the longest side").
+    Round,
+}
+
+impl DiameterRule {
+    /// The SPEC's rule (left out of records, so that their bytes and hashes stay as before).
+    pub fn is_floor(&self) -> bool {
+        *self == DiameterRule::Floor
+    }
+
+    /// Its name in sweep files and on the command line.
+    pub fn name(self) -> &'static str {
+        match self {
+            DiameterRule::Floor => "floor",
+            DiameterRule::Round => "round",
+        }
+    }
+}
 
 /// The discrete diameter distribution of one class.
 #[derive(Debug, Clone, PartialEq)]
@@ -23,9 +55,20 @@ pub struct DiameterTable {
 }
 
 impl DiameterTable {
-    /// The table for a class of mean sides `class` (its longest side is used).
+    /// The table for a class of mean sides `class` (its longest side is used) under
+    /// [`DiameterRule::Floor`].
     pub fn new(class: &SizeClass, r: f64, sigma2: f64, rule: SmallDraw) -> Self {
-        let l = longest_side(class);
+        DiameterTable::with_rule(class, r, sigma2, rule, DiameterRule::Floor)
+    }
+
+    /// The table under either [`DiameterRule`]. `round(X) = floor(X + 1/2)`, and `X + 1/2` is
+    /// the draw of the side `l + r/2`: [`DiameterRule::Round`] is the floor rule's table of
+    /// that side, with the same clamp or redraw of `n < 1`.
+    pub fn with_rule(class: &SizeClass, r: f64, sigma2: f64, rule: SmallDraw, diameter: DiameterRule) -> Self {
+        let l = match diameter {
+            DiameterRule::Floor => longest_side(class),
+            DiameterRule::Round => longest_side(class) + 0.5 * r,
+        };
         let cube = SizeClass { mean_sides: [l, l, l] };
         let table = SizeTable::new(&cube, r, sigma2, rule);
         let mut diameters = Vec::new();
@@ -104,6 +147,28 @@ mod tests {
         assert!((t.mean() - 0.19).abs() < 0.002, "{}", t.mean());
         assert_eq!(t.upper_quantile(0.3), 0.2);
         assert!(t.max_diameter() <= 0.32);
+    }
+
+    /// `Round` moves each probability to the rounded `n` of the same Gaussian: `P(n) =
+    /// Φ(n + 1/2) − Φ(n − 1/2)` (computed here from `libm::erf`, not from the size table), and
+    /// the mean diameter to the longest side.
+    #[test]
+    fn the_round_rule_rounds_the_same_gaussian() {
+        let (r, sigma2) = (0.02, 0.3);
+        let class = SizeClass { mean_sides: [0.2, 0.2, 0.12] };
+        let t = DiameterTable::with_rule(&class, r, sigma2, SmallDraw::Clamp, DiameterRule::Round);
+        let mu = (0.2 - r) / r;
+        let phi = |x: f64| 0.5 * (1.0 + libm::erf((x - mu) / (2.0 * sigma2).sqrt()));
+        for (d, p) in t.entries() {
+            let n = (d / r).round() - 1.0;
+            // n = 1 also takes the clamped draws below it (none to this precision at mu = 9).
+            let expected = phi(n + 0.5) - if n <= 1.0 { 0.0 } else { phi(n - 0.5) };
+            assert!((p - expected).abs() < 1e-12, "d = {d}: {p} vs {expected}");
+        }
+        assert!((t.mean() - 0.2).abs() < 1e-9, "{}", t.mean());
+        let floor = DiameterTable::new(&class, r, sigma2, SmallDraw::Clamp);
+        assert!((floor.mean() - (0.2 - 0.5 * r)).abs() < 1e-9, "{}", floor.mean());
+        assert_eq!(DiameterTable::with_rule(&class, r, sigma2, SmallDraw::Clamp, DiameterRule::Floor), floor);
     }
 
     #[test]

@@ -4,7 +4,7 @@
 //! `spheres.csv` has the header `class,diameter,x,y,z`: class index (0-based), diameter and
 //! wrapped centre, floats in shortest round-trip form.
 
-use super::{SphereFractions, SpherePacking};
+use super::{DiameterRule, SphereFractions, SpherePacking};
 use crate::kinetics::KineticsPoint;
 use crate::params::{EngineKind, RedrawRule, SmallDraw};
 use crate::powder::SizeClass;
@@ -60,6 +60,9 @@ pub struct SphereResult {
     pub classes: Vec<SizeClass>,
     /// Each class's mean diameter `E[(n + 1) r]` under the size draw.
     pub mean_diameters: Vec<f64>,
+    /// The diameter rule, written only when it is `round` (absent: `floor`).
+    #[serde(default, skip_serializing_if = "DiameterRule::is_floor")]
+    pub diameter: DiameterRule,
     /// Pressure `p`, or null without diffusion.
     pub pressure: Option<[f64; 3]>,
     /// Domain side `L`.
@@ -127,6 +130,7 @@ impl SphereResult {
             powder: spec.powder.name.clone(),
             classes: spec.powder.classes.clone(),
             mean_diameters: spec.diameter_tables().iter().map(|t| t.mean()).collect(),
+            diameter: spec.diameter,
             pressure: p.pressure,
             domain: p.domain,
             radius: p.radius,

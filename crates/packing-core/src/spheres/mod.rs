@@ -2,7 +2,8 @@
 //! loop, pressure and voxel measures as the blocks, with spheres.
 //!
 //! - A sphere of class `c` has diameter `d = (n + 1) r`, `n` drawn as in R3 from the class's
-//!   longest mean side ([`DiameterTable`]); its centre is uniform in the periodic domain.
+//!   longest mean side ([`DiameterTable`]; or rounded instead, [`SphereSpec::diameter`]); its
+//!   centre is uniform in the periodic domain.
 //! - Two spheres conflict when their minimum-image centre distance is at most
 //!   `(d_i + d_j) / 2 + d_min` ([`conflict`]).
 //! - A class ends after [`SphereSpec::fail_limit`] consecutive failed trials (default
@@ -48,7 +49,7 @@ mod voxel;
 mod tests;
 
 pub use check::find_overlap;
-pub use diameter::{longest_side, DiameterTable};
+pub use diameter::{longest_side, DiameterRule, DiameterTable};
 pub use grid::{conflict, SphereGrid};
 pub use insertion::run_spheres;
 pub use io::{read_spheres, write_spheres, SphereResult, SphereRow, SPHERE_MODEL_VERSION};
@@ -65,7 +66,8 @@ use serde::{Deserialize, Serialize};
 /// The paper's consecutive-failure limit for spheres (its Table 6 caption).
 pub const SPHERE_FAIL_LIMIT: u64 = 2_000_000;
 
-fn default_fail_limit() -> u64 {
+/// [`SPHERE_FAIL_LIMIT`], for `#[serde(default = ...)]`.
+pub fn default_sphere_fail_limit() -> u64 {
     SPHERE_FAIL_LIMIT
 }
 
@@ -78,14 +80,19 @@ pub struct SphereSpec {
     /// The powder: each class's longest mean side sets its mean diameter.
     pub powder: Powder,
     /// Consecutive failed trials that end a class, `F` for spheres (default 2,000,000).
-    #[serde(default = "default_fail_limit")]
+    #[serde(default = "default_sphere_fail_limit")]
     pub fail_limit: u64,
+    /// How `n` comes from the Gaussian draw: `floor` (R3, the default) or `round` (mean
+    /// diameter equal to the longest side). Left out of the record when `floor`, so the
+    /// parameter hashes of earlier sweeps stay valid.
+    #[serde(default, skip_serializing_if = "DiameterRule::is_floor")]
+    pub diameter: DiameterRule,
 }
 
 impl SphereSpec {
     /// A spec with the paper's sphere limit `F = 2,000,000`.
     pub fn new(params: ModelParams, powder: Powder) -> Self {
-        Self { params, powder, fail_limit: SPHERE_FAIL_LIMIT }
+        Self { params, powder, fail_limit: SPHERE_FAIL_LIMIT, diameter: DiameterRule::Floor }
     }
 
     /// The resolved limit: `fail_limit`, times `(L / 1)³` when
@@ -98,7 +105,8 @@ impl SphereSpec {
     /// The diameter distribution of each class.
     pub fn diameter_tables(&self) -> Vec<DiameterTable> {
         let p = &self.params;
-        self.powder.classes.iter().map(|c| DiameterTable::new(c, p.radius, p.sigma2, p.small_draw)).collect()
+        let rule = self.diameter;
+        self.powder.classes.iter().map(|c| DiameterTable::with_rule(c, p.radius, p.sigma2, p.small_draw, rule)).collect()
     }
 
     /// Checks the parameters: those of [`ModelParams::validate`], the limit, and that the

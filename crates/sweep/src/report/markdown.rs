@@ -7,6 +7,7 @@ use super::figures::{self, Figure};
 use super::tables::{self, Paper};
 use crate::layout::Counts;
 use crate::plan::Plan;
+use packing_core::spheres::DiameterRule;
 use std::collections::HashMap;
 use std::fmt::Write;
 use std::path::Path;
@@ -126,6 +127,23 @@ pub fn build(
         let _ = writeln!(w, "{table5}");
     }
     let _ = writeln!(w, "## Table 6: spherical fillers\n\nφ (%) of sphere packings (SPEC R17); `summary.csv`.\n");
+    let mut rules: Vec<DiameterRule> =
+        plan.realizations.iter().filter(|r| r.shape == crate::spec::Shape::Spheres).map(|r| r.diameter).collect();
+    rules.dedup();
+    for rule in rules {
+        let _ = writeln!(
+            w,
+            "Sphere sizes: {}.\n",
+            match rule {
+                DiameterRule::Floor =>
+                    "`n = floor(X)` as for a block's side (R3, the SPEC's reading of R17), so a \
+                                        class's mean diameter is about `l − r/2` for its longest mean side `l`",
+                DiameterRule::Round =>
+                    "`n = round(X)` (`[spheres] diameter = \"round\"`), so a class's mean diameter \
+                                        is about its longest mean side `l`, as the paper's Table 6 caption says",
+            }
+        );
+    }
     if spheres.is_empty() {
         let _ = writeln!(w, "This folder has no results with spherical fillers; the paper's values for reference:\n");
     }

@@ -19,7 +19,7 @@ pub fn main(args: &SingleArgs) -> Result<(), Failure> {
         return spheres(args);
     }
     if let Some(d) = args.diameter {
-        let name = if d == DiameterArg::Round { "round" } else { "floor" };
+        let name = diameter_rule(d).name();
         return Err(error::input(anyhow!("invalid --diameter {name} without --shape spheres: it sets the spheres' size draw")));
     }
     let spec = resolve(args).map_err(error::input)?;
@@ -52,6 +52,14 @@ pub fn main(args: &SingleArgs) -> Result<(), Failure> {
     Ok(())
 }
 
+/// The model's rule for `--diameter`.
+fn diameter_rule(d: DiameterArg) -> DiameterRule {
+    match d {
+        DiameterArg::Floor => DiameterRule::Floor,
+        DiameterArg::Round => DiameterRule::Round,
+    }
+}
+
 /// `sweep single --shape spheres`: one sphere realization (SPEC R17) into `spheres.csv`,
 /// `rdf.csv`, `kinetics.csv` and `result.json`.
 fn spheres(args: &SingleArgs) -> Result<(), Failure> {
@@ -60,10 +68,7 @@ fn spheres(args: &SingleArgs) -> Result<(), Failure> {
     }
     let spec = resolve(args).map_err(error::input)?;
     let fail_limit = args.model.fail_limit.unwrap_or(SPHERE_FAIL_LIMIT);
-    let diameter = match args.diameter {
-        None | Some(DiameterArg::Floor) => DiameterRule::Floor,
-        Some(DiameterArg::Round) => DiameterRule::Round,
-    };
+    let diameter = args.diameter.map_or(DiameterRule::Floor, diameter_rule);
     let spec = SphereSpec { params: ModelParams { fail_limit, ..spec.params }, powder: spec.powder, fail_limit, diameter };
     spec.validate().map_err(error::input)?;
     let analysis = analysis_settings(&args.analysis).map_err(error::input)?;

@@ -15,6 +15,7 @@ use crate::error::{self, Failure};
 use crate::layout::{read_json, read_result, Done, Layout, Status};
 use crate::output::write_atomic;
 use crate::plan::{Plan, Realization};
+use anyhow::Context;
 use packing_core::RunResult;
 use std::path::Path;
 
@@ -54,7 +55,17 @@ pub fn main_for(layout: &Layout, plan: &Plan, reference: Option<&Path>) -> anyho
     let reference = reference.map(Path::to_path_buf).unwrap_or_else(crate::paper::default_reference);
     match crate::paper::Reference::load(&reference) {
         Ok(table) => write_csv(&layout.root.join("paper_comparison.csv"), crate::paper::rows(plan, &groups, &table))?,
-        Err(e) => eprintln!("note: skipping paper_comparison.csv: {e:#} (give --reference DIR)"),
+        Err(e) => {
+            // An earlier comparison would no longer match summary.csv.
+            let stale = layout.root.join("paper_comparison.csv");
+            match std::fs::remove_file(&stale) {
+                Err(err) if err.kind() != std::io::ErrorKind::NotFound => {
+                    return Err(err).with_context(|| format!("{}: cannot remove the earlier comparison", stale.display()))
+                }
+                _ => {}
+            }
+            eprintln!("note: skipping paper_comparison.csv: {e:#} (give --reference DIR)")
+        }
     }
     let done: usize = groups.iter().map(|g| g.results.len()).sum();
     eprintln!("aggregated {done} of {} realization(s) -> {}", plan.realizations.len(), layout.root.join("summary.csv").display());

@@ -11,9 +11,11 @@
 //!     error.json          {id, seed, params_hash, error}: the last attempt failed
 //! ```
 //!
-//! `done.json` is small so that [`Layout::status_of`] reads only it: a realization is *done* when its
-//! `done.json` carries the plan's parameter hash, *failed* when an `error.json` is there,
-//! *stale* when a `done.json` with another hash is there, and *pending* otherwise.
+//! A realization is *done* when its `done.json` carries the plan's parameter hash and its files
+//! are there ([`Layout::is_complete`]: `result.json` parses, the packing's table and every
+//! analysis file its settings ask for exist and are not empty), *failed* when an `error.json`
+//! is there, *stale* when a `done.json` with another hash is there, and *pending* otherwise
+//! (never finished, interrupted, or with files lost since: it runs again).
 
 use crate::plan::{Plan, Realization};
 use serde::{Deserialize, Serialize};
@@ -162,16 +164,34 @@ impl Layout {
         self.realizations().join(id)
     }
 
-    /// The state of a realization (reads only its small sidecars).
+    /// The state of a realization (its sidecars, and for a finished one its files: see the
+    /// module docs). `status`, `plan`, `run`, `aggregate` and `report` all go by it.
     pub fn status_of(&self, r: &Realization) -> Status {
         let dir = self.dir(&r.id);
         let done: Option<Done> = read_json(&dir.join("done.json"));
         match done {
-            Some(d) if d.params_hash == r.params_hash => Status::Done,
+            Some(d) if d.params_hash == r.params_hash && self.is_complete(r) => Status::Done,
+            Some(d) if d.params_hash == r.params_hash => Status::Pending,
             _ if dir.join("error.json").exists() => Status::Failed,
             Some(_) => Status::Stale,
             None => Status::Pending,
         }
+    }
+
+    /// Whether a finished realization's files are all there: `result.json` parses, and its
+    /// table (`blocks.csv` or `spheres.csv`) and the analysis files its settings ask for exist
+    /// and are not empty. (Every file is written atomically, so only a file removed or damaged
+    /// since can fail this; a file damaged inside is found when it is read.)
+    pub fn is_complete(&self, r: &Realization) -> bool {
+        let dir = self.dir(&r.id);
+        let table = match r.shape {
+            crate::spec::Shape::Blocks => "blocks.csv",
+            crate::spec::Shape::Spheres => "spheres.csv",
+        };
+        let present = |f: &str| std::fs::metadata(dir.join(f)).is_ok_and(|m| m.is_file() && m.len() > 0);
+        present(table)
+            && crate::analyses::FILES.iter().filter(|f| r.analysis.writes(f)).all(|f| present(f))
+            && read_result(&dir.join("result.json"), &r.case).is_ok()
     }
 }
 

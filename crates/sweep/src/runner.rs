@@ -12,7 +12,7 @@
 
 use crate::cli::RunArgs;
 use crate::error::{self, Failure};
-use crate::layout::{read_result, Done, Failed, Layout, Manifest, Status};
+use crate::layout::{Done, Failed, Layout, Manifest, Status};
 use crate::output::{write_atomic, write_json, write_realization, write_sphere_realization, Written};
 use crate::plan::{Plan, Realization};
 use crate::progress::SweepProgress;
@@ -50,7 +50,7 @@ pub fn main(args: &RunArgs) -> Result<(), Failure> {
     let mut already = 0;
     for r in chosen {
         match layout.status_of(r) {
-            Status::Done if read_result(&layout.dir(&r.id).join("result.json"), &r.case).is_ok() => already += 1,
+            Status::Done => already += 1,
             Status::Stale if !args.rerun_stale => stale.push(r),
             _ => todo.push(r),
         }

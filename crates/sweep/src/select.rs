@@ -16,6 +16,20 @@ pub fn select<'a>(plan: &'a Plan, sel: &Selection) -> anyhow::Result<Vec<&'a Rea
     };
     if let Some(filter) = &sel.only {
         let terms = parse_filter(filter)?;
+        // A filter that picks nothing from the whole plan is a typo, not an empty shard.
+        for t in &terms {
+            if !plan.realizations.iter().any(|r| t.matches(r)) {
+                bail!(
+                    "invalid --only = {filter}: {} matches no realization of sweep '{}'{}",
+                    t.text(),
+                    plan.name,
+                    t.choices(plan)
+                );
+            }
+        }
+        if !plan.realizations.iter().any(|r| terms.iter().all(|t| t.matches(r))) {
+            bail!("invalid --only = {filter}: no realization of sweep '{}' matches all of its terms", plan.name);
+        }
         out.retain(|r| terms.iter().all(|t| t.matches(r)));
     }
     Ok(out)
@@ -38,6 +52,36 @@ enum Term {
 }
 
 impl Term {
+    /// The term as written (trimmed).
+    fn text(&self) -> String {
+        match self {
+            Term::Substring(s) => format!("'{s}'"),
+            Term::Field(k, v) => format!("{k}={v}"),
+        }
+    }
+
+    /// The values the term's field takes in `plan`, for the message (in plan order).
+    fn choices(&self, plan: &Plan) -> String {
+        let Term::Field(k, _) = self else { return " (as a part of any id)".into() };
+        let mut seen: Vec<String> = Vec::new();
+        for r in &plan.realizations {
+            let v = match k.as_str() {
+                "powder" => r.powder.clone(),
+                "shape" => r.shape.word().to_string(),
+                "case" => r.case.clone(),
+                "pressure" => r.pressure.clone(),
+                "group" => r.group.clone(),
+                _ => r.replica.to_string(),
+            };
+            if !seen.contains(&v) {
+                seen.push(v);
+            }
+        }
+        let more = if seen.len() > 12 { format!(", ... ({} in all)", seen.len()) } else { String::new() };
+        seen.truncate(12);
+        format!(" (its {k} values: {}{more})", seen.join(", "))
+    }
+
     fn matches(&self, r: &Realization) -> bool {
         match self {
             Term::Substring(s) => r.id.contains(s.as_str()),

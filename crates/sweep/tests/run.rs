@@ -106,14 +106,64 @@ fn bad_flags_are_exit_code_2() {
     let tmp = tempfile::tempdir().unwrap();
     let file = write_sweep(tmp.path(), "a.toml", &tiny("a", "\"fine\"", 1, 500));
     let res = tmp.path().join("res");
-    for args in [vec!["--shard", "3/2"], vec!["--shard", "x"], vec!["--threads", "0"], vec!["--only", "colour=red"]] {
-        let out = sweep().arg("run").arg(&file).arg("--results").arg(&res).args(&args).output().unwrap();
-        assert_eq!(out.status.code(), Some(2), "{args:?}");
-        assert_eq!(String::from_utf8_lossy(&out.stderr).lines().count(), 1, "{args:?}");
+    let bad: [(&[&str], &str); 7] = [
+        (&["--shard", "3/2"], "--shard"),
+        (&["--shard", "x"], "--shard"),
+        (&["--threads", "0"], "--threads"),
+        (&["--only", "colour=red"], "unknown field 'colour'"),
+        // Filters that pick nothing from the whole plan: typos, named with the values there are.
+        (&["--only", "powder=nope"], "powder=nope matches no realization of sweep 'a' (its powder values: fine)"),
+        (&["--only", "case=I,xyzzy"], "'xyzzy' matches no realization"),
+        (&["--only", "case=I,group=fine-II-std"], "no realization of sweep 'a' matches all of its terms"),
+    ];
+    for (args, message) in bad {
+        for sub in ["run", "plan"].into_iter().filter(|&sub| sub == "run" || args[0] != "--threads") {
+            let out = sweep().arg(sub).arg(&file).arg("--results").arg(&res).args(args).output().unwrap();
+            assert_eq!(out.status.code(), Some(2), "{sub} {args:?}");
+            let err = String::from_utf8_lossy(&out.stderr);
+            assert_eq!(err.lines().count(), 1, "{sub} {args:?}: {err}");
+            assert!(err.contains(message), "{sub} {args:?}: {err}");
+        }
     }
+    // A filter that the whole plan matches but one shard does not is no error.
+    sweep().arg("plan").arg(&file).arg("--results").arg(&res).args(["--only", "replica=1,case=I,pressure=std"]).assert().code(0);
+    let empty_shard = ["--only", "group=fine-I-std", "--shard", "2/4"];
+    sweep().arg("plan").arg(&file).arg("--results").arg(&res).args(empty_shard).assert().code(0);
     sweep().arg("run").arg(tmp.path().join("missing.toml")).assert().code(2);
     sweep().arg("aggregate").arg(&file).arg("--results").arg(&res).assert().code(2);
     assert!(!res.exists(), "nothing written");
+}
+
+/// A finished realization whose files were removed or emptied since is pending again for
+/// `status`, `plan` and `run` alike, and `run` makes it anew: the summary comes out as before.
+/// `report` aggregates afresh, so a damaged `summary.csv` does not reach its tables.
+#[test]
+fn lost_files_make_a_realization_pending_and_report_aggregates_afresh() {
+    let tmp = tempfile::tempdir().unwrap();
+    let file = write_sweep(tmp.path(), "l.toml", &tiny("l", "\"fine\"", 2, 500));
+    let results = tmp.path().join("res");
+    sweep().arg("run").arg(&file).arg("--results").arg(&results).assert().code(0);
+    let root = results.join("l");
+    let summary = std::fs::read(root.join("summary.csv")).unwrap();
+    let real = |id: &str| root.join("realizations").join(id);
+    std::fs::remove_file(real("fine-I-std-r01").join("rdf.csv")).unwrap();
+    std::fs::write(real("fine-II-press-r02").join("blocks.csv"), b"").unwrap();
+    std::fs::write(real("fine-II-std-r01").join("result.json"), b"{\"version\": ").unwrap();
+    assert!(status_line(&file, &results).contains("5 done, 3 pending, 0 stale, 0 failed"));
+    let plan = sweep().arg("plan").arg(&file).arg("--results").arg(&results).output().unwrap();
+    let plan = String::from_utf8(plan.stdout).unwrap();
+    let pending: Vec<&str> =
+        plan.lines().filter(|l| l.ends_with("pending")).map(|l| l.split_whitespace().next().unwrap()).collect();
+    assert_eq!(pending, ["fine-I-std-r01", "fine-II-std-r01", "fine-II-press-r02"]);
+    let out = sweep().arg("run").arg(&file).arg("--results").arg(&results).output().unwrap();
+    assert_eq!(out.status.code(), Some(0));
+    assert!(String::from_utf8_lossy(&out.stderr).contains("3 to run on"), "{}", String::from_utf8_lossy(&out.stderr));
+    assert!(status_line(&file, &results).contains("8 done"));
+    assert_eq!(std::fs::read(root.join("summary.csv")).unwrap(), summary, "made anew, the same bytes");
+    // A summary.csv cut short (or left by another run) is remade by the report.
+    std::fs::write(root.join("summary.csv"), &summary[..summary.len() / 3]).unwrap();
+    sweep().arg("report").arg(&root).assert().code(0);
+    assert_eq!(std::fs::read(root.join("summary.csv")).unwrap(), summary);
 }
 
 #[test]

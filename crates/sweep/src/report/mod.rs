@@ -9,7 +9,9 @@
 //! ```
 //!
 //! The pipeline: read the plan from the folder's `sweep.toml` and the finished replicas
-//! ([`data`]); write `summary.csv` if `sweep aggregate` has not ([`crate::aggregate`]); run
+//! ([`data`]); aggregate them afresh into `summary.csv`, `timing.csv` and
+//! `paper_comparison.csv` ([`crate::aggregate`], so the tables always hold the realizations
+//! the report reads, whatever an earlier `sweep aggregate` or a copy left there); run
 //! the analyses on every replica and write their summaries ([`analysis_summary`]); draw the
 //! figures ([`figures`]); assemble `report.md` from the summaries ([`tables`], [`markdown`]).
 
@@ -44,9 +46,7 @@ fn run(dir: &std::path::Path, plan: &crate::plan::Plan, reference: Option<&std::
         counts.stale,
         counts.failed
     );
-    if !dir.join("summary.csv").is_file() {
-        crate::aggregate::main_for(&layout, plan, reference)?;
-    }
+    crate::aggregate::main_for(&layout, plan, reference)?;
     // Groups and their replicas on all cores, collected in plan order.
     let analyses: Vec<GroupAnalysis> = groups.par_iter().map(GroupAnalysis::of).collect();
     analysis_summary::write(dir, plan, &groups, &analyses)?;

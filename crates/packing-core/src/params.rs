@@ -146,7 +146,12 @@ impl ModelParams {
             return bad("initial_step", self.initial_step.to_string(), "must be in (0, 1] (a fraction of L)");
         }
         if self.conflict_distance() >= 0.5 * self.domain {
-            return bad("radius", self.radius.to_string(), "2 r + d_min must be below half the domain side");
+            // Name the value the user set: an explicit d_min, else the radius.
+            let (name, value) = match self.d_min {
+                Some(d) => ("d_min", d),
+                None => ("radius", self.radius),
+            };
+            return bad(name, value.to_string(), "2 r + d_min must be below half the domain side");
         }
         if powder.classes.is_empty() {
             return Err(ParamError::EmptyPowder(powder.name.clone()));

@@ -137,6 +137,18 @@ impl Default for AnalysisSettings {
 }
 
 impl AnalysisSettings {
+    /// Checks that a class index in `correlation_class` names a class of `powder`.
+    pub fn check_class(&self, powder: &Powder) -> Result<(), String> {
+        match self.correlation_class {
+            CorrelationClass::Class(k) if k as usize >= powder.classes.len() => Err(format!(
+                "invalid correlation_class = {k}: powder '{}' has {} class(es) (0-based)",
+                powder.name,
+                powder.classes.len()
+            )),
+            _ => Ok(()),
+        }
+    }
+
     /// Checks the widths against a domain of side `domain`: `0 < Δr <= r_max <= L/2`,
     /// `Γ > 0`, finite.
     pub fn validate(&self, domain: f64) -> Result<(), (&'static str, String)> {

@@ -48,7 +48,7 @@ pub struct Selection {
     #[arg(long, value_name = "FILTER")]
     pub only: Option<String>,
     /// Shard K of N (1-based): every N-th realization of the plan, starting at the K-th.
-    #[arg(long, value_name = "K/N")]
+    #[arg(long, value_name = "K/N", allow_hyphen_values = true)]
     pub shard: Option<String>,
 }
 
@@ -109,11 +109,12 @@ pub struct ReportArgs {
 #[derive(Debug, Args)]
 #[command(allow_negative_numbers = true)]
 pub struct SingleArgs {
-    /// Powder: bimodal1, bimodal2, bimodal3, granular, fine, or a name for --class lists.
-    #[arg(long, default_value = "bimodal1")]
-    pub powder: String,
+    /// Powder: bimodal1 (the default), bimodal2, bimodal3, granular, fine; with --class, the
+    /// custom powder's name (default "custom"; not a built-in name).
+    #[arg(long)]
+    pub powder: Option<String>,
     /// A custom size class "lx,ly,lz" (mean sides); repeat for more classes, in order.
-    #[arg(long = "class", value_name = "LX,LY,LZ")]
+    #[arg(long = "class", value_name = "LX,LY,LZ", allow_hyphen_values = true)]
     pub classes: Vec<String>,
     /// Filler shape: the paper's blocks, or spheres (SPEC R17; no case, F = 2,000,000
     /// unless --fail-limit is given).
@@ -126,8 +127,8 @@ pub struct SingleArgs {
     /// Orientation case: I, II, III, IV, V, VI (default I; blocks only).
     #[arg(long = "case")]
     pub case: Option<String>,
-    /// Custom angle half-widths "theta_x,theta_y,theta_z" in radians (overrides --case).
-    #[arg(long, value_name = "TX,TY,TZ")]
+    /// Custom angle half-widths "theta_x,theta_y,theta_z" in radians (instead of --case).
+    #[arg(long, value_name = "TX,TY,TZ", allow_hyphen_values = true)]
     pub angles: Option<String>,
     /// Pressure: bare flag for the paper's p = 1 on every axis, or "px,py,pz".
     #[arg(long, num_args = 0..=1, default_missing_value = "1,1,1", value_name = "PX,PY,PZ")]

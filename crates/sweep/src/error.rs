@@ -33,6 +33,31 @@ impl Failure {
     }
 }
 
+/// A command line that does not parse: clap's message on one line, exit code 2 (help and
+/// version requests print as clap prints them).
+pub fn usage(e: clap::Error) -> ExitCode {
+    use clap::error::ErrorKind;
+    if matches!(
+        e.kind(),
+        ErrorKind::DisplayHelp | ErrorKind::DisplayVersion | ErrorKind::DisplayHelpOnMissingArgumentOrSubcommand
+    ) {
+        e.exit();
+    }
+    eprintln!("{}", one_line(&e.render().to_string()));
+    ExitCode::from(2)
+}
+
+/// Clap's message without its usage block and help pointer, on one line.
+fn one_line(text: &str) -> String {
+    let kept: Vec<&str> = text
+        .lines()
+        .map(str::trim)
+        .take_while(|l| !l.starts_with("Usage:"))
+        .filter(|l| !l.is_empty() && !l.starts_with("For more information"))
+        .collect();
+    format!("{} (see --help)", kept.join(" "))
+}
+
 /// Marks an error as bad input.
 pub fn input<E: Into<anyhow::Error>>(e: E) -> Failure {
     Failure::Input(e.into())

@@ -28,7 +28,10 @@ use clap::Parser;
 use std::process::ExitCode;
 
 fn main() -> ExitCode {
-    let cli = cli::Cli::parse();
+    let cli = match cli::Cli::try_parse() {
+        Ok(cli) => cli,
+        Err(e) => return error::usage(e),
+    };
     let outcome = match &cli.command {
         cli::Command::Single(args) => single::main(args),
         cli::Command::Plan(args) => status::plan(args),

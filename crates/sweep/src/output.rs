@@ -101,6 +101,7 @@ pub fn write_realization(dir: &Path, packing: &Packing, outputs: &AnalysisOutput
         write_atomic(&dir.join("kinetics.csv"), |w| Ok(export::write_kinetics(&packing.kinetics.points, w)?))?;
     }
     remove_switched_off(dir, outputs)?;
+    remove_if_there(&dir.join("spheres.csv"), "a sphere table of an earlier run")?;
     let analysis_s = start.elapsed().as_secs_f64();
     write_json(&dir.join("result.json"), &result)?;
     Ok(Written { result, analysis_s })
@@ -109,15 +110,19 @@ pub fn write_realization(dir: &Path, packing: &Packing, outputs: &AnalysisOutput
 /// Removes the analysis files `outputs` does not write.
 fn remove_switched_off(dir: &Path, outputs: &AnalysisOutputs) -> anyhow::Result<()> {
     for file in FILES.iter().filter(|f| !outputs.writes(f)) {
-        let path = dir.join(file);
-        match std::fs::remove_file(&path) {
-            Err(e) if e.kind() != std::io::ErrorKind::NotFound => {
-                return Err(e).with_context(|| format!("{}: cannot remove the switched-off analysis file", path.display()))
-            }
-            _ => {}
-        }
+        remove_if_there(&dir.join(file), "the switched-off analysis file")?;
     }
     Ok(())
+}
+
+/// Removes `path` if it exists (`what` it is, for the message).
+fn remove_if_there(path: &Path, what: &str) -> anyhow::Result<()> {
+    match std::fs::remove_file(path) {
+        Err(e) if e.kind() != std::io::ErrorKind::NotFound => {
+            Err(e).with_context(|| format!("{}: cannot remove {what}", path.display()))
+        }
+        _ => Ok(()),
+    }
 }
 
 /// Writes a finished sphere realization (SPEC R17) into `dir`, each file atomically:
@@ -140,6 +145,7 @@ pub fn write_sphere_realization(dir: &Path, packing: &SpherePacking, outputs: &A
         write_atomic(&dir.join("kinetics.csv"), |w| Ok(export::write_kinetics(&packing.kinetics.points, w)?))?;
     }
     remove_switched_off(dir, outputs)?;
+    remove_if_there(&dir.join("blocks.csv"), "a block table of an earlier run")?;
     let analysis_s = start.elapsed().as_secs_f64();
     write_json(&dir.join("result.json"), &record)?;
     let (result, _) = crate::layout::as_run_result(serde_json::to_value(&record)?, crate::plan::NO_CASE)?;

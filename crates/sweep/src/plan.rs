@@ -11,12 +11,15 @@
 //! the seed, [`MODEL_VERSION`] and the resolved analysis outputs ([`AnalysisOutputs`]): it
 //! tells a finished result from a stale one.
 
-use crate::analyses::{AnalysisOutputs, CorrelationClass};
+use crate::analyses::AnalysisOutputs;
 use crate::spec::{with_value, Shape, SpecError, SweepSpec, SPHERE_ID_PART};
 use packing_core::spheres::{DiameterRule, SphereSpec, SPHERE_MODEL_VERSION};
 use packing_core::{Case, ParamError, RunSpec, MODEL_VERSION};
 
 const HINT: &str = "every combination must be a valid model run (SPEC ranges); change the value or drop the combination";
+
+/// The most realizations one sweep file may plan.
+pub const MAX_REALIZATIONS: usize = 1_000_000;
 
 /// One realization of a sweep.
 #[derive(Debug, Clone)]
@@ -89,6 +92,19 @@ impl Plan {
     /// anything runs.
     pub fn new(s: &SweepSpec) -> Result<Plan, SpecError> {
         let combos = axis_combinations(s);
+        let per_powder = s.shapes.iter().map(|&shape| if shape == Shape::Blocks { s.cases.len() } else { 1 }).sum::<usize>();
+        let planned = [s.powders.len(), per_powder, s.pressures.len(), combos.len(), s.replicas as usize]
+            .iter()
+            .try_fold(1usize, |acc, &k| acc.checked_mul(k))
+            .unwrap_or(usize::MAX);
+        if planned > MAX_REALIZATIONS {
+            return Err(SpecError {
+                file: s.file.clone(),
+                at: crate::location::find_key(&s.text, None, "replicas"),
+                message: format!("this sweep plans {planned} realizations, more than {MAX_REALIZATIONS}"),
+                hint: "split it into several sweep files, or use fewer replicas or swept values".into(),
+            });
+        }
         let aligned = Case::builtin("I").expect("case I is built in");
         let mut realizations = Vec::new();
         for (pi, powder) in s.powders.iter().enumerate() {
@@ -203,21 +219,14 @@ fn check_analysis(s: &SweepSpec, params: &packing_core::ModelParams, powder: &pa
     s.analysis.validate(params.domain).map_err(|(key, m)| {
         s.error_at_key("analysis", key, m, "0 < Δr <= r_max <= L/2 and Γ > 0; remove the key for the paper's value")
     })?;
-    if let CorrelationClass::Class(k) = s.analysis.correlation_class {
-        if k as usize >= powder.classes.len() {
-            return Err(s.error_at_key(
-                "analysis",
-                "correlation_class",
-                format!(
-                    "invalid correlation_class = {k}: powder '{}' has {} class(es) (0-based)",
-                    powder.name,
-                    powder.classes.len()
-                ),
-                "give a class index every powder has, \"all\", or \"paper\" (class 0 for bimodal1, else all)",
-            ));
-        }
-    }
-    Ok(())
+    s.analysis.check_class(powder).map_err(|m| {
+        s.error_at_key(
+            "analysis",
+            "correlation_class",
+            m,
+            "give a class index every powder has, \"all\", or \"paper\" (class 0 for bimodal1, else all)",
+        )
+    })
 }
 
 /// Every combination of the swept values (one empty combination without axes).

@@ -33,12 +33,20 @@ enum Outcome {
     Cancelled,
 }
 
+/// The largest `--threads` accepted.
+const MAX_THREADS: usize = 4096;
+
 /// Runs `sweep run`.
 pub fn main(args: &RunArgs) -> Result<(), Failure> {
     let (spec, plan) = crate::plan::load(&args.sweep.file).map_err(error::input)?;
     let chosen = select(&plan, &args.select).map_err(error::input)?;
     let threads = match args.threads {
         Some(0) => return Err(error::input(anyhow!("invalid --threads = 0: at least one thread is needed"))),
+        Some(n) if n > MAX_THREADS => {
+            return Err(error::input(anyhow!(
+                "invalid --threads = {n}: at most {MAX_THREADS} (one realization runs on one thread)"
+            )))
+        }
         Some(n) => n,
         None => std::thread::available_parallelism().map_or(1, |n| n.get()),
     };
@@ -64,6 +72,8 @@ pub fn main(args: &RunArgs) -> Result<(), Failure> {
             ids.join(", ")
         );
     }
+    // No more workers than realizations to run.
+    let threads = threads.min(todo.len()).max(1);
     eprintln!("{}: {} to run on {threads} thread(s), {already} already done -> {}", plan.name, todo.len(), layout.root.display());
 
     let stop = Arc::new(AtomicBool::new(false));
@@ -114,6 +124,9 @@ pub fn main(args: &RunArgs) -> Result<(), Failure> {
 fn prepare(layout: &Layout, text: &str, plan: &Plan) -> anyhow::Result<()> {
     std::fs::create_dir_all(layout.realizations())
         .with_context(|| format!("invalid --results: cannot create {}", layout.realizations().display()))?;
+    // Every realization's folder goes in there: find out now, before any runs, that it can.
+    tempfile::tempdir_in(layout.realizations())
+        .with_context(|| format!("invalid --results: cannot write into {}", layout.realizations().display()))?;
     write_atomic(&layout.root.join("sweep.toml"), |w| Ok(w.write_all(text.as_bytes())?))
         .with_context(|| format!("invalid --results: cannot write into {}", layout.root.display()))?;
     write_json(&layout.root.join("manifest.json"), &Manifest::of(plan))?;

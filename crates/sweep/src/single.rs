@@ -7,7 +7,7 @@ use crate::cli::{AnalysisArgs, DiameterArg, EngineArg, ModelArgs, RedrawArg, Sha
 use crate::error::{self, Failure};
 use crate::output::{prepare_dir, write_realization, write_sphere_realization};
 use crate::progress::SingleProgress;
-use anyhow::{anyhow, Context};
+use anyhow::{anyhow, bail, Context};
 use packing_core::spheres::{run_spheres, DiameterRule, SphereSpec, SPHERE_FAIL_LIMIT};
 use packing_core::{
     run, AngleRanges, Case, EngineKind, ModelParams, Powder, RedrawRule, RunError, RunSpec, SizeClass, SmallDraw,
@@ -26,6 +26,9 @@ pub fn main(args: &SingleArgs) -> Result<(), Failure> {
     spec.params.validate(&spec.powder, &spec.case).map_err(error::input)?;
     let analysis = analysis_settings(&args.analysis).map_err(error::input)?;
     analysis.validate(spec.params.domain).map_err(|(_, m)| error::input(anyhow!(m)))?;
+    analysis
+        .check_class(&spec.powder)
+        .map_err(|m| error::input(anyhow!("{}", m.replace("correlation_class", "--correlation-class"))))?;
     let outputs = analysis.resolve(&spec.powder);
     prepare_dir(&args.out).map_err(error::input)?;
 
@@ -103,17 +106,25 @@ fn spheres(args: &SingleArgs) -> Result<(), Failure> {
 /// The run the flags describe (not yet validated against the model's ranges).
 pub fn resolve(args: &SingleArgs) -> anyhow::Result<RunSpec> {
     let powder = if args.classes.is_empty() {
-        Powder::builtin(&args.powder).ok_or_else(|| {
-            anyhow!("invalid --powder = {}: not a built-in powder (bimodal1, bimodal2, bimodal3, granular, fine); give --class for custom classes", args.powder)
+        let name = args.powder.as_deref().unwrap_or("bimodal1");
+        Powder::builtin(name).ok_or_else(|| {
+            anyhow!("invalid --powder = {name}: not a built-in powder (bimodal1, bimodal2, bimodal3, granular, fine); give --class for custom classes")
         })?
     } else {
+        let name = args.powder.as_deref().unwrap_or("custom");
+        if Powder::builtin(name).is_some() {
+            bail!("invalid --powder = {name} with --class: that is a built-in powder's name; name the custom classes otherwise (e.g. --powder mine), or drop --class");
+        }
         let classes = args
             .classes
             .iter()
             .map(|c| Ok(SizeClass { mean_sides: triple(c).with_context(|| format!("invalid --class = {c}"))? }))
             .collect::<anyhow::Result<Vec<_>>>()?;
-        Powder { name: args.powder.clone(), classes }
+        Powder { name: name.to_string(), classes }
     };
+    if let (Some(case), Some(_)) = (&args.case, &args.angles) {
+        bail!("invalid --case = {case} with --angles: give one of them (--angles sets a custom case)");
+    }
     let case = match &args.angles {
         Some(a) => {
             let [theta_x, theta_y, theta_z] = triple(a).with_context(|| format!("invalid --angles = {a}"))?;

@@ -466,14 +466,23 @@ pub fn parse(file: &Path, text: String) -> Result<SweepSpec, SpecError> {
         if values.get_ref().is_empty() {
             return Err(ctx.at(at, format!("[sweep] {key} is an empty list"), "give at least one value, or remove the key"));
         }
+        let mut set: Vec<(ModelParams, &toml::Value)> = Vec::new();
         for v in values.get_ref() {
-            with_value(&defaults, key, v).map_err(|e| {
+            let p = with_value(&defaults, key, v).map_err(|e| {
                 ctx.at(
                     at,
                     format!("[sweep] {key} = {v}: {e}"),
                     "[sweep] keys are model parameters (as in [defaults]) with a list of values of that parameter's type",
                 )
             })?;
+            if let Some((_, first)) = set.iter().find(|(q, _)| *q == p) {
+                return Err(ctx.at(
+                    at,
+                    format!("[sweep] {key} lists the same value twice ({first} and {v})"),
+                    "list each value once; use replicas for repeats",
+                ));
+            }
+            set.push((p, v));
         }
         axes.push(Axis { key: key.clone(), values: values.get_ref().clone() });
     }

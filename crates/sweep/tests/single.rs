@@ -45,7 +45,7 @@ fn blocks_csv_header_and_result_fields() {
 
 #[test]
 fn bad_input_exits_2_naming_the_parameter_and_writes_nothing() {
-    let cases: [(&[&str], &str); 7] = [
+    let cases: [(&[&str], &str); 16] = [
         (&["--radius", "-0.02"], "radius = -0.02"),
         (&["--radius", "0"], "radius = 0"),
         (&["--fail-limit", "0"], "fail_limit = 0"),
@@ -53,6 +53,18 @@ fn bad_input_exits_2_naming_the_parameter_and_writes_nothing() {
         (&["--case", "VII"], "--case = VII"),
         (&["--angles", "inf,0,0"], "theta_x = inf"),
         (&["--class", "1.2,0.1,0.1"], "lx = 1.2"),
+        // Values that start with a minus sign reach the model's checks.
+        (&["--class", "-0.1,0.1,0.1"], "lx = -0.1"),
+        (&["--angles", "-0.1,0,0"], "theta_x = -0.1"),
+        // Flags that contradict each other.
+        (&["--powder", "fine", "--class", "0.1,0.1,0.1"], "--powder = fine with --class"),
+        (&["--case", "I", "--angles", "0.1,0,0"], "--case = I with --angles"),
+        (&["--powder", "fine", "--correlation-class", "7"], "--correlation-class = 7: powder 'fine' has 2 class(es)"),
+        (&["--diameter", "round"], "--diameter round without --shape spheres"),
+        // Clap's own errors, on one line too.
+        (&["--shape", "spheres", "--diameter", "rond"], "invalid value 'rond' for '--diameter <RULE>'"),
+        (&["--bogus"], "unexpected argument '--bogus'"),
+        (&["--seed", "x"], "invalid value 'x' for '--seed"),
     ];
     for (args, expected) in cases {
         let tmp = tempfile::tempdir().unwrap();
@@ -63,6 +75,18 @@ fn bad_input_exits_2_naming_the_parameter_and_writes_nothing() {
         assert_eq!(stderr.trim().lines().count(), 1, "{args:?}: one line, got: {stderr}");
         assert!(!out.exists(), "{args:?}: nothing may be written");
     }
+}
+
+/// Custom classes without `--powder` are named "custom" in result.json, not after the
+/// default built-in powder.
+#[test]
+fn custom_classes_are_named_custom_by_default() {
+    let tmp = tempfile::tempdir().unwrap();
+    let out = tmp.path().join("c");
+    sweep().args(["single", "--class", "0.1,0.1,0.06", "--fail-limit", "300", "--out"]).arg(&out).assert().code(0);
+    let r: serde_json::Value = serde_json::from_slice(&std::fs::read(out.join("result.json")).unwrap()).unwrap();
+    assert_eq!(r["powder"].as_str(), Some("custom"));
+    assert_eq!(r["classes"].as_array().map(Vec::len), Some(1));
 }
 
 #[test]

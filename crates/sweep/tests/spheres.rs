@@ -38,6 +38,9 @@ fn names(dir: &Path) -> Vec<String> {
 fn single_writes_a_sphere_realization() {
     let tmp = tempfile::tempdir().unwrap();
     let out = tmp.path().join("s");
+    // A block realization there first: the sphere run leaves none of its files behind.
+    sweep().args(["single", "--powder", "fine", "--fail-limit", "300", "--out"]).arg(&out).assert().code(0);
+    assert!(out.join("blocks.csv").is_file());
     sweep()
         .args([
             "single",

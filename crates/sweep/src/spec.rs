@@ -572,8 +572,10 @@ impl Ctx<'_> {
             "every sweep file needs name, seed, replicas and powders, and cases for blocks"
         } else if message.contains("invalid type") || message.contains("invalid length") {
             "check the value's type (numbers unquoted, names in quotes, vectors as [x, y, z])"
-        } else if message.contains("unknown variant") || message.contains("invalid value") {
+        } else if message.contains("unknown variant") {
             "use one of the listed values"
+        } else if message.contains("invalid value") {
+            "give a value of the expected type and range (counts and seeds are non-negative integers)"
         } else {
             "see the sweep file format in crates/sweep/README.md"
         };

@@ -113,11 +113,37 @@ impl Case {
 mod tests {
     use super::*;
 
+    /// Every built-in powder and case against the SPEC's tables (written out again here).
     #[test]
     fn builtin_tables_match_the_paper() {
-        let b2 = Powder::builtin("bimodal2").unwrap();
-        assert_eq!(b2.classes[0].mean_sides, [0.2, 0.2, 0.12]);
-        assert_eq!(b2.classes[1].mean_sides, [0.1, 0.1, 0.06]);
+        let large = [0.2, 0.2, 0.12];
+        let powders: [(&str, [f64; 3], [f64; 3]); 5] = [
+            ("bimodal1", large, [0.06, 0.06, 0.04]),
+            ("bimodal2", large, [0.1, 0.1, 0.06]),
+            ("bimodal3", large, [0.14, 0.14, 0.08]),
+            ("granular", large, large),
+            ("fine", [0.06, 0.06, 0.04], [0.06, 0.06, 0.04]),
+        ];
+        for (name, first, second) in powders {
+            let p = Powder::builtin(name).unwrap();
+            let sides: Vec<[f64; 3]> = p.classes.iter().map(|c| c.mean_sides).collect();
+            assert_eq!(sides, [first, second], "{name}");
+            assert_eq!(p.name, name);
+        }
+        let (t, z) = (PI / 36.0, PI / 4.0);
+        // (case, θx, θy, θz)
+        let cases = [
+            ("I", 0.0, 0.0, 0.0),
+            ("II", 0.0, 0.0, z),
+            ("III", t, 0.0, 0.0),
+            ("IV", t, t, 0.0),
+            ("V", t, 0.0, z),
+            ("VI", t, t, z),
+        ];
+        for (name, x, y, zz) in cases {
+            let r = Case::builtin(name).unwrap().ranges;
+            assert_eq!((r.theta_x, r.theta_y, r.theta_z), (x, y, zz), "case {name}");
+        }
         assert!(Powder::builtin("fine").unwrap().is_monomodal());
         assert!(!Powder::builtin("bimodal1").unwrap().is_monomodal());
         assert!(Powder::builtin("bimodal4").is_none());

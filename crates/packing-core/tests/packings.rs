@@ -90,6 +90,19 @@ fn violations(packing: &Packing) -> Vec<String> {
         if [row.x0, row.y0, row.z0].iter().any(|&x| !(0.0..l).contains(&x)) {
             bad.push(format!("block {i}: origin {:?} not in [0, L)", (row.x0, row.y0, row.z0)));
         }
+        // R4: the centre of mass is the mean of the unwrapped sphere centres, wrapped (the
+        // centres of R13), and u = R (1, 0, 0), both from this file's own rotation.
+        let spheres = unwrapped_centres(row, r);
+        let mean = |a: usize| spheres.iter().map(|p| p[a]).sum::<f64>() / spheres.len() as f64;
+        let centre = [row.cx, row.cy, row.cz];
+        if (0..3).any(|a| min_image(centre[a] - mean(a), l).abs() > 1e-12) || centre.iter().any(|&x| !(0.0..l).contains(&x)) {
+            bad.push(format!("block {i}: centre of mass {centre:?}, mean of its spheres {:?}", [0, 1, 2].map(mean)));
+        }
+        let m = rotation(row.theta_x, row.theta_y, row.theta_z);
+        let u = [row.ux, row.uy, row.uz];
+        if (0..3).any(|a| (u[a] - m[a][0]).abs() > 1e-12) {
+            bad.push(format!("block {i}: u = {u:?}, R (1, 0, 0) = {:?}", [m[0][0], m[1][0], m[2][0]]));
+        }
     }
 
     // Counters (R8, R9).

@@ -208,6 +208,38 @@ mod tests {
         assert_eq!(sim.centres[0], b.sphere_centres(0.02, &sim.domain));
     }
 
+    /// R9 axis by axis: each move picks x, y or z uniformly, then goes toward the centre with
+    /// that axis's probability `p_a`. With p = (1, 0, 1/2) and 3,000 free moves of a lone
+    /// block, x moves only inward, y only outward, z both ways: the moves per axis are
+    /// Binomial(3000, 1/3) (mean 1000, sd 25.8) and z's net displacement, in steps, has
+    /// mean 0 and sd √n_z. Each is checked within 4 sd.
+    #[test]
+    fn each_axis_moves_uniformly_with_its_own_probability() {
+        let step = 1e-4;
+        let spec = spec([1.0, 0.0, 0.5], step);
+        let mut sim = Simulation::new(&spec, 11);
+        let start = [0.85, 0.6, 0.7];
+        sim.insert_unchecked(cube(start));
+        let sweeps = 3000;
+        for _ in 0..sweeps {
+            sim.sweep();
+        }
+        assert_eq!(sim.stats.moves, sweeps, "every move of a lone block is free");
+        let end = sim.blocks[0].origin;
+        let steps = |a: usize| (end[a] - start[a]) / step;
+        // All of x's moves went toward the centre (down from 0.85), all of y's away (up from 0.6).
+        let (nx, ny) = (-steps(0), steps(1));
+        for (n, name) in [(nx, "x"), (ny, "y")] {
+            assert!((n - n.round()).abs() < 1e-6 && n > 0.0, "{name}: {n} steps, not all one way");
+        }
+        let nz = sweeps as f64 - nx.round() - ny.round();
+        let sd = (sweeps as f64 * (1.0 / 3.0) * (2.0 / 3.0)).sqrt();
+        for (n, name) in [(nx, "x"), (ny, "y"), (nz, "z")] {
+            assert!((n - 1000.0).abs() < 4.0 * sd, "{name}: {n} moves of {sweeps}, expected 1000 ± {sd:.1}");
+        }
+        assert!(steps(2).abs() < 4.0 * nz.sqrt(), "z drifted {} steps in {nz} moves with p_z = 1/2", steps(2));
+    }
+
     #[test]
     fn outward_pressure_drifts_away() {
         let spec = spec([0.0; 3], 0.01);

@@ -674,6 +674,40 @@ mod tests {
         RunSpec { params: ModelParams::default(), powder: Powder::builtin("fine").unwrap(), case: Case::builtin("I").unwrap() }
     }
 
+    /// The skipped count of `skip_doomed` is geometric, `P(k) = (1 − q)^k q`, for an open list
+    /// of a known `q`: over 100,000 draws at q = 0.01, the mean within 4 standard errors of
+    /// `(1 − q)/q` and a chi-square over six bins of `k` below its 0.1% point (20.5 for 5
+    /// degrees of freedom); under a cap the count never exceeds it and reaches it with
+    /// probability `(1 − q)^cap`.
+    #[test]
+    fn skipped_trials_are_geometric() {
+        let q = 0.01;
+        let spec = fine_spec();
+        let mut sim = Simulation::new(&spec, 21);
+        sim.open = Some(OpenList { cells: vec![0; 7], stale: 0, ln_miss: libm::log1p(-q) });
+        let n = 100_000;
+        let draws: Vec<u64> = (0..n).map(|_| sim.skip_doomed(u64::MAX)).collect();
+        let mean = draws.iter().sum::<u64>() as f64 / n as f64;
+        let se = ((1.0 - q) / (q * q) / n as f64).sqrt();
+        assert!((mean - (1.0 - q) / q).abs() < 4.0 * se, "mean {mean}, expected {} ± {se}", (1.0 - q) / q);
+        // P(a <= k < b) = (1 − q)^a − (1 − q)^b.
+        let tail = |k: u64| (1.0 - q).powf(k as f64);
+        let edges = [0, 1, 10, 50, 100, 200, u64::MAX];
+        let mut chi2 = 0.0;
+        for w in edges.windows(2) {
+            let seen = draws.iter().filter(|&&k| (w[0]..w[1]).contains(&k)).count() as f64;
+            let expected = n as f64 * (tail(w[0]) - if w[1] == u64::MAX { 0.0 } else { tail(w[1]) });
+            chi2 += (seen - expected).powi(2) / expected;
+        }
+        assert!(chi2 < 20.5, "chi-square {chi2} over bins {edges:?}");
+        let cap = 50;
+        let capped: Vec<u64> = (0..n).map(|_| sim.skip_doomed(cap)).collect();
+        assert!(capped.iter().all(|&k| k <= cap));
+        let at_cap = capped.iter().filter(|&&k| k == cap).count() as f64 / n as f64;
+        let p = tail(cap);
+        assert!((at_cap - p).abs() < 4.0 * (p * (1.0 - p) / n as f64).sqrt(), "P(k = cap) {at_cap}, expected {p}");
+    }
+
     /// The closed-cell run against a replay of its random words by hand: three 21-bit cells
     /// `x | y << 7 | z << 14` from the low bits of each word up, the leftover bit dropped, a
     /// cell looked up in the sieve's bitmap, the run ending at the first open cell or after

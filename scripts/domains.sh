@@ -7,6 +7,8 @@
 #   scripts/domains.sh               # builds the release binary first
 #   BIN=path/to/sweep scripts/domains.sh
 set -euo pipefail
+# A failed run inside $(...) must stop the script, not leave a stale row.
+shopt -s inherit_errexit
 cd "$(dirname "$0")/.."
 if [[ -z ${BIN:-} ]]; then
   cargo build --release -p sweep >&2
@@ -18,6 +20,7 @@ trap 'rm -rf "$out"' EXIT
 one() { # powder L [extra flags]: "blocks, s, MiB, φ"
   local powder=$1 l=$2
   shift 2
+  rm -f "$out/r/result.json"
   /usr/bin/time -f "%e %M" -o "$out/time" "$BIN" single --powder "$powder" --case I --seed 1 --domain "$l" \
     --voxels $((256 * l)) --out "$out/r" --no-rdf --no-correlation --no-orientation --no-kinetics "$@" >/dev/null 2>&1
   python3 - "$out/r/result.json" "$out/time" <<'PY'
@@ -30,8 +33,12 @@ PY
 echo "| L | F | fine: blocks, s, MiB, φ | bimodal1: blocks, s, MiB, φ |"
 echo "| --- | --- | --- | --- |"
 for l in 1 2 3; do
-  echo "| $l | 200,000 | $(one fine $l) | $(one bimodal1 $l) |"
+  fine=$(one fine $l)
+  bimodal1=$(one bimodal1 $l)
+  echo "| $l | 200,000 | $fine | $bimodal1 |"
 done
 for l in 2 3; do
-  echo "| $l | 200,000 · $((l * l * l)) (scaled) | $(one fine $l --fail-limit-scales-with-volume) | $(one bimodal1 $l --fail-limit-scales-with-volume) |"
+  fine=$(one fine $l --fail-limit-scales-with-volume)
+  bimodal1=$(one bimodal1 $l --fail-limit-scales-with-volume)
+  echo "| $l | 200,000 · $((l * l * l)) (scaled) | $fine | $bimodal1 |"
 done

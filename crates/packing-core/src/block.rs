@@ -350,10 +350,22 @@ mod tests {
         let mut rng = random::stream(5);
         let clamp: Vec<_> = (0..40_000).map(|_| BlockShape::draw(&mut rng, &class, 0.02, 0.3, SmallDraw::Clamp)).collect();
         let redraw: Vec<_> = (0..40_000).map(|_| BlockShape::draw(&mut rng, &class, 0.02, 0.3, SmallDraw::Redraw)).collect();
-        let mean = |v: &[BlockShape]| v.iter().map(|s| f64::from(s.n[0])).sum::<f64>() / v.len() as f64;
+        let stats = |v: &[BlockShape]| {
+            let n = v.len() as f64;
+            let m = v.iter().map(|s| f64::from(s.n[0])).sum::<f64>() / n;
+            let var = v.iter().map(|s| (f64::from(s.n[0]) - m).powi(2)).sum::<f64>() / (n - 1.0);
+            (m, (var / n).sqrt())
+        };
         assert!(clamp.iter().chain(&redraw).all(|s| s.n.iter().all(|&k| k >= 1)));
-        // Expected means: clamp 1.035, redraw 1.07 (sem of each about 0.0013).
-        let (c, r) = (mean(&clamp), mean(&redraw));
-        assert!(r > c + 0.02, "redraw gives larger blocks: {r} vs {c}");
+        // The expected means from the Gaussian X ~ N(1, 0.3), n = floor(X): clamping puts
+        // all of X < 2 at n = 1; redrawing keeps X >= 1 only, P(X >= 1) = 1/2.
+        let phi = |x: f64| 0.5 * (1.0 + libm::erf((x - 1.0) / (2.0 * 0.3f64).sqrt()));
+        let above = |k: u32| f64::from(k) * (phi(f64::from(k) + 1.0) - phi(f64::from(k)));
+        let clamp_mean = phi(2.0) + (2..20).map(above).sum::<f64>();
+        let redraw_mean = (1..20).map(above).sum::<f64>() / 0.5;
+        for ((m, se), want, rule) in [(stats(&clamp), clamp_mean, "clamp"), (stats(&redraw), redraw_mean, "redraw")] {
+            assert!((m - want).abs() < 4.0 * se, "{rule}: mean n {m} ± {se}, expected {want}");
+        }
+        assert!(redraw_mean > clamp_mean + 0.02, "redraw gives larger blocks: {redraw_mean} vs {clamp_mean}");
     }
 }

@@ -7,6 +7,12 @@
 //! implementation gets"); the tolerances allow for that and for the documented +1.4 point
 //! mean offset, but not for a wrong model (a wrong conflict distance, size draw or voxel
 //! convention moves these by several points or tens of percent).
+//!
+//! What this cannot resolve: the standard error of the mean φ over these 8 seeds is about
+//! 0.06 points (fine), so the tolerance is some 40 of them, set by the paper's own scatter, not
+//! ours. An effect below about 2 points (the redraw rule instead of the clamp, a bias in the
+//! fast engine's skipped trials) passes here; the unit tests of each rule, the equivalence test
+//! of the two engines (`tests/equivalence.rs`) and the pinned fingerprints are what catch it.
 
 mod common;
 

@@ -179,6 +179,13 @@ fn check_ranges(r: &AngleRanges) -> Result<(), ParamError> {
                 why: "an angle half-width must be a finite non-negative number (radians)",
             });
         }
+        if v > std::f64::consts::PI {
+            return Err(ParamError::Invalid {
+                name,
+                value: v.to_string(),
+                why: "an angle half-width is at most π (radians: π already covers every angle; degrees?)",
+            });
+        }
     }
     Ok(())
 }

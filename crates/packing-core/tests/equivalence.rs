@@ -5,6 +5,12 @@
 //! difference, and a two-sample Kolmogorov-Smirnov test of the packing fractions must not
 //! reject at the 1% level. The failure limit is reduced to keep the test quick; the engines
 //! must agree at any limit.
+//!
+//! Its resolving power: with 24 seeds per engine the standard error of the difference of the
+//! mean φ is about 0.1 point, so a bias of the fast engine below about 0.3 points (3 of them)
+//! can pass; an audit's off-by-one in the skipped-trial count moved fine φ by 0.15 points and
+//! passed here. Such biases are for the unit tests of each shortcut to catch (for that one,
+//! `rsa::tests::skipped_trials_are_geometric`).
 
 use packing_core::{run, Case, EngineKind, Fractions, ModelParams, Powder, RedrawRule, RunSpec, Silent, PRESS};
 

@@ -231,6 +231,12 @@ mod tests {
     #[test]
     fn defaults_are_the_papers_settings() {
         let p = ModelParams::default();
+        // The SPEC's settings table and its R3 choices.
+        assert_eq!((p.domain, p.radius, p.sigma2, p.voxels), (1.0, 0.02, 0.3, 256));
+        assert_eq!((p.fail_limit, p.fail_limit_scales_with_volume, p.initial_step), (200_000, false, 0.5));
+        assert_eq!((p.small_draw, p.redraw, p.pressure, p.d_min), (SmallDraw::Clamp, RedrawRule::PerTrial, None, None));
+        assert_eq!(p.engine, EngineKind::Fast);
+        assert_eq!(PRESS, [1.0; 3]);
         assert_eq!(p.d_min(), 2.0 / 256.0);
         assert_eq!(p.conflict_distance(), 0.04 + 2.0 / 256.0);
         assert_eq!(p.resolved_fail_limit(), 200_000);

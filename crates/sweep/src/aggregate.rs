@@ -30,7 +30,7 @@ pub fn main(args: &AggregateArgs) -> Result<(), Failure> {
             plan.name
         )));
     }
-    main_for(&layout, &plan, args.reference.as_deref()).map_err(error::run)
+    main_for(&layout, &plan, args.reference.as_deref(), true).map_err(error::run)
 }
 
 /// A group of realizations and the results of those finished.
@@ -45,8 +45,12 @@ pub struct Group<'a> {
     pub analysis_s: Vec<Option<f64>>,
 }
 
-/// Writes summary.csv, timing.csv and (with reference tables) paper_comparison.csv.
-pub fn main_for(layout: &Layout, plan: &Plan, reference: Option<&Path>) -> anyhow::Result<()> {
+/// Writes summary.csv, timing.csv and (with reference tables) paper_comparison.csv. Without
+/// readable reference tables an earlier paper_comparison.csv is removed when `drop_stale` is
+/// set (`aggregate` and `run`: the summary it came from may have changed) and kept otherwise
+/// (`report`, which only refreshes the summaries it reads and may run where the tables that
+/// an earlier `aggregate --reference` used are not).
+pub fn main_for(layout: &Layout, plan: &Plan, reference: Option<&Path>, drop_stale: bool) -> anyhow::Result<()> {
     let groups = collect(layout, plan)?;
     let classes = plan.realizations.iter().map(|r| r.spec.powder.classes.len()).max().unwrap_or(0);
     let metrics = metrics(classes);
@@ -55,6 +59,7 @@ pub fn main_for(layout: &Layout, plan: &Plan, reference: Option<&Path>) -> anyho
     let reference = reference.map(Path::to_path_buf).unwrap_or_else(crate::paper::default_reference);
     match crate::paper::Reference::load(&reference) {
         Ok(table) => write_csv(&layout.root.join("paper_comparison.csv"), crate::paper::rows(plan, &groups, &table))?,
+        Err(e) if !drop_stale => eprintln!("note: paper_comparison.csv left as it was: {e:#} (give --reference DIR)"),
         Err(e) => {
             // An earlier comparison would no longer match summary.csv.
             let stale = layout.root.join("paper_comparison.csv");

@@ -48,7 +48,7 @@ pub struct Selection {
     #[arg(long, value_name = "FILTER")]
     pub only: Option<String>,
     /// Shard K of N (1-based): every N-th realization of the plan, starting at the K-th.
-    #[arg(long, value_name = "K/N", allow_hyphen_values = true)]
+    #[arg(long, value_name = "K/N")]
     pub shard: Option<String>,
 }
 
@@ -114,7 +114,7 @@ pub struct SingleArgs {
     #[arg(long)]
     pub powder: Option<String>,
     /// A custom size class "lx,ly,lz" (mean sides); repeat for more classes, in order.
-    #[arg(long = "class", value_name = "LX,LY,LZ", allow_hyphen_values = true)]
+    #[arg(long = "class", value_name = "LX,LY,LZ")]
     pub classes: Vec<String>,
     /// Filler shape: the paper's blocks, or spheres (SPEC R17; no case, F = 2,000,000
     /// unless --fail-limit is given).
@@ -128,7 +128,7 @@ pub struct SingleArgs {
     #[arg(long = "case")]
     pub case: Option<String>,
     /// Custom angle half-widths "theta_x,theta_y,theta_z" in radians (instead of --case).
-    #[arg(long, value_name = "TX,TY,TZ", allow_hyphen_values = true)]
+    #[arg(long, value_name = "TX,TY,TZ")]
     pub angles: Option<String>,
     /// Pressure: bare flag for the paper's p = 1 on every axis, or "px,py,pz".
     #[arg(long, num_args = 0..=1, default_missing_value = "1,1,1", value_name = "PX,PY,PZ")]

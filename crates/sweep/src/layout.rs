@@ -12,8 +12,8 @@
 //! ```
 //!
 //! A realization is *done* when its `done.json` carries the plan's parameter hash and its files
-//! are there ([`Layout::is_complete`]: `result.json` parses, the packing's table and every
-//! analysis file its settings ask for exist and are not empty), *failed* when an `error.json`
+//! are there ([`Layout::is_complete`]: `result.json`, the packing's table and every analysis
+//! file its settings ask for exist and are not empty), *failed* when an `error.json`
 //! is there, *stale* when a `done.json` with another hash is there, and *pending* otherwise
 //! (never finished, interrupted, or with files lost since: it runs again).
 
@@ -178,10 +178,12 @@ impl Layout {
         }
     }
 
-    /// Whether a finished realization's files are all there: `result.json` parses, and its
-    /// table (`blocks.csv` or `spheres.csv`) and the analysis files its settings ask for exist
-    /// and are not empty. (Every file is written atomically, so only a file removed or damaged
-    /// since can fail this; a file damaged inside is found when it is read.)
+    /// Whether a finished realization's files are all there: `result.json`, its table
+    /// (`blocks.csv` or `spheres.csv`) and the analysis files its settings ask for exist and
+    /// are not empty. Metadata only, so that `status` stays fast on large sweeps. (Every file
+    /// is written atomically, so only a file removed or emptied since can fail this; one
+    /// damaged inside is found when it is read: `run` parses `result.json` and runs the
+    /// realization again if it does not parse.)
     pub fn is_complete(&self, r: &Realization) -> bool {
         let dir = self.dir(&r.id);
         let table = match r.shape {
@@ -189,9 +191,9 @@ impl Layout {
             crate::spec::Shape::Spheres => "spheres.csv",
         };
         let present = |f: &str| std::fs::metadata(dir.join(f)).is_ok_and(|m| m.is_file() && m.len() > 0);
-        present(table)
+        present("result.json")
+            && present(table)
             && crate::analyses::FILES.iter().filter(|f| r.analysis.writes(f)).all(|f| present(f))
-            && read_result(&dir.join("result.json"), &r.case).is_ok()
     }
 }
 

@@ -91,20 +91,25 @@ impl Plan {
     /// Expands a sweep and validates every realization's parameters (SPEC's ranges) before
     /// anything runs.
     pub fn new(s: &SweepSpec) -> Result<Plan, SpecError> {
-        let combos = axis_combinations(s);
+        // Counted before anything is expanded: the swept combinations alone can be too many.
         let per_powder = s.shapes.iter().map(|&shape| if shape == Shape::Blocks { s.cases.len() } else { 1 }).sum::<usize>();
-        let planned = [s.powders.len(), per_powder, s.pressures.len(), combos.len(), s.replicas as usize]
-            .iter()
-            .try_fold(1usize, |acc, &k| acc.checked_mul(k))
+        let planned = [s.powders.len(), per_powder, s.pressures.len(), s.replicas as usize]
+            .into_iter()
+            .chain(s.axes.iter().map(|a| a.values.len()))
+            .try_fold(1usize, |acc, k| acc.checked_mul(k))
             .unwrap_or(usize::MAX);
         if planned > MAX_REALIZATIONS {
             return Err(SpecError {
                 file: s.file.clone(),
                 at: crate::location::find_key(&s.text, None, "replicas"),
-                message: format!("this sweep plans {planned} realizations, more than {MAX_REALIZATIONS}"),
+                message: format!(
+                    "this sweep plans {} realizations (powders × cases × pressures × [sweep] values × replicas), more than {MAX_REALIZATIONS}",
+                    if planned == usize::MAX { "too many".to_string() } else { planned.to_string() }
+                ),
                 hint: "split it into several sweep files, or use fewer replicas or swept values".into(),
             });
         }
+        let combos = axis_combinations(s);
         let aligned = Case::builtin("I").expect("case I is built in");
         let mut realizations = Vec::new();
         for (pi, powder) in s.powders.iter().enumerate() {

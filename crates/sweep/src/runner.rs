@@ -12,7 +12,7 @@
 
 use crate::cli::RunArgs;
 use crate::error::{self, Failure};
-use crate::layout::{Done, Failed, Layout, Manifest, Status};
+use crate::layout::{read_result, Done, Failed, Layout, Manifest, Status};
 use crate::output::{write_atomic, write_json, write_realization, write_sphere_realization, Written};
 use crate::plan::{Plan, Realization};
 use crate::progress::SweepProgress;
@@ -58,7 +58,7 @@ pub fn main(args: &RunArgs) -> Result<(), Failure> {
     let mut already = 0;
     for r in chosen {
         match layout.status_of(r) {
-            Status::Done => already += 1,
+            Status::Done if read_result(&layout.dir(&r.id).join("result.json"), &r.case).is_ok() => already += 1,
             Status::Stale if !args.rerun_stale => stale.push(r),
             _ => todo.push(r),
         }
@@ -98,7 +98,7 @@ pub fn main(args: &RunArgs) -> Result<(), Failure> {
     let done = outcomes.iter().filter(|(_, o)| matches!(o, Outcome::Done)).count();
     let not_run = outcomes.len() - done - failed.len();
 
-    crate::aggregate::main_for(&layout, &plan, args.reference.as_deref()).map_err(error::run)?;
+    crate::aggregate::main_for(&layout, &plan, args.reference.as_deref(), true).map_err(error::run)?;
 
     if stop.load(Ordering::SeqCst) {
         return Err(Failure::Interrupted(format!(

@@ -135,7 +135,8 @@ fn bad_flags_are_exit_code_2() {
 }
 
 /// A finished realization whose files were removed or emptied since is pending again for
-/// `status`, `plan` and `run` alike, and `run` makes it anew: the summary comes out as before.
+/// `status`, `plan` and `run` alike, and `run` makes it anew (also one whose result.json no
+/// longer parses): the summary comes out as before.
 /// `report` aggregates afresh, so a damaged `summary.csv` does not reach its tables.
 #[test]
 fn lost_files_make_a_realization_pending_and_report_aggregates_afresh() {
@@ -148,16 +149,18 @@ fn lost_files_make_a_realization_pending_and_report_aggregates_afresh() {
     let real = |id: &str| root.join("realizations").join(id);
     std::fs::remove_file(real("fine-I-std-r01").join("rdf.csv")).unwrap();
     std::fs::write(real("fine-II-press-r02").join("blocks.csv"), b"").unwrap();
-    std::fs::write(real("fine-II-std-r01").join("result.json"), b"{\"version\": ").unwrap();
+    std::fs::remove_file(real("fine-II-std-r01").join("result.json")).unwrap();
     assert!(status_line(&file, &results).contains("5 done, 3 pending, 0 stale, 0 failed"));
     let plan = sweep().arg("plan").arg(&file).arg("--results").arg(&results).output().unwrap();
     let plan = String::from_utf8(plan.stdout).unwrap();
     let pending: Vec<&str> =
         plan.lines().filter(|l| l.ends_with("pending")).map(|l| l.split_whitespace().next().unwrap()).collect();
     assert_eq!(pending, ["fine-I-std-r01", "fine-II-std-r01", "fine-II-press-r02"]);
+    // A result.json damaged inside passes the metadata check of `status`, but `run` reads it.
+    std::fs::write(real("fine-I-press-r02").join("result.json"), b"{\"version\": ").unwrap();
     let out = sweep().arg("run").arg(&file).arg("--results").arg(&results).output().unwrap();
     assert_eq!(out.status.code(), Some(0));
-    assert!(String::from_utf8_lossy(&out.stderr).contains("3 to run on"), "{}", String::from_utf8_lossy(&out.stderr));
+    assert!(String::from_utf8_lossy(&out.stderr).contains("4 to run on"), "{}", String::from_utf8_lossy(&out.stderr));
     assert!(status_line(&file, &results).contains("8 done"));
     assert_eq!(std::fs::read(root.join("summary.csv")).unwrap(), summary, "made anew, the same bytes");
     // A summary.csv cut short (or left by another run) is remade by the report.

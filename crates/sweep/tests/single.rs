@@ -45,7 +45,7 @@ fn blocks_csv_header_and_result_fields() {
 
 #[test]
 fn bad_input_exits_2_naming_the_parameter_and_writes_nothing() {
-    let cases: [(&[&str], &str); 16] = [
+    let cases: [(&[&str], &str); 18] = [
         (&["--radius", "-0.02"], "radius = -0.02"),
         (&["--radius", "0"], "radius = 0"),
         (&["--fail-limit", "0"], "fail_limit = 0"),
@@ -53,9 +53,12 @@ fn bad_input_exits_2_naming_the_parameter_and_writes_nothing() {
         (&["--case", "VII"], "--case = VII"),
         (&["--angles", "inf,0,0"], "theta_x = inf"),
         (&["--class", "1.2,0.1,0.1"], "lx = 1.2"),
-        // Values that start with a minus sign reach the model's checks.
-        (&["--class", "-0.1,0.1,0.1"], "lx = -0.1"),
-        (&["--angles", "-0.1,0,0"], "theta_x = -0.1"),
+        // A value that starts with a minus sign is taken for a flag (so a forgotten value
+        // never swallows the next flag); `--class=-0.1,...` reaches the model's check.
+        (&["--class", "-0.1,0.1,0.1"], "unexpected argument '-0'"),
+        (&["--class=-0.1,0.1,0.1"], "lx = -0.1"),
+        (&["--angles=-0.1,0,0"], "theta_x = -0.1"),
+        (&["--class", "--fail-limit", "100"], "a value is required for '--class"),
         // Flags that contradict each other.
         (&["--powder", "fine", "--class", "0.1,0.1,0.1"], "--powder = fine with --class"),
         (&["--case", "I", "--angles", "0.1,0,0"], "--case = I with --angles"),

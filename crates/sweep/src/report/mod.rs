@@ -46,7 +46,7 @@ fn run(dir: &std::path::Path, plan: &crate::plan::Plan, reference: Option<&std::
         counts.stale,
         counts.failed
     );
-    crate::aggregate::main_for(&layout, plan, reference)?;
+    crate::aggregate::main_for(&layout, plan, reference, false)?;
     // Groups and their replicas on all cores, collected in plan order.
     let analyses: Vec<GroupAnalysis> = groups.par_iter().map(GroupAnalysis::of).collect();
     analysis_summary::write(dir, plan, &groups, &analyses)?;

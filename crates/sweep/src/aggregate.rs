@@ -12,10 +12,9 @@
 
 use crate::cli::AggregateArgs;
 use crate::error::{self, Failure};
-use crate::layout::{read_json, read_result, Done, Layout, Status};
-use crate::output::write_atomic;
+use crate::layout::{read_result, Layout, Status};
+use crate::output::{remove_if_there, write_atomic};
 use crate::plan::{Plan, Realization};
-use anyhow::Context;
 use packing_core::RunResult;
 use std::path::Path;
 
@@ -62,13 +61,7 @@ pub fn main_for(layout: &Layout, plan: &Plan, reference: Option<&Path>, drop_sta
         Err(e) if !drop_stale => eprintln!("note: paper_comparison.csv left as it was: {e:#} (give --reference DIR)"),
         Err(e) => {
             // An earlier comparison would no longer match summary.csv.
-            let stale = layout.root.join("paper_comparison.csv");
-            match std::fs::remove_file(&stale) {
-                Err(err) if err.kind() != std::io::ErrorKind::NotFound => {
-                    return Err(err).with_context(|| format!("{}: cannot remove the earlier comparison", stale.display()))
-                }
-                _ => {}
-            }
+            remove_if_there(&layout.root.join("paper_comparison.csv"), "the earlier comparison")?;
             eprintln!("note: skipping paper_comparison.csv: {e:#} (give --reference DIR)")
         }
     }
@@ -86,10 +79,9 @@ fn collect<'a>(layout: &Layout, plan: &'a Plan) -> anyhow::Result<Vec<Group<'a>>
         }
         let g = groups.last_mut().expect("a group");
         g.planned += 1;
-        if layout.status_of(r) == Status::Done {
+        if let (Status::Done, done) = layout.status_and_done(r) {
             let (result, _) = read_result(&layout.dir(&r.id).join("result.json"), &r.case)?;
             g.results.push(result);
-            let done: Option<Done> = read_json(&layout.dir(&r.id).join("done.json"));
             g.analysis_s.push(done.and_then(|d| d.analysis_s));
         }
     }
@@ -263,7 +255,8 @@ fn timing_rows(plan: &Plan, groups: &[Group]) -> Table {
         let analyses: Option<Vec<f64>> = g.analysis_s.iter().copied().collect();
         let a = analyses.as_deref().and_then(Stats::of);
         let total = |v: &[f64]| v.iter().sum::<f64>();
-        let ratio = analyses.as_deref().filter(|_| total(&xs) > 0.0).map(|v| total(v) / total(&xs));
+        let analysis_total = analyses.as_deref().map(total);
+        let ratio = analysis_total.filter(|_| total(&xs) > 0.0).map(|t| t / total(&xs));
         for (name, v) in [
             ("n", Some(g.results.len() as f64)),
             ("elapsed_s_mean", s.map(|s| s.mean)),
@@ -272,7 +265,7 @@ fn timing_rows(plan: &Plan, groups: &[Group]) -> Table {
             ("elapsed_s_total", s.map(|_| total(&xs))),
             ("analysis_s_mean", a.map(|a| a.mean)),
             ("analysis_s_max", a.map(|a| a.max)),
-            ("analysis_s_total", a.map(|_| total(analyses.as_deref().unwrap_or_default()))),
+            ("analysis_s_total", analysis_total.filter(|_| a.is_some())),
             ("analysis_per_generation", ratio),
         ] {
             header.push(name.into());

@@ -167,15 +167,26 @@ impl Layout {
     /// The state of a realization (its sidecars, and for a finished one its files: see the
     /// module docs). `status`, `plan`, `run`, `aggregate` and `report` all go by it.
     pub fn status_of(&self, r: &Realization) -> Status {
+        self.status_and_done(r).0
+    }
+
+    /// [`Layout::status_of`] and the `done.json` it read (for its recorded times).
+    pub fn status_and_done(&self, r: &Realization) -> (Status, Option<Done>) {
         let dir = self.dir(&r.id);
         let done: Option<Done> = read_json(&dir.join("done.json"));
-        match done {
-            Some(d) if d.params_hash == r.params_hash && self.is_complete(r) => Status::Done,
-            Some(d) if d.params_hash == r.params_hash => Status::Pending,
+        let status = match &done {
+            Some(d) if d.params_hash == r.params_hash => {
+                if self.is_complete(r) {
+                    Status::Done
+                } else {
+                    Status::Pending
+                }
+            }
             _ if dir.join("error.json").exists() => Status::Failed,
             Some(_) => Status::Stale,
             None => Status::Pending,
-        }
+        };
+        (status, done)
     }
 
     /// Whether a finished realization's files are all there: `result.json`, its table

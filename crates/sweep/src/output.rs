@@ -116,7 +116,7 @@ fn remove_switched_off(dir: &Path, outputs: &AnalysisOutputs) -> anyhow::Result<
 }
 
 /// Removes `path` if it exists (`what` it is, for the message).
-fn remove_if_there(path: &Path, what: &str) -> anyhow::Result<()> {
+pub fn remove_if_there(path: &Path, what: &str) -> anyhow::Result<()> {
     match std::fs::remove_file(path) {
         Err(e) if e.kind() != std::io::ErrorKind::NotFound => {
             Err(e).with_context(|| format!("{}: cannot remove {what}", path.display()))

@@ -53,18 +53,18 @@ pub struct Realization {
     pub params_hash: String,
 }
 
+/// A sphere realization's spec: the spheres' `F` is `params.fail_limit`.
+fn sphere_spec(params: &packing_core::ModelParams, powder: &packing_core::Powder, diameter: DiameterRule) -> SphereSpec {
+    SphereSpec { params: params.clone(), powder: powder.clone(), fail_limit: params.fail_limit, diameter }
+}
+
 /// The case column of a sphere realization: cases do not apply to spheres.
 pub const NO_CASE: &str = "-";
 
 impl Realization {
     /// What a sphere realization runs (its `F` is `spec.params.fail_limit`).
     pub fn sphere_spec(&self) -> SphereSpec {
-        SphereSpec {
-            params: self.spec.params.clone(),
-            powder: self.spec.powder.clone(),
-            fail_limit: self.spec.params.fail_limit,
-            diameter: self.diameter,
-        }
+        sphere_spec(&self.spec.params, &self.spec.powder, self.diameter)
     }
 
     /// The parameter hash: see [`params_hash`] and [`sphere_params_hash`].
@@ -138,13 +138,7 @@ impl Plan {
                         }
                         let checked = match shape {
                             Shape::Blocks => params.validate(powder, case),
-                            Shape::Spheres => SphereSpec {
-                                params: params.clone(),
-                                powder: powder.clone(),
-                                fail_limit: params.fail_limit,
-                                diameter: s.sphere_diameter,
-                            }
-                            .validate(),
+                            Shape::Spheres => sphere_spec(&params, powder, s.sphere_diameter).validate(),
                         };
                         checked.map_err(|e| {
                             let message = format!("{}-{id_part}-{}: {e}", powder.name, pressure.name);

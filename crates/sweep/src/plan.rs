@@ -5,7 +5,8 @@
 //!
 //! Identity, not position: a realization's id is `<powder>-<case>-<pressure>-r<NN>`, with a
 //! 6-hex-digit hash of the swept values before the replica when `[sweep]` has keys
-//! (`fine-I-std-3fa2c1-r01`), and its seed is the first 8 bytes of
+//! (`fine-I-std-3fa2c1-r01`; 12 digits for combinations whose 6 digits collide, see
+//! [`combo_suffixes`]), and its seed is the first 8 bytes of
 //! `blake3("sweep seed v1", master seed, id)`. Adding a powder, a case or a replica leaves
 //! every other id and seed unchanged. The parameter hash covers the resolved [`RunSpec`],
 //! the seed, [`MODEL_VERSION`] and the resolved analysis outputs ([`AnalysisOutputs`]): it
@@ -110,6 +111,7 @@ impl Plan {
             });
         }
         let combos = axis_combinations(s);
+        let suffixes = if s.axes.is_empty() { Vec::new() } else { combo_suffixes(s, &combos) };
         let aligned = Case::builtin("I").expect("case I is built in");
         let mut realizations = Vec::new();
         for (pi, powder) in s.powders.iter().enumerate() {
@@ -127,7 +129,7 @@ impl Plan {
                     None => (NO_CASE.to_string(), SPHERE_ID_PART.to_string()),
                 };
                 for (qi, pressure) in s.pressures.iter().enumerate() {
-                    for combo in &combos {
+                    for (ki, combo) in combos.iter().enumerate() {
                         let mut params = s.defaults.clone();
                         for (axis, value) in s.axes.iter().zip(combo) {
                             params = with_value(&params, &axis.key, value).map_err(|e| error(s, &e))?;
@@ -163,9 +165,8 @@ impl Plan {
                         let spec = RunSpec { params, powder: powder.clone(), case: case.clone() };
                         let axes: Vec<String> = combo.iter().map(display_value).collect();
                         let mut group = format!("{}-{id_part}-{}", powder.name, pressure.name);
-                        if !s.axes.is_empty() {
-                            let canon: String = s.axes.iter().zip(combo).map(|(a, v)| format!("{}={v};", a.key)).collect();
-                            group = format!("{group}-{}", &blake3::hash(canon.as_bytes()).to_hex()[..6]);
+                        if let Some(suffix) = suffixes.get(ki) {
+                            group = format!("{group}-{suffix}");
                         }
                         for replica in 1..=s.replicas {
                             let id = format!("{group}-r{replica:02}");
@@ -204,6 +205,38 @@ impl Plan {
     pub fn shard(&self, k: usize, n: usize) -> Vec<&Realization> {
         self.realizations.iter().enumerate().filter(|(i, _)| i % n == k - 1).map(|(_, r)| r).collect()
     }
+}
+
+/// Lengths of the id part of a `[sweep]` combination, in hex digits: the first at which no
+/// other combination shares it.
+const SUFFIX_LENGTHS: [usize; 3] = [6, 12, 64];
+
+/// The id part of each `[sweep]` combination: the first 6 hex digits of
+/// `blake3("key=value;" for each swept key)`, or 12 (64 if need be) for the combinations whose
+/// 6 digits another combination of the sweep shares (a sweep of 1,000 combinations has such a
+/// pair with a chance of about 3%, one of 5,000 about 50%). A combination's part changes only
+/// when a value added to the sweep shares its digits: then it runs again under the longer id.
+fn combo_suffixes(s: &SweepSpec, combos: &[Vec<toml::Value>]) -> Vec<String> {
+    let hashes: Vec<String> = combos
+        .iter()
+        .map(|combo| {
+            let canon: String = s.axes.iter().zip(combo).map(|(a, v)| format!("{}={v};", a.key)).collect();
+            blake3::hash(canon.as_bytes()).to_hex().to_string()
+        })
+        .collect();
+    let mut shared: Vec<std::collections::HashMap<&str, usize>> = vec![Default::default(); SUFFIX_LENGTHS.len()];
+    for h in &hashes {
+        for (count, &len) in shared.iter_mut().zip(&SUFFIX_LENGTHS) {
+            *count.entry(&h[..len]).or_default() += 1;
+        }
+    }
+    hashes
+        .iter()
+        .map(|h| {
+            let len = SUFFIX_LENGTHS.iter().zip(&shared).find(|(&len, count)| count[&h[..len]] == 1).map_or(64, |(&len, _)| len);
+            h[..len].to_string()
+        })
+        .collect()
 }
 
 fn error(s: &SweepSpec, message: &str) -> SpecError {
@@ -331,6 +364,27 @@ mod tests {
         assert_eq!(r.spec.params.fail_limit, 1000);
         assert_eq!(r.axes, vec!["1000".to_string()]);
         assert_ne!(p.realizations[0].group, r.group);
+    }
+
+    /// `fail_limit = 2730` and `3812` share their 6 hex digits (`5099b1`, found by search): both
+    /// get 12, the others of the sweep keep 6, and a sweep without the pair is unchanged.
+    #[test]
+    fn colliding_combinations_get_longer_ids() {
+        let sweep = |values: &str| {
+            plan(&format!("name='a'\nseed=1\nreplicas=1\npowders=['fine']\ncases=['I']\n[sweep]\nfail_limit=[{values}]\n"))
+        };
+        let p = sweep("500, 2730, 1000, 3812");
+        let ids: Vec<&str> = p.realizations.iter().map(|r| r.id.as_str()).collect();
+        let short = "fine-I-std-123456-r01".len();
+        let lengths: Vec<usize> = ids.iter().map(|id| id.len()).collect();
+        assert_eq!(lengths, [short, short + 6, short, short + 6], "{ids:?}");
+        assert_eq!(&ids[1][11..17], &ids[3][11..17], "{ids:?}: the pair shares 6 digits");
+        assert_ne!(ids[1], ids[3]);
+        let without = sweep("500, 1000, 3812");
+        assert_eq!(without.realizations[0].id, ids[0]);
+        assert_eq!(without.realizations[1].id, ids[2]);
+        assert_eq!(without.realizations[2].id.len(), short);
+        assert_eq!(&without.realizations[2].id[..17], &ids[3][..17]);
     }
 
     #[test]

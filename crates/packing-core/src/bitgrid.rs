@@ -512,6 +512,23 @@ impl BitGrid {
         [(f % n) as usize, ((f / n) % n) as usize, (f / (n * n)) as usize]
     }
 
+    /// Calls `f(flat)` with the flat index `(k n + j) n + i` of every set cell, in order.
+    pub fn for_each_set(&self, mut f: impl FnMut(usize)) {
+        for row in 0..self.n * self.n {
+            for w in 0..self.words_per_row {
+                let mut set = self.bits[row * self.words_per_row + w];
+                let valid = self.n - w * 64;
+                if valid < 64 {
+                    set &= (1u64 << valid) - 1;
+                }
+                while set != 0 {
+                    f(row * self.n + w * 64 + set.trailing_zeros() as usize);
+                    set &= set - 1;
+                }
+            }
+        }
+    }
+
     /// Appends the flat index of every clear cell, in order.
     pub fn clear_cells(&self, out: &mut Vec<u32>) {
         out.clear();

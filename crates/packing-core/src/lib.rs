@@ -25,6 +25,7 @@ pub mod bitgrid;
 pub mod block;
 pub mod check;
 pub mod domain;
+pub mod image;
 pub mod index;
 pub mod io;
 pub mod kinetics;
@@ -39,6 +40,7 @@ pub mod voxel;
 
 pub use block::{Block, BlockShape, Orientation};
 pub use domain::PeriodicBox;
+pub use image::VoxelImage;
 pub use io::{BlockRow, RunResult, MODEL_VERSION};
 pub use params::{EngineKind, ModelParams, ParamError, RedrawRule, SmallDraw, PRESS};
 pub use powder::{AngleRanges, Case, Powder, SizeClass};

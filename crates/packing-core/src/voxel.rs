@@ -32,8 +32,9 @@ pub struct Fractions {
     pub densities_centre: Vec<f64>,
 }
 
-/// Which voxels a cube claims.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+/// Which voxels a cube claims (`"touched"` or `"centre"` in serde's formats).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
 pub enum Convention {
     /// Any overlap of positive volume.
     Touched,
@@ -65,6 +66,11 @@ impl VoxelGrid {
     /// Fraction of voxels set.
     pub fn fraction(&self) -> f64 {
         self.grid.count() as f64 / self.grid.cells() as f64
+    }
+
+    /// The bitmap of the voxels set.
+    pub fn bits(&self) -> &BitGrid {
+        &self.grid
     }
 
     /// Whether voxel `(i, j, k)` is set.

@@ -12,6 +12,7 @@
 //! r_max = 0.25                # R13 and R15 up to this distance (default: the paper's L/2)
 //! lorentz_width = 1e-4        # Γ of R15, radians
 //! correlation_class = "paper" # "paper" (default), "all", or a class index (0-based)
+//! voxel_image = "centre"      # voxels.npy, the labelled voxel grid (absent by default)
 //! ```
 //!
 //! `correlation_class = "paper"` follows the paper, which omits bimodal1's small blocks from
@@ -22,10 +23,16 @@
 //! below it, exactly as they are up to `L/2`, and visits only the pairs within it: the cost
 //! of R13 and R15 falls from `B²/2` pairs to about `B² (2π/3) r_max³ / L³`, which is what
 //! makes them affordable on larger domains. Sphere fillers have no orientations: they write
-//! `rdf.csv` (of the sphere centres, by class) and `kinetics.csv` only.
+//! `rdf.csv` (of the sphere centres, by class) and `kinetics.csv` only (and `voxels.npy`).
+//!
+//! `voxel_image = "touched"` or `"centre"` writes `voxels.npy`, the label of every voxel of
+//! the `N³` grid under that convention of R11 ([`packing_core::VoxelImage`]: 0 the matrix,
+//! `c + 1` class `c`), for property solvers: `N³` bytes (16 MiB at `N = 256`) per realization,
+//! so it is off unless asked for, and absent it leaves the parameter hash as it was.
 
 use packing_core::analysis::{AnalysisParams, PAPER_LORENTZ_WIDTH, PAPER_SHELL_WIDTH};
-use packing_core::Powder;
+use packing_core::image::MAX_IMAGE_CLASSES;
+use packing_core::{Convention, Powder};
 use serde::de::{self, Visitor};
 use serde::{Deserialize, Deserializer, Serialize, Serializer};
 use std::fmt;
@@ -119,6 +126,8 @@ pub struct AnalysisSettings {
     pub lorentz_width: f64,
     /// The blocks of R15.
     pub correlation_class: CorrelationClass,
+    /// Write `voxels.npy` under this convention of R11.
+    pub voxel_image: Option<Convention>,
 }
 
 impl Default for AnalysisSettings {
@@ -132,11 +141,24 @@ impl Default for AnalysisSettings {
             r_max: None,
             lorentz_width: PAPER_LORENTZ_WIDTH,
             correlation_class: CorrelationClass::Paper,
+            voxel_image: None,
         }
     }
 }
 
 impl AnalysisSettings {
+    /// Checks that a voxel image, if asked for, can label the classes of `powder`.
+    pub fn check_image(&self, powder: &Powder) -> Result<(), String> {
+        match self.voxel_image {
+            Some(_) if powder.classes.len() > MAX_IMAGE_CLASSES => Err(format!(
+                "invalid voxel_image: powder '{}' has {} classes, a voxel image labels at most {MAX_IMAGE_CLASSES}",
+                powder.name,
+                powder.classes.len()
+            )),
+            _ => Ok(()),
+        }
+    }
+
     /// Checks that a class index in `correlation_class` names a class of `powder`.
     pub fn check_class(&self, powder: &Powder) -> Result<(), String> {
         match self.correlation_class {
@@ -178,6 +200,7 @@ impl AnalysisSettings {
             correlation: self.correlation,
             orientation: self.orientation,
             kinetics: self.kinetics,
+            voxel_image: self.voxel_image,
             params: AnalysisParams {
                 shell_width: self.shell_width,
                 r_max: self.r_max,
@@ -195,6 +218,7 @@ impl AnalysisSettings {
             correlation: false,
             orientation: false,
             kinetics: self.kinetics,
+            voxel_image: self.voxel_image,
             params: AnalysisParams {
                 shell_width: self.shell_width,
                 r_max: self.r_max,
@@ -217,12 +241,16 @@ pub struct AnalysisOutputs {
     pub orientation: bool,
     /// `kinetics.csv`.
     pub kinetics: bool,
+    /// `voxels.npy` under this convention (not serialised when absent, so that the hashes of
+    /// results made before it existed stay as they were).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub voxel_image: Option<Convention>,
     /// The settings, with the correlation class resolved for the powder.
     pub params: AnalysisParams,
 }
 
 /// The analysis files, in writing order.
-pub const FILES: [&str; 4] = ["rdf.csv", "correlation.csv", "orientation.csv", "kinetics.csv"];
+pub const FILES: [&str; 5] = ["rdf.csv", "correlation.csv", "orientation.csv", "kinetics.csv", "voxels.npy"];
 
 impl AnalysisOutputs {
     /// Whether `file` (one of [`FILES`]) is written.
@@ -232,6 +260,7 @@ impl AnalysisOutputs {
             "correlation.csv" => self.correlation,
             "orientation.csv" => self.orientation,
             "kinetics.csv" => self.kinetics,
+            "voxels.npy" => self.voxel_image.is_some(),
             _ => false,
         }
     }
@@ -257,6 +286,22 @@ mod tests {
         assert_eq!(t.r_max, Some(0.2));
         assert_eq!(t.validate(1.0), Ok(()));
         assert_eq!(t.validate(0.3).unwrap_err().0, "r_max");
+    }
+
+    /// `voxel_image` likewise: absent, the resolved outputs serialise as before it existed.
+    #[test]
+    fn a_voxel_image_enters_the_hash_only_when_asked_for() {
+        let fine = Powder::builtin("fine").unwrap();
+        let json = |s: AnalysisSettings| serde_json::to_string(&s.resolve(&fine)).unwrap();
+        let plain = json(AnalysisSettings::default());
+        assert!(!plain.contains("voxel"), "{plain}");
+        let t: AnalysisSettings = toml::from_str("voxel_image = \"touched\"").unwrap();
+        assert_eq!(t.voxel_image, Some(Convention::Touched));
+        assert_eq!(json(t).replace(",\"voxel_image\":\"touched\"", ""), plain);
+        assert!(t.resolve_spheres().writes("voxels.npy") && !AnalysisSettings::default().resolve(&fine).writes("voxels.npy"));
+        let many = Powder { name: "many".into(), classes: vec![fine.classes[0]; 256] };
+        assert!(t.check_image(&many).unwrap_err().contains("256 classes"));
+        assert_eq!(t.check_image(&fine), Ok(()));
     }
 
     #[test]

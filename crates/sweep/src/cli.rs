@@ -168,6 +168,19 @@ pub struct AnalysisArgs {
     /// The blocks of R15: "paper" (class 0 for bimodal1, else all), "all", or a class index.
     #[arg(long, value_name = "paper|all|K", default_value = "paper")]
     pub correlation_class: String,
+    /// Also write voxels.npy, the label of every voxel (0 matrix, c + 1 class c), under this
+    /// convention of SPEC R11 (N³ bytes: 16 MiB at N = 256).
+    #[arg(long, value_enum, value_name = "CONVENTION")]
+    pub voxel_image: Option<VoxelImageArg>,
+}
+
+/// `--voxel-image`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
+pub enum VoxelImageArg {
+    /// The paper's voxels: any overlap with a filler (its phi).
+    Touched,
+    /// The voxels whose centre lies inside a filler (close to the true volume fraction).
+    Centre,
 }
 
 /// Overrides of the model's parameters (defaults: the paper's settings).

@@ -6,6 +6,7 @@ use anyhow::Context;
 use packing_core::analysis::{export, Correlation, OrientationStats, PairFunctions, Rdf};
 use packing_core::rsa::Packing;
 use packing_core::spheres::{SphereFractions, SpherePacking, SphereResult};
+use packing_core::VoxelImage;
 use std::io::Write;
 use std::path::Path;
 use std::time::Instant;
@@ -100,11 +101,19 @@ pub fn write_realization(dir: &Path, packing: &Packing, outputs: &AnalysisOutput
     if outputs.kinetics {
         write_atomic(&dir.join("kinetics.csv"), |w| Ok(export::write_kinetics(&packing.kinetics.points, w)?))?;
     }
+    if let Some(conv) = outputs.voxel_image {
+        write_voxel_image(dir, &VoxelImage::of_packing(packing, conv))?;
+    }
     remove_switched_off(dir, outputs)?;
     remove_if_there(&dir.join("spheres.csv"), "a sphere table of an earlier run")?;
     let analysis_s = start.elapsed().as_secs_f64();
     write_json(&dir.join("result.json"), &result)?;
     Ok(Written { result, analysis_s })
+}
+
+/// Writes `voxels.npy`.
+fn write_voxel_image(dir: &Path, image: &VoxelImage) -> anyhow::Result<()> {
+    write_atomic(&dir.join("voxels.npy"), |w| Ok(image.write_npy(w)?))
 }
 
 /// Removes the analysis files `outputs` does not write.
@@ -143,6 +152,9 @@ pub fn write_sphere_realization(dir: &Path, packing: &SpherePacking, outputs: &A
     }
     if outputs.kinetics {
         write_atomic(&dir.join("kinetics.csv"), |w| Ok(export::write_kinetics(&packing.kinetics.points, w)?))?;
+    }
+    if let Some(conv) = outputs.voxel_image {
+        write_voxel_image(dir, &VoxelImage::of_spheres(packing, conv))?;
     }
     remove_switched_off(dir, outputs)?;
     remove_if_there(&dir.join("blocks.csv"), "a block table of an earlier run")?;

@@ -258,7 +258,10 @@ fn check_analysis(s: &SweepSpec, params: &packing_core::ModelParams, powder: &pa
             m,
             "give a class index every powder has, \"all\", or \"paper\" (class 0 for bimodal1, else all)",
         )
-    })
+    })?;
+    s.analysis
+        .check_image(powder)
+        .map_err(|m| s.error_at_key("analysis", "voxel_image", m, "remove voxel_image for powders of so many classes"))
 }
 
 /// Every combination of the swept values (one empty combination without axes).

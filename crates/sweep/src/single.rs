@@ -3,14 +3,14 @@
 //! `result.json` atomically.
 
 use crate::analyses::{AnalysisSettings, CorrelationClass};
-use crate::cli::{AnalysisArgs, DiameterArg, EngineArg, ModelArgs, RedrawArg, ShapeArg, SingleArgs, SmallDrawArg};
+use crate::cli::{AnalysisArgs, DiameterArg, EngineArg, ModelArgs, RedrawArg, ShapeArg, SingleArgs, SmallDrawArg, VoxelImageArg};
 use crate::error::{self, Failure};
 use crate::output::{prepare_dir, write_realization, write_sphere_realization};
 use crate::progress::SingleProgress;
 use anyhow::{anyhow, bail, Context};
 use packing_core::spheres::{run_spheres, DiameterRule, SphereSpec, SPHERE_FAIL_LIMIT};
 use packing_core::{
-    run, AngleRanges, Case, EngineKind, ModelParams, Powder, RedrawRule, RunError, RunSpec, SizeClass, SmallDraw,
+    run, AngleRanges, Case, Convention, EngineKind, ModelParams, Powder, RedrawRule, RunError, RunSpec, SizeClass, SmallDraw,
 };
 
 /// Runs `sweep single`.
@@ -29,6 +29,7 @@ pub fn main(args: &SingleArgs) -> Result<(), Failure> {
     analysis
         .check_class(&spec.powder)
         .map_err(|m| error::input(anyhow!("{}", m.replace("correlation_class", "--correlation-class"))))?;
+    analysis.check_image(&spec.powder).map_err(|m| error::input(anyhow!("{}", m.replace("voxel_image", "--voxel-image"))))?;
     let outputs = analysis.resolve(&spec.powder);
     prepare_dir(&args.out).map_err(error::input)?;
 
@@ -76,6 +77,7 @@ fn spheres(args: &SingleArgs) -> Result<(), Failure> {
     spec.validate().map_err(error::input)?;
     let analysis = analysis_settings(&args.analysis).map_err(error::input)?;
     analysis.validate(spec.params.domain).map_err(|(_, m)| error::input(anyhow!(m)))?;
+    analysis.check_image(&spec.powder).map_err(|m| error::input(anyhow!("{}", m.replace("voxel_image", "--voxel-image"))))?;
     prepare_dir(&args.out).map_err(error::input)?;
 
     let pressure = if spec.params.pressure.is_some() { "press" } else { "std" };
@@ -153,6 +155,10 @@ pub fn analysis_settings(a: &AnalysisArgs) -> anyhow::Result<AnalysisSettings> {
         kinetics: !a.no_kinetics,
         correlation_class,
         r_max: a.r_max,
+        voxel_image: a.voxel_image.map(|c| match c {
+            VoxelImageArg::Touched => Convention::Touched,
+            VoxelImageArg::Centre => Convention::Centre,
+        }),
         ..AnalysisSettings::default()
     })
 }

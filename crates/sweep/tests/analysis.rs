@@ -1,7 +1,7 @@
 //! The analysis files of each realization (SPEC R13–R16) on the real binary: `sweep single`
 //! writes rdf.csv, correlation.csv, orientation.csv and kinetics.csv with their headers, the
 //! `--no-*` flags and a sweep file's `[analysis]` table switch them off, and changing the
-//! `[analysis]` table makes the results stale.
+//! `[analysis]` table makes the results stale; `voxel_image` writes voxels.npy.
 
 mod common;
 use common::{sweep, tiny, write_sweep};
@@ -95,6 +95,68 @@ fn an_analysis_table_switches_files_off_and_changes_make_results_stale() {
     for d in &dirs {
         assert_eq!(first_line(&d.join("rdf.csv")), HEADERS[0].1);
     }
+}
+
+/// The label counts of `dir/voxels.npy` over all voxels, with the side `N`.
+fn label_fractions(dir: &Path) -> (usize, Vec<f64>) {
+    let file = std::fs::File::open(dir.join("voxels.npy")).unwrap_or_else(|e| panic!("{}: {e}", dir.display()));
+    let image = packing_core::VoxelImage::read_npy(std::io::BufReader::new(file)).unwrap();
+    let total = (image.n as f64).powi(3);
+    (image.n, image.counts(2).iter().map(|&c| c as f64 / total).collect())
+}
+
+/// `[analysis] voxel_image`: every realization, blocks and spheres, writes voxels.npy, whose
+/// labels hold exactly the per-class voxel fractions of its result.json under the chosen
+/// convention; the key enters the parameter hash (removing it makes the results stale, and
+/// running them again removes the file); `sweep single --voxel-image` writes one too.
+#[test]
+fn voxel_images_hold_the_voxel_fractions_of_their_results() {
+    let tmp = tempfile::tempdir().unwrap();
+    let base =
+        "name = \"vx\"\nseed = 4\nreplicas = 1\npowders = [\"bimodal1\"]\ncases = [\"VI\"]\nshape = [\"blocks\", \"spheres\"]\n\
+                [defaults]\nfail_limit = 400\nvoxels = 64\n[spheres]\nfail_limit = 2000\n";
+    let file = write_sweep(tmp.path(), "vx.toml", &format!("{base}[analysis]\nvoxel_image = \"centre\"\n"));
+    let results = tmp.path().join("res");
+    sweep().arg("run").arg(&file).arg("--results").arg(&results).assert().code(0);
+    let dirs = ["bimodal1-VI-std-r01", "bimodal1-sph-std-r01"].map(|id| results.join("vx/realizations").join(id));
+    for d in &dirs {
+        let result: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(d.join("result.json")).unwrap()).unwrap();
+        let densities: Vec<f64> = serde_json::from_value(result["densities_centre"].clone()).unwrap();
+        let (n, fractions) = label_fractions(d);
+        assert_eq!(n, 64);
+        assert_eq!(fractions[1..], densities[..], "{}", d.display());
+        assert!(fractions[1] > 0.05 && fractions[2] > 0.01, "{fractions:?}");
+    }
+    write_sweep(tmp.path(), "vx.toml", base);
+    let status = sweep().arg("status").arg(&file).arg("--results").arg(&results).output().unwrap();
+    assert!(String::from_utf8(status.stdout).unwrap().contains("0 done, 0 pending, 2 stale"));
+    sweep().arg("run").arg(&file).arg("--results").arg(&results).arg("--rerun-stale").assert().code(0);
+    for d in &dirs {
+        assert!(!d.join("voxels.npy").exists() && d.join("result.json").is_file(), "{}", d.display());
+    }
+
+    let one = tmp.path().join("one");
+    sweep()
+        .args([
+            "single",
+            "--powder",
+            "bimodal1",
+            "--case",
+            "II",
+            "--fail-limit",
+            "300",
+            "--voxels",
+            "32",
+            "--voxel-image",
+            "touched",
+        ])
+        .arg("--out")
+        .arg(&one)
+        .assert()
+        .code(0);
+    let result = common::result_without_clock(&one.join("result.json"));
+    assert_eq!(label_fractions(&one), (32, [&[1.0 - result.phi_touched][..], &result.densities_touched[..]].concat()));
+    sweep().args(["single", "--voxel-image", "center", "--out"]).arg(tmp.path().join("x")).assert().code(2);
 }
 
 /// `--r-max` keeps the shells below it: rdf.csv and correlation.csv end at `r_max`, each row

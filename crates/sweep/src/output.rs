@@ -30,7 +30,7 @@ pub fn write_atomic(path: &Path, fill: impl FnOnce(&mut dyn Write) -> anyhow::Re
         buf.flush().with_context(|| format!("{}: write failed", path.display()))?;
     }
     tmp.as_file().sync_all().with_context(|| format!("{}: fsync failed", path.display()))?;
-    tmp.persist(path).with_context(|| format!("{}: rename failed", path.display()))?;
+    tmp.persist(path).map_err(|e| e.error).with_context(|| format!("{}: rename failed", path.display()))?;
     Ok(())
 }
 

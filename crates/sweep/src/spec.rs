@@ -586,6 +586,12 @@ impl Ctx<'_> {
         {
             loc.key = if *start == 0 || loc.key.is_empty() { field.to_string() } else { format!("{}.{field}", loc.key) };
         }
+        let mut message = message;
+        // [defaults] is read as the model's parameters, whose `pressure` is refused there
+        // (the `pressures` list sets it): do not offer it.
+        if message.contains("unknown field") && at.as_ref().is_some_and(|(_, l)| l.key.starts_with("defaults.")) {
+            message = message.replace(", `pressure`", "");
+        }
         SpecError { file: self.file.to_path_buf(), at: at.map(|(_, l)| l), message, hint: hint.to_string() }
     }
 }

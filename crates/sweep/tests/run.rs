@@ -184,6 +184,8 @@ fn a_failed_realization_is_recorded_and_the_others_go_on() {
     assert!(status_line(&file, &results).contains("3 done, 0 pending, 0 stale, 1 failed"));
     let record = std::fs::read_to_string(results.join("f/realizations/fine-I-std-r01/error.json")).unwrap();
     assert!(record.contains("result.json"), "{record}");
+    // The OS's reason once (the rename's error, not repeated by its wrapper).
+    assert_eq!(record.matches("(os error").count(), 1, "{record}");
     // The summary still has the group, with nothing finished in it.
     let summary = std::fs::read_to_string(results.join("f/summary.csv")).unwrap();
     assert!(summary.contains("\nfine-I-std,blocks,fine,I,std,0,1,"), "{summary}");

@@ -200,6 +200,65 @@ fn table6_within_tolerance() {
     }
 }
 
+/// The paper's Table 6 (touched voxels, percent): (powder, std, press), all ten cells.
+const PAPER_ALL: [(&str, f64, f64); 5] = [
+    ("bimodal1", 57.9, 59.8),
+    ("bimodal2", 53.2, 54.8),
+    ("bimodal3", 48.3, 50.3),
+    ("granular", 38.5, 41.6),
+    ("fine", 37.9, 42.0),
+];
+
+/// With the round diameter rule (mean diameters equal to the longest sides, as Table 6's
+/// caption says), every cell of Table 6: full-size realizations, 4 seeds per cell.
+///
+/// Measured at these seeds: the mean |ours − paper| over the ten cells is 0.86 points, the
+/// largest 1.9 (bimodal1 std, low), the sems 0.03 to 0.35 (`sweeps/paper-table6-round.toml`,
+/// other seeds: 0.91 and 1.6). The tolerance per cell, 2.5 points, covers that, our scatter
+/// and the paper's single realizations (about 1 point); the mean over the cells, at most
+/// 1.3 points, is the sharper check. With the SPEC's floor rule this test fails (bimodal1 std
+/// 2.9 points low at these seeds; the mean |diff| is 1.75 over `paper-table6`).
+#[test]
+fn table6_round_rule_within_tolerance_in_every_cell() {
+    const SEEDS: [u64; 4] = [71, 72, 73, 74];
+    const TOLERANCE: f64 = 2.5;
+    const MEAN_TOLERANCE: f64 = 1.3;
+    let cells: Vec<(&str, bool, f64)> =
+        PAPER_ALL.iter().flat_map(|&(p, std, press)| [(p, false, std), (p, true, press)]).collect();
+    let results: Vec<Vec<f64>> = std::thread::scope(|scope| {
+        let handles: Vec<_> = cells
+            .iter()
+            .map(|&(powder, press, _)| {
+                scope.spawn(move || {
+                    let s = SphereSpec { diameter: DiameterRule::Round, ..spec(powder, press, SPHERE_FAIL_LIMIT) };
+                    SEEDS
+                        .iter()
+                        .map(|&seed| 100.0 * SphereFractions::of(&run_spheres(&s, seed, &mut Silent).unwrap()).phi_touched)
+                        .collect()
+                })
+            })
+            .collect();
+        handles.into_iter().map(|h| h.join().expect("realization panicked")).collect()
+    });
+    let mut diffs = Vec::new();
+    for ((powder, press, paper), phis) in cells.iter().zip(&results) {
+        let (mean, sem) = mean_sem(phis);
+        let label = format!("{powder} {}", if *press { "press" } else { "std" });
+        eprintln!("{label}: phi_touched {mean:.2} ± {sem:.2} % (paper {paper} %, diff {:+.2})", mean - paper);
+        assert!(
+            (mean - paper).abs() <= TOLERANCE,
+            "{label}: phi_touched = {mean:.2} ± {sem:.2} % (sem, seeds {SEEDS:?}: {phis:.2?}); paper {paper} %, tolerance {TOLERANCE} points"
+        );
+        diffs.push((mean - paper).abs());
+    }
+    let mean_diff = diffs.iter().sum::<f64>() / diffs.len() as f64;
+    eprintln!("mean |diff| {mean_diff:.2} points");
+    assert!(
+        mean_diff <= MEAN_TOLERANCE,
+        "mean |ours − paper| = {mean_diff:.2} points over the ten cells, tolerance {MEAN_TOLERANCE}"
+    );
+}
+
 /// Table 6 at the paper's settings, all ten cells:
 /// `SEEDS=5 cargo test -p packing-core --lib -- --ignored --nocapture table6_measure`.
 #[test]

@@ -134,9 +134,20 @@ fn report_of_the_smoke_sweep_holds_the_summaries_numbers() {
         let s = orientation.iter().find(|r| r["group"] == row[0] && r["angle"] == angle).expect("orientation row");
         check_pm(&row[3], s, "mean_abs_delta", 1.0, 4, "Table 5 <Δθ>");
         check_pm(&row[6], s, "variance", 1.0, 4, "Table 5 variance");
-        // Uniform angles on [-π/4, π/4]: <Δθ> = π/6, variance (π/2)²/18, within a few sem.
-        let (m, e) = pm(&row[3]);
-        assert!((m - std::f64::consts::PI / 6.0).abs() < 0.03 + 4.0 * e.unwrap_or(0.0), "<Δθz> = {m}");
+        // Angles drawn uniformly on [-π/4, π/4] (w = π/2) give <Δθ> = w/3 = π/6 (R14), with the
+        // standard error of the U-statistic over the pairs of B blocks, averaged over R
+        // replicas: Var = (4 (B − 2) ζ1 + 2 ζ2) / (B (B − 1)) / R, ζ1 = w²/180 (the variance
+        // of E[|θ − θ'| | θ]) and ζ2 = w²/18 (that of |θ − θ'|). The placed blocks are a
+        // selection of the drawn ones, a little less spread: over paper-table3 (5 seeds)
+        // bimodal1 and fine case II come out 0.004 to 0.013 below π/6, as the paper's
+        // Table 5 does (0.514 and 0.516 for bimodal1). Allowed: 4 standard errors and 0.015.
+        let (m, _) = pm(&row[3]);
+        let g = by_group(&row[0]);
+        let (b, r) = (num(&g, "count_total_mean"), num(&g, "n"));
+        let w = std::f64::consts::FRAC_PI_2;
+        let se = ((4.0 * (b - 2.0) * w * w / 180.0 + 2.0 * w * w / 18.0) / (b * (b - 1.0)) / r).sqrt();
+        let allowed = 4.0 * se + 0.015;
+        assert!((m - w / 3.0).abs() < allowed, "{}: <Δθz> = {m}, π/6 ± {allowed:.4} ({b} blocks, {r} replicas)", row[0]);
     }
 
     // The analysis summaries: present, every group, fixed order, the same bytes on a re-run.

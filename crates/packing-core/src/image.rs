@@ -25,6 +25,9 @@ use std::io::{self, Read, Write};
 /// The most classes a [`VoxelImage`] labels (one byte per voxel, `0` for the matrix).
 pub const MAX_IMAGE_CLASSES: usize = 255;
 
+/// The largest side [`VoxelImage::read_npy`] takes: the model's largest `N`.
+pub const MAX_IMAGE_SIDE: usize = 4096;
+
 /// The NumPy format's magic string.
 const NPY_MAGIC: &[u8; 6] = b"\x93NUMPY";
 
@@ -134,7 +137,8 @@ impl VoxelImage {
     }
 
     /// Reads an image that [`VoxelImage::write_npy`] wrote (unsigned bytes, Fortran order, a
-    /// cube); anything else is an `InvalidData` error.
+    /// cube of side at most [`MAX_IMAGE_SIDE`]); anything else is an `InvalidData` error. The
+    /// memory grows with the data read, never ahead of it on the header's word.
     pub fn read_npy<R: Read>(mut input: R) -> io::Result<Self> {
         let bad = |what: &str| io::Error::new(io::ErrorKind::InvalidData, format!("not a voxel image: {what}"));
         let mut head = [0u8; 10];
@@ -160,8 +164,11 @@ impl VoxelImage {
             [a, b, c] if a == b && b == c => a,
             _ => return Err(bad("the shape is not a cube")),
         };
+        if n > MAX_IMAGE_SIDE {
+            return Err(bad("the side is above 4096"));
+        }
         let len = n.checked_pow(3).ok_or_else(|| bad("the shape is too large"))?;
-        let mut labels = Vec::with_capacity(len);
+        let mut labels = Vec::new();
         input.take(len as u64 + 1).read_to_end(&mut labels)?;
         if labels.len() != len {
             return Err(bad("the data is not N³ bytes"));
@@ -279,5 +286,14 @@ mod tests {
         let mut other = bytes.clone();
         other[12..16].copy_from_slice(b"<f8'");
         assert!(VoxelImage::read_npy(&other[..]).is_err(), "another dtype");
+        // A header that claims a huge cube, with no data: an error, not an allocation of it.
+        let huge = VoxelImage { n: 100_000, labels: Vec::new() };
+        let mut header = Vec::new();
+        assert!(huge.write_npy(&mut header).is_ok());
+        assert!(VoxelImage::read_npy(&header[..]).unwrap_err().to_string().contains("above 4096"));
+        let big = VoxelImage { n: 4096, labels: Vec::new() };
+        let mut header = Vec::new();
+        assert!(big.write_npy(&mut header).is_ok());
+        assert!(VoxelImage::read_npy(&header[..]).unwrap_err().to_string().contains("not N³ bytes"));
     }
 }

@@ -127,7 +127,19 @@ pub struct AnalysisSettings {
     /// The blocks of R15.
     pub correlation_class: CorrelationClass,
     /// Write `voxels.npy` under this convention of R11.
+    #[serde(deserialize_with = "convention_name")]
     pub voxel_image: Option<Convention>,
+}
+
+/// `voxel_image`: the name of a convention, as a string only (serde's enum form would also
+/// take a table, and name tables in its error for other types).
+fn convention_name<'de, D: Deserializer<'de>>(d: D) -> Result<Option<Convention>, D::Error> {
+    let name = String::deserialize(d)?;
+    match name.as_str() {
+        "touched" => Ok(Some(Convention::Touched)),
+        "centre" => Ok(Some(Convention::Centre)),
+        _ => Err(de::Error::unknown_variant(&name, &["touched", "centre"])),
+    }
 }
 
 impl Default for AnalysisSettings {
@@ -295,6 +307,10 @@ mod tests {
         let json = |s: AnalysisSettings| serde_json::to_string(&s.resolve(&fine)).unwrap();
         let plain = json(AnalysisSettings::default());
         assert!(!plain.contains("voxel"), "{plain}");
+        for bad in ["voxel_image = true", "voxel_image = { touched = {} }", "voxel_image = \"center\""] {
+            let e = toml::from_str::<AnalysisSettings>(bad).unwrap_err().to_string();
+            assert!(e.contains("expected a string") || e.contains("expected `touched` or `centre`"), "{bad}: {e}");
+        }
         let t: AnalysisSettings = toml::from_str("voxel_image = \"touched\"").unwrap();
         assert_eq!(t.voxel_image, Some(Convention::Touched));
         assert_eq!(json(t).replace(",\"voxel_image\":\"touched\"", ""), plain);

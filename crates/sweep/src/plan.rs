@@ -215,7 +215,8 @@ const SUFFIX_LENGTHS: [usize; 3] = [6, 12, 64];
 /// `blake3("key=value;" for each swept key)`, or 12 (64 if need be) for the combinations whose
 /// 6 digits another combination of the sweep shares (a sweep of 1,000 combinations has such a
 /// pair with a chance of about 3%, one of 5,000 about 50%). A combination's part changes only
-/// when a value added to the sweep shares its digits: then it runs again under the longer id.
+/// when a value added to the sweep shares its digits, or when the combination it shared them
+/// with is removed: then it runs again under the other id.
 fn combo_suffixes(s: &SweepSpec, combos: &[Vec<toml::Value>]) -> Vec<String> {
     let hashes: Vec<String> = combos
         .iter()

@@ -6,7 +6,7 @@
 use super::style::{self, class_colour, class_name, FONT};
 use super::{named, DrawResult, Figure};
 use crate::report::data::{GroupData, Replica};
-use packing_core::{Convention, VoxelImage};
+use packing_core::{Convention, VoxelGrid};
 use plotters::prelude::*;
 use std::path::Path;
 
@@ -26,9 +26,21 @@ pub fn case_title(case: &str) -> &str {
 /// The class of every voxel of the slice `k` (row-major `j * n + i`), `None` where empty.
 fn slice(rep: &Replica, n: usize, k: usize) -> Vec<Option<usize>> {
     let classes = rep.result.classes.len().max(1);
-    let blocks: Vec<_> = rep.blocks.iter().filter(|b| (b.class as usize) < classes).map(|b| b.block()).collect();
-    let image = VoxelImage::of_blocks(&blocks, classes, n, rep.result.domain, rep.result.radius, Convention::Touched);
-    (0..n * n).map(|f| Some(image.get(f % n, f / n, k)).filter(|&v| v > 0).map(|v| v as usize - 1)).collect()
+    let mut out = vec![None; n * n];
+    for c in 0..classes {
+        let mut grid = VoxelGrid::new(n, rep.result.domain);
+        for b in rep.blocks.iter().filter(|b| b.class as usize == c) {
+            grid.add_block(&b.block(), rep.result.radius, Convention::Touched);
+        }
+        for j in 0..n {
+            for i in 0..n {
+                if out[j * n + i].is_none() && grid.get(i, j, k) {
+                    out[j * n + i] = Some(c);
+                }
+            }
+        }
+    }
+    out
 }
 
 /// Picks the groups shown: (powder, pressure) and up to four cases.

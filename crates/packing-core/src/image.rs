@@ -18,7 +18,7 @@
 use crate::bitgrid::BitGrid;
 use crate::block::Block;
 use crate::rsa::Packing;
-use crate::spheres::{mark_sphere, SpherePacking};
+use crate::spheres::{mark_sphere, Sphere, SpherePacking};
 use crate::voxel::{Convention, VoxelGrid};
 use std::io::{self, Read, Write};
 
@@ -75,12 +75,22 @@ impl VoxelImage {
     /// If the powder has more than [`MAX_IMAGE_CLASSES`] classes.
     pub fn of_spheres(packing: &SpherePacking, conv: Convention) -> Self {
         let p = &packing.spec.params;
-        let (n, classes) = (p.voxels as usize, packing.spec.powder.classes.len());
-        let h = p.domain / n as f64;
+        let classes = packing.spec.powder.classes.len();
+        VoxelImage::of_sphere_list(&packing.spheres, classes, p.voxels as usize, p.domain, conv)
+    }
+
+    /// The image of `spheres` (classes `0..classes`) on `n³` voxels over a domain of side
+    /// `side`, under `conv`.
+    ///
+    /// # Panics
+    /// If `classes` is above [`MAX_IMAGE_CLASSES`], or a sphere's class is not below it.
+    pub fn of_sphere_list(spheres: &[Sphere], classes: usize, n: usize, side: f64, conv: Convention) -> Self {
+        assert!(spheres.iter().all(|s| (s.class as usize) < classes), "every sphere's class below {classes}");
+        let h = side / n as f64;
         let mut grid = BitGrid::new(n);
         let mut image = VoxelImage::empty(n, classes);
         for class in 0..classes {
-            for s in packing.spheres.iter().filter(|s| s.class as usize == class) {
+            for s in spheres.iter().filter(|s| s.class as usize == class) {
                 mark_sphere(&mut grid, h, s.centre, s.diameter, conv);
             }
             image.label_new(&grid, class);

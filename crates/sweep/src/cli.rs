@@ -28,6 +28,22 @@ pub enum Command {
     Aggregate(AggregateArgs),
     /// Write report.md (the paper's tables and figures) into a sweep's results folder.
     Report(ReportArgs),
+    /// Write the voxel image (voxels.npy) of a finished realization from its folder's files.
+    Image(ImageArgs),
+}
+
+/// `sweep image`.
+#[derive(Debug, Args)]
+pub struct ImageArgs {
+    /// A realization's folder: `sweep single`'s --out, or results/<name>/realizations/<id>.
+    #[arg(value_name = "REALIZATION_DIR")]
+    pub dir: PathBuf,
+    /// Which voxels a filler claims (SPEC R11).
+    #[arg(long, value_enum, value_name = "CONVENTION")]
+    pub convention: VoxelImageArg,
+    /// The file to write (default: REALIZATION_DIR/voxels.npy).
+    #[arg(long, value_name = "FILE")]
+    pub out: Option<PathBuf>,
 }
 
 /// The sweep file and its results folder (every sweep subcommand).

@@ -5,12 +5,14 @@
 //! - `plan`, `status`: a sweep file's realizations and their state ([`status`]);
 //! - `run`: a sweep's pending realizations on all cores, resumable ([`runner`]);
 //! - `aggregate`: summaries and the paper comparison ([`aggregate`], [`paper`]);
-//! - `report`: the paper's tables and figures from a results folder ([`report`]).
+//! - `report`: the paper's tables and figures from a results folder ([`report`]);
+//! - `image`: a finished realization's voxel image from its files ([`image`]).
 
 mod aggregate;
 mod analyses;
 mod cli;
 mod error;
+mod image;
 mod layout;
 mod location;
 mod output;
@@ -39,6 +41,7 @@ fn main() -> ExitCode {
         cli::Command::Status(args) => status::status(args),
         cli::Command::Aggregate(args) => aggregate::main(args),
         cli::Command::Report(args) => report::main(args),
+        cli::Command::Image(args) => image::main(args),
     };
     match outcome {
         Ok(()) => ExitCode::SUCCESS,

@@ -99,7 +99,12 @@ fn an_analysis_table_switches_files_off_and_changes_make_results_stale() {
 
 /// The label counts of `dir/voxels.npy` over all voxels, with the side `N`.
 fn label_fractions(dir: &Path) -> (usize, Vec<f64>) {
-    let file = std::fs::File::open(dir.join("voxels.npy")).unwrap_or_else(|e| panic!("{}: {e}", dir.display()));
+    label_fractions_of(&dir.join("voxels.npy"))
+}
+
+/// The label counts of a voxel image over all voxels, with the side `N`.
+fn label_fractions_of(path: &Path) -> (usize, Vec<f64>) {
+    let file = std::fs::File::open(path).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
     let image = packing_core::VoxelImage::read_npy(std::io::BufReader::new(file)).unwrap();
     let total = (image.n as f64).powi(3);
     (image.n, image.counts(2).iter().map(|&c| c as f64 / total).collect())
@@ -108,7 +113,8 @@ fn label_fractions(dir: &Path) -> (usize, Vec<f64>) {
 /// `[analysis] voxel_image`: every realization, blocks and spheres, writes voxels.npy, whose
 /// labels hold exactly the per-class voxel fractions of its result.json under the chosen
 /// convention; the key enters the parameter hash (removing it makes the results stale, and
-/// running them again removes the file); `sweep single --voxel-image` writes one too.
+/// running them again removes the file); `sweep single --voxel-image` writes one too; and
+/// `sweep image` rebuilds each from the folder's tables, byte for byte.
 #[test]
 fn voxel_images_hold_the_voxel_fractions_of_their_results() {
     let tmp = tempfile::tempdir().unwrap();
@@ -126,6 +132,14 @@ fn voxel_images_hold_the_voxel_fractions_of_their_results() {
         assert_eq!(n, 64);
         assert_eq!(fractions[1..], densities[..], "{}", d.display());
         assert!(fractions[1] > 0.05 && fractions[2] > 0.01, "{fractions:?}");
+        // `sweep image` rebuilds the same bytes from the folder's tables, after the run.
+        let again = tmp.path().join("again.npy");
+        sweep().arg("image").arg(d).args(["--convention", "centre", "--out"]).arg(&again).assert().code(0);
+        assert!(std::fs::read(&again).unwrap() == std::fs::read(d.join("voxels.npy")).unwrap(), "{}", d.display());
+        let touched = tmp.path().join("touched.npy");
+        sweep().arg("image").arg(d).args(["--convention", "touched", "--out"]).arg(&touched).assert().code(0);
+        let densities: Vec<f64> = serde_json::from_value(result["densities_touched"].clone()).unwrap();
+        assert_eq!(label_fractions_of(&touched).1[1..], densities[..], "{}", d.display());
     }
     write_sweep(tmp.path(), "vx.toml", base);
     let status = sweep().arg("status").arg(&file).arg("--results").arg(&results).output().unwrap();
@@ -157,6 +171,25 @@ fn voxel_images_hold_the_voxel_fractions_of_their_results() {
     let result = common::result_without_clock(&one.join("result.json"));
     assert_eq!(label_fractions(&one), (32, [&[1.0 - result.phi_touched][..], &result.densities_touched[..]].concat()));
     sweep().args(["single", "--voxel-image", "center", "--out"]).arg(tmp.path().join("x")).assert().code(2);
+    // Without --out, `sweep image` writes voxels.npy into the folder: the same bytes.
+    let written = std::fs::read(one.join("voxels.npy")).unwrap();
+    std::fs::remove_file(one.join("voxels.npy")).unwrap();
+    sweep().arg("image").arg(&one).args(["--convention", "touched"]).assert().code(0);
+    assert!(std::fs::read(one.join("voxels.npy")).unwrap() == written);
+
+    // `sweep image` on a folder without a realization: one line naming the file, exit 2.
+    let empty = tmp.path().join("empty");
+    std::fs::create_dir(&empty).unwrap();
+    let out = sweep().arg("image").arg(&empty).args(["--convention", "touched"]).output().unwrap();
+    let err = String::from_utf8(out.stderr).unwrap();
+    assert_eq!(out.status.code(), Some(2), "{err}");
+    assert!(err.contains("result.json: cannot read") && err.lines().count() == 1, "{err}");
+    assert!(!empty.join("voxels.npy").exists());
+    std::fs::copy(one.join("result.json"), empty.join("result.json")).unwrap();
+    let out = sweep().arg("image").arg(&empty).args(["--convention", "touched"]).output().unwrap();
+    assert_eq!(out.status.code(), Some(2));
+    assert!(String::from_utf8(out.stderr).unwrap().contains("blocks.csv: cannot read"));
+    assert!(!empty.join("voxels.npy").exists());
 }
 
 /// `--r-max` keeps the shells below it: rdf.csv and correlation.csv end at `r_max`, each row

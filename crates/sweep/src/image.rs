@@ -20,10 +20,22 @@ pub fn main(args: &ImageArgs) -> Result<(), Failure> {
         VoxelImageArg::Touched => Convention::Touched,
         VoxelImageArg::Centre => Convention::Centre,
     };
-    let image = image_of(&args.dir, conv).map_err(error::input)?;
     let out = args.out.clone().unwrap_or_else(|| args.dir.join("voxels.npy"));
+    let folder = out.parent().filter(|p| !p.as_os_str().is_empty()).unwrap_or(Path::new("."));
+    if !folder.is_dir() {
+        return Err(error::input(anyhow::anyhow!(
+            "invalid --out = {}: the folder {} does not exist",
+            out.display(),
+            folder.display()
+        )));
+    }
+    let image = image_of(&args.dir, conv).map_err(error::input)?;
     write_atomic(&out, |w| Ok(image.write_npy(w)?)).map_err(error::run)?;
-    eprintln!("{}³ voxels ({:?}) -> {}", image.n, conv, out.display());
+    let name = match conv {
+        Convention::Touched => "touched",
+        Convention::Centre => "centre",
+    };
+    eprintln!("{}³ voxels, {name} -> {}", image.n, out.display());
     Ok(())
 }
 

@@ -190,6 +190,15 @@ fn voxel_images_hold_the_voxel_fractions_of_their_results() {
     assert_eq!(out.status.code(), Some(2));
     assert!(String::from_utf8(out.stderr).unwrap().contains("blocks.csv: cannot read"));
     assert!(!empty.join("voxels.npy").exists());
+    let out = sweep()
+        .arg("image")
+        .arg(&one)
+        .args(["--convention", "touched", "--out"])
+        .arg(tmp.path().join("no/x.npy"))
+        .output()
+        .unwrap();
+    assert_eq!(out.status.code(), Some(2));
+    assert!(String::from_utf8(out.stderr).unwrap().contains("invalid --out"));
 }
 
 /// `--r-max` keeps the shells below it: rdf.csv and correlation.csv end at `r_max`, each row

@@ -152,8 +152,30 @@ fn parameters_are_validated_and_the_limit_is_the_spheres_own() {
     assert_eq!(toml_like.fail_limit, SPHERE_FAIL_LIMIT);
 }
 
-/// The paper's Table 6 (touched voxels, percent), for the powders tested here.
-const PAPER: [(&str, f64, f64); 2] = [("granular", 38.5, 41.6), ("bimodal3", 48.3, 50.3)];
+/// The cells `(powder, press, paper φ)` of Table 6 for `powders`.
+fn cells_of(powders: &[&str]) -> Vec<(&'static str, bool, f64)> {
+    PAPER_ALL.iter().filter(|c| powders.contains(&c.0)).flat_map(|&(p, std, press)| [(p, false, std), (p, true, press)]).collect()
+}
+
+/// Touched φ (percent) of full-size realizations (F = 2,000,000) of each cell, one per seed,
+/// with the diameter rule `rule`; the cells on threads of their own.
+fn touched_phis(cells: &[(&str, bool, f64)], seeds: &[u64], rule: DiameterRule) -> Vec<Vec<f64>> {
+    std::thread::scope(|scope| {
+        let handles: Vec<_> = cells
+            .iter()
+            .map(|&(powder, press, _)| {
+                scope.spawn(move || {
+                    let s = SphereSpec { diameter: rule, ..spec(powder, press, SPHERE_FAIL_LIMIT) };
+                    seeds
+                        .iter()
+                        .map(|&seed| 100.0 * SphereFractions::of(&run_spheres(&s, seed, &mut Silent).unwrap()).phi_touched)
+                        .collect()
+                })
+            })
+            .collect();
+        handles.into_iter().map(|h| h.join().expect("realization panicked")).collect()
+    })
+}
 
 /// Full-size realizations (F = 2,000,000, paper settings), 4 seeds per cell, two powders,
 /// against Table 6.
@@ -173,22 +195,8 @@ const PAPER: [(&str, f64, f64); 2] = [("granular", 38.5, 41.6), ("bimodal3", 48.
 fn table6_within_tolerance() {
     const SEEDS: [u64; 4] = [61, 62, 63, 64];
     const TOLERANCE: f64 = 2.5;
-    let cells: Vec<(&str, bool, f64)> = PAPER.iter().flat_map(|&(p, std, press)| [(p, false, std), (p, true, press)]).collect();
-    let results: Vec<Vec<f64>> = std::thread::scope(|scope| {
-        let handles: Vec<_> = cells
-            .iter()
-            .map(|&(powder, press, _)| {
-                scope.spawn(move || {
-                    let s = spec(powder, press, SPHERE_FAIL_LIMIT);
-                    SEEDS
-                        .iter()
-                        .map(|&seed| 100.0 * SphereFractions::of(&run_spheres(&s, seed, &mut Silent).unwrap()).phi_touched)
-                        .collect()
-                })
-            })
-            .collect();
-        handles.into_iter().map(|h| h.join().expect("realization panicked")).collect()
-    });
+    let cells = cells_of(&["granular", "bimodal3"]);
+    let results = touched_phis(&cells, &SEEDS, DiameterRule::Floor);
     for ((powder, press, paper), phis) in cells.iter().zip(&results) {
         let (mean, sem) = mean_sem(phis);
         let label = format!("{powder} {}", if *press { "press" } else { "std" });
@@ -223,23 +231,8 @@ fn table6_round_rule_within_tolerance_in_every_cell() {
     const SEEDS: [u64; 4] = [71, 72, 73, 74];
     const TOLERANCE: f64 = 2.5;
     const MEAN_TOLERANCE: f64 = 1.3;
-    let cells: Vec<(&str, bool, f64)> =
-        PAPER_ALL.iter().flat_map(|&(p, std, press)| [(p, false, std), (p, true, press)]).collect();
-    let results: Vec<Vec<f64>> = std::thread::scope(|scope| {
-        let handles: Vec<_> = cells
-            .iter()
-            .map(|&(powder, press, _)| {
-                scope.spawn(move || {
-                    let s = SphereSpec { diameter: DiameterRule::Round, ..spec(powder, press, SPHERE_FAIL_LIMIT) };
-                    SEEDS
-                        .iter()
-                        .map(|&seed| 100.0 * SphereFractions::of(&run_spheres(&s, seed, &mut Silent).unwrap()).phi_touched)
-                        .collect()
-                })
-            })
-            .collect();
-        handles.into_iter().map(|h| h.join().expect("realization panicked")).collect()
-    });
+    let cells = cells_of(&POWDER_NAMES);
+    let results = touched_phis(&cells, &SEEDS, DiameterRule::Round);
     let mut diffs = Vec::new();
     for ((powder, press, paper), phis) in cells.iter().zip(&results) {
         let (mean, sem) = mean_sem(phis);

@@ -44,6 +44,9 @@ pub struct ImageArgs {
     /// The file to write (default: REALIZATION_DIR/voxels.npy).
     #[arg(long, value_name = "FILE")]
     pub out: Option<PathBuf>,
+    /// Replace the file if it exists (e.g. the image a sweep wrote with the other convention).
+    #[arg(long)]
+    pub force: bool,
 }
 
 /// The sweep file and its results folder (every sweep subcommand).

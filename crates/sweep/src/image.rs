@@ -3,14 +3,21 @@
 //! `result.json` (the grid `N`, `L`, `r` and the classes) and `blocks.csv` or `spheres.csv`,
 //! whose floats round-trip: the same bytes as `[analysis] voxel_image` writes during the run,
 //! without running it again or touching the sweep's state.
+//!
+//! The tables are checked before they are drawn (finite values inside the domain, sizes a
+//! block of the domain can have, as many fillers per class as `result.json` counts), and the
+//! image after: its labels must count exactly the voxel fractions `result.json` records for
+//! the convention (`densities_touched` or `densities_centre`). A table that does not belong
+//! to its record, or was damaged, is refused rather than drawn whenever that shows in the
+//! counts or the fractions (a block moved by whole voxels along an axis would not show).
 
 use crate::cli::{ImageArgs, VoxelImageArg};
 use crate::error::{self, Failure};
 use crate::output::write_atomic;
-use anyhow::{ensure, Context};
+use anyhow::{bail, ensure, Context};
 use packing_core::image::MAX_IMAGE_CLASSES;
 use packing_core::spheres::{read_spheres, Sphere};
-use packing_core::{Convention, VoxelImage};
+use packing_core::{Convention, RunResult, VoxelImage};
 use std::io::BufReader;
 use std::path::Path;
 
@@ -20,14 +27,20 @@ pub fn main(args: &ImageArgs) -> Result<(), Failure> {
         VoxelImageArg::Touched => Convention::Touched,
         VoxelImageArg::Centre => Convention::Centre,
     };
+    if !args.dir.is_dir() {
+        return Err(error::input(anyhow::anyhow!("invalid REALIZATION_DIR = {}: not a folder", args.dir.display())));
+    }
     let out = args.out.clone().unwrap_or_else(|| args.dir.join("voxels.npy"));
     let folder = out.parent().filter(|p| !p.as_os_str().is_empty()).unwrap_or(Path::new("."));
+    let bad_out = |why: String| Err(error::input(anyhow::anyhow!("invalid --out = {}: {why}", out.display())));
     if !folder.is_dir() {
-        return Err(error::input(anyhow::anyhow!(
-            "invalid --out = {}: the folder {} does not exist",
-            out.display(),
-            folder.display()
-        )));
+        return bad_out(format!("the folder {} does not exist", folder.display()));
+    }
+    if out.is_dir() {
+        return bad_out("it is a folder".into());
+    }
+    if out.exists() && !args.force {
+        return bad_out("the file exists (perhaps the image the sweep wrote); give --force to replace it".into());
     }
     let image = image_of(&args.dir, conv).map_err(error::input)?;
     write_atomic(&out, |w| Ok(image.write_npy(w)?)).map_err(error::run)?;
@@ -39,48 +52,93 @@ pub fn main(args: &ImageArgs) -> Result<(), Failure> {
     Ok(())
 }
 
-/// The image of the realization in `dir`.
+/// The image of the realization in `dir`, checked against its `result.json`.
 fn image_of(dir: &Path, conv: Convention) -> anyhow::Result<VoxelImage> {
-    let (result, shape) = crate::layout::read_result(&dir.join("result.json"), crate::plan::NO_CASE)?;
+    let record = dir.join("result.json");
+    let (result, shape) = crate::layout::read_result(&record, crate::plan::NO_CASE)?;
     let classes = result.classes.len();
     ensure!(
         classes <= MAX_IMAGE_CLASSES,
         "{}: {classes} classes, a voxel image labels at most {MAX_IMAGE_CLASSES}",
-        dir.join("result.json").display()
+        record.display()
     );
-    let (n, side) = (result.voxels as usize, result.domain);
+    let (n, side, r) = (result.voxels as usize, result.domain, result.radius);
+    let positive = |x: f64| x.is_finite() && x > 0.0;
     ensure!(
-        (2..=4096).contains(&n) && side.is_finite() && side > 0.0 && result.radius.is_finite() && result.radius > 0.0,
-        "{}: not a valid grid (voxels {n}, domain {side}, radius {})",
-        dir.join("result.json").display(),
-        result.radius
+        (2..=4096).contains(&n) && positive(side) && positive(r) && result.counts.len() == classes,
+        "{}: not a valid record (voxels {n}, domain {side}, radius {r}, {} counts for {classes} classes)",
+        record.display(),
+        result.counts.len()
     );
     let open = |name: &str| {
         let path = dir.join(name);
-        std::fs::File::open(&path)
-            .map(BufReader::new)
-            .with_context(|| format!("{}: cannot read", path.display()))
-            .map(|f| (path, f))
+        let file = std::fs::File::open(&path).map(BufReader::new).with_context(|| format!("{}: cannot read", path.display()))?;
+        anyhow::Ok((path, file))
     };
-    let out_of_range = |path: &Path, class: u32| {
-        anyhow::anyhow!("{}: class {class} is not one of the {classes} classes of result.json", path.display())
-    };
-    if shape == "blocks" {
+    let inside = |x: f64| x.is_finite() && (0.0..side).contains(&x);
+    let image = if shape == "blocks" {
         let (path, file) = open("blocks.csv")?;
         let rows = packing_core::io::read_blocks(file).with_context(|| format!("{}: bad block table", path.display()))?;
-        if let Some(r) = rows.iter().find(|r| r.class as usize >= classes) {
-            return Err(out_of_range(&path, r.class));
+        // A block's side (n + 1) r is at most L (SPEC R2; the model refuses larger ones).
+        let fits = |k: u32| k >= 1 && (f64::from(k) + 1.0) * r <= side * (1.0 + 1e-9);
+        for (line, b) in rows.iter().enumerate() {
+            let angles = [b.theta_x, b.theta_y, b.theta_z];
+            if (b.class as usize) >= classes
+                || ![b.x0, b.y0, b.z0].iter().all(|&x| inside(x))
+                || !angles.iter().all(|a| a.is_finite())
+                || ![b.nx, b.ny, b.nz].iter().all(|&k| fits(k))
+            {
+                bail!(
+                    "{}: row {} is not a block of this realization (class, position in [0, L), angles or sizes)",
+                    path.display(),
+                    line + 1
+                );
+            }
         }
-        let blocks: Vec<_> = rows.iter().map(|r| r.block()).collect();
-        Ok(VoxelImage::of_blocks(&blocks, classes, n, side, result.radius, conv))
+        check_counts(&path, rows.iter().map(|b| b.class), &result)?;
+        let blocks: Vec<_> = rows.iter().map(|b| b.block()).collect();
+        VoxelImage::of_blocks(&blocks, classes, n, side, r, conv)
     } else {
         let (path, file) = open("spheres.csv")?;
         let rows = read_spheres(file).with_context(|| format!("{}: bad sphere table", path.display()))?;
-        if let Some(r) = rows.iter().find(|r| r.class as usize >= classes) {
-            return Err(out_of_range(&path, r.class));
+        for (line, s) in rows.iter().enumerate() {
+            if (s.class as usize) >= classes
+                || ![s.x, s.y, s.z].iter().all(|&x| inside(x))
+                || !(positive(s.diameter) && s.diameter <= side)
+            {
+                bail!(
+                    "{}: row {} is not a sphere of this realization (class, centre in [0, L) or diameter)",
+                    path.display(),
+                    line + 1
+                );
+            }
         }
+        check_counts(&path, rows.iter().map(|s| s.class), &result)?;
         let spheres: Vec<Sphere> =
-            rows.iter().map(|r| Sphere { class: r.class, diameter: r.diameter, centre: [r.x, r.y, r.z] }).collect();
-        Ok(VoxelImage::of_sphere_list(&spheres, classes, n, side, conv))
+            rows.iter().map(|s| Sphere { class: s.class, diameter: s.diameter, centre: [s.x, s.y, s.z] }).collect();
+        VoxelImage::of_sphere_list(&spheres, classes, n, side, conv)
+    };
+    let recorded = match conv {
+        Convention::Touched => &result.densities_touched,
+        Convention::Centre => &result.densities_centre,
+    };
+    let total = (n as f64).powi(3);
+    let counts = image.counts(classes);
+    ensure!(
+        recorded.len() == classes && counts[1..].iter().zip(recorded).all(|(&c, &d)| c as f64 / total == d),
+        "{}: the image's voxel fractions {:?} are not the ones the record holds, {recorded:?}: the tables do not belong to it",
+        record.display(),
+        counts[1..].iter().map(|&c| c as f64 / total).collect::<Vec<_>>()
+    );
+    Ok(image)
+}
+
+/// Checks that the table at `path` has as many fillers of each class as `result` counts.
+fn check_counts(path: &Path, classes: impl Iterator<Item = u32>, result: &RunResult) -> anyhow::Result<()> {
+    let mut counts = vec![0usize; result.counts.len()];
+    for c in classes {
+        counts[c as usize] += 1;
     }
+    ensure!(counts == result.counts, "{}: {counts:?} per class, result.json counts {:?}", path.display(), result.counts);
+    Ok(())
 }

@@ -137,9 +137,44 @@ fn voxel_images_hold_the_voxel_fractions_of_their_results() {
         sweep().arg("image").arg(d).args(["--convention", "centre", "--out"]).arg(&again).assert().code(0);
         assert!(std::fs::read(&again).unwrap() == std::fs::read(d.join("voxels.npy")).unwrap(), "{}", d.display());
         let touched = tmp.path().join("touched.npy");
-        sweep().arg("image").arg(d).args(["--convention", "touched", "--out"]).arg(&touched).assert().code(0);
+        sweep().arg("image").arg(d).args(["--convention", "touched", "--out"]).arg(&touched).arg("--force").assert().code(0);
         let densities: Vec<f64> = serde_json::from_value(result["densities_touched"].clone()).unwrap();
         assert_eq!(label_fractions_of(&touched).1[1..], densities[..], "{}", d.display());
+        // The sweep's own image is not replaced without --force.
+        let own = std::fs::read(d.join("voxels.npy")).unwrap();
+        let out = sweep().arg("image").arg(d).args(["--convention", "touched"]).output().unwrap();
+        assert_eq!(out.status.code(), Some(2));
+        assert!(String::from_utf8(out.stderr).unwrap().contains("--force"));
+        assert!(std::fs::read(d.join("voxels.npy")).unwrap() == own);
+        std::fs::remove_file(&again).unwrap();
+    }
+    // Tables that do not belong to their record are refused (exit 2, one line, no file):
+    // a block table cut short, a block moved, a row made of NaN, a size beyond the domain.
+    let blocks = std::fs::read_to_string(dirs[0].join("blocks.csv")).unwrap();
+    let lines: Vec<&str> = blocks.lines().collect();
+    let with_x0 = |x0: &dyn Fn(f64) -> String| {
+        let mut fields: Vec<String> = lines[1].split(',').map(String::from).collect();
+        fields[4] = x0(fields[4].parse::<f64>().unwrap());
+        fields.join(",")
+    };
+    let (moved, nan) = (with_x0(&|x| format!("{}", (x + 0.3) % 1.0)), with_x0(&|_| "NaN".into()));
+    let with_row = |row: &str| [&[lines[0], row][..], &lines[2..]].concat().join("\n");
+    let cases = [
+        (lines[..lines.len() - 1].join("\n"), "per class, result.json counts"),
+        (with_row(&moved), "not the ones the record holds"),
+        (with_row(&nan), "row 1 is not a block"),
+        (with_row("0,99,1,1,0.1,0.1,0.1,0,0,0,0.1,0.1,0.1,1,0,0"), "row 1 is not a block"),
+    ];
+    let broken = tmp.path().join("broken");
+    std::fs::create_dir(&broken).unwrap();
+    std::fs::copy(dirs[0].join("result.json"), broken.join("result.json")).unwrap();
+    for (table, expected) in cases {
+        std::fs::write(broken.join("blocks.csv"), format!("{table}\n")).unwrap();
+        let out = sweep().arg("image").arg(&broken).args(["--convention", "centre"]).output().unwrap();
+        let err = String::from_utf8(out.stderr).unwrap();
+        assert_eq!(out.status.code(), Some(2), "{expected}: {err}");
+        assert!(err.contains(expected) && err.lines().count() == 1, "{expected}: {err}");
+        assert!(!broken.join("voxels.npy").exists());
     }
     write_sweep(tmp.path(), "vx.toml", base);
     let status = sweep().arg("status").arg(&file).arg("--results").arg(&results).output().unwrap();

@@ -140,14 +140,15 @@ fn report_of_the_smoke_sweep_holds_the_summaries_numbers() {
         // of E[|θ − θ'| | θ]) and ζ2 = w²/18 (that of |θ − θ'|). The placed blocks are a
         // selection of the drawn ones, a little less spread: over paper-table3 (5 seeds)
         // bimodal1 and fine case II come out 0.004 to 0.013 below π/6, as the paper's
-        // Table 5 does (0.514 and 0.516 for bimodal1). Allowed: 4 standard errors and 0.015.
+        // Table 5 does (0.516 std and 0.514 press for bimodal1). Allowed: 4 standard errors
+        // above, and 4 standard errors and 0.015 below.
         let (m, _) = pm(&row[3]);
         let g = by_group(&row[0]);
         let (b, r) = (num(&g, "count_total_mean"), num(&g, "n"));
         let w = std::f64::consts::FRAC_PI_2;
         let se = ((4.0 * (b - 2.0) * w * w / 180.0 + 2.0 * w * w / 18.0) / (b * (b - 1.0)) / r).sqrt();
-        let allowed = 4.0 * se + 0.015;
-        assert!((m - w / 3.0).abs() < allowed, "{}: <Δθz> = {m}, π/6 ± {allowed:.4} ({b} blocks, {r} replicas)", row[0]);
+        let (low, high) = (w / 3.0 - 4.0 * se - 0.015, w / 3.0 + 4.0 * se);
+        assert!(low < m && m < high, "{}: <Δθz> = {m}, not in ({low:.4}, {high:.4}) ({b} blocks, {r} replicas)", row[0]);
     }
 
     // The analysis summaries: present, every group, fixed order, the same bytes on a re-run.

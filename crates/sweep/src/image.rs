@@ -75,6 +75,7 @@ fn image_of(dir: &Path, conv: Convention) -> anyhow::Result<VoxelImage> {
         let file = std::fs::File::open(&path).map(BufReader::new).with_context(|| format!("{}: cannot read", path.display()))?;
         anyhow::Ok((path, file))
     };
+    crate::output::image_memory(result.voxels)?;
     let inside = |x: f64| x.is_finite() && (0.0..side).contains(&x);
     let image = if shape == "blocks" {
         let (path, file) = open("blocks.csv")?;

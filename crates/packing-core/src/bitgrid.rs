@@ -600,6 +600,19 @@ mod tests {
         h.set_box([-20, 0, 0], [20, 0, 0]);
         assert_eq!(h.count(), 7, "a box wider than the grid covers the row once");
         assert_eq!(h.unflat(h.flat(3, 4, 5)), [3, 4, 5]);
+        // The set cells in order, rows of partial words (100, 7) and of whole ones (64).
+        for (grid, n) in [(&g, 100usize), (&h, 7)] {
+            let mut set = Vec::new();
+            grid.for_each_set(|f| set.push(f));
+            let want: Vec<usize> = (0..n.pow(3)).filter(|&f| grid.get_flat(f as u64)).collect();
+            assert_eq!(set, want, "n {n}");
+        }
+        let mut w = BitGrid::new(64);
+        w.set_box([60, 63, 0], [67, 63, 1]);
+        let mut set = Vec::new();
+        w.for_each_set(|f| set.push(f));
+        assert_eq!(set.len(), 16);
+        assert!(set.iter().all(|&f| w.get_flat(f as u64)) && set.windows(2).all(|p| p[0] < p[1]));
     }
 
     /// `set_union` of `boxes` on an `n³` grid sets what `set_box` of each sets.

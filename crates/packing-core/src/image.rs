@@ -21,12 +21,22 @@ use crate::rsa::Packing;
 use crate::spheres::{mark_sphere, Sphere, SpherePacking};
 use crate::voxel::{Convention, VoxelGrid};
 use std::io::{self, Read, Write};
+use thiserror::Error;
 
 /// The most classes a [`VoxelImage`] labels (one byte per voxel, `0` for the matrix).
 pub const MAX_IMAGE_CLASSES: usize = 255;
 
 /// The largest side [`VoxelImage::read_npy`] takes: the model's largest `N`.
 pub const MAX_IMAGE_SIDE: usize = 4096;
+
+/// The `N³` labels of an image could not be had: the memory would not be reserved (an
+/// allocation that fails aborts the process; a reservation that fails is this error).
+#[derive(Debug, Clone, PartialEq, Eq, Error)]
+#[error("cannot have {n}³ bytes of memory for the voxel image")]
+pub struct ImageMemoryError {
+    /// Voxels per side.
+    pub n: usize,
+}
 
 /// The NumPy format's magic string.
 const NPY_MAGIC: &[u8; 6] = b"\x93NUMPY";
@@ -41,11 +51,12 @@ pub struct VoxelImage {
 }
 
 impl VoxelImage {
-    /// The image of a block packing under `conv` (SPEC R5, R11).
+    /// The image of a block packing under `conv` (SPEC R5, R11), or an error when its `N³`
+    /// bytes cannot be had.
     ///
     /// # Panics
     /// If the powder has more than [`MAX_IMAGE_CLASSES`] classes.
-    pub fn of_packing(packing: &Packing, conv: Convention) -> Self {
+    pub fn of_packing(packing: &Packing, conv: Convention) -> Result<Self, ImageMemoryError> {
         let p = &packing.spec.params;
         let classes = packing.spec.powder.classes.len();
         VoxelImage::of_blocks(&packing.blocks, classes, p.voxels as usize, p.domain, p.radius, conv)
@@ -56,24 +67,32 @@ impl VoxelImage {
     ///
     /// # Panics
     /// If `classes` is above [`MAX_IMAGE_CLASSES`], or a block's class is not below it.
-    pub fn of_blocks(blocks: &[Block], classes: usize, n: usize, side: f64, r: f64, conv: Convention) -> Self {
+    pub fn of_blocks(
+        blocks: &[Block],
+        classes: usize,
+        n: usize,
+        side: f64,
+        r: f64,
+        conv: Convention,
+    ) -> Result<Self, ImageMemoryError> {
         assert!(blocks.iter().all(|b| (b.class as usize) < classes), "every block's class below {classes}");
+        let mut image = VoxelImage::empty(n, classes)?;
         let mut grid = VoxelGrid::new(n, side);
-        let mut image = VoxelImage::empty(n, classes);
         for class in 0..classes {
             for b in blocks.iter().filter(|b| b.class as usize == class) {
                 grid.add_block(b, r, conv);
             }
             image.label_new(grid.bits(), class);
         }
-        image
+        Ok(image)
     }
 
-    /// The image of a sphere packing under `conv` (SPEC R17, R11).
+    /// The image of a sphere packing under `conv` (SPEC R17, R11), or an error when its `N³`
+    /// bytes cannot be had.
     ///
     /// # Panics
     /// If the powder has more than [`MAX_IMAGE_CLASSES`] classes.
-    pub fn of_spheres(packing: &SpherePacking, conv: Convention) -> Self {
+    pub fn of_spheres(packing: &SpherePacking, conv: Convention) -> Result<Self, ImageMemoryError> {
         let p = &packing.spec.params;
         let classes = packing.spec.powder.classes.len();
         VoxelImage::of_sphere_list(&packing.spheres, classes, p.voxels as usize, p.domain, conv)
@@ -84,23 +103,34 @@ impl VoxelImage {
     ///
     /// # Panics
     /// If `classes` is above [`MAX_IMAGE_CLASSES`], or a sphere's class is not below it.
-    pub fn of_sphere_list(spheres: &[Sphere], classes: usize, n: usize, side: f64, conv: Convention) -> Self {
+    pub fn of_sphere_list(
+        spheres: &[Sphere],
+        classes: usize,
+        n: usize,
+        side: f64,
+        conv: Convention,
+    ) -> Result<Self, ImageMemoryError> {
         assert!(spheres.iter().all(|s| (s.class as usize) < classes), "every sphere's class below {classes}");
         let h = side / n as f64;
+        let mut image = VoxelImage::empty(n, classes)?;
         let mut grid = BitGrid::new(n);
-        let mut image = VoxelImage::empty(n, classes);
         for class in 0..classes {
             for s in spheres.iter().filter(|s| s.class as usize == class) {
                 mark_sphere(&mut grid, h, s.centre, s.diameter, conv);
             }
             image.label_new(&grid, class);
         }
-        image
+        Ok(image)
     }
 
-    fn empty(n: usize, classes: usize) -> Self {
+    /// All matrix, the memory reserved fallibly.
+    fn empty(n: usize, classes: usize) -> Result<Self, ImageMemoryError> {
         assert!(classes <= MAX_IMAGE_CLASSES, "a voxel image labels at most {MAX_IMAGE_CLASSES} classes, not {classes}");
-        VoxelImage { n, labels: vec![0; n * n * n] }
+        let len = n.checked_pow(3).ok_or(ImageMemoryError { n })?;
+        let mut labels = Vec::new();
+        labels.try_reserve_exact(len).map_err(|_| ImageMemoryError { n })?;
+        labels.resize(len, 0);
+        Ok(VoxelImage { n, labels })
     }
 
     /// Labels `class + 1` the voxels set in `grid` that have no label yet.
@@ -210,7 +240,7 @@ mod tests {
             let f = Fractions::of(&packing);
             let total = 64f64.powi(3);
             for (conv, densities) in [(Convention::Touched, &f.densities_touched), (Convention::Centre, &f.densities_centre)] {
-                let image = VoxelImage::of_packing(&packing, conv);
+                let image = VoxelImage::of_packing(&packing, conv).unwrap();
                 let counts = image.counts(2);
                 assert!(counts[1] > 0 && counts[2] > 0, "case {case}: {counts:?}");
                 for c in 0..2 {
@@ -237,7 +267,7 @@ mod tests {
         use crate::block::{BlockShape, Orientation};
         let block =
             Block { class: 0, shape: BlockShape { n: [3, 2, 1] }, orientation: Orientation::default(), origin: [9.0 / 32.0; 3] };
-        let image = |conv| VoxelImage::of_blocks(std::slice::from_ref(&block), 1, 8, 1.0, 1.0 / 16.0, conv);
+        let image = |conv| VoxelImage::of_blocks(std::slice::from_ref(&block), 1, 8, 1.0, 1.0 / 16.0, conv).unwrap();
         let (touched, centre) = (image(Convention::Touched), image(Convention::Centre));
         for k in 0..8 {
             for j in 0..8 {
@@ -252,7 +282,7 @@ mod tests {
         // A block of class 1 over it, one voxel further in x (the model never places it, the
         // image takes it): the shared voxels stay class 0's, R12's order.
         let over = Block { class: 1, origin: [13.0 / 32.0, 9.0 / 32.0, 9.0 / 32.0], ..block };
-        let both = VoxelImage::of_blocks(&[over, block], 2, 8, 1.0, 1.0 / 16.0, Convention::Touched);
+        let both = VoxelImage::of_blocks(&[over, block], 2, 8, 1.0, 1.0 / 16.0, Convention::Touched).unwrap();
         assert_eq!(both.counts(2), [512 - 24, 18, 6]);
         assert_eq!((both.get(3, 1, 1), both.get(4, 3, 2), both.get(5, 1, 1)), (1, 2, 0));
     }
@@ -266,7 +296,7 @@ mod tests {
         let packing = run_spheres(&spec, 3, &mut Silent).unwrap();
         let f = SphereFractions::of(&packing);
         for (conv, densities) in [(Convention::Touched, &f.densities_touched), (Convention::Centre, &f.densities_centre)] {
-            let counts = VoxelImage::of_spheres(&packing, conv).counts(2);
+            let counts = VoxelImage::of_spheres(&packing, conv).unwrap().counts(2);
             assert!(counts[1] > 0 && counts[2] > 0, "{counts:?}");
             for c in 0..2 {
                 assert_eq!(counts[c + 1] as f64, densities[c] * 64f64.powi(3), "{conv:?}, class {c}");

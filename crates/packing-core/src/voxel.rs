@@ -52,6 +52,16 @@ pub struct VoxelGrid {
     scratch: UnionScratch,
 }
 
+impl Convention {
+    /// `"touched"` or `"centre"`, as in sweep files.
+    pub fn name(self) -> &'static str {
+        match self {
+            Convention::Touched => "touched",
+            Convention::Centre => "centre",
+        }
+    }
+}
+
 impl VoxelGrid {
     /// An empty grid of `n³` voxels over a domain of side `side`.
     pub fn new(n: usize, side: f64) -> Self {

@@ -202,6 +202,15 @@ pub enum VoxelImageArg {
     Centre,
 }
 
+impl From<VoxelImageArg> for packing_core::Convention {
+    fn from(a: VoxelImageArg) -> Self {
+        match a {
+            VoxelImageArg::Touched => packing_core::Convention::Touched,
+            VoxelImageArg::Centre => packing_core::Convention::Centre,
+        }
+    }
+}
+
 /// Overrides of the model's parameters (defaults: the paper's settings).
 #[derive(Debug, Args, Default, Clone)]
 pub struct ModelArgs {

@@ -11,7 +11,7 @@
 //! to its record, or was damaged, is refused rather than drawn whenever that shows in the
 //! counts or the fractions (a block moved by whole voxels along an axis would not show).
 
-use crate::cli::{ImageArgs, VoxelImageArg};
+use crate::cli::ImageArgs;
 use crate::error::{self, Failure};
 use crate::output::write_atomic;
 use anyhow::{bail, ensure, Context};
@@ -23,10 +23,7 @@ use std::path::Path;
 
 /// Runs `sweep image`.
 pub fn main(args: &ImageArgs) -> Result<(), Failure> {
-    let conv = match args.convention {
-        VoxelImageArg::Touched => Convention::Touched,
-        VoxelImageArg::Centre => Convention::Centre,
-    };
+    let conv = Convention::from(args.convention);
     if !args.dir.is_dir() {
         return Err(error::input(anyhow::anyhow!("invalid REALIZATION_DIR = {}: not a folder", args.dir.display())));
     }
@@ -44,11 +41,7 @@ pub fn main(args: &ImageArgs) -> Result<(), Failure> {
     }
     let image = image_of(&args.dir, conv).map_err(error::input)?;
     write_atomic(&out, |w| Ok(image.write_npy(w)?)).map_err(error::run)?;
-    let name = match conv {
-        Convention::Touched => "touched",
-        Convention::Centre => "centre",
-    };
-    eprintln!("{}³ voxels, {name} -> {}", image.n, out.display());
+    eprintln!("{}³ voxels, {} -> {}", image.n, conv.name(), out.display());
     Ok(())
 }
 
@@ -75,7 +68,6 @@ fn image_of(dir: &Path, conv: Convention) -> anyhow::Result<VoxelImage> {
         let file = std::fs::File::open(&path).map(BufReader::new).with_context(|| format!("{}: cannot read", path.display()))?;
         anyhow::Ok((path, file))
     };
-    crate::output::image_memory(result.voxels)?;
     let inside = |x: f64| x.is_finite() && (0.0..side).contains(&x);
     let image = if shape == "blocks" {
         let (path, file) = open("blocks.csv")?;
@@ -98,7 +90,7 @@ fn image_of(dir: &Path, conv: Convention) -> anyhow::Result<VoxelImage> {
         }
         check_counts(&path, rows.iter().map(|b| b.class), &result)?;
         let blocks: Vec<_> = rows.iter().map(|b| b.block()).collect();
-        VoxelImage::of_blocks(&blocks, classes, n, side, r, conv)
+        VoxelImage::of_blocks(&blocks, classes, n, side, r, conv).context("voxels.npy")?
     } else {
         let (path, file) = open("spheres.csv")?;
         let rows = read_spheres(file).with_context(|| format!("{}: bad sphere table", path.display()))?;
@@ -117,7 +109,7 @@ fn image_of(dir: &Path, conv: Convention) -> anyhow::Result<VoxelImage> {
         check_counts(&path, rows.iter().map(|s| s.class), &result)?;
         let spheres: Vec<Sphere> =
             rows.iter().map(|s| Sphere { class: s.class, diameter: s.diameter, centre: [s.x, s.y, s.z] }).collect();
-        VoxelImage::of_sphere_list(&spheres, classes, n, side, conv)
+        VoxelImage::of_sphere_list(&spheres, classes, n, side, conv).context("voxels.npy")?
     };
     let recorded = match conv {
         Convention::Touched => &result.densities_touched,

@@ -102,26 +102,13 @@ pub fn write_realization(dir: &Path, packing: &Packing, outputs: &AnalysisOutput
         write_atomic(&dir.join("kinetics.csv"), |w| Ok(export::write_kinetics(&packing.kinetics.points, w)?))?;
     }
     if let Some(conv) = outputs.voxel_image {
-        image_memory(packing.spec.params.voxels)?;
-        write_voxel_image(dir, &VoxelImage::of_packing(packing, conv))?;
+        write_voxel_image(dir, &VoxelImage::of_packing(packing, conv).context("voxels.npy")?)?;
     }
     remove_switched_off(dir, outputs)?;
     remove_if_there(&dir.join("spheres.csv"), "a sphere table of an earlier run")?;
     let analysis_s = start.elapsed().as_secs_f64();
     write_json(&dir.join("result.json"), &result)?;
     Ok(Written { result, analysis_s })
-}
-
-/// Checks that the `N³` bytes of a voxel image can be had: a failed allocation would abort
-/// the whole process (every realization of a sweep with it), a failed reservation is an error
-/// of this one.
-pub fn image_memory(n: u32) -> anyhow::Result<()> {
-    let bytes = (n as usize).pow(3);
-    let mut probe: Vec<u8> = Vec::new();
-    probe
-        .try_reserve_exact(bytes)
-        .map_err(|_| anyhow::anyhow!("voxels.npy: cannot have {n}³ bytes of memory for the voxel image"))?;
-    Ok(())
 }
 
 /// Writes `voxels.npy`.
@@ -167,8 +154,7 @@ pub fn write_sphere_realization(dir: &Path, packing: &SpherePacking, outputs: &A
         write_atomic(&dir.join("kinetics.csv"), |w| Ok(export::write_kinetics(&packing.kinetics.points, w)?))?;
     }
     if let Some(conv) = outputs.voxel_image {
-        image_memory(packing.spec.params.voxels)?;
-        write_voxel_image(dir, &VoxelImage::of_spheres(packing, conv))?;
+        write_voxel_image(dir, &VoxelImage::of_spheres(packing, conv).context("voxels.npy")?)?;
     }
     remove_switched_off(dir, outputs)?;
     remove_if_there(&dir.join("blocks.csv"), "a block table of an earlier run")?;

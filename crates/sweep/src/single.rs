@@ -3,7 +3,7 @@
 //! `result.json` atomically.
 
 use crate::analyses::{AnalysisSettings, CorrelationClass};
-use crate::cli::{AnalysisArgs, DiameterArg, EngineArg, ModelArgs, RedrawArg, ShapeArg, SingleArgs, SmallDrawArg, VoxelImageArg};
+use crate::cli::{AnalysisArgs, DiameterArg, EngineArg, ModelArgs, RedrawArg, ShapeArg, SingleArgs, SmallDrawArg};
 use crate::error::{self, Failure};
 use crate::output::{prepare_dir, write_realization, write_sphere_realization};
 use crate::progress::SingleProgress;
@@ -155,10 +155,7 @@ pub fn analysis_settings(a: &AnalysisArgs) -> anyhow::Result<AnalysisSettings> {
         kinetics: !a.no_kinetics,
         correlation_class,
         r_max: a.r_max,
-        voxel_image: a.voxel_image.map(|c| match c {
-            VoxelImageArg::Touched => Convention::Touched,
-            VoxelImageArg::Centre => Convention::Centre,
-        }),
+        voxel_image: a.voxel_image.map(Convention::from),
         ..AnalysisSettings::default()
     })
 }

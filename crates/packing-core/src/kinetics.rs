@@ -40,8 +40,10 @@ impl Kinetics {
         Self { points: Vec::new(), next: 1, decile: 0 }
     }
 
-    /// Records a sample for every scheduled trial count up to `t` (the state is the same at
-    /// each of them: trials skipped in one go change nothing).
+    /// Records a sample of the given state for every scheduled trial count up to `t`. The
+    /// engines call it after every trial that may place a filler, and after a batch of trials
+    /// that surely fail (skipped or rejected in one go) *before* the next such trial: the state
+    /// is then the same at every trial count of the batch.
     #[inline]
     pub fn record_until(&mut self, t: u64, blocks: usize, phi_nominal: f64, start: std::time::Instant) {
         if t < self.next {
@@ -77,9 +79,90 @@ impl Kinetics {
     }
 }
 
+/// The trial count of every placement of this thread's runs, in order: the ground truth that
+/// the tests hold the kinetics record to (tests only; the engines' `place` writes it).
+#[cfg(test)]
+pub(crate) mod placements {
+    use std::cell::RefCell;
+
+    thread_local! {
+        static LOG: RefCell<Vec<u64>> = const { RefCell::new(Vec::new()) };
+    }
+
+    /// Logs a placement at trial count `trials`.
+    pub(crate) fn record(trials: u64) {
+        LOG.with(|l| l.borrow_mut().push(trials));
+    }
+
+    /// The log so far, emptied.
+    pub(crate) fn take() -> Vec<u64> {
+        LOG.with(|l| std::mem::take(&mut *l.borrow_mut()))
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::params::{EngineKind, ModelParams, PRESS};
+    use crate::powder::Powder;
+    use crate::spheres::{run_spheres, SphereSpec};
+    use crate::{run, Case, RunSpec, Silent};
+
+    /// Every sample counts exactly the fillers placed by its trial count (the placement log)
+    /// and their nominal fraction (their volumes summed in placement order), and the record
+    /// ends at the last trial. Both block engines and the sphere engine, with and without
+    /// pressure, at the paper's F, where the fast engines skip or reject surely failing trials
+    /// in batches. (A review found samples inside a batch given the state after the trial that
+    /// followed it: up to 10 of 68 samples of fine I std counted a block placed later.)
+    #[test]
+    fn samples_count_the_fillers_placed_by_then() {
+        let check = |what: &str, points: &[KineticsPoint], volumes: &[f64], trials: u64, domain: f64| {
+            let log = placements::take();
+            assert_eq!(log.len(), volumes.len(), "{what}: one log entry per filler");
+            assert!(log.windows(2).all(|w| w[0] < w[1]), "{what}: one placement per trial");
+            let mut phi = vec![0.0];
+            for v in volumes {
+                phi.push(phi.last().unwrap() + v);
+            }
+            for p in points {
+                let placed = log.partition_point(|&t| t <= p.trials);
+                assert_eq!(p.blocks, placed, "{what}: sample at trial {}", p.trials);
+                assert_eq!(p.phi_nominal, phi[placed] / (domain * domain * domain), "{what}: trial {}", p.trials);
+            }
+            assert_eq!(points.last().map(|p| p.trials), Some(trials), "{what}: the last sample");
+        };
+        for (powder, case, press, engine) in [
+            ("fine", "I", false, EngineKind::Fast),
+            ("bimodal1", "I", false, EngineKind::Fast),
+            ("bimodal2", "VI", false, EngineKind::Fast),
+            ("bimodal1", "II", true, EngineKind::Fast),
+            ("fine", "I", false, EngineKind::Reference),
+        ] {
+            let params = ModelParams { pressure: press.then_some(PRESS), engine, ..ModelParams::default() };
+            let spec = RunSpec { params, powder: Powder::builtin(powder).unwrap(), case: Case::builtin(case).unwrap() };
+            let fail_limit = if engine == EngineKind::Reference { 20_000 } else { spec.params.resolved_fail_limit() };
+            let spec = RunSpec { params: ModelParams { fail_limit, ..spec.params }, ..spec };
+            for seed in 1..=3 {
+                placements::take();
+                let p = run(&spec, seed, &mut Silent).unwrap();
+                let r = spec.params.radius;
+                let volumes: Vec<f64> = p.blocks.iter().map(|b| b.shape.aligned_volume(r)).collect();
+                let what = format!("{powder} {case} press={press} {engine:?} seed {seed}");
+                check(&what, &p.kinetics.points, &volumes, p.stats.trials, spec.params.domain);
+            }
+        }
+        for (powder, press) in [("fine", false), ("bimodal1", false), ("bimodal1", true)] {
+            let params = ModelParams { pressure: press.then_some(PRESS), ..ModelParams::default() };
+            let spec = SphereSpec::new(params, Powder::builtin(powder).unwrap());
+            for seed in 1..=3 {
+                placements::take();
+                let p = run_spheres(&spec, seed, &mut Silent).unwrap();
+                let volumes: Vec<f64> = p.spheres.iter().map(|s| s.volume()).collect();
+                let what = format!("spheres {powder} press={press} seed {seed}");
+                check(&what, &p.kinetics.points, &volumes, p.stats.trials, spec.params.domain);
+            }
+        }
+    }
 
     #[test]
     fn schedule_is_log_spaced() {

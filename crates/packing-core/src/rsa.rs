@@ -210,8 +210,9 @@ pub fn run(spec: &RunSpec, seed: u64, observer: &mut dyn Observer) -> Result<Pac
                 fails += skipped;
                 sim.stats.trials += skipped;
                 sim.stats.sieve_rejections += skipped;
+                // The samples due among the skipped trials see the packing before the next one.
+                kinetics.record_until(sim.stats.trials, sim.blocks.len(), sim.phi_nominal(), start);
                 if fails >= fail_limit {
-                    kinetics.record_until(sim.stats.trials, sim.blocks.len(), sim.phi_nominal(), start);
                     break;
                 }
                 sim.stats.trials += 1;
@@ -224,15 +225,13 @@ pub fn run(spec: &RunSpec, seed: u64, observer: &mut dyn Observer) -> Result<Pac
                 // then the first one that does not (no sweep is due in between).
                 fails += rejected;
                 sim.stats.trials += rejected;
+                kinetics.record_until(sim.stats.trials, sim.blocks.len(), sim.phi_nominal(), start);
                 match found {
                     Some(position) => {
                         sim.stats.trials += 1;
                         sim.trial_at(class as u32, position, &mut pending)
                     }
-                    None => {
-                        kinetics.record_until(sim.stats.trials, sim.blocks.len(), sim.phi_nominal(), start);
-                        break;
-                    }
+                    None => break,
                 }
             } else {
                 sim.stats.trials += 1;
@@ -628,6 +627,8 @@ impl<'a> Simulation<'a> {
     }
 
     fn place(&mut self, block: Block) {
+        #[cfg(test)]
+        crate::kinetics::placements::record(self.stats.trials);
         let id = self.blocks.len() as u32;
         let centres = std::mem::take(&mut self.trial_centres);
         self.grid.insert(id, &centres);

@@ -109,7 +109,7 @@ fn wall_clock_fields_are_the_only_ones_cleared() {
 /// change must be deliberate: bump `MODEL_VERSION` in `src/io.rs` (results of a seed have
 /// changed), check the packings against the other tests, and update both the version below
 /// and the hashes in the same commit.
-const PINNED_VERSION: &str = "packing-core 0.1.0 model 5";
+const PINNED_VERSION: &str = "packing-core 0.1.0 model 6";
 const PIN_FAST: u64 = 0x6e0e_67bf_2787_851b;
 const PIN_REFERENCE: u64 = 0xa4d9_6194_96b0_105c;
 
@@ -135,9 +135,9 @@ fn pinned_fingerprint() {
 /// The spheres engine's pin (R17): FNV-1a of `spheres.csv` and of the result record without
 /// wall-clock fields (so that the voxel fractions are pinned too), for one small realization
 /// with pressure. Same rules as above, with `SPHERE_MODEL_VERSION`.
-const PINNED_SPHERE_VERSION: &str = "packing-core 0.1.0 spheres 2";
+const PINNED_SPHERE_VERSION: &str = "packing-core 0.1.0 spheres 3";
 const PIN_SPHERES: u64 = 0xa01b_0e09_7142_de07;
-const PIN_SPHERE_RESULT: u64 = 0x88a5_fdf2_b8d6_c95c;
+const PIN_SPHERE_RESULT: u64 = 0x879a_81af_d1f0_162f;
 
 #[test]
 fn pinned_sphere_fingerprint() {

@@ -98,8 +98,9 @@ impl SphereSim<'_> {
                     fails += skipped;
                     sim.stats.trials += skipped;
                     sim.stats.sieve_rejections += skipped;
+                    // The samples due among the skipped trials see the packing before the next one.
+                    kinetics.record_until(sim.stats.trials, sim.spheres.len(), sim.phi(), start);
                     if fails >= fail_limit {
-                        kinetics.record_until(sim.stats.trials, sim.spheres.len(), sim.phi(), start);
                         break;
                     }
                     sim.stats.trials += 1;
@@ -251,6 +252,8 @@ impl<'a> SphereSim<'a> {
 
     /// Places a sphere (no check): active under pressure, else frozen at once.
     pub(super) fn place(&mut self, s: Sphere) {
+        #[cfg(test)]
+        crate::kinetics::placements::record(self.stats.trials);
         let id = self.spheres.len() as u32;
         self.grids[s.class as usize].insert(id, s.centre, s.diameter);
         self.volume += s.volume();

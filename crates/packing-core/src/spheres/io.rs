@@ -12,7 +12,7 @@ use serde::{Deserialize, Serialize};
 use std::io;
 
 /// The model version written into every sphere result; bump it when outputs change for a seed.
-pub const SPHERE_MODEL_VERSION: &str = concat!("packing-core ", env!("CARGO_PKG_VERSION"), " spheres 2");
+pub const SPHERE_MODEL_VERSION: &str = concat!("packing-core ", env!("CARGO_PKG_VERSION"), " spheres 3");
 
 /// One row of `spheres.csv`.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]

@@ -93,6 +93,15 @@ impl Default for ModelParams {
 /// The paper's "press" setting, `p_x = p_y = p_z = 1` (R10).
 pub const PRESS: [f64; 3] = [1.0, 1.0, 1.0];
 
+/// The largest domain side in radii, `L / r` (the paper's is 50): 10 times the paper's side,
+/// 1,000 times its volume (about 3 million blocks of the fine powder). A run's memory grows as
+/// `(L / r)³`: the sieve of the fast engine alone takes 128 MiB there.
+pub const MAX_SIDE_IN_RADII: f64 = 500.0;
+
+/// The largest size variance `σ²` (units of `r²`; the paper's is 0.3). With
+/// [`MAX_SIDE_IN_RADII`] it keeps every size table of R3 below 2¹⁶ entries.
+pub const MAX_SIGMA2: f64 = 1e4;
+
 impl ModelParams {
     /// The resolved minimal distance of approach `d_min` (default `2 L / N`).
     pub fn d_min(&self) -> f64 {
@@ -114,24 +123,30 @@ impl ModelParams {
         }
     }
 
-    /// Checks every parameter against the powder and case it will run with.
+    /// Checks every parameter against the powder and case it will run with: each in its
+    /// range, and at most [`MAX_SIDE_IN_RADII`] radii along the side and a size variance of at
+    /// most [`MAX_SIGMA2`], which bound the memory of a run and the size tables of R3.
     pub fn validate(&self, powder: &Powder, case: &Case) -> Result<(), ParamError> {
         let bad = |name: &'static str, value: String, why: &'static str| Err(ParamError::Invalid { name, value, why });
         if !(self.domain.is_finite() && self.domain > 0.0) {
-            return bad("domain", self.domain.to_string(), "must be a positive number");
+            return bad("domain", show(self.domain), "must be a positive number");
         }
         if !(self.radius.is_finite() && self.radius > 0.0) {
-            return bad("radius", self.radius.to_string(), "must be a positive number");
+            return bad("radius", show(self.radius), "must be a positive number");
         }
-        if !(self.sigma2.is_finite() && self.sigma2 >= 0.0) {
-            return bad("sigma2", self.sigma2.to_string(), "must be a non-negative number");
+        if !(self.sigma2.is_finite() && (0.0..=MAX_SIGMA2).contains(&self.sigma2)) {
+            return bad("sigma2", show(self.sigma2), "must be in [0, 1e4] (a variance in units of r², the paper's is 0.3)");
+        }
+        if self.domain / self.radius > MAX_SIDE_IN_RADII {
+            let value = format!("{} (domain / radius = {})", show(self.domain), show(self.domain / self.radius));
+            return bad("domain", value, "domain / radius must be at most 500 (10 times the paper's; memory grows as its cube)");
         }
         if self.voxels < 2 || self.voxels > 4096 {
             return bad("voxels", self.voxels.to_string(), "must be between 2 and 4096");
         }
         if let Some(d) = self.d_min {
             if !(d.is_finite() && d > 0.0) {
-                return bad("d_min", d.to_string(), "must be a positive number");
+                return bad("d_min", show(d), "must be a positive number");
             }
         }
         if self.fail_limit == 0 {
@@ -143,7 +158,7 @@ impl ModelParams {
             }
         }
         if !(self.initial_step.is_finite() && self.initial_step > 0.0 && self.initial_step <= 1.0) {
-            return bad("initial_step", self.initial_step.to_string(), "must be in (0, 1] (a fraction of L)");
+            return bad("initial_step", show(self.initial_step), "must be in (0, 1] (a fraction of L)");
         }
         if self.conflict_distance() >= 0.5 * self.domain {
             // Name the value the user set: an explicit d_min, else the radius.
@@ -151,7 +166,7 @@ impl ModelParams {
                 Some(d) => ("d_min", d),
                 None => ("radius", self.radius),
             };
-            return bad(name, value.to_string(), "2 r + d_min must be below half the domain side");
+            return bad(name, show(value), "2 r + d_min must be below half the domain side");
         }
         if powder.classes.is_empty() {
             return Err(ParamError::EmptyPowder(powder.name.clone()));
@@ -170,19 +185,30 @@ impl ModelParams {
     }
 }
 
+/// A parameter's value for a message: as written for ordinary magnitudes, in exponent form for
+/// huge and tiny ones (`1e300`, not three hundred digits).
+pub(crate) fn show(v: f64) -> String {
+    let a = v.abs();
+    if a != 0.0 && a.is_finite() && !(1e-6..1e15).contains(&a) {
+        format!("{v:e}")
+    } else {
+        v.to_string()
+    }
+}
+
 fn check_ranges(r: &AngleRanges) -> Result<(), ParamError> {
     for (name, v) in [("theta_x", r.theta_x), ("theta_y", r.theta_y), ("theta_z", r.theta_z)] {
         if !(v.is_finite() && v >= 0.0) {
             return Err(ParamError::Invalid {
                 name,
-                value: v.to_string(),
+                value: show(v),
                 why: "an angle half-width must be a finite non-negative number (radians)",
             });
         }
         if v > std::f64::consts::PI {
             return Err(ParamError::Invalid {
                 name,
-                value: v.to_string(),
+                value: show(v),
                 why: "an angle half-width is at most π (radians: π already covers every angle; degrees?)",
             });
         }
@@ -258,6 +284,31 @@ mod tests {
         let big = Powder { name: "big".into(), classes: vec![crate::SizeClass { mean_sides: [1.5, 0.1, 0.1] }] };
         let e = ModelParams { domain: 1.0, ..Default::default() }.validate(&big, &Case::builtin("I").unwrap());
         assert!(e.unwrap_err().to_string().contains("lx = 1.5"));
+    }
+
+    /// The bounds that keep a run's memory and its size tables finite (a review found
+    /// `sigma2 = 1e300` and `domain = 1e6` accepted, then aborting on allocation): each
+    /// limit itself is accepted, the next value above it is not, and huge values show in
+    /// exponent form.
+    #[test]
+    fn memory_bounds_are_checked() {
+        let powder = Powder::builtin("fine").unwrap();
+        let ok = |p: &ModelParams| p.validate(&powder, &Case::builtin("I").unwrap());
+        // (`f64::next_up` is newer than the crate's rust-version.)
+        let next_up = |x: f64| f64::from_bits(x.to_bits() + 1);
+        let at = |sigma2: f64, domain: f64| ModelParams { sigma2, domain, ..Default::default() };
+        ok(&at(MAX_SIGMA2, 1.0)).unwrap();
+        ok(&at(0.3, MAX_SIDE_IN_RADII * 0.02)).unwrap();
+        let e = ok(&at(1e300, 1.0)).unwrap_err().to_string();
+        assert!(e.contains("sigma2 = 1e300"), "{e}");
+        assert!(ok(&at(next_up(MAX_SIGMA2), 1.0)).is_err());
+        let e = ok(&at(0.3, 1e6)).unwrap_err().to_string();
+        assert!(e.contains("domain = 1000000 (domain / radius = 50000000)"), "{e}");
+        assert!(ok(&at(0.3, next_up(MAX_SIDE_IN_RADII * 0.02))).is_err());
+        // The largest tables allowed fit the u16 indices of the guide tables.
+        let class = crate::SizeClass { mean_sides: [MAX_SIDE_IN_RADII * 0.02 * 0.99; 3] };
+        let t = crate::sizes::SizeTable::new(&class, 0.02, MAX_SIGMA2, SmallDraw::Clamp);
+        assert!(t.probabilities(0).len() < u16::MAX as usize, "{}", t.probabilities(0).len());
     }
 
     #[test]

@@ -158,6 +158,10 @@ impl Default for AnalysisSettings {
     }
 }
 
+/// The most shells R13 and R15 may have up to `r_max` (their histograms hold a few per pair of
+/// classes).
+const MAX_SHELLS: f64 = 100_000.0;
+
 impl AnalysisSettings {
     /// Checks that a voxel image, if asked for, can label the classes of `powder`.
     pub fn check_image(&self, powder: &Powder) -> Result<(), String> {
@@ -197,6 +201,15 @@ impl AnalysisSettings {
             if dr > r {
                 return Err(("r_max", format!("invalid r_max = {r}: must be at least the shell width {dr}")));
             }
+        }
+        let reach = self.r_max.unwrap_or(half);
+        if reach / dr > MAX_SHELLS {
+            return Err((
+                "shell_width",
+                format!(
+                    "invalid shell_width = {dr}: at most {MAX_SHELLS} shells up to r_max = {reach} (the paper's Δr gives 26)"
+                ),
+            ));
         }
         let w = self.lorentz_width;
         if !(w.is_finite() && w > 0.0) {

@@ -155,7 +155,7 @@ pub struct SingleArgs {
     /// The realization's seed.
     #[arg(long, default_value_t = 1)]
     pub seed: u64,
-    /// Output folder (created if its parent exists).
+    /// Output folder (created, with its parents, if need be).
     #[arg(long)]
     pub out: PathBuf,
     /// Model parameter overrides.

@@ -9,6 +9,7 @@ use packing_core::spheres::{SphereFractions, SpherePacking, SphereResult};
 use packing_core::VoxelImage;
 use std::io::Write;
 use std::path::Path;
+use std::sync::atomic::AtomicBool;
 use std::time::Instant;
 
 /// Writes `path` atomically with what `fill` writes.
@@ -34,16 +35,10 @@ pub fn write_atomic(path: &Path, fill: impl FnOnce(&mut dyn Write) -> anyhow::Re
     Ok(())
 }
 
-/// Makes sure `dir` exists (creating it when its parent exists) and is writable.
+/// Makes sure `dir` exists (creating it and its parents, as `mkdir -p`) and is writable.
 pub fn prepare_dir(dir: &Path) -> anyhow::Result<()> {
     if !dir.is_dir() {
-        let parent = dir.parent().filter(|p| !p.as_os_str().is_empty()).unwrap_or(Path::new("."));
-        anyhow::ensure!(
-            parent.is_dir(),
-            "invalid --out = {}: the folder does not exist and neither does its parent",
-            dir.display()
-        );
-        std::fs::create_dir(dir).with_context(|| format!("invalid --out = {}: cannot create the folder", dir.display()))?;
+        std::fs::create_dir_all(dir).with_context(|| format!("invalid --out = {}: cannot create the folder", dir.display()))?;
     }
     tempfile::tempfile_in(dir).with_context(|| format!("invalid --out = {}: the folder is not writable", dir.display()))?;
     Ok(())
@@ -69,25 +64,39 @@ pub struct Written {
 /// Writes a finished realization into `dir` (the output contract of `sweep single`, shared by
 /// `sweep run`), each file atomically: `blocks.csv`, the analysis files `outputs` asks for
 /// ([`crate::analyses`]), then `result.json`. An analysis file switched off is removed if an
-/// earlier run left one, so the folder always shows the current settings.
-pub fn write_realization(dir: &Path, packing: &Packing, outputs: &AnalysisOutputs) -> anyhow::Result<Written> {
+/// earlier run left one, so the folder always shows the current settings. An earlier
+/// `result.json` is removed first, so that a folder with a `result.json` holds one whole
+/// realization, and one without it an unfinished one.
+///
+/// `None` when `stop` is set during the analyses (a Ctrl-C): the folder is then unfinished.
+pub fn write_realization(
+    dir: &Path,
+    packing: &Packing,
+    outputs: &AnalysisOutputs,
+    stop: &AtomicBool,
+) -> anyhow::Result<Option<Written>> {
     let fractions = packing_core::Fractions::of(packing);
     let result = packing_core::RunResult::new(packing, &fractions);
+    remove_if_there(&dir.join("result.json"), "the result of an earlier run")?;
     write_atomic(&dir.join("blocks.csv"), |w| Ok(packing_core::io::write_blocks(packing, w)?))?;
     let start = Instant::now();
     let p = &outputs.params;
     let shells = p.shells(packing.domain().side());
-    // R13 and R15 from one pass over the pairs when both are asked for.
-    let (rdf, corr) = match (outputs.rdf, outputs.correlation) {
-        (true, true) => {
-            let f = PairFunctions::of_in(packing, shells, p.lorentz_width, p.correlation_class);
-            (Some(f.rdf), Some(f.correlation))
+    // R13 and R15 from one pass over the pairs when both are asked for; `None`: stopped.
+    let pair_functions = || -> Option<(Option<Rdf>, Option<Correlation>)> {
+        if outputs.rdf && outputs.correlation {
+            let f = PairFunctions::of_in_until(packing, shells, p.lorentz_width, p.correlation_class, stop)?;
+            return Some((Some(f.rdf), Some(f.correlation)));
         }
-        (rdf, corr) => (
-            rdf.then(|| Rdf::of_in(packing, shells)),
-            corr.then(|| Correlation::of_in(packing, shells, p.lorentz_width, p.correlation_class)),
-        ),
+        let rdf = if outputs.rdf { Some(Rdf::of_in_until(packing, shells, stop)?) } else { None };
+        let corr = if outputs.correlation {
+            Some(Correlation::of_in_until(packing, shells, p.lorentz_width, p.correlation_class, stop)?)
+        } else {
+            None
+        };
+        Some((rdf, corr))
     };
+    let Some((rdf, corr)) = pair_functions() else { return Ok(None) };
     if let Some(rdf) = &rdf {
         write_atomic(&dir.join("rdf.csv"), |w| Ok(export::write_rdf(rdf, w)?))?;
     }
@@ -108,7 +117,7 @@ pub fn write_realization(dir: &Path, packing: &Packing, outputs: &AnalysisOutput
     remove_if_there(&dir.join("spheres.csv"), "a sphere table of an earlier run")?;
     let analysis_s = start.elapsed().as_secs_f64();
     write_json(&dir.join("result.json"), &result)?;
-    Ok(Written { result, analysis_s })
+    Ok(Some(Written { result, analysis_s }))
 }
 
 /// Writes `voxels.npy`.
@@ -137,17 +146,26 @@ pub fn remove_if_there(path: &Path, what: &str) -> anyhow::Result<()> {
 /// Writes a finished sphere realization (SPEC R17) into `dir`, each file atomically:
 /// `spheres.csv`, `rdf.csv` (R13 of the sphere centres, by class) and `kinetics.csv` when
 /// `outputs` asks for them, then `result.json` (a [`SphereResult`]). The returned record is
-/// the sphere record read as a block one ([`crate::layout::as_run_result`]).
-pub fn write_sphere_realization(dir: &Path, packing: &SpherePacking, outputs: &AnalysisOutputs) -> anyhow::Result<Written> {
+/// the sphere record read as a block one ([`crate::layout::as_run_result`]). As
+/// [`write_realization`]: an earlier `result.json` is removed first, and `None` means stopped.
+pub fn write_sphere_realization(
+    dir: &Path,
+    packing: &SpherePacking,
+    outputs: &AnalysisOutputs,
+    stop: &AtomicBool,
+) -> anyhow::Result<Option<Written>> {
     let fractions = SphereFractions::of(packing);
     let record = SphereResult::new(packing, &fractions);
+    remove_if_there(&dir.join("result.json"), "the result of an earlier run")?;
     write_atomic(&dir.join("spheres.csv"), |w| Ok(packing_core::spheres::write_spheres(packing, w)?))?;
     let start = Instant::now();
     if outputs.rdf {
         let centres: Vec<[f64; 3]> = packing.spheres.iter().map(|s| s.centre).collect();
         let classes: Vec<u32> = packing.spheres.iter().map(|s| s.class).collect();
         let shells = outputs.params.shells(packing.domain().side());
-        let rdf = Rdf::compute_in(&centres, &classes, &packing.domain(), shells);
+        let Some(rdf) = Rdf::compute_in_until(&centres, &classes, &packing.domain(), shells, stop) else {
+            return Ok(None);
+        };
         write_atomic(&dir.join("rdf.csv"), |w| Ok(export::write_rdf(&rdf, w)?))?;
     }
     if outputs.kinetics {
@@ -161,5 +179,5 @@ pub fn write_sphere_realization(dir: &Path, packing: &SpherePacking, outputs: &A
     let analysis_s = start.elapsed().as_secs_f64();
     write_json(&dir.join("result.json"), &record)?;
     let (result, _) = crate::layout::as_run_result(serde_json::to_value(&record)?, crate::plan::NO_CASE)?;
-    Ok(Written { result, analysis_s })
+    Ok(Some(Written { result, analysis_s }))
 }

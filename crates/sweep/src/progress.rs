@@ -9,28 +9,27 @@ use std::ops::ControlFlow;
 pub struct SingleProgress {
     bar: Option<ProgressBar>,
     label: String,
+    /// Set by Ctrl-C: the run stops at its next report.
+    stop: std::sync::Arc<std::sync::atomic::AtomicBool>,
 }
 
 impl SingleProgress {
-    /// A display for one realization of `spec`.
-    pub fn new(spec: &RunSpec) -> Self {
-        Self::labelled(format!(
-            "{} {} {}",
-            spec.powder.name,
-            spec.case.name,
-            if spec.params.pressure.is_some() { "press" } else { "std" }
-        ))
+    /// A display for one realization of `spec`, stopping it once `stop` is set.
+    pub fn new(spec: &RunSpec, stop: std::sync::Arc<std::sync::atomic::AtomicBool>) -> Self {
+        let label =
+            format!("{} {} {}", spec.powder.name, spec.case.name, if spec.params.pressure.is_some() { "press" } else { "std" });
+        Self::labelled(label, stop)
     }
 
-    /// A display whose lines start with `label`.
-    pub fn labelled(label: String) -> Self {
+    /// A display whose lines start with `label`, stopping the run once `stop` is set.
+    pub fn labelled(label: String, stop: std::sync::Arc<std::sync::atomic::AtomicBool>) -> Self {
         let bar = std::io::stderr().is_terminal().then(|| {
             let b = ProgressBar::new_spinner();
             b.set_style(ProgressStyle::with_template("{spinner} [{elapsed_precise}] {msg}").expect("valid template"));
             b.enable_steady_tick(std::time::Duration::from_millis(200));
             b
         });
-        Self { bar, label }
+        Self { bar, label, stop }
     }
 
     /// Clears the live line.
@@ -63,7 +62,11 @@ impl Observer for SingleProgress {
             None if p.class_done => eprintln!("{}", describe(&self.label, p)),
             None => {}
         }
-        ControlFlow::Continue(())
+        if self.stop.load(std::sync::atomic::Ordering::SeqCst) {
+            ControlFlow::Break(())
+        } else {
+            ControlFlow::Continue(())
+        }
     }
 }
 

@@ -76,17 +76,7 @@ pub fn main(args: &RunArgs) -> Result<(), Failure> {
     let threads = threads.min(todo.len()).max(1);
     eprintln!("{}: {} to run on {threads} thread(s), {already} already done -> {}", plan.name, todo.len(), layout.root.display());
 
-    let stop = Arc::new(AtomicBool::new(false));
-    {
-        let stop = Arc::clone(&stop);
-        // A second Ctrl-C exits at once; the first lets running realizations stop cleanly.
-        let _ = ctrlc::set_handler(move || {
-            if stop.swap(true, Ordering::SeqCst) {
-                std::process::exit(130);
-            }
-            eprintln!("\nstopping: waiting for running realizations to cancel (Ctrl-C again to quit at once)");
-        });
-    }
+    let stop = stop_on_ctrl_c("stopping: waiting for running realizations to cancel (Ctrl-C again to quit at once)");
     let pool = rayon::ThreadPoolBuilder::new().num_threads(threads).build().map_err(error::run)?;
     let progress = SweepProgress::new(todo.len());
     let outcomes: Vec<(&Realization, Outcome)> =
@@ -133,6 +123,20 @@ fn prepare(layout: &Layout, text: &str, plan: &Plan) -> anyhow::Result<()> {
     Ok(())
 }
 
+/// A flag that the first Ctrl-C sets (saying `message`), for the run and its analyses to stop
+/// cleanly at their next check; a second Ctrl-C exits at once with code 130.
+pub fn stop_on_ctrl_c(message: &'static str) -> Arc<AtomicBool> {
+    let stop = Arc::new(AtomicBool::new(false));
+    let flag = Arc::clone(&stop);
+    let _ = ctrlc::set_handler(move || {
+        if flag.swap(true, Ordering::SeqCst) {
+            std::process::exit(130);
+        }
+        eprintln!("\n{message}");
+    });
+    stop
+}
+
 /// Runs, writes and records one realization.
 fn run_one(layout: &Layout, r: &Realization, stop: &AtomicBool, progress: &SweepProgress) -> Outcome {
     if stop.load(Ordering::SeqCst) {
@@ -147,12 +151,14 @@ fn run_one(layout: &Layout, r: &Realization, stop: &AtomicBool, progress: &Sweep
             Shape::Blocks => {
                 let packing = guarded(|| run(&r.spec, r.seed, &mut line))?;
                 let Some(packing) = packing else { return Ok(None) };
-                write_realization(&dir, &packing, &r.analysis)?
+                let Some(written) = write_realization(&dir, &packing, &r.analysis, stop)? else { return Ok(None) };
+                written
             }
             Shape::Spheres => {
                 let packing = guarded(|| run_spheres(&r.sphere_spec(), r.seed, &mut line))?;
                 let Some(packing) = packing else { return Ok(None) };
-                write_sphere_realization(&dir, &packing, &r.analysis)?
+                let Some(written) = write_sphere_realization(&dir, &packing, &r.analysis, stop)? else { return Ok(None) };
+                written
             }
         };
         let version = match r.shape {

@@ -7,11 +7,13 @@ use crate::cli::{AnalysisArgs, DiameterArg, EngineArg, ModelArgs, RedrawArg, Sha
 use crate::error::{self, Failure};
 use crate::output::{prepare_dir, write_realization, write_sphere_realization};
 use crate::progress::SingleProgress;
+use crate::runner::stop_on_ctrl_c;
 use anyhow::{anyhow, bail, Context};
 use packing_core::spheres::{run_spheres, DiameterRule, SphereSpec, SPHERE_FAIL_LIMIT};
 use packing_core::{
     run, AngleRanges, Case, Convention, EngineKind, ModelParams, Powder, RedrawRule, RunError, RunSpec, SizeClass, SmallDraw,
 };
+use std::sync::Arc;
 
 /// Runs `sweep single`.
 pub fn main(args: &SingleArgs) -> Result<(), Failure> {
@@ -33,14 +35,17 @@ pub fn main(args: &SingleArgs) -> Result<(), Failure> {
     let outputs = analysis.resolve(&spec.powder);
     prepare_dir(&args.out).map_err(error::input)?;
 
-    let mut progress = SingleProgress::new(&spec);
+    let stop = stop_on_ctrl_c(STOPPING);
+    let mut progress = SingleProgress::new(&spec, Arc::clone(&stop));
     let packing = match run(&spec, args.seed, &mut progress) {
         Ok(p) => p,
         Err(RunError::Params(e)) => return Err(error::input(e)),
-        Err(e) => return Err(error::run(e)),
+        Err(RunError::Cancelled) => return Err(interrupted(&args.out, false)),
     };
     progress.finish();
-    let written = write_realization(&args.out, &packing, &outputs).map_err(error::run)?;
+    let Some(written) = write_realization(&args.out, &packing, &outputs, &stop).map_err(error::run)? else {
+        return Err(interrupted(&args.out, true));
+    };
     let result = &written.result;
     eprintln!(
         "{} blocks {:?}, phi touched {:.2}% centre {:.2}%, {} trials, {:.2} s, analyses {:.3} s -> {}",
@@ -54,6 +59,18 @@ pub fn main(args: &SingleArgs) -> Result<(), Failure> {
         args.out.display()
     );
     Ok(())
+}
+
+/// What the first Ctrl-C says.
+const STOPPING: &str = "stopping: the realization is cancelled at its next check (Ctrl-C again to quit at once)";
+
+/// The failure of a realization stopped by Ctrl-C, in its generation or in its analyses.
+fn interrupted(out: &std::path::Path, analysing: bool) -> Failure {
+    Failure::Interrupted(if analysing {
+        format!("interrupted during the analyses: {} is unfinished (no result.json); run the same command again", out.display())
+    } else {
+        format!("interrupted during the generation: nothing was written to {}", out.display())
+    })
 }
 
 /// The model's rule for `--diameter`.
@@ -81,14 +98,18 @@ fn spheres(args: &SingleArgs) -> Result<(), Failure> {
     prepare_dir(&args.out).map_err(error::input)?;
 
     let pressure = if spec.params.pressure.is_some() { "press" } else { "std" };
-    let mut progress = SingleProgress::labelled(format!("{} spheres {pressure}", spec.powder.name));
+    let stop = stop_on_ctrl_c(STOPPING);
+    let mut progress = SingleProgress::labelled(format!("{} spheres {pressure}", spec.powder.name), Arc::clone(&stop));
     let packing = match run_spheres(&spec, args.seed, &mut progress) {
         Ok(p) => p,
         Err(RunError::Params(e)) => return Err(error::input(e)),
-        Err(e) => return Err(error::run(e)),
+        Err(RunError::Cancelled) => return Err(interrupted(&args.out, false)),
     };
     progress.finish();
-    let written = write_sphere_realization(&args.out, &packing, &analysis.resolve_spheres()).map_err(error::run)?;
+    let outputs = analysis.resolve_spheres();
+    let Some(written) = write_sphere_realization(&args.out, &packing, &outputs, &stop).map_err(error::run)? else {
+        return Err(interrupted(&args.out, true));
+    };
     let result = &written.result;
     eprintln!(
         "{} spheres {:?}, phi touched {:.2}% centre {:.2}% exact {:.2}%, {} trials, {:.2} s, analyses {:.3} s -> {}",

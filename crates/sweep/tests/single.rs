@@ -92,14 +92,44 @@ fn custom_classes_are_named_custom_by_default() {
     assert_eq!(r["classes"].as_array().map(Vec::len), Some(1));
 }
 
+/// `--out` is made with its parents (as `mkdir -p`, so that the README's `--out out/b1` runs
+/// on a fresh checkout); a regular file where the folder or one of its parents should be is
+/// exit code 2, naming the flag, with nothing written.
 #[test]
-fn missing_or_unwritable_output_folder_exits_2() {
+fn output_folder_is_made_with_its_parents_or_refused() {
     let tmp = tempfile::tempdir().unwrap();
     let deep = tmp.path().join("no").join("such").join("dir");
-    let assert = sweep().args(["single", "--powder", "fine", "--out"]).arg(&deep).assert().code(2);
-    assert!(String::from_utf8_lossy(&assert.get_output().stderr).contains("does not exist"));
-    // A regular file where the folder should be.
+    sweep().args(["single", "--powder", "fine", "--fail-limit", "300", "--out"]).arg(&deep).assert().code(0);
+    assert!(deep.join("result.json").is_file());
     let file = tmp.path().join("file");
     std::fs::write(&file, "x").unwrap();
-    sweep().args(["single", "--powder", "fine", "--out"]).arg(&file).assert().code(2);
+    for out in [file.clone(), file.join("below")] {
+        let assert = sweep().args(["single", "--powder", "fine", "--fail-limit", "300", "--out"]).arg(&out).assert().code(2);
+        let err = String::from_utf8_lossy(&assert.get_output().stderr).to_string();
+        assert!(err.contains("invalid --out") && err.lines().count() == 1, "{err}");
+    }
+    assert_eq!(std::fs::read(&file).unwrap(), b"x");
+}
+
+/// A folder with a `result.json` holds one whole realization: a second run into the same
+/// folder removes the first one's `result.json` before it writes anything, so that when it
+/// fails midway (here `rdf.csv` cannot be replaced: a folder sits there) the folder does not
+/// pass the new `blocks.csv` off as the old result's (a review found such a mixed folder after a
+/// Ctrl-C in the analyses).
+#[test]
+fn a_failed_rerun_leaves_no_result_json() {
+    let tmp = tempfile::tempdir().unwrap();
+    let out = tmp.path().join("o");
+    let single = |seed: &str| {
+        sweep().args(["single", "--powder", "fine", "--fail-limit", "300", "--seed", seed, "--out"]).arg(&out).assert()
+    };
+    single("1").code(0);
+    let first = std::fs::read(out.join("blocks.csv")).unwrap();
+    std::fs::remove_file(out.join("rdf.csv")).unwrap();
+    std::fs::create_dir(out.join("rdf.csv")).unwrap();
+    let assert = single("2").code(1);
+    let err = String::from_utf8_lossy(&assert.get_output().stderr).to_string();
+    assert!(err.contains("rdf.csv"), "{err}");
+    assert!(!out.join("result.json").exists(), "the first run's result.json must be gone");
+    assert_ne!(std::fs::read(out.join("blocks.csv")).unwrap(), first, "the second run got as far as its blocks");
 }

@@ -30,10 +30,12 @@
 use super::pair_functions::{pair_sums, PairSums};
 use super::rdf::normalise;
 use super::shells::Shells;
+use super::NEVER;
 use crate::block::Orientation;
 use crate::domain::PeriodicBox;
 use crate::rsa::Packing;
 use serde::{Deserialize, Serialize};
+use std::sync::atomic::AtomicBool;
 
 /// The paper's Lorentzian width `Γ = 1e-4` (radians).
 pub const PAPER_LORENTZ_WIDTH: f64 = 1e-4;
@@ -502,13 +504,8 @@ impl Correlation {
     ) -> Correlation {
         assert_eq!(centres.len(), orientations.len(), "one orientation per centre");
         let types = vec![0u32; centres.len()];
-        Correlation::from_sums(
-            &pair_sums(centres, &types, Some(orientations), domain, &shells, width),
-            shells,
-            domain,
-            width,
-            class,
-        )
+        let sums = pair_sums(centres, &types, Some(orientations), domain, &shells, width, &NEVER).expect("never stopped");
+        Correlation::from_sums(&sums, shells, domain, width, class)
     }
 
     /// The functions from the counts and weight sums of the pass of
@@ -555,6 +552,18 @@ impl Correlation {
 
     /// [`Correlation::of`] in the given shells.
     pub fn of_in(packing: &Packing, shells: Shells, width: f64, class: Option<u32>) -> Correlation {
+        Correlation::of_in_until(packing, shells, width, class, &NEVER).expect("never stopped")
+    }
+
+    /// [`Correlation::of_in`], or `None` once `stop` is set (looked at before each block's
+    /// row).
+    pub fn of_in_until(
+        packing: &Packing,
+        shells: Shells,
+        width: f64,
+        class: Option<u32>,
+        stop: &AtomicBool,
+    ) -> Option<Correlation> {
         let domain = packing.domain();
         let r = packing.spec.params.radius;
         let (centres, orientations): (Vec<_>, Vec<_>) = packing
@@ -563,7 +572,9 @@ impl Correlation {
             .filter(|b| class.is_none_or(|c| b.class == c))
             .map(|b| (b.centre_of_mass(r, &domain), b.orientation))
             .unzip();
-        Correlation::compute_in(&centres, &orientations, &domain, shells, width, class)
+        let types = vec![0u32; centres.len()];
+        let sums = pair_sums(&centres, &types, Some(&orientations), &domain, &shells, width, stop)?;
+        Some(Correlation::from_sums(&sums, shells, &domain, width, class))
     }
 
     /// Means over the shells of `(g, g_z, g_x, g_y, g_u)` (the paper's red lines).

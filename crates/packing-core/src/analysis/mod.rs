@@ -38,6 +38,10 @@ pub use shells::{Shells, PAPER_SHELL_WIDTH};
 
 use crate::rsa::Packing;
 use serde::{Deserialize, Serialize};
+use std::sync::atomic::AtomicBool;
+
+/// The stop flag of the passes that are never stopped (nothing ever sets it).
+pub(crate) static NEVER: AtomicBool = AtomicBool::new(false);
 
 /// Settings of the analyses (the paper's by default).
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]

@@ -23,12 +23,14 @@ use super::correlation::{
 use super::pairs::Columns;
 use super::rdf::{centres_and_classes, Rdf};
 use super::shells::{Shells, SquaredShellIndex};
+use super::NEVER;
 #[cfg(test)]
 use super::PAPER_SHELL_WIDTH;
 use crate::block::Orientation;
 use crate::domain::PeriodicBox;
 use crate::rsa::Packing;
 use serde::{Deserialize, Serialize};
+use std::sync::atomic::AtomicBool;
 
 /// Copies of the histograms that consecutive pairs count into (so that increments of one
 /// shell do not wait on each other).
@@ -75,7 +77,7 @@ impl PairFunctions {
     ) -> PairFunctions {
         assert_eq!(centres.len(), types.len(), "one type label per centre");
         assert_eq!(centres.len(), orientations.len(), "one orientation per centre");
-        let sums = pair_sums(centres, types, Some(orientations), domain, &shells, width);
+        let sums = pair_sums(centres, types, Some(orientations), domain, &shells, width, &NEVER).expect("never stopped");
         PairFunctions {
             rdf: Rdf::from_sums(&sums, shells, domain),
             correlation: Correlation::from_sums(&sums, shells, domain, width, None),
@@ -91,17 +93,32 @@ impl PairFunctions {
 
     /// [`PairFunctions::of`] in the given shells.
     pub fn of_in(packing: &Packing, shells: Shells, width: f64, class: Option<u32>) -> PairFunctions {
+        PairFunctions::of_in_until(packing, shells, width, class, &NEVER).expect("never stopped")
+    }
+
+    /// [`PairFunctions::of_in`], or `None` once `stop` is set (looked at before each block's
+    /// row of pairs, so that a Ctrl-C ends even a long pass at once).
+    pub fn of_in_until(
+        packing: &Packing,
+        shells: Shells,
+        width: f64,
+        class: Option<u32>,
+        stop: &AtomicBool,
+    ) -> Option<PairFunctions> {
         if class.is_some_and(|c| packing.blocks.iter().any(|b| b.class != c)) {
-            return PairFunctions {
-                rdf: Rdf::of_in(packing, shells),
-                correlation: Correlation::of_in(packing, shells, width, class),
-            };
+            return Some(PairFunctions {
+                rdf: Rdf::of_in_until(packing, shells, stop)?,
+                correlation: Correlation::of_in_until(packing, shells, width, class, stop)?,
+            });
         }
         let (centres, types) = centres_and_classes(packing);
         let orientations: Vec<Orientation> = packing.blocks.iter().map(|b| b.orientation).collect();
-        let mut f = PairFunctions::compute_in(&centres, &types, &orientations, &packing.domain(), shells, width);
-        f.correlation.class = class;
-        f
+        let domain = packing.domain();
+        let sums = pair_sums(&centres, &types, Some(&orientations), &domain, &shells, width, stop)?;
+        Some(PairFunctions {
+            rdf: Rdf::from_sums(&sums, shells, &domain),
+            correlation: Correlation::from_sums(&sums, shells, &domain, width, class),
+        })
     }
 }
 
@@ -136,7 +153,7 @@ impl PairSums {
 }
 
 /// The pass: pair counts by type and shell, and with `orientations` the weight sums of
-/// R15 with Lorentzian width `width`.
+/// R15 with Lorentzian width `width`; `None` once `stop` is set.
 pub(crate) fn pair_sums(
     centres: &[[f64; 3]],
     types: &[u32],
@@ -144,7 +161,8 @@ pub(crate) fn pair_sums(
     domain: &PeriodicBox,
     shells: &Shells,
     width: f64,
-) -> PairSums {
+    stop: &AtomicBool,
+) -> Option<PairSums> {
     let n = centres.len();
     let bins = shells.count();
     let k = types.iter().map(|&t| t as usize + 1).max().unwrap_or(0);
@@ -201,7 +219,7 @@ pub(crate) fn pair_sums(
     let mut w4 = vec![[0.0f64; 4]; cap];
     let beyond = bins as u32;
 
-    columns.for_each_row(|i, runs, r2| {
+    let finished = columns.for_each_row_until(stop, |i, runs, r2| {
         let off = &offset[types[i] as usize * k..][..k];
         if !weighted {
             // (Counts: which lane a pair goes to does not change the totals.)
@@ -273,6 +291,9 @@ pub(crate) fn pair_sums(
             *acc = [acc[0] + w[0], acc[1] + w[1], acc[2] + w[2], acc[3] + w[3]];
         }
     });
+    if !finished {
+        return None;
+    }
 
     let mut hist = vec![0u64; stride];
     // (No points: no types, no histograms, and `stride` is 0.)
@@ -298,7 +319,7 @@ pub(crate) fn pair_sums(
             })
             .collect()
     });
-    PairSums { types: k, counts, hist, weights, varies }
+    Some(PairSums { types: k, counts, hist, weights, varies })
 }
 
 #[cfg(test)]
@@ -338,6 +359,27 @@ mod tests {
         }
     }
 
+    /// The passes that can stop give what the others give until their flag is set, and
+    /// nothing once it is: one pass, and R13 and R15 alone, of all blocks and of one class.
+    #[test]
+    fn a_set_stop_flag_ends_the_pass() {
+        use crate::{run, Case, ModelParams, Powder, RunSpec, Silent};
+        let params = ModelParams { fail_limit: 2_000, ..ModelParams::default() };
+        let spec = RunSpec { params, powder: Powder::builtin("bimodal1").unwrap(), case: Case::builtin("VI").unwrap() };
+        let p = run(&spec, 3, &mut Silent).unwrap();
+        let shells = Shells::new(PAPER_SHELL_WIDTH, 1.0);
+        let (go, stop) = (AtomicBool::new(false), AtomicBool::new(true));
+        for class in [None, Some(0)] {
+            let w = PAPER_LORENTZ_WIDTH;
+            assert_eq!(PairFunctions::of_in_until(&p, shells, w, class, &go), Some(PairFunctions::of_in(&p, shells, w, class)));
+            assert_eq!(PairFunctions::of_in_until(&p, shells, w, class, &stop), None);
+            assert_eq!(Correlation::of_in_until(&p, shells, w, class, &go), Some(Correlation::of_in(&p, shells, w, class)));
+            assert_eq!(Correlation::of_in_until(&p, shells, w, class, &stop), None);
+        }
+        assert_eq!(Rdf::of_in_until(&p, shells, &go), Some(Rdf::of_in(&p, shells)));
+        assert_eq!(Rdf::of_in_until(&p, shells, &stop), None);
+    }
+
     /// The weight sums against the definition (every pair within `r_max`, the direct
     /// Lorentzian of each angle, shells by `Shells::index` of the box's distance), relatively
     /// within a few ulp plus the rounding of summing in another order: up to `L/2` (all
@@ -354,7 +396,7 @@ mod tests {
 
     fn weight_sums_match_the_definition_in(c: &[[f64; 3]], t: &[u32], o: &[Orientation], domain: &PeriodicBox, shells: Shells) {
         let domain = *domain;
-        let sums = pair_sums(c, t, Some(o), &domain, &shells, PAPER_LORENTZ_WIDTH);
+        let sums = pair_sums(c, t, Some(o), &domain, &shells, PAPER_LORENTZ_WIDTH, &NEVER).unwrap();
         let mut def = vec![[0.0f64; 4]; shells.count()];
         let mut count = vec![0u64; shells.count()];
         for i in 0..c.len() {

@@ -18,6 +18,7 @@
 //! that can be closer, about `B² (2π/3) r_max³ / L³` of them instead of `B²/2`.
 
 use crate::domain::{trunc_to_index, PeriodicBox};
+use std::sync::atomic::{AtomicBool, Ordering};
 
 /// Calls `row(i, js, ds)` for every point `i` with the partners `j > i` at minimum-image
 /// distance `d < r_max` (`js[t]` at distance `ds[t]`); rows without partners are skipped.
@@ -200,7 +201,14 @@ impl Columns {
     /// Calls `row(i, runs, r2)` for every point `i` (column order) with partners: the
     /// partners `j > i` within reach as `runs` of consecutive indices, and their squared
     /// minimum-image distances `r2`, run after run.
-    pub fn for_each_row(&self, mut row: impl FnMut(usize, &[std::ops::Range<usize>], &[f64])) {
+    pub fn for_each_row(&self, row: impl FnMut(usize, &[std::ops::Range<usize>], &[f64])) {
+        let finished = self.for_each_row_until(&super::NEVER, row);
+        debug_assert!(finished);
+    }
+
+    /// [`Columns::for_each_row`] until `stop` is set (looked at before each point's row):
+    /// whether every row was visited.
+    pub fn for_each_row_until(&self, stop: &AtomicBool, mut row: impl FnMut(usize, &[std::ops::Range<usize>], &[f64])) -> bool {
         let n = self.x.len();
         let (m, l) = (self.m, self.l);
         // The absolute slack of the x bounds.
@@ -208,6 +216,9 @@ impl Columns {
         let mut runs: Vec<std::ops::Range<usize>> = Vec::new();
         let mut r2 = vec![0.0f64; n];
         for i in 0..n {
+            if stop.load(Ordering::Relaxed) {
+                return false;
+            }
             runs.clear();
             let (xi, yi, zi) = (self.x[i], self.y[i], self.z[i]);
             let own = self.column[i] as usize;
@@ -269,6 +280,7 @@ impl Columns {
                 row(i, &runs, &r2[..len]);
             }
         }
+        true
     }
 }
 

@@ -23,9 +23,11 @@
 
 use super::pair_functions::{pair_sums, PairSums};
 use super::shells::Shells;
+use super::NEVER;
 use crate::domain::PeriodicBox;
 use crate::rsa::Packing;
 use serde::{Deserialize, Serialize};
+use std::sync::atomic::AtomicBool;
 
 /// The partial RDF of one pair of types.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -70,8 +72,22 @@ impl Rdf {
     /// # Panics
     /// If `centres` and `types` differ in length.
     pub fn compute_in(centres: &[[f64; 3]], types: &[u32], domain: &PeriodicBox, shells: Shells) -> Rdf {
+        Rdf::compute_in_until(centres, types, domain, shells, &NEVER).expect("never stopped")
+    }
+
+    /// [`Rdf::compute_in`], or `None` once `stop` is set (looked at before each point's row).
+    ///
+    /// # Panics
+    /// If `centres` and `types` differ in length.
+    pub fn compute_in_until(
+        centres: &[[f64; 3]],
+        types: &[u32],
+        domain: &PeriodicBox,
+        shells: Shells,
+        stop: &AtomicBool,
+    ) -> Option<Rdf> {
         assert_eq!(centres.len(), types.len(), "one type label per centre");
-        Rdf::from_sums(&pair_sums(centres, types, None, domain, &shells, 0.0), shells, domain)
+        Some(Rdf::from_sums(&pair_sums(centres, types, None, domain, &shells, 0.0, stop)?, shells, domain))
     }
 
     /// The RDFs from the pair counts of the pass of [`super::pair_functions`].
@@ -105,8 +121,13 @@ impl Rdf {
 
     /// [`Rdf::of`] in the given shells.
     pub fn of_in(packing: &Packing, shells: Shells) -> Rdf {
+        Rdf::of_in_until(packing, shells, &NEVER).expect("never stopped")
+    }
+
+    /// [`Rdf::of_in`], or `None` once `stop` is set (looked at before each block's row).
+    pub fn of_in_until(packing: &Packing, shells: Shells, stop: &AtomicBool) -> Option<Rdf> {
         let (centres, types) = centres_and_classes(packing);
-        Rdf::compute_in(&centres, &types, &packing.domain(), shells)
+        Rdf::compute_in_until(&centres, &types, &packing.domain(), shells, stop)
     }
 
     /// The partial function `g_ab` (either order), if it has pairs.

@@ -675,6 +675,91 @@ mod tests {
         RunSpec { params: ModelParams::default(), powder: Powder::builtin("fine").unwrap(), case: Case::builtin("I").unwrap() }
     }
 
+    /// R8's redraw rules, on both engines' trials: per block, a rejected block keeps its size
+    /// and orientation until it is placed (the block placed after failures is the one they
+    /// kept), and the next block is drawn afresh; per trial, no trial keeps anything.
+    #[test]
+    fn per_block_redraw_keeps_the_rejected_block() {
+        for engine in [EngineKind::Fast, EngineKind::Reference] {
+            for rule in [RedrawRule::PerBlock, RedrawRule::PerTrial] {
+                let params = ModelParams { engine, redraw: rule, ..ModelParams::default() };
+                let spec = RunSpec { params, powder: Powder::builtin("bimodal1").unwrap(), case: Case::builtin("VI").unwrap() };
+                let mut sim = Simulation::new(&spec, 17);
+                let mut pending = None;
+                // What the failures since the last placement kept.
+                let mut kept: Option<(BlockShape, Orientation)> = None;
+                let (mut kept_and_placed, mut failures) = (0, 0);
+                for _ in 0..20_000 {
+                    if sim.trial(0, &mut pending) {
+                        let b = sim.blocks.last().unwrap();
+                        if let Some(k) = kept.take() {
+                            assert_eq!((b.shape, b.orientation), k, "{engine:?}: the kept block is the one placed");
+                            kept_and_placed += 1;
+                        }
+                        assert_eq!(pending, None, "{engine:?} {rule:?}: a placement keeps nothing");
+                        continue;
+                    }
+                    failures += 1;
+                    match rule {
+                        RedrawRule::PerBlock => {
+                            // (The fast engine may reject on the first sphere alone, before
+                            // any size is drawn.)
+                            if let Some(k) = kept {
+                                assert_eq!(pending, Some(k), "{engine:?}: a failure keeps the block");
+                            }
+                            kept = pending;
+                        }
+                        RedrawRule::PerTrial => assert_eq!(pending, None, "{engine:?}: per trial keeps nothing"),
+                    }
+                }
+                assert!(failures > 1000, "{engine:?} {rule:?}: {failures} failures");
+                if rule == RedrawRule::PerBlock {
+                    assert!(kept_and_placed > 20, "{engine:?}: {kept_and_placed} kept blocks placed");
+                }
+            }
+        }
+    }
+
+    /// R8's end of a class and R9's sweeps, against the placement log: each class ends after
+    /// exactly `F` trials without a placement (the counter starts again at every placement),
+    /// and with pressure a sweep follows every failed trial once a block is placed. (A block
+    /// freezes once its steps have halved from `L/2` to below `d_min`, here `1e-300`: about
+    /// 3,000 refused moves, more than these short runs (F = 100) have failures, so blocks stay active
+    /// from the first placement on.) Both engines, std and press.
+    #[test]
+    fn classes_end_after_f_failures_and_every_failure_sweeps() {
+        for engine in [EngineKind::Fast, EngineKind::Reference] {
+            for press in [false, true] {
+                let fail_limit = 100;
+                let d_min = if press { Some(1e-300) } else { None };
+                let pressure = press.then_some(crate::params::PRESS);
+                let params = ModelParams { engine, fail_limit, d_min, pressure, domain: 0.4, ..ModelParams::default() };
+                // A small domain of large blocks, so that sweeps over ever-active blocks stay cheap.
+                let classes = [0.16, 0.08].map(|l| crate::powder::SizeClass { mean_sides: [l, l, 0.5 * l] }).to_vec();
+                let powder = Powder { name: "big".into(), classes };
+                let spec = RunSpec { params, powder, case: Case::builtin("II").unwrap() };
+                for seed in 4..=6 {
+                    let what = format!("{engine:?} press={press} seed {seed}");
+                    crate::kinetics::placements::take();
+                    let p = run(&spec, seed, &mut Silent).unwrap();
+                    let log = crate::kinetics::placements::take();
+                    assert_eq!(log.len(), p.blocks.len());
+                    let mut end = 0;
+                    for (class, &trials) in p.stats.trials_per_class.iter().enumerate() {
+                        let start = end;
+                        end += trials;
+                        let last = (0..p.blocks.len()).rev().find(|&b| p.blocks[b].class == class as u32).map(|b| log[b]);
+                        let since = last.map_or(end - start, |t| end - t);
+                        assert_eq!(since, fail_limit, "{what}: class {class} ends F trials after its last placement");
+                    }
+                    assert_eq!(end, p.stats.trials);
+                    let expected = if press { p.stats.trials - p.blocks.len() as u64 - (log[0] - 1) } else { 0 };
+                    assert_eq!(p.stats.sweeps, expected, "{what}: one sweep per failed trial after the first placement");
+                }
+            }
+        }
+    }
+
     /// The skipped count of `skip_doomed` is geometric, `P(k) = (1 − q)^k q`, for an open list
     /// of a known `q`: over 100,000 draws at q = 0.01, the mean within 4 standard errors of
     /// `(1 − q)/q` and a chi-square over six bins of `k` below its 0.1% point (20.5 for 5

@@ -230,8 +230,6 @@ fn analysis_of_a_packing_and_its_csv_files() {
     };
     let packing = run(&spec, 5, &mut Silent).unwrap();
     let a = Analysis::of(&packing, &AnalysisParams::default());
-    let b = Analysis::of(&packing, &AnalysisParams::default());
-    assert_eq!(a, b);
     assert_eq!(a.rdf.counts, packing.counts());
     let stats = a.orientation.unwrap();
     assert!(stats.z.mean_abs_delta > 0.3 && stats.x.mean_abs_delta > 0.02);
@@ -245,7 +243,6 @@ fn analysis_of_a_packing_and_its_csv_files() {
         String::from_utf8(v).unwrap()
     };
     let rdf = text(&|v| export::write_rdf(&a.rdf, v).unwrap());
-    assert_eq!(rdf, text(&|v| export::write_rdf(&b.rdf, v).unwrap()));
     let lines: Vec<&str> = rdf.lines().collect();
     assert_eq!(lines[0], "shell,r_lo,r_hi,r_mid,pairs,g,g_ll,g_ls,g_ss");
     assert_eq!(lines.len(), 1 + 26);

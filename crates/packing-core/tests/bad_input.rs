@@ -124,5 +124,9 @@ fn valid_edge_values_run() {
     // F = 1 is the smallest valid limit; p = 0 and p = 1 are valid probabilities.
     let spec = with(ModelParams { fail_limit: 1, pressure: Some([0.0, 1.0, 0.5]), ..ModelParams::default() });
     let p = run(&spec, 3, &mut Silent).expect("F = 1 runs");
-    assert!(p.stats.trials >= 2, "two classes, each ending after one failure");
+    // Each class ends at its first failure: its placements, then one failed trial.
+    let placed = p.counts();
+    for (c, &t) in p.stats.trials_per_class.iter().enumerate() {
+        assert_eq!(t, placed[c] as u64 + 1, "class {c}: {t} trials for {} blocks", placed[c]);
+    }
 }

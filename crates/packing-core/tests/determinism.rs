@@ -60,7 +60,6 @@ fn different_seeds_differ() {
         let a = output(&realize(&spec, 1));
         let b = output(&realize(&spec, 2));
         assert!(a.blocks_csv != b.blocks_csv, "{} {}: seeds 1 and 2 give the same blocks.csv", spec.powder.name, spec.case.name);
-        assert_ne!(a.result.seed, b.result.seed);
     }
     // Seeds that differ in one high bit only must not collide either.
     let spec = &specs()[0];
@@ -112,19 +111,28 @@ fn wall_clock_fields_are_the_only_ones_cleared() {
 const PINNED_VERSION: &str = "packing-core 0.1.0 model 6";
 const PIN_FAST: u64 = 0x6e0e_67bf_2787_851b;
 const PIN_REFERENCE: u64 = 0xa4d9_6194_96b0_105c;
+/// The fast engine without pressure at the paper's F (its skipped and batched trials, which
+/// run only once no block is active: the first pin has pressure).
+const PIN_FAST_STD: u64 = 0xa863_7341_9079_2079;
 
 #[test]
 fn pinned_fingerprint() {
     let fast = realize(&spec("bimodal2", "VI", params(300, Some(PRESS), EngineKind::Fast)), 42);
     let reference = realize(&spec("fine", "II", params(300, None, EngineKind::Reference)), 42);
+    let fast_std = realize(&spec("fine", "I", params(200_000, None, EngineKind::Fast)), 42);
     let (hf, hr) = (fnv1a64(&blocks_csv(&fast)), fnv1a64(&blocks_csv(&reference)));
+    let hs = fnv1a64(&blocks_csv(&fast_std));
     assert_eq!(
         MODEL_VERSION, PINNED_VERSION,
-        "MODEL_VERSION changed: re-pin the fingerprints (now fast = {hf:#018x}, reference = {hr:#018x})"
+        "MODEL_VERSION changed: re-pin the fingerprints (now fast = {hf:#018x}, reference = {hr:#018x}, fast std = {hs:#018x})"
     );
     assert_eq!(
         hf, PIN_FAST,
         "blocks.csv of bimodal2 VI press F=300 seed 42 (fast) changed: {hf:#018x}; see the comment on the pins"
+    );
+    assert_eq!(
+        hs, PIN_FAST_STD,
+        "blocks.csv of fine I std F=200000 seed 42 (fast) changed: {hs:#018x}; see the comment on the pins"
     );
     assert_eq!(
         hr, PIN_REFERENCE,

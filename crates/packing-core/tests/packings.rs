@@ -1,6 +1,8 @@
 //! Finished packings are valid (SPEC R1, R4, R6, R7, R8, R9): no two blocks conflict, by the
 //! crate's brute-force checker and by our own one working from `blocks.csv` alone; every
-//! block is where its row says; the run's structure follows R8 and R9.
+//! block is where its row says; the counters are consistent with R8 and R9 (bounds only:
+//! the exact end of each class after `F` failures and the one sweep per failed trial are
+//! tested against a log of the placements in `rsa.rs`).
 //!
 //! All five powders × six cases × std/press, for both engines, with a reduced `F`; then a
 //! few full-size realizations (`F = 200,000`).
@@ -181,10 +183,18 @@ reduced! {
     reduced_fine_reference: "fine", Reference;
 }
 
+/// The `reduced!` list above names every built-in powder with both engines (read from this
+/// file, so that a line deleted from the list fails here).
 #[test]
 fn the_reduced_tests_cover_every_builtin() {
-    assert_eq!(POWDER_NAMES, ["bimodal1", "bimodal2", "bimodal3", "granular", "fine"]);
     assert_eq!(CASE_NAMES.len(), 6);
+    let text = include_str!("packings.rs");
+    for powder in POWDER_NAMES {
+        for engine in ["Fast", "Reference"] {
+            let line = format!("reduced_{powder}_{}: \"{powder}\", {engine};", engine.to_lowercase());
+            assert!(text.contains(&line), "the reduced tests lack `{line}`");
+        }
+    }
 }
 
 fn full_size(powder: &str, case: &str, pressure: Option<[f64; 3]>, engine: EngineKind, seed: u64) {

@@ -177,6 +177,23 @@ mod tests {
         }
     }
 
+    /// R17's reach is the mean of the two diameters plus `d_min`: with unequal diameters (0.25
+    /// and 0.125, `d_min` 0.0625) it is 0.25, not `max + d_min` (0.3125) nor `min + d_min`
+    /// (0.1875); the distances are exact in binary.
+    #[test]
+    fn conflict_reach_is_the_mean_diameter_plus_d_min() {
+        let at = |x: f64| [x, 0.0, 0.0];
+        assert!(conflict(at(0.25), 0.25, 0.125, 0.0625));
+        assert!(!conflict(at(0.25 + 1.0 / 1024.0), 0.25, 0.125, 0.0625));
+        assert!(!conflict(at(0.28125), 0.125, 0.25, 0.0625), "not max(d_i, d_j) + d_min");
+        assert!(conflict(at(0.1875), 0.125, 0.25, 0.0625));
+        let domain = PeriodicBox::new(1.0);
+        let mut g = SphereGrid::new(domain, 0.0625, 0.25);
+        g.insert(0, [0.0625, 0.5, 0.5], 0.25);
+        assert!(g.conflicts([0.8125, 0.5, 0.5], 0.125, u32::MAX), "0.25 across x = 0");
+        assert!(!g.conflicts([0.8125 - 1.0 / 1024.0, 0.5, 0.5], 0.125, u32::MAX));
+    }
+
     #[test]
     fn conflict_at_the_exact_distance_across_a_face() {
         let domain = PeriodicBox::new(1.0);

@@ -142,6 +142,7 @@ fn parameters_are_validated_and_the_limit_is_the_spheres_own() {
     let e = SphereSpec::new(ModelParams::default(), big).validate().unwrap_err().to_string();
     assert!(e.contains("lx = 0.45") && e.contains("L/2"), "{e}");
     let mut s = SphereSpec::new(ModelParams { fail_limit: 7, ..ModelParams::default() }, Powder::builtin("fine").unwrap());
+    assert_eq!(SPHERE_FAIL_LIMIT, 2_000_000, "SPEC R17's F");
     assert_eq!(s.resolved_fail_limit(), SPHERE_FAIL_LIMIT, "the blocks' F does not apply");
     s.params.domain = 2.0;
     s.params.fail_limit_scales_with_volume = true;

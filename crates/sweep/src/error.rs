@@ -43,18 +43,28 @@ pub fn usage(e: clap::Error) -> ExitCode {
     ) {
         e.exit();
     }
-    eprintln!("{}", one_line(&e.render().to_string()));
+    // `--pressure -0.1,1,1` reads `-0.1,1,1` as flags: say how to pass such a value (clap's
+    // own tip, `-- -0.1,1,1`, would make it a positional argument).
+    let negative = |s: &str| s.strip_prefix('-').is_some_and(|r| r.starts_with(|c: char| c.is_ascii_digit() || c == '.'));
+    let negative_value = e.kind() == ErrorKind::UnknownArgument
+        && e.get(clap::error::ContextKind::InvalidArg).is_some_and(|v| negative(&v.to_string()));
+    eprintln!("{}", one_line(&e.render().to_string(), negative_value));
     ExitCode::from(2)
 }
 
-/// Clap's message without its usage block and help pointer, on one line.
-fn one_line(text: &str) -> String {
-    let kept: Vec<&str> = text
+/// Clap's message without its usage block and help pointer, on one line; for a value taken
+/// for a flag, our hint instead of clap's tip.
+fn one_line(text: &str, negative_value: bool) -> String {
+    let mut kept: Vec<&str> = text
         .lines()
         .map(str::trim)
         .take_while(|l| !l.starts_with("Usage:"))
         .filter(|l| !l.is_empty() && !l.starts_with("For more information"))
+        .filter(|l| !(negative_value && l.starts_with("tip:")))
         .collect();
+    if negative_value {
+        kept.push("(a value that starts with '-' goes after '=', e.g. --pressure=-0.1,1,1)");
+    }
     format!("{} (see --help)", kept.join(" "))
 }
 

@@ -30,6 +30,18 @@ pub fn default_reference() -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR")).join("../../../shared/reference")
 }
 
+/// A `--reference DIR` given on the command line must hold readable tables: a typo is an
+/// input error (exit 2) before anything runs or is written, not a comparison silently
+/// skipped (only the default folder may be missing).
+pub fn check_given(reference: Option<&Path>) -> Result<(), crate::error::Failure> {
+    match reference {
+        Some(dir) => Reference::load(dir)
+            .map(drop)
+            .map_err(|e| crate::error::input(anyhow::anyhow!("invalid --reference = {}: {e:#}", dir.display()))),
+        None => Ok(()),
+    }
+}
+
 #[derive(Deserialize)]
 struct Row3 {
     powder: String,

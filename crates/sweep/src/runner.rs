@@ -40,6 +40,7 @@ const MAX_THREADS: usize = 4096;
 pub fn main(args: &RunArgs) -> Result<(), Failure> {
     let (spec, plan) = crate::plan::load(&args.sweep.file).map_err(error::input)?;
     let chosen = select(&plan, &args.select).map_err(error::input)?;
+    crate::paper::check_given(args.reference.as_deref())?;
     let threads = match args.threads {
         Some(0) => return Err(error::input(anyhow!("invalid --threads = 0: at least one thread is needed"))),
         Some(n) if n > MAX_THREADS => {
@@ -110,8 +111,36 @@ pub fn main(args: &RunArgs) -> Result<(), Failure> {
     Ok(())
 }
 
+/// Warns of realization folders that the plan does not name (kept, and left out of the
+/// summaries): results of an earlier version of the sweep file, or of another sweep file
+/// with the same `name`.
+fn warn_of_others(layout: &Layout, plan: &Plan) {
+    let Ok(entries) = std::fs::read_dir(layout.realizations()) else { return };
+    let ids: std::collections::HashSet<&str> = plan.realizations.iter().map(|r| r.id.as_str()).collect();
+    let mut others: Vec<String> = entries
+        .filter_map(|e| e.ok())
+        .filter(|e| e.path().is_dir())
+        .map(|e| e.file_name().to_string_lossy().into_owned())
+        .filter(|name| !name.starts_with('.') && !ids.contains(name.as_str()))
+        .collect();
+    if others.is_empty() {
+        return;
+    }
+    others.sort();
+    let more = if others.len() > 5 { format!(" and {} more", others.len() - 5) } else { String::new() };
+    eprintln!(
+        "warning: {} realization folder(s) in {} are not in this plan of '{}' (kept, left out of the summaries; \
+         an earlier version of the sweep file, or another one with the same name?): {}{more}",
+        others.len(),
+        layout.realizations().display(),
+        plan.name,
+        others[..others.len().min(5)].join(", ")
+    );
+}
+
 /// Creates the folders and writes the shared files (same bytes from every process).
 fn prepare(layout: &Layout, text: &str, plan: &Plan) -> anyhow::Result<()> {
+    warn_of_others(layout, plan);
     std::fs::create_dir_all(layout.realizations())
         .with_context(|| format!("invalid --results: cannot create {}", layout.realizations().display()))?;
     // Every realization's folder goes in there: find out now, before any runs, that it can.

@@ -112,5 +112,8 @@ fn parse_filter(filter: &str) -> anyhow::Result<Vec<Term>> {
             None => terms.push(Term::Substring(t.to_string())),
         }
     }
+    if terms.is_empty() {
+        bail!("invalid --only = '{filter}': no term (give e.g. powder=fine, or leave --only out to take every realization)");
+    }
     Ok(terms)
 }

@@ -454,8 +454,20 @@ pub fn parse(file: &Path, text: String) -> Result<SweepSpec, SpecError> {
         pressures: raw.pressures.as_ref().map_or(vec![0], offsets_of),
     };
     let mut axes = Vec::new();
+    // The keys written in [defaults] (its parsed form has every parameter).
+    let written: Vec<String> = toml::from_str::<toml::Table>(&text)
+        .ok()
+        .and_then(|t| t.get("defaults").and_then(|d| d.as_table()).map(|d| d.keys().cloned().collect()))
+        .unwrap_or_default();
     for (key, values) in &raw.sweep {
         let at = values.span().start;
+        if written.contains(key) {
+            return Err(ctx.at(
+                at,
+                format!("[sweep] {key} is also set in [defaults], whose value it would override"),
+                "set it in one place: [defaults] for one value, [sweep] for several",
+            ));
+        }
         if key == "pressure" {
             return Err(ctx.at(
                 at,
@@ -513,11 +525,18 @@ fn offsets_of<T>(list: &Spanned<Vec<Spanned<T>>>) -> Vec<usize> {
 const NAME_HINT: &str =
     "powder, case and pressure names are id parts: letters, digits, '_' and '.' ('-' separates the parts), not starting with '.'";
 
+/// The longest name: a realization's id joins four of them (and maybe a `[sweep]` suffix)
+/// into one folder name, which most file systems cap at 255 bytes.
+pub const MAX_NAME_LEN: usize = 48;
+
 /// Whether a name can be a folder name; an id part (`hyphen = false`) has no '-', which
 /// separates the parts of an id.
 pub fn check_name(name: &str, hyphen: bool) -> Result<(), &'static str> {
     if name.is_empty() {
         return Err("it is empty");
+    }
+    if name.len() > MAX_NAME_LEN {
+        return Err("it is longer than 48 characters (ids join several names into one folder name)");
     }
     if name.starts_with('.') {
         return Err("it starts with '.'");
@@ -614,11 +633,20 @@ fn named<R, T>(
         let item = resolve(entry.get_ref()).map_err(|(m, h)| ctx.at(at, m, &h))?;
         let name = name_of(&item);
         check_name(name, false).map_err(|why| ctx.at(at, format!("invalid {what} name '{name}': {why}"), NAME_HINT))?;
-        if matches!(entry.get_ref(), Entry::Custom(_)) && builtins.contains(&name.as_str()) {
+        if matches!(entry.get_ref(), Entry::Custom(_)) && builtins.iter().any(|b| b.eq_ignore_ascii_case(name)) {
             return Err(ctx.at(at, format!("custom {what} named '{name}', a built-in name"), "give the custom one another name"));
         }
-        if out.iter().any(|o| name_of(o) == name) {
-            return Err(ctx.at(at, format!("{what} '{name}' is listed twice"), "list each once; use replicas for repeats"));
+        if let Some(o) = out.iter().find(|o| name_of(o).eq_ignore_ascii_case(name)) {
+            let message = if name_of(o) == name {
+                format!("{what} '{name}' is listed twice")
+            } else {
+                format!("{what} '{name}' and '{}' differ only in case", name_of(o))
+            };
+            return Err(ctx.at(
+                at,
+                message,
+                "list each once (names that differ only in case share a folder on case-insensitive file systems); use replicas for repeats",
+            ));
         }
         out.push(item);
     }

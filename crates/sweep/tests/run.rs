@@ -106,8 +106,11 @@ fn bad_flags_are_exit_code_2() {
     let tmp = tempfile::tempdir().unwrap();
     let file = write_sweep(tmp.path(), "a.toml", &tiny("a", "\"fine\"", 1, 500));
     let res = tmp.path().join("res");
-    let bad: [(&[&str], &str); 7] = [
+    let bad: [(&[&str], &str); 9] = [
         (&["--shard", "3/2"], "--shard"),
+        // An empty filter would take every realization.
+        (&["--only", ""], "invalid --only = '': no term"),
+        (&["--only", " , "], "no term"),
         (&["--shard", "x"], "--shard"),
         (&["--threads", "0"], "--threads"),
         (&["--only", "colour=red"], "unknown field 'colour'"),
@@ -306,4 +309,41 @@ fn ctrl_c_stops_cleanly_and_says_how_to_resume() {
     assert!(err.contains("0 realization(s) finished"), "{err}");
     let status = status_line(&file, &results);
     assert!(status.contains("0 done") && status.contains("0 failed"), "a cancelled realization is not a failure: {status}");
+}
+
+/// A `--reference` folder given on the command line that cannot be read is exit code 2 for
+/// `run`, `aggregate` and `report`, before anything is written: the earlier
+/// `paper_comparison.csv` stays (a review found `aggregate --reference <typo>` removing it).
+#[test]
+fn a_bad_reference_folder_is_an_input_error() {
+    let tmp = tempfile::tempdir().unwrap();
+    let file = write_sweep(tmp.path(), "r.toml", &tiny("r", "\"fine\"", 1, 300));
+    let results = tmp.path().join("res");
+    sweep().arg("run").arg(&file).arg("--results").arg(&results).assert().code(0);
+    let comparison = results.join("r/paper_comparison.csv");
+    let before = std::fs::read(&comparison).unwrap();
+    let bad = tmp.path().join("no-such-folder");
+    for sub in ["run", "aggregate"] {
+        let assert = sweep().arg(sub).arg(&file).arg("--results").arg(&results).arg("--reference").arg(&bad).assert().code(2);
+        let err = String::from_utf8_lossy(&assert.get_output().stderr).to_string();
+        assert!(err.contains("invalid --reference") && err.lines().count() == 1, "{sub}: {err}");
+    }
+    sweep().arg("report").arg(results.join("r")).arg("--reference").arg(&bad).assert().code(2);
+    assert!(!results.join("r/report.md").exists());
+    assert_eq!(std::fs::read(&comparison).unwrap(), before);
+}
+
+/// Realization folders that the plan does not name are kept and named in a warning (a review
+/// found another sweep file with the same name taking the folder over without a word).
+#[test]
+fn folders_outside_the_plan_are_kept_with_a_warning() {
+    let tmp = tempfile::tempdir().unwrap();
+    let results = tmp.path().join("res");
+    let two = write_sweep(tmp.path(), "two.toml", &tiny("w", "\"fine\"", 2, 300));
+    sweep().arg("run").arg(&two).arg("--results").arg(&results).assert().code(0);
+    let one = write_sweep(tmp.path(), "one.toml", &tiny("w", "\"fine\"", 1, 300));
+    let assert = sweep().arg("run").arg(&one).arg("--results").arg(&results).assert().code(0);
+    let err = String::from_utf8_lossy(&assert.get_output().stderr).to_string();
+    assert!(err.contains("warning: 4 realization folder(s)") && err.contains("fine-I-press-r02"), "{err}");
+    assert!(results.join("w/realizations/fine-I-std-r02/result.json").is_file(), "kept");
 }

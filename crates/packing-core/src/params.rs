@@ -185,6 +185,31 @@ impl ModelParams {
     }
 }
 
+impl ModelParams {
+    /// Mean sides that the size draw of R3 cannot follow, for a warning (the run is valid):
+    /// a side is `(n + 1) r` with `n >= 1`, so a mean side below `2 r` gives blocks of side
+    /// `2 r` in most draws (clamped or redrawn), thicker than asked.
+    pub fn thin_sides(&self, powder: &Powder) -> Vec<String> {
+        let mut out = Vec::new();
+        for (i, c) in powder.classes.iter().enumerate() {
+            for (axis, &l) in c.mean_sides.iter().enumerate() {
+                if l < 2.0 * self.radius {
+                    out.push(format!(
+                        "powder '{}' class {i}: mean side {} = {} is below the smallest block side 2 r = {} (R3: \
+                         sides are (n + 1) r with n >= 1), so its blocks come out about {} thick; lower radius for thinner blocks",
+                        powder.name,
+                        ["lx", "ly", "lz"][axis],
+                        show(l),
+                        show(2.0 * self.radius),
+                        show(2.0 * self.radius)
+                    ));
+                }
+            }
+        }
+        out
+    }
+}
+
 /// A parameter's value for a message: as written for ordinary magnitudes, in exponent form for
 /// huge and tiny ones (`1e300`, not three hundred digits).
 pub(crate) fn show(v: f64) -> String {
@@ -309,6 +334,20 @@ mod tests {
         let class = crate::SizeClass { mean_sides: [MAX_SIDE_IN_RADII * 0.02 * 0.99; 3] };
         let t = crate::sizes::SizeTable::new(&class, 0.02, MAX_SIGMA2, SmallDraw::Clamp);
         assert!(t.probabilities(0).len() < u16::MAX as usize, "{}", t.probabilities(0).len());
+    }
+
+    /// A mean side below `2 r` is named (the built-in powders have none).
+    #[test]
+    fn thin_sides_are_named() {
+        let p = ModelParams::default();
+        for powder in Powder::builtins() {
+            assert_eq!(p.thin_sides(&powder), Vec::<String>::new(), "{}", powder.name);
+        }
+        let flake = Powder { name: "flake".into(), classes: vec![crate::SizeClass { mean_sides: [0.2, 0.2, 0.01] }] };
+        let w = p.thin_sides(&flake);
+        assert_eq!(w.len(), 1);
+        assert!(w[0].contains("class 0: mean side lz = 0.01 is below the smallest block side 2 r = 0.04"), "{}", w[0]);
+        assert!(ModelParams { radius: 0.004, ..p }.thin_sides(&flake).is_empty());
     }
 
     #[test]

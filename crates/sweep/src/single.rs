@@ -26,6 +26,9 @@ pub fn main(args: &SingleArgs) -> Result<(), Failure> {
     }
     let spec = resolve(args).map_err(error::input)?;
     spec.params.validate(&spec.powder, &spec.case).map_err(error::input)?;
+    for w in spec.params.thin_sides(&spec.powder) {
+        eprintln!("warning: {w}");
+    }
     let analysis = analysis_settings(&args.analysis).map_err(error::input)?;
     analysis.validate(spec.params.domain).map_err(|(_, m)| error::input(anyhow!(m)))?;
     analysis

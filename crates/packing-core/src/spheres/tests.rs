@@ -115,7 +115,10 @@ fn same_seed_same_packing_and_outputs_round_trip() {
     assert!((ra.densities_touched.iter().sum::<f64>() - ra.phi_touched).abs() < 1e-12);
     assert!((ra.densities_exact.iter().sum::<f64>() - ra.phi_exact).abs() < 1e-12);
     // Voxel centres sample the volume: the centre fraction is the exact one to within
-    // the voxel noise; touched adds a shell of about half a voxel.
+    // the voxel noise (a sphere's count of voxel centres misses its volume by about its
+    // radius in voxels, some 1e-6 of the domain, with either sign: the bound of 0.005 only
+    // rules out a mix-up of conventions); touched adds a shell of about half a voxel, some
+    // `φ (6 / d) (h / 2)` = 3 points for diameters `d` near 0.1 (`h = 1/256`).
     assert!((ra.phi_centre - ra.phi_exact).abs() < 0.005, "{} vs {}", ra.phi_centre, ra.phi_exact);
     assert!(ra.phi_touched > ra.phi_exact + 0.02);
     // JSON: serde_json's default parser may be off by one ulp (no `float_roundtrip`).

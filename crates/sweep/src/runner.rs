@@ -76,7 +76,7 @@ pub fn main(args: &RunArgs) -> Result<(), Failure> {
         let ids: Vec<&str> = stale.iter().take(10).map(|r| r.id.as_str()).collect();
         let more = if stale.len() > 10 { format!(" and {} more", stale.len() - 10) } else { String::new() };
         eprintln!(
-            "warning: {} stale result(s), made with other parameters, kept and not re-run: {}{more}; re-run them with --rerun-stale",
+            "warning: {} stale result(s), made with other parameters, kept, not re-run and left out of the summaries: {}{more}; re-run them with --rerun-stale",
             stale.len(),
             ids.join(", ")
         );

@@ -137,9 +137,16 @@ impl ModelParams {
         if !(self.sigma2.is_finite() && (0.0..=MAX_SIGMA2).contains(&self.sigma2)) {
             return bad("sigma2", show(self.sigma2), "must be in [0, 1e4] (a variance in units of r², the paper's is 0.3)");
         }
-        if self.domain / self.radius > MAX_SIDE_IN_RADII {
-            let value = format!("{} (domain / radius = {})", show(self.domain), show(self.domain / self.radius));
-            return bad("domain", value, "domain / radius must be at most 500 (10 times the paper's; memory grows as its cube)");
+        // (A relative 1e-12 keeps an exact 500 radii, e.g. 9 / 0.018, from failing by rounding.)
+        if self.domain / self.radius > MAX_SIDE_IN_RADII * (1.0 + 1e-12) {
+            // Name the value the user changed: the radius if it is not the paper's, else L.
+            let ratio = show(self.domain / self.radius);
+            let (name, value) = if self.radius != ModelParams::default().radius {
+                ("radius", format!("{} (domain / radius = {ratio})", show(self.radius)))
+            } else {
+                ("domain", format!("{} (domain / radius = {ratio})", show(self.domain)))
+            };
+            return bad(name, value, "domain / radius must be at most 500 (10 times the paper's; memory grows as its cube)");
         }
         if self.voxels < 2 || self.voxels > 4096 {
             return bad("voxels", self.voxels.to_string(), "must be between 2 and 4096");
@@ -212,7 +219,7 @@ impl ModelParams {
 
 /// A parameter's value for a message: as written for ordinary magnitudes, in exponent form for
 /// huge and tiny ones (`1e300`, not three hundred digits).
-pub(crate) fn show(v: f64) -> String {
+pub fn show(v: f64) -> String {
     let a = v.abs();
     if a != 0.0 && a.is_finite() && !(1e-6..1e15).contains(&a) {
         format!("{v:e}")
@@ -329,7 +336,11 @@ mod tests {
         assert!(ok(&at(next_up(MAX_SIGMA2), 1.0)).is_err());
         let e = ok(&at(0.3, 1e6)).unwrap_err().to_string();
         assert!(e.contains("domain = 1000000 (domain / radius = 50000000)"), "{e}");
-        assert!(ok(&at(0.3, next_up(MAX_SIDE_IN_RADII * 0.02))).is_err());
+        assert!(ok(&at(0.3, MAX_SIDE_IN_RADII * 0.02 * (1.0 + 1e-9))).is_err());
+        // 9 / 0.018 is 500 plus rounding: accepted; a radius the user set is the one named.
+        ok(&ModelParams { domain: 9.0, radius: 0.018, ..Default::default() }).unwrap();
+        let e = ok(&ModelParams { radius: 0.001, ..Default::default() }).unwrap_err().to_string();
+        assert!(e.contains("invalid radius = 0.001 (domain / radius = 1000)"), "{e}");
         // The largest tables allowed fit the u16 indices of the guide tables.
         let class = crate::SizeClass { mean_sides: [MAX_SIDE_IN_RADII * 0.02 * 0.99; 3] };
         let t = crate::sizes::SizeTable::new(&class, 0.02, MAX_SIGMA2, SmallDraw::Clamp);

@@ -21,7 +21,7 @@ use std::path::Path;
 /// Runs `sweep aggregate`.
 pub fn main(args: &AggregateArgs) -> Result<(), Failure> {
     let (_, plan) = crate::plan::load(&args.sweep.file).map_err(error::input)?;
-    crate::paper::check_given(args.reference.as_deref())?;
+    crate::paper::check_given(args.reference.as_deref(), true)?;
     let layout = Layout::new(&args.sweep.results, &plan.name);
     if !layout.realizations().is_dir() {
         return Err(error::input(anyhow::anyhow!(

@@ -32,6 +32,7 @@
 
 use packing_core::analysis::{AnalysisParams, PAPER_LORENTZ_WIDTH, PAPER_SHELL_WIDTH};
 use packing_core::image::MAX_IMAGE_CLASSES;
+use packing_core::params::show;
 use packing_core::{Convention, Powder};
 use serde::de::{self, Visitor};
 use serde::{Deserialize, Deserializer, Serialize, Serializer};
@@ -192,14 +193,17 @@ impl AnalysisSettings {
     pub fn validate(&self, domain: f64) -> Result<(), (&'static str, String)> {
         let (dr, half) = (self.shell_width, 0.5 * domain);
         if !(dr.is_finite() && dr > 0.0 && dr <= half) {
-            return Err(("shell_width", format!("invalid shell_width = {dr}: must be positive and at most L/2 = {half}")));
+            return Err((
+                "shell_width",
+                format!("invalid shell_width = {}: must be positive and at most L/2 = {}", show(dr), show(half)),
+            ));
         }
         if let Some(r) = self.r_max {
             if !(r.is_finite() && r > 0.0 && r <= half) {
-                return Err(("r_max", format!("invalid r_max = {r}: must be positive and at most L/2 = {half}")));
+                return Err(("r_max", format!("invalid r_max = {}: must be positive and at most L/2 = {}", show(r), show(half))));
             }
             if dr > r {
-                return Err(("r_max", format!("invalid r_max = {r}: must be at least the shell width {dr}")));
+                return Err(("r_max", format!("invalid r_max = {}: must be at least the shell width {}", show(r), show(dr))));
             }
         }
         let reach = self.r_max.unwrap_or(half);
@@ -207,13 +211,15 @@ impl AnalysisSettings {
             return Err((
                 "shell_width",
                 format!(
-                    "invalid shell_width = {dr}: at most {MAX_SHELLS} shells up to r_max = {reach} (the paper's Δr gives 26)"
+                    "invalid shell_width = {}: at most {MAX_SHELLS} shells up to r_max = {} (the paper's Δr gives 26)",
+                    show(dr),
+                    show(reach)
                 ),
             ));
         }
         let w = self.lorentz_width;
         if !(w.is_finite() && w > 0.0) {
-            return Err(("lorentz_width", format!("invalid lorentz_width = {w}: must be positive and finite")));
+            return Err(("lorentz_width", format!("invalid lorentz_width = {}: must be positive and finite", show(w))));
         }
         Ok(())
     }

@@ -30,16 +30,20 @@ pub fn default_reference() -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR")).join("../../../shared/reference")
 }
 
-/// A `--reference DIR` given on the command line must hold readable tables: a typo is an
-/// input error (exit 2) before anything runs or is written, not a comparison silently
-/// skipped (only the default folder may be missing).
-pub fn check_given(reference: Option<&Path>) -> Result<(), crate::error::Failure> {
-    match reference {
-        Some(dir) => Reference::load(dir)
-            .map(drop)
-            .map_err(|e| crate::error::input(anyhow::anyhow!("invalid --reference = {}: {e:#}", dir.display()))),
-        None => Ok(()),
+/// A `--reference DIR` given on the command line must be a folder, and with `tables` hold
+/// readable Tables 3 and 4 (`run` and `aggregate`, whose comparison needs them; `report`
+/// notes the tables it lacks): a typo is an input error (exit 2) before anything runs or is
+/// written, not a comparison silently skipped (only the default folder may be missing).
+pub fn check_given(reference: Option<&Path>, tables: bool) -> Result<(), crate::error::Failure> {
+    let Some(dir) = reference else { return Ok(()) };
+    let bad = |why: String| crate::error::input(anyhow::anyhow!("invalid --reference = {}: {why}", dir.display()));
+    if !dir.is_dir() {
+        return Err(bad("not a folder".into()));
     }
+    if tables {
+        Reference::load(dir).map_err(|e| bad(format!("{e:#}")))?;
+    }
+    Ok(())
 }
 
 #[derive(Deserialize)]

@@ -40,7 +40,7 @@ const MAX_THREADS: usize = 4096;
 pub fn main(args: &RunArgs) -> Result<(), Failure> {
     let (spec, plan) = crate::plan::load(&args.sweep.file).map_err(error::input)?;
     let chosen = select(&plan, &args.select).map_err(error::input)?;
-    crate::paper::check_given(args.reference.as_deref())?;
+    crate::paper::check_given(args.reference.as_deref(), true)?;
     let threads = match args.threads {
         Some(0) => return Err(error::input(anyhow!("invalid --threads = 0: at least one thread is needed"))),
         Some(n) if n > MAX_THREADS => {

@@ -454,20 +454,8 @@ pub fn parse(file: &Path, text: String) -> Result<SweepSpec, SpecError> {
         pressures: raw.pressures.as_ref().map_or(vec![0], offsets_of),
     };
     let mut axes = Vec::new();
-    // The keys written in [defaults] (its parsed form has every parameter).
-    let written: Vec<String> = toml::from_str::<toml::Table>(&text)
-        .ok()
-        .and_then(|t| t.get("defaults").and_then(|d| d.as_table()).map(|d| d.keys().cloned().collect()))
-        .unwrap_or_default();
     for (key, values) in &raw.sweep {
         let at = values.span().start;
-        if written.contains(key) {
-            return Err(ctx.at(
-                at,
-                format!("[sweep] {key} is also set in [defaults], whose value it would override"),
-                "set it in one place: [defaults] for one value, [sweep] for several",
-            ));
-        }
         if key == "pressure" {
             return Err(ctx.at(
                 at,
@@ -525,9 +513,12 @@ fn offsets_of<T>(list: &Spanned<Vec<Spanned<T>>>) -> Vec<usize> {
 const NAME_HINT: &str =
     "powder, case and pressure names are id parts: letters, digits, '_' and '.' ('-' separates the parts), not starting with '.'";
 
-/// The longest name: a realization's id joins four of them (and maybe a `[sweep]` suffix)
-/// into one folder name, which most file systems cap at 255 bytes.
+/// The longest powder, case or pressure name: a realization's id joins them (and maybe a
+/// `[sweep]` suffix) into one folder name, which most file systems cap at 255 bytes.
 pub const MAX_NAME_LEN: usize = 48;
+
+/// The longest sweep name (one folder name).
+pub const MAX_SWEEP_NAME_LEN: usize = 200;
 
 /// Whether a name can be a folder name; an id part (`hyphen = false`) has no '-', which
 /// separates the parts of an id.
@@ -535,7 +526,10 @@ pub fn check_name(name: &str, hyphen: bool) -> Result<(), &'static str> {
     if name.is_empty() {
         return Err("it is empty");
     }
-    if name.len() > MAX_NAME_LEN {
+    if hyphen && name.len() > MAX_SWEEP_NAME_LEN {
+        return Err("it is longer than 200 characters (it names a folder)");
+    }
+    if !hyphen && name.len() > MAX_NAME_LEN {
         return Err("it is longer than 48 characters (ids join several names into one folder name)");
     }
     if name.starts_with('.') {

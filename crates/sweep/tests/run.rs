@@ -275,13 +275,25 @@ fn threads_and_shards_give_identical_results() {
     }
 }
 
+/// Waits (up to two minutes, a bound and not a test of speed) until `ready` holds.
+#[cfg(unix)]
+fn wait_until(what: &str, ready: impl Fn() -> bool) {
+    let t0 = std::time::Instant::now();
+    while !ready() {
+        assert!(t0.elapsed().as_secs() < 120, "gave up waiting for {what}");
+        std::thread::sleep(std::time::Duration::from_millis(10));
+    }
+}
+
+/// Ctrl-C stops every running realization, the one in its analyses too: the signal goes
+/// out once a realization has written its `blocks.csv` (its pass over 3 billion pairs then
+/// takes seconds), and none may finish.
 #[cfg(unix)]
 #[test]
 fn ctrl_c_stops_cleanly_and_says_how_to_resume() {
     let tmp = tempfile::tempdir().unwrap();
     // Long by construction: the fine powder at the paper's F on a domain 27 times the paper's
-    // (about 80,000 blocks: seconds of generation, then R13 and R15 over 3 billion pairs), so
-    // the signal meets every realization in its generation or its analyses on any machine.
+    // (about 80,000 blocks: seconds of generation, then R13 and R15 over 3 billion pairs).
     let text = tiny("c", "\"fine\"", 1, 200_000) + "domain = 3.0\nvoxels = 768\n";
     let file = write_sweep(tmp.path(), "c.toml", &text);
     let results = tmp.path().join("res");
@@ -294,12 +306,10 @@ fn ctrl_c_stops_cleanly_and_says_how_to_resume() {
         .stderr(std::process::Stdio::piped())
         .spawn()
         .unwrap();
-    let started = results.join("c/realizations");
-    let t0 = std::time::Instant::now();
-    while std::fs::read_dir(&started).map_or(0, |d| d.count()) < 2 && t0.elapsed().as_secs() < 20 {
-        std::thread::sleep(std::time::Duration::from_millis(20));
-    }
-    std::thread::sleep(std::time::Duration::from_millis(100));
+    let folders = results.join("c/realizations");
+    let analysing =
+        || std::fs::read_dir(&folders).is_ok_and(|d| d.filter_map(|e| e.ok()).any(|e| e.path().join("blocks.csv").is_file()));
+    wait_until("a realization in its analyses", analysing);
     let ok = std::process::Command::new("kill").args(["-INT", &child.id().to_string()]).status().unwrap();
     assert!(ok.success());
     let out = child.wait_with_output().unwrap();
@@ -309,6 +319,29 @@ fn ctrl_c_stops_cleanly_and_says_how_to_resume() {
     assert!(err.contains("0 realization(s) finished"), "{err}");
     let status = status_line(&file, &results);
     assert!(status.contains("0 done") && status.contains("0 failed"), "a cancelled realization is not a failure: {status}");
+}
+
+/// `sweep single` stops in its analyses too: exit 130, no `result.json`, one line saying so.
+#[cfg(unix)]
+#[test]
+fn ctrl_c_stops_single_in_its_analyses() {
+    let tmp = tempfile::tempdir().unwrap();
+    let out_dir = tmp.path().join("one");
+    let child = std::process::Command::new(assert_cmd::cargo::cargo_bin("sweep"))
+        .args(["single", "--powder", "fine", "--domain", "3", "--voxels", "768", "--out"])
+        .arg(&out_dir)
+        .stderr(std::process::Stdio::piped())
+        .spawn()
+        .unwrap();
+    wait_until("the analyses of sweep single", || out_dir.join("blocks.csv").is_file());
+    let ok = std::process::Command::new("kill").args(["-INT", &child.id().to_string()]).status().unwrap();
+    assert!(ok.success());
+    let out = child.wait_with_output().unwrap();
+    assert_eq!(out.status.code(), Some(130));
+    let err = String::from_utf8(out.stderr).unwrap();
+    let last = err.lines().last().unwrap_or_default();
+    assert!(last.starts_with("error: interrupted during the analyses") && last.contains("no result.json"), "{err}");
+    assert!(!out_dir.join("result.json").exists());
 }
 
 /// A `--reference` folder given on the command line that cannot be read is exit code 2 for

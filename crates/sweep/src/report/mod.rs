@@ -31,7 +31,7 @@ use rayon::prelude::*;
 /// Runs `sweep report`.
 pub fn main(args: &ReportArgs) -> Result<(), Failure> {
     let plan = data::plan_of(&args.dir).map_err(error::input)?;
-    crate::paper::check_given(args.reference.as_deref())?;
+    crate::paper::check_given(args.reference.as_deref(), false)?;
     run(&args.dir, &plan, args.reference.as_deref()).map_err(error::run)
 }
 

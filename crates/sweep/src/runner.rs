@@ -188,13 +188,15 @@ fn run_one(layout: &Layout, r: &Realization, stop: &AtomicBool, progress: &Sweep
             Shape::Blocks => {
                 let packing = guarded(|| run(&r.spec, r.seed, &mut line))?;
                 let Some(packing) = packing else { return Ok(None) };
-                let Some(written) = write_realization(&dir, &packing, &r.analysis, stop)? else { return Ok(None) };
+                let Some(written) = analysed(|| write_realization(&dir, &packing, &r.analysis, stop))? else { return Ok(None) };
                 written
             }
             Shape::Spheres => {
                 let packing = guarded(|| run_spheres(&r.sphere_spec(), r.seed, &mut line))?;
                 let Some(packing) = packing else { return Ok(None) };
-                let Some(written) = write_sphere_realization(&dir, &packing, &r.analysis, stop)? else { return Ok(None) };
+                let Some(written) = analysed(|| write_sphere_realization(&dir, &packing, &r.analysis, stop))? else {
+                    return Ok(None);
+                };
                 written
             }
         };
@@ -252,6 +254,14 @@ fn guarded<T>(f: impl FnOnce() -> Result<T, RunError>) -> anyhow::Result<Option<
         Ok(Err(RunError::Cancelled)) => Ok(None),
         Ok(Err(e)) => Err(e.into()),
     }
+}
+
+/// The analyses and the writing of a realization, with a panic (a bug) made into this
+/// realization's error, as [`guarded`] does for the generation, instead of one that ends the
+/// whole sweep.
+fn analysed<T>(f: impl FnOnce() -> anyhow::Result<Option<T>>) -> anyhow::Result<Option<T>> {
+    std::panic::catch_unwind(std::panic::AssertUnwindSafe(f))
+        .unwrap_or_else(|p| Err(anyhow!("the analyses panicked: {}", panic_message(&p))))
 }
 
 /// Removes what an earlier attempt left: its markers and any temporary files.

@@ -123,6 +123,26 @@ impl ModelParams {
         }
     }
 
+    /// Mean sides that the size draw of R3 cannot follow, for a warning (the run is valid):
+    /// a side is `(n + 1) r` with `n >= 1`, so a mean side below `2 r` gives blocks of side
+    /// `2 r` in most draws (clamped or redrawn), thicker than asked.
+    pub fn thin_sides(&self, powder: &Powder) -> Vec<String> {
+        let mut out = Vec::new();
+        for (i, c) in powder.classes.iter().enumerate() {
+            for (axis, &l) in c.mean_sides.iter().enumerate() {
+                if l < 2.0 * self.radius {
+                    let (name, side, least) = (&powder.name, ["lx", "ly", "lz"][axis], show(2.0 * self.radius));
+                    out.push(format!(
+                        "powder '{name}' class {i}: mean side {side} = {} is below the smallest block side 2 r = {least} (R3: \
+                         sides are (n + 1) r with n >= 1), so its blocks come out about {least} thick; lower radius for thinner blocks",
+                        show(l)
+                    ));
+                }
+            }
+        }
+        out
+    }
+
     /// Checks every parameter against the powder and case it will run with: each in its
     /// range, and at most [`MAX_SIDE_IN_RADII`] radii along the side and a size variance of at
     /// most [`MAX_SIGMA2`], which bound the memory of a run and the size tables of R3.
@@ -189,31 +209,6 @@ impl ModelParams {
             }
         }
         check_ranges(&case.ranges)
-    }
-}
-
-impl ModelParams {
-    /// Mean sides that the size draw of R3 cannot follow, for a warning (the run is valid):
-    /// a side is `(n + 1) r` with `n >= 1`, so a mean side below `2 r` gives blocks of side
-    /// `2 r` in most draws (clamped or redrawn), thicker than asked.
-    pub fn thin_sides(&self, powder: &Powder) -> Vec<String> {
-        let mut out = Vec::new();
-        for (i, c) in powder.classes.iter().enumerate() {
-            for (axis, &l) in c.mean_sides.iter().enumerate() {
-                if l < 2.0 * self.radius {
-                    out.push(format!(
-                        "powder '{}' class {i}: mean side {} = {} is below the smallest block side 2 r = {} (R3: \
-                         sides are (n + 1) r with n >= 1), so its blocks come out about {} thick; lower radius for thinner blocks",
-                        powder.name,
-                        ["lx", "ly", "lz"][axis],
-                        show(l),
-                        show(2.0 * self.radius),
-                        show(2.0 * self.radius)
-                    ));
-                }
-            }
-        }
-        out
     }
 }
 

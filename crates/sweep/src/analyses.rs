@@ -133,14 +133,12 @@ pub struct AnalysisSettings {
 }
 
 /// `voxel_image`: the name of a convention, as a string only (serde's enum form would also
-/// take a table, and name tables in its error for other types).
+/// take a table, and name tables in its error for other types); the names are `Convention`'s
+/// own serde names.
 fn convention_name<'de, D: Deserializer<'de>>(d: D) -> Result<Option<Convention>, D::Error> {
+    use serde::de::IntoDeserializer;
     let name = String::deserialize(d)?;
-    match name.as_str() {
-        "touched" => Ok(Some(Convention::Touched)),
-        "centre" => Ok(Some(Convention::Centre)),
-        _ => Err(de::Error::unknown_variant(&name, &["touched", "centre"])),
-    }
+    Convention::deserialize(name.into_deserializer()).map(Some).map_err(|e: de::value::Error| de::Error::custom(e))
 }
 
 impl Default for AnalysisSettings {

@@ -502,10 +502,27 @@ impl Correlation {
         width: f64,
         class: Option<u32>,
     ) -> Correlation {
+        Correlation::compute_in_until(centres, orientations, domain, shells, width, class, &NEVER).expect("never stopped")
+    }
+
+    /// [`Correlation::compute_in`], or `None` once `stop` is set (looked at before each
+    /// point's row).
+    ///
+    /// # Panics
+    /// If `centres` and `orientations` differ in length.
+    pub fn compute_in_until(
+        centres: &[[f64; 3]],
+        orientations: &[Orientation],
+        domain: &PeriodicBox,
+        shells: Shells,
+        width: f64,
+        class: Option<u32>,
+        stop: &AtomicBool,
+    ) -> Option<Correlation> {
         assert_eq!(centres.len(), orientations.len(), "one orientation per centre");
         let types = vec![0u32; centres.len()];
-        let sums = pair_sums(centres, &types, Some(orientations), domain, &shells, width, &NEVER).expect("never stopped");
-        Correlation::from_sums(&sums, shells, domain, width, class)
+        let sums = pair_sums(centres, &types, Some(orientations), domain, &shells, width, stop)?;
+        Some(Correlation::from_sums(&sums, shells, domain, width, class))
     }
 
     /// The functions from the counts and weight sums of the pass of
@@ -572,9 +589,7 @@ impl Correlation {
             .filter(|b| class.is_none_or(|c| b.class == c))
             .map(|b| (b.centre_of_mass(r, &domain), b.orientation))
             .unzip();
-        let types = vec![0u32; centres.len()];
-        let sums = pair_sums(&centres, &types, Some(&orientations), &domain, &shells, width, stop)?;
-        Some(Correlation::from_sums(&sums, shells, &domain, width, class))
+        Correlation::compute_in_until(&centres, &orientations, &domain, shells, width, class, stop)
     }
 
     /// Means over the shells of `(g, g_z, g_x, g_y, g_u)` (the paper's red lines).

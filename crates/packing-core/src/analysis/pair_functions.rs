@@ -75,13 +75,30 @@ impl PairFunctions {
         shells: Shells,
         width: f64,
     ) -> PairFunctions {
+        PairFunctions::compute_in_until(centres, types, orientations, domain, shells, width, &NEVER).expect("never stopped")
+    }
+
+    /// [`PairFunctions::compute_in`], or `None` once `stop` is set (looked at before each
+    /// point's row of pairs, so that a Ctrl-C ends even a long pass at once).
+    ///
+    /// # Panics
+    /// If the three slices differ in length.
+    pub fn compute_in_until(
+        centres: &[[f64; 3]],
+        types: &[u32],
+        orientations: &[Orientation],
+        domain: &PeriodicBox,
+        shells: Shells,
+        width: f64,
+        stop: &AtomicBool,
+    ) -> Option<PairFunctions> {
         assert_eq!(centres.len(), types.len(), "one type label per centre");
         assert_eq!(centres.len(), orientations.len(), "one orientation per centre");
-        let sums = pair_sums(centres, types, Some(orientations), domain, &shells, width, &NEVER).expect("never stopped");
-        PairFunctions {
+        let sums = pair_sums(centres, types, Some(orientations), domain, &shells, width, stop)?;
+        Some(PairFunctions {
             rdf: Rdf::from_sums(&sums, shells, domain),
             correlation: Correlation::from_sums(&sums, shells, domain, width, None),
-        }
+        })
     }
 
     /// [`Rdf::of`] and [`Correlation::of`] of a packing (R15 of all blocks, or of `class`
@@ -113,12 +130,9 @@ impl PairFunctions {
         }
         let (centres, types) = centres_and_classes(packing);
         let orientations: Vec<Orientation> = packing.blocks.iter().map(|b| b.orientation).collect();
-        let domain = packing.domain();
-        let sums = pair_sums(&centres, &types, Some(&orientations), &domain, &shells, width, stop)?;
-        Some(PairFunctions {
-            rdf: Rdf::from_sums(&sums, shells, &domain),
-            correlation: Correlation::from_sums(&sums, shells, &domain, width, class),
-        })
+        let mut f = PairFunctions::compute_in_until(&centres, &types, &orientations, &packing.domain(), shells, width, stop)?;
+        f.correlation.class = class;
+        Some(f)
     }
 }
 

@@ -81,7 +81,8 @@ fn collect<'a>(layout: &Layout, plan: &'a Plan) -> anyhow::Result<Vec<Group<'a>>
         let g = groups.last_mut().expect("a group");
         g.planned += 1;
         if let (Status::Done, done) = layout.status_and_done(r) {
-            let (result, _) = read_result(&layout.dir(&r.id).join("result.json"), &r.case)?;
+            let read = read_result(&layout.dir(&r.id).join("result.json"), &r.case);
+            let (result, _) = read.map_err(|e| layout.damaged(&r.id, e))?;
             g.results.push(result);
             g.analysis_s.push(done.and_then(|d| d.analysis_s));
         }

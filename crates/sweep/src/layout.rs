@@ -189,6 +189,12 @@ impl Layout {
         (status, done)
     }
 
+    /// `error` about a damaged file of realization `id`, with what to do: remove its folder,
+    /// and `sweep run` runs it again.
+    pub fn damaged(&self, id: &str, error: anyhow::Error) -> anyhow::Error {
+        anyhow::anyhow!("{error:#} (remove {} and `sweep run` runs this realization again)", self.dir(id).display())
+    }
+
     /// Whether a finished realization's files are all there: `result.json`, its table
     /// (`blocks.csv` or `spheres.csv`) and the analysis files its settings ask for exist and
     /// are not empty. Metadata only, so that `status` stays fast on large sweeps. (Every file

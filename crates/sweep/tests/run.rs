@@ -3,6 +3,7 @@
 
 mod common;
 use common::{done_without_clock, files_named, result_without_clock, sweep, tiny, write_sweep};
+use std::ffi::OsString;
 use std::path::Path;
 
 fn status_line(file: &Path, results: &Path) -> String {
@@ -161,6 +162,15 @@ fn lost_files_make_a_realization_pending_and_report_aggregates_afresh() {
     assert_eq!(pending, ["fine-I-std-r01", "fine-II-std-r01", "fine-II-press-r02"]);
     // A result.json damaged inside passes the metadata check of `status`, but `run` reads it.
     std::fs::write(real("fine-I-press-r02").join("result.json"), b"{\"version\": ").unwrap();
+    // `aggregate` and `report` stop at it, and say how to have it made again.
+    let aggregate: Vec<OsString> = vec!["aggregate".into(), file.clone().into(), "--results".into(), results.clone().into()];
+    for args in [aggregate, vec!["report".into(), root.clone().into()]] {
+        let out = sweep().args(&args).output().unwrap();
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert_eq!(out.status.code(), Some(1), "{args:?}: {err}");
+        let hint = format!("(remove {} and `sweep run` runs this realization again)", real("fine-I-press-r02").display());
+        assert!(err.contains("fine-I-press-r02/result.json: unreadable result") && err.contains(&hint), "{args:?}: {err}");
+    }
     let out = sweep().arg("run").arg(&file).arg("--results").arg(&results).output().unwrap();
     assert_eq!(out.status.code(), Some(0));
     assert!(String::from_utf8_lossy(&out.stderr).contains("4 to run on"), "{}", String::from_utf8_lossy(&out.stderr));

@@ -70,11 +70,13 @@ pub fn groups<'a>(layout: &Layout, plan: &'a Plan) -> anyhow::Result<(Vec<GroupD
             continue;
         }
         let dir = layout.dir(&r.id);
-        let (result, shape) = crate::layout::read_result(&dir.join("result.json"), &r.case)?;
+        let read = crate::layout::read_result(&dir.join("result.json"), &r.case);
+        let (result, shape) = read.map_err(|e| layout.damaged(&r.id, e))?;
         let blocks = if shape == "blocks" {
             let path = dir.join("blocks.csv");
             let file = std::fs::File::open(&path).with_context(|| format!("{}: cannot read", path.display()))?;
-            read_blocks(std::io::BufReader::new(file)).with_context(|| format!("{}: bad block table", path.display()))?
+            let rows = read_blocks(std::io::BufReader::new(file)).with_context(|| format!("{}: bad block table", path.display()));
+            rows.map_err(|e| layout.damaged(&r.id, e))?
         } else {
             Vec::new()
         };

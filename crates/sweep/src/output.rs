@@ -9,7 +9,7 @@ use packing_core::spheres::{SphereFractions, SpherePacking, SphereResult};
 use packing_core::VoxelImage;
 use std::io::Write;
 use std::path::Path;
-use std::sync::atomic::AtomicBool;
+use std::sync::atomic::{AtomicBool, Ordering};
 use std::time::Instant;
 
 /// Writes `path` atomically with what `fill` writes.
@@ -68,16 +68,18 @@ pub struct Written {
 /// `result.json` is removed first, so that a folder with a `result.json` holds one whole
 /// realization, and one without it an unfinished one.
 ///
-/// `None` when `stop` is set during the analyses (a Ctrl-C): the folder is then unfinished.
+/// `None` when `stop` is set before `result.json` is written (a Ctrl-C; looked at inside the
+/// pass over the pairs, which it ends, and last before `result.json`): the folder is then
+/// unfinished.
 pub fn write_realization(
     dir: &Path,
     packing: &Packing,
     outputs: &AnalysisOutputs,
     stop: &AtomicBool,
 ) -> anyhow::Result<Option<Written>> {
+    remove_if_there(&dir.join("result.json"), "the result of an earlier run")?;
     let fractions = packing_core::Fractions::of(packing);
     let result = packing_core::RunResult::new(packing, &fractions);
-    remove_if_there(&dir.join("result.json"), "the result of an earlier run")?;
     write_atomic(&dir.join("blocks.csv"), |w| Ok(packing_core::io::write_blocks(packing, w)?))?;
     let start = Instant::now();
     let p = &outputs.params;
@@ -116,6 +118,9 @@ pub fn write_realization(
     remove_switched_off(dir, outputs)?;
     remove_if_there(&dir.join("spheres.csv"), "a sphere table of an earlier run")?;
     let analysis_s = start.elapsed().as_secs_f64();
+    if stop.load(Ordering::SeqCst) {
+        return Ok(None);
+    }
     write_json(&dir.join("result.json"), &result)?;
     Ok(Some(Written { result, analysis_s }))
 }
@@ -147,16 +152,17 @@ pub fn remove_if_there(path: &Path, what: &str) -> anyhow::Result<()> {
 /// `spheres.csv`, `rdf.csv` (R13 of the sphere centres, by class) and `kinetics.csv` when
 /// `outputs` asks for them, then `result.json` (a [`SphereResult`]). The returned record is
 /// the sphere record read as a block one ([`crate::layout::as_run_result`]). As
-/// [`write_realization`]: an earlier `result.json` is removed first, and `None` means stopped.
+/// [`write_realization`]: an earlier `result.json` is removed first, and `None` means stopped
+/// before `result.json` was written.
 pub fn write_sphere_realization(
     dir: &Path,
     packing: &SpherePacking,
     outputs: &AnalysisOutputs,
     stop: &AtomicBool,
 ) -> anyhow::Result<Option<Written>> {
+    remove_if_there(&dir.join("result.json"), "the result of an earlier run")?;
     let fractions = SphereFractions::of(packing);
     let record = SphereResult::new(packing, &fractions);
-    remove_if_there(&dir.join("result.json"), "the result of an earlier run")?;
     write_atomic(&dir.join("spheres.csv"), |w| Ok(packing_core::spheres::write_spheres(packing, w)?))?;
     let start = Instant::now();
     if outputs.rdf {
@@ -177,7 +183,49 @@ pub fn write_sphere_realization(
     remove_switched_off(dir, outputs)?;
     remove_if_there(&dir.join("blocks.csv"), "a block table of an earlier run")?;
     let analysis_s = start.elapsed().as_secs_f64();
+    if stop.load(Ordering::SeqCst) {
+        return Ok(None);
+    }
     write_json(&dir.join("result.json"), &record)?;
     let (result, _) = crate::layout::as_run_result(serde_json::to_value(&record)?, crate::plan::NO_CASE)?;
     Ok(Some(Written { result, analysis_s }))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::analyses::AnalysisSettings;
+    use packing_core::spheres::{run_spheres, DiameterRule, SphereSpec};
+    use packing_core::{run, Case, ModelParams, Powder, RunSpec, Silent};
+
+    /// A stop flag set before the result is written leaves the folder without `result.json`,
+    /// also when no analysis is asked for (no pass over the pairs that could stop), and ends
+    /// the pass over the pairs before `rdf.csv`; unset, the same call writes both. Blocks and
+    /// spheres.
+    #[test]
+    fn a_set_stop_flag_leaves_no_result() {
+        let params = ModelParams { fail_limit: 300, ..ModelParams::default() };
+        let powder = Powder::builtin("bimodal1").unwrap();
+        let blocks =
+            run(&RunSpec { params: params.clone(), powder: powder.clone(), case: Case::builtin("I").unwrap() }, 1, &mut Silent)
+                .unwrap();
+        let sphere_spec = SphereSpec { params, powder: powder.clone(), fail_limit: 300, diameter: DiameterRule::Floor };
+        let spheres = run_spheres(&sphere_spec, 1, &mut Silent).unwrap();
+        let none = AnalysisSettings { rdf: false, correlation: false, orientation: false, kinetics: false, ..Default::default() };
+        for settings in [none, AnalysisSettings::default()] {
+            for set in [true, false] {
+                let tmp = tempfile::tempdir().unwrap();
+                let stop = AtomicBool::new(set);
+                let written = write_realization(tmp.path(), &blocks, &settings.resolve(&powder), &stop).unwrap();
+                assert_eq!(written.is_some(), !set);
+                assert_eq!(tmp.path().join("result.json").exists(), !set);
+                assert_eq!(tmp.path().join("rdf.csv").exists(), settings.rdf && !set);
+                let tmp = tempfile::tempdir().unwrap();
+                let written = write_sphere_realization(tmp.path(), &spheres, &settings.resolve_spheres(), &stop).unwrap();
+                assert_eq!(written.is_some(), !set);
+                assert_eq!(tmp.path().join("result.json").exists(), !set);
+                assert_eq!(tmp.path().join("rdf.csv").exists(), settings.rdf && !set);
+            }
+        }
+    }
 }

@@ -67,10 +67,13 @@ pub fn main(args: &SingleArgs) -> Result<(), Failure> {
 /// What the first Ctrl-C says.
 const STOPPING: &str = "stopping: the realization is cancelled at its next check (Ctrl-C again to quit at once)";
 
-/// The failure of a realization stopped by Ctrl-C, in its generation or in its analyses.
+/// The failure of a realization stopped by Ctrl-C, in its generation or after it.
 fn interrupted(out: &std::path::Path, analysing: bool) -> Failure {
     Failure::Interrupted(if analysing {
-        format!("interrupted during the analyses: {} is unfinished (no result.json); run the same command again", out.display())
+        format!(
+            "interrupted before the result was written: {} is unfinished (no result.json); run the same command again",
+            out.display()
+        )
     } else {
         format!("interrupted during the generation: nothing was written to {}", out.display())
     })

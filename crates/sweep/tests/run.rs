@@ -350,7 +350,7 @@ fn ctrl_c_stops_single_in_its_analyses() {
     assert_eq!(out.status.code(), Some(130));
     let err = String::from_utf8(out.stderr).unwrap();
     let last = err.lines().last().unwrap_or_default();
-    assert!(last.starts_with("error: interrupted during the analyses") && last.contains("no result.json"), "{err}");
+    assert!(last.starts_with("error: interrupted before the result was written") && last.contains("no result.json"), "{err}");
     assert!(!out_dir.join("result.json").exists());
 }
 

@@ -35,13 +35,23 @@ pub fn write_atomic(path: &Path, fill: impl FnOnce(&mut dyn Write) -> anyhow::Re
     Ok(())
 }
 
-/// Makes sure `dir` exists (creating it and its parents, as `mkdir -p`) and is writable.
+/// Makes sure `dir` exists (creating it and its parents, as `mkdir -p`) and is writable. On
+/// failure the folders it created are removed again, so that bad input leaves nothing behind.
 pub fn prepare_dir(dir: &Path) -> anyhow::Result<()> {
-    if !dir.is_dir() {
-        std::fs::create_dir_all(dir).with_context(|| format!("invalid --out = {}: cannot create the folder", dir.display()))?;
+    // The folders to create, deepest first.
+    let missing: Vec<&Path> = dir.ancestors().take_while(|a| !a.as_os_str().is_empty() && !a.exists()).collect();
+    let prepared = std::fs::create_dir_all(dir)
+        .with_context(|| format!("invalid --out = {}: cannot create the folder", dir.display()))
+        .and_then(|()| {
+            tempfile::tempfile_in(dir).with_context(|| format!("invalid --out = {}: the folder is not writable", dir.display()))
+        });
+    if prepared.is_err() {
+        for created in missing {
+            // (Only empty folders go; one that is not is left.)
+            let _ = std::fs::remove_dir(created);
+        }
     }
-    tempfile::tempfile_in(dir).with_context(|| format!("invalid --out = {}: the folder is not writable", dir.display()))?;
-    Ok(())
+    prepared.map(drop)
 }
 
 /// Writes a small value as pretty JSON, atomically, with a final newline.
@@ -197,6 +207,32 @@ mod tests {
     use crate::analyses::AnalysisSettings;
     use packing_core::spheres::{run_spheres, DiameterRule, SphereSpec};
     use packing_core::{run, Case, ModelParams, Powder, RunSpec, Silent};
+
+    /// `prepare_dir` makes nested folders (and accepts them again); when it fails it leaves
+    /// what was there and no folder of its own.
+    #[cfg(unix)]
+    #[test]
+    fn prepare_dir_makes_parents_and_leaves_nothing_behind_on_failure() {
+        use std::os::unix::fs::PermissionsExt;
+        let tmp = tempfile::tempdir().unwrap();
+        let ok = tmp.path().join("a/b/c");
+        prepare_dir(&ok).unwrap();
+        prepare_dir(&ok).unwrap();
+        assert!(ok.is_dir());
+        // A file where a folder must go.
+        std::fs::write(tmp.path().join("f"), b"x").unwrap();
+        assert!(prepare_dir(&tmp.path().join("f/g/h")).is_err());
+        assert_eq!(std::fs::read(tmp.path().join("f")).unwrap(), b"x");
+        // Inside a read-only folder (skipped as root, who may write there anyway).
+        let ro = tmp.path().join("ro");
+        std::fs::create_dir(&ro).unwrap();
+        std::fs::set_permissions(&ro, std::fs::Permissions::from_mode(0o555)).unwrap();
+        if std::fs::create_dir(ro.join("probe")).is_err() {
+            assert!(prepare_dir(&ro.join("p/q")).is_err());
+            assert_eq!(std::fs::read_dir(&ro).unwrap().count(), 0);
+        }
+        std::fs::set_permissions(&ro, std::fs::Permissions::from_mode(0o755)).unwrap();
+    }
 
     /// A stop flag set before the result is written leaves the folder without `result.json`,
     /// also when no analysis is asked for (no pass over the pairs that could stop), and ends

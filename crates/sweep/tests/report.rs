@@ -168,6 +168,18 @@ fn report_of_the_smoke_sweep_holds_the_summaries_numbers() {
         let top = if k["axis"] == "trials" { 3.0 } else { f64::INFINITY };
         assert!(gamma > 0.0 && gamma < top, "{} ({}): γ = {gamma}", k["group"], k["axis"]);
     }
+    // The kinetics table: γ (mean ± sem) and R² (mean) of both axes, from kinetics_summary.csv.
+    let tk = md_table(&md, "## Kinetics exponent γ");
+    assert_eq!(tk.len(), summary.len(), "one kinetics row per group");
+    for row in &tk {
+        for (axis, at) in [("trials", 2), ("time", 4)] {
+            let k = kinetics.iter().find(|k| k["group"] == row[0] && k["axis"] == axis).expect("a kinetics row");
+            let what = format!("kinetics {} {axis}", row[0]);
+            assert_eq!(row[1], k["n"], "{what}");
+            check_pm(&row[at], k, "gamma", 1.0, 3, &what);
+            same(pm(&row[at + 1]).0, num(k, "r_squared_mean"), 3, &what);
+        }
+    }
     sweep().arg("report").arg(&dir).assert().code(0);
     for (f, b) in files.iter().zip(&before) {
         assert_eq!(&std::fs::read(dir.join(f)).unwrap(), b, "{f} changed on a re-run");

@@ -152,18 +152,24 @@ pub fn build(
     let _ = writeln!(
         w,
         "## Kinetics exponent γ\n\nγ of φ ~ t^γ (SPEC R16), least squares in log-log over the first class's \
-         trials (from the first φ > 0 to the end of the large blocks); `kinetics_summary.csv`. Against trials \
-         the value is deterministic; against wall time it varies with the machine.\n"
+         trials (from the first φ > 0 to the end of the large blocks, or of all blocks in a monomodal powder); \
+         `kinetics_summary.csv`; γ mean ± sem, R² mean over replicas. Against trials the value is deterministic. \
+         The local slope falls from about 1 in the first decades to nearly 0 at the end of a class, so one \
+         power law is a rough description (R² well below 1): γ depends on the range fitted (the library's \
+         `fit_kinetics` takes any range of trials). Against wall time, γ varies with the machine and has no physical \
+         meaning here: the clock starts with the set-up before the first trial, and late trials are rejected \
+         in batches (see Fig. 7's caption).\n"
     );
-    let _ = writeln!(w, "| group | n | γ (trials) | γ (time) | R² (time) |\n| --- | --- | --- | --- | --- |");
+    let _ = writeln!(w, "| group | n | γ (trials) | R² (trials) | γ (time) | R² (time) |\n| --- | --- | --- | --- | --- | --- |");
     for (g, a) in groups.iter().zip(analyses).filter(|(g, _)| !g.replicas.is_empty()) {
         let [t, s] = &a.fits;
         let _ = writeln!(
             w,
-            "| {} | {} | {} | {} | {} |",
+            "| {} | {} | {} | {} | {} | {} |",
             g.first.group,
             g.replicas.len(),
             tables::pm(t.gamma.map(|s| s.mean), t.gamma.and_then(|s| s.sem), 1.0, 3),
+            tables::pm(t.r_squared.map(|s| s.mean), None, 1.0, 3),
             tables::pm(s.gamma.map(|s| s.mean), s.gamma.and_then(|s| s.sem), 1.0, 3),
             tables::pm(s.r_squared.map(|s| s.mean), None, 1.0, 3),
         );

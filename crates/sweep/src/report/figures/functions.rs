@@ -4,8 +4,9 @@
 //! the sweep's `r_max`, where the axis ends), its band ± sem; the values are those
 //! of `rdf_summary.csv` and `correlation_summary.csv`.
 //!
-//! - Fig. 8: rows `g_ll, g_ls, g_ss` (bimodal) or `g` (monomodal), columns std / press,
-//!   one curve per case; the dashed grey line is the ideal gas `g = 1`.
+//! - Fig. 8: rows `g_ll, g_ls, g_ss` and `g` of all blocks (bimodal) or `g` (monomodal),
+//!   columns std / press with one y scale per row, one curve per case; the dashed grey line
+//!   is the ideal gas `g = 1`.
 //! - Fig. 9: rows are the cases, columns `g_x, g_y, g_z, g_u`, one curve per pressure; the
 //!   dashed line of the curve's colour is its mean over the shells (the paper's red line).
 //!   bimodal1 uses its large blocks only, as the paper does.
@@ -26,11 +27,31 @@ struct Line<'a> {
     mean: Option<f64>,
 }
 
+/// The highest `mean + sem` of the lines (at least 1 with the ideal gas line).
+fn highest(lines: &[Line], ideal_gas: bool) -> f64 {
+    lines
+        .iter()
+        .flat_map(|l| l.curve.bins.iter().flatten().map(|s| s.mean + s.sem.unwrap_or(0.0)))
+        .fold(if ideal_gas { 1.0f64 } else { 0.0 }, f64::max)
+}
+
+/// The top of a y axis over data up to `highest`, with room for a legend.
+fn y_top(highest: f64, legend: bool) -> f64 {
+    if highest > 0.0 {
+        highest * if legend { 1.35 } else { 1.1 }
+    } else {
+        1.0
+    }
+}
+
+/// One panel: its y axis from 0 to `top`.
+#[allow(clippy::too_many_arguments)]
 fn panel<DB: DrawingBackend>(
     area: &DrawingArea<DB, Shift>,
     caption: &str,
     y_desc: &str,
     lines: &[Line],
+    top: f64,
     ideal_gas: bool,
     legend: bool,
 ) -> DrawResult<()>
@@ -39,11 +60,6 @@ where
 {
     let r_max = lines.iter().map(|l| l.curve.r_max).fold(0.0f64, f64::max);
     let r_max = if r_max > 0.0 { r_max } else { 0.5 };
-    let top = lines
-        .iter()
-        .flat_map(|l| l.curve.bins.iter().flatten().map(|s| s.mean + s.sem.unwrap_or(0.0)))
-        .fold(if ideal_gas { 1.0f64 } else { 0.0 }, f64::max);
-    let top = if top > 0.0 { top * if legend { 1.35 } else { 1.1 } } else { 1.0 };
     let mut chart = ChartBuilder::on(area)
         .caption(caption, (FONT, style::CAPTION))
         .margin(12)
@@ -188,7 +204,7 @@ pub fn draw_rdf(root: &Path, groups: &[GroupData], analyses: &[GroupAnalysis]) -
     for powder in powders(groups) {
         let (mine, pressures, cases) = powder_groups(groups, analyses, &powder);
         let monomodal = mine[0].0.first.spec.powder.is_monomodal();
-        let functions: Vec<&str> = if monomodal { vec!["g"] } else { vec!["g_ll", "g_ls", "g_ss"] };
+        let functions: Vec<&str> = if monomodal { vec!["g"] } else { vec!["g_ll", "g_ls", "g_ss", "g"] };
         let file = format!("fig8_rdf_{powder}.png");
         let path = root.join(&file);
         let (w, h) = (680 * pressures.len() as u32, 420 * functions.len() as u32 + 50);
@@ -198,17 +214,24 @@ pub fn draw_rdf(root: &Path, groups: &[GroupData], analyses: &[GroupAnalysis]) -
                 let area = titled_canvas(&path, (w, h), &format!("Radial distribution functions, {powder}"))?;
                 let cells = area.split_evenly((functions.len(), pressures.len()));
                 for (fi, f) in functions.iter().enumerate() {
-                    for (pi, p) in pressures.iter().enumerate() {
-                        let lines: Vec<Line> = cases
-                            .iter()
-                            .filter_map(|c| {
-                                let (_, a) = mine.iter().find(|(g, _)| &g.first.case == c && &g.first.pressure == p)?;
-                                let curve = a.rdf.iter().find(|x| x.name == *f).filter(|x| x.present())?;
-                                Some(Line { label: format!("case {c}"), colour: case_colour(c, &cases), curve, mean: None })
-                            })
-                            .collect();
+                    let row: Vec<Vec<Line>> = pressures
+                        .iter()
+                        .map(|p| {
+                            cases
+                                .iter()
+                                .filter_map(|c| {
+                                    let (_, a) = mine.iter().find(|(g, _)| &g.first.case == c && &g.first.pressure == p)?;
+                                    let curve = a.rdf.iter().find(|x| x.name == *f).filter(|x| x.present())?;
+                                    Some(Line { label: format!("case {c}"), colour: case_colour(c, &cases), curve, mean: None })
+                                })
+                                .collect()
+                        })
+                        .collect();
+                    // One scale per row, so that std and press compare at a glance.
+                    let top = y_top(row.iter().map(|l| highest(l, true)).fold(0.0, f64::max), fi == 0);
+                    for (pi, (p, lines)) in pressures.iter().zip(&row).enumerate() {
                         let cap = format!("{}, {p}", function_desc(f));
-                        panel(&cells[fi * pressures.len() + pi], &cap, &format!("{f}(r)"), &lines, true, fi == 0 && pi == 0)?;
+                        panel(&cells[fi * pressures.len() + pi], &cap, &format!("{f}(r)"), lines, top, true, fi == 0 && pi == 0)?;
                     }
                 }
                 area.present()?;
@@ -220,7 +243,8 @@ pub fn draw_rdf(root: &Path, groups: &[GroupData], analyses: &[GroupAnalysis]) -
             title: format!("Fig. 8: radial distribution functions, {powder}"),
             caption: format!(
                 "RDFs of the centres of mass (SPEC R13, {}, ρ₂ = N₂/V) for {powder}: {} per row, \
-                 {} per column, one curve per case; mean over replicas with a ± sem band. Dashed grey: the ideal gas g = 1.",
+                 {} per column (one y scale per row), one curve per case; mean over replicas with a ± sem band. \
+                 Dashed grey: the ideal gas g = 1.",
                 shells_text(mine[0].0),
                 functions.join(", "),
                 pressures.join(" / ")
@@ -264,13 +288,15 @@ pub fn draw_correlation(root: &Path, groups: &[GroupData], analyses: &[GroupAnal
                                 Some(Line { label: p.clone(), colour, curve, mean: a.corr_means[*k].map(|s| s.mean) })
                             })
                             .collect();
+                        let legend = ci == 0 && fi == 0;
                         panel(
                             &cells[ci * SHOWN.len() + fi],
                             &format!("{}, case {c}", function_desc(f)),
                             &format!("{f}(r)"),
                             &lines,
+                            y_top(highest(&lines, false), legend),
                             false,
-                            ci == 0 && fi == 0,
+                            legend,
                         )?;
                     }
                 }

@@ -1,8 +1,16 @@
-//! Fig. 7: packing fraction against wall time, log-log, with the power-law fit `φ = c t^γ`
-//! (SPEC R16) of each group's first finished replica over the first class. One curve per
-//! powder and pressure (std solid, press dashed), for the aligned case I as in the paper
-//! (the folder's first case when it has no case I). φ is the nominal fraction the kinetics
-//! record holds ([`packing_core::kinetics`]); the legend gives γ mean ± sem over replicas.
+//! Fig. 7: packing fraction against insertion trials, log-log, with the power-law fit
+//! `φ = c t^γ` (SPEC R16) of each group's first finished replica over the first class. One
+//! curve per powder and pressure (std solid, press dashed), for the aligned case I and the
+//! granular and fine powders, as in the paper (the folder's first case when it has no case
+//! I, and all its powders when it has neither of the two). φ is the nominal fraction the
+//! kinetics record holds ([`packing_core::kinetics`]); the legend gives γ mean ± sem over
+//! replicas.
+//!
+//! The paper's axis is its program's run time. Ours is the trial count: deterministic, and
+//! what a program with a constant cost per trial would show. Our wall time is not such a
+//! clock: it starts with the set-up before the first trial, and the fast engine rejects whole
+//! batches of trials at once late in a class, so `φ` against it bends in ways that say
+//! nothing of the packing (the `time` rows of `kinetics_summary.csv` keep it).
 
 use super::style::{self, FONT, SERIES};
 use super::{named, DrawResult, Figure};
@@ -26,9 +34,12 @@ pub fn draw(root: &Path, groups: &[GroupData], analyses: &[GroupAnalysis]) -> an
     let Some(case) = done.iter().map(|(g, _)| g.first.case.clone()).min_by_key(|c| style::case_rank(c)) else {
         return Ok(None);
     };
+    let paper = ["granular", "fine"];
+    let shown =
+        |p: &str| paper.contains(&p) || !done.iter().any(|(g, _)| g.first.case == case && paper.contains(&&*g.first.powder));
     let mut powders: Vec<String> = Vec::new();
     let mut curves = Vec::new();
-    for (g, a) in done.iter().filter(|(g, _)| g.first.case == case) {
+    for (g, a) in done.iter().filter(|(g, _)| g.first.case == case && shown(&g.first.powder)) {
         if !powders.contains(&g.first.powder) {
             powders.push(g.first.powder.clone());
         }
@@ -38,19 +49,20 @@ pub fn draw(root: &Path, groups: &[GroupData], analyses: &[GroupAnalysis]) -> an
             .result
             .kinetics
             .iter()
-            .filter(|p| p.time_s > 0.0 && p.phi_nominal > 0.0)
-            .map(|p| (p.time_s, 100.0 * p.phi_nominal))
+            .filter(|p| p.trials > 0 && p.phi_nominal > 0.0)
+            .map(|p| (p.trials as f64, 100.0 * p.phi_nominal))
             .collect();
         if points.len() < 2 {
             continue;
         }
-        let fit = a.fits[1].fits[0].map(|f| (100.0 * f.prefactor, f.gamma, f.t_min, f.t_max));
-        let gamma = a.fits[1].gamma;
+        let fit = a.fits[0].fits[0].map(|f| (100.0 * f.prefactor, f.gamma, f.t_min, f.t_max));
+        let (gamma, r2) = (a.fits[0].gamma, a.fits[0].r_squared);
         let label = format!(
-            "{} {}: γ = {}",
+            "{} {}: γ = {}, R² {}",
             g.first.powder,
             g.first.pressure,
-            pm(gamma.map(|s| s.mean), gamma.and_then(|s| s.sem), 1.0, 3)
+            pm(gamma.map(|s| s.mean), gamma.and_then(|s| s.sem), 1.0, 3),
+            pm(r2.map(|s| s.mean), None, 1.0, 2)
         );
         curves.push(Curve { label, colour, dashed: g.first.pressure != "std", points, fit });
     }
@@ -62,12 +74,16 @@ pub fn draw(root: &Path, groups: &[GroupData], analyses: &[GroupAnalysis]) -> an
     named(&path, plot(&path, &curves, &case))?;
     Ok(Some(Figure {
         file: file.into(),
-        title: "Fig. 7: packing fraction against time".into(),
+        title: "Fig. 7: packing fraction against trials".into(),
         caption: format!(
-            "Nominal packing fraction φ (%) against wall-clock time (s), log-log, case {case}: std solid, press dashed \
-             (first replica of each group). Thin black lines: the power-law fits φ = c t^γ over the first class \
-             (large blocks); the legend's γ is the mean ± sem over replicas (`kinetics_summary.csv`, axis `time`). \
-             Times depend on the machine."
+            "Nominal packing fraction φ (%) against insertion trials t, log-log, case {case}: std solid, press dashed \
+             (first replica of each group; {}). Thin black lines: each curve's power-law fit φ = c t^γ over the \
+             first class (the large blocks of a bimodal powder, all blocks of a monomodal one), drawn up to the top of the plot; \
+             the legend's γ and R² are the means over replicas (± sem for γ; `kinetics_summary.csv`, axis \
+             `trials`). The paper's axis is its program's run time; the trial count stands for it (ours is \
+             deterministic, our wall time is not such a clock). The nominal φ is the blocks' volume over the \
+             domain's, below the touched-voxel φ of Table 3 (fine I: about 26% against 34%).",
+            if powders.iter().all(|p| paper.contains(&p.as_str())) { "the paper's two powders" } else { "every powder" }
         ),
     }))
 }
@@ -81,16 +97,17 @@ fn plot(path: &Path, curves: &[Curve], case: &str) -> DrawResult<()> {
     for &(t, y) in all {
         (t0, t1, y0, y1) = (t0.min(t), t1.max(t), y0.min(y), y1.max(y));
     }
+    let top = (y1 * 1.5).min(100.0);
     let mut chart = ChartBuilder::on(&root)
-        .caption(format!("Packing fraction against time (case {case})"), (FONT, style::TITLE))
+        .caption(format!("Packing fraction against trials (case {case})"), (FONT, style::TITLE))
         .margin(20)
         .x_label_area_size(55)
         .y_label_area_size(75)
-        .build_cartesian_2d((t0 / 1.5..t1 * 1.5).log_scale(), (y0 / 1.5..y1 * 2.5).log_scale())?;
+        .build_cartesian_2d((t0 / 1.5..t1 * 1.5).log_scale(), (y0 / 1.5..top).log_scale())?;
     chart
         .configure_mesh()
-        .x_desc("wall-clock time t (s)")
-        .y_desc("packing fraction φ (%)")
+        .x_desc("insertion trials t")
+        .y_desc("nominal packing fraction φ (%)")
         .label_style((FONT, style::TICK))
         .axis_desc_style((FONT, style::LABEL))
         .x_label_formatter(&|x| format!("{x:.0e}"))
@@ -116,8 +133,12 @@ fn plot(path: &Path, curves: &[Curve], case: &str) -> DrawResult<()> {
     let mut fit_label = false;
     for c in curves {
         if let Some((a, gamma, lo, hi)) = c.fit {
-            let pts: Vec<(f64, f64)> =
-                (0..=20).map(|k| lo * (hi / lo).powf(k as f64 / 20.0)).map(|t| (t, a * t.powf(gamma))).collect();
+            // Up to the top of the plot, at most 100% (a poor fit may pass the data's range).
+            let pts: Vec<(f64, f64)> = (0..=40)
+                .map(|k| lo * (hi / lo).powf(k as f64 / 40.0))
+                .map(|t| (t, a * t.powf(gamma)))
+                .take_while(|&(_, y)| y <= top)
+                .collect();
             let s = chart.draw_series(LineSeries::new(pts, BLACK.mix(0.8).stroke_width(1)))?;
             if !fit_label {
                 fit_label = true;
@@ -128,7 +149,7 @@ fn plot(path: &Path, curves: &[Curve], case: &str) -> DrawResult<()> {
     }
     chart
         .configure_series_labels()
-        .position(SeriesLabelPosition::UpperLeft)
+        .position(SeriesLabelPosition::LowerRight)
         .background_style(WHITE.mix(0.9))
         .border_style(BLACK.mix(0.5))
         .label_font((FONT, style::LEGEND))

@@ -164,8 +164,24 @@ fn blocks_and_spheres_run_aggregate_and_fill_table_6() {
     assert!(cmp.iter().filter(|c| c["shape"] == "blocks").all(|c| c["table"] == "3" || c["table"] == "4"));
 
     // The report: Table 6 has the sphere groups with summary.csv's numbers; Table 3 the blocks.
+    // A figure of an earlier report that this one does not draw goes; other files stay.
+    std::fs::write(dir.join("fig8_rdf_gone.png"), b"old").unwrap();
+    std::fs::write(dir.join("figures-notes.png"), b"mine").unwrap();
     sweep().arg("report").arg(&dir).assert().code(0);
+    assert!(!dir.join("fig8_rdf_gone.png").exists() && dir.join("fig8_rdf_fine.png").is_file());
+    assert!(dir.join("figures-notes.png").is_file());
     let md = std::fs::read_to_string(dir.join("report.md")).unwrap();
+    // kinetics_summary.csv has every group, spheres too, both axes, as the report's table.
+    let kinetics = csv_rows(&dir.join("kinetics_summary.csv"));
+    for s in &summary {
+        let axes: Vec<&str> = kinetics.iter().filter(|k| k["group"] == s["group"]).map(|k| k["axis"].as_str()).collect();
+        assert_eq!(axes, ["trials", "time"], "{}", s["group"]);
+    }
+    let tk = md_table(&md, "## Kinetics exponent γ");
+    assert_eq!(
+        tk.iter().map(|r| r[0].as_str()).collect::<Vec<_>>(),
+        summary.iter().map(|s| s["group"].as_str()).collect::<Vec<_>>()
+    );
     let t6 = md_table(&md, "## Table 6");
     let spheres: Vec<&Row> = summary.iter().filter(|s| s["shape"] == "spheres").collect();
     assert_eq!(t6.len(), spheres.len(), "{md}");
@@ -183,4 +199,31 @@ fn blocks_and_spheres_run_aggregate_and_fill_table_6() {
     assert_eq!(t3.iter().map(|r| r[0].as_str()).collect::<Vec<_>>(), blocks);
     assert!(md.contains("[spheres] fail_limit = 300"), "the report says the spheres' F is not the paper's");
     assert!(md.contains("Sphere sizes: `n = floor(X)`"), "Table 6 states the diameter rule");
+}
+
+/// A folder of spheres alone (as `paper-table6`): the report says it has no block results
+/// instead of empty Tables 3–5, names the spheres' model version, and draws the kinetics of
+/// the spheres (no Fig. 6, whose volume ratios are the blocks').
+#[test]
+fn a_report_of_spheres_alone() {
+    let tmp = tempfile::tempdir().unwrap();
+    let file = write_sweep(
+        tmp.path(),
+        "s.toml",
+        "name = \"s\"\nseed = 5\nreplicas = 2\nshape = \"spheres\"\npowders = [\"granular\", \"fine\"]\n\
+         pressures = [\"std\", \"press\"]\n[spheres]\nfail_limit = 300\n",
+    );
+    let results = tmp.path().join("res");
+    sweep().arg("run").arg(&file).arg("--results").arg(&results).assert().code(0);
+    let dir = results.join("s");
+    sweep().arg("report").arg(&dir).assert().code(0);
+    let md = std::fs::read_to_string(dir.join("report.md")).unwrap();
+    assert!(md.contains("## Tables 3–5: block fillers\n\nThis folder has no finished results with block fillers."), "{md}");
+    assert!(!md.contains("## Table 3:") && !md.contains("aligned angles"), "{md}");
+    let version = format!("model `{}`", packing_core::spheres::SPHERE_MODEL_VERSION);
+    assert!(md.contains(&version), "{md}");
+    assert_eq!(md_table(&md, "## Table 6").len(), 4);
+    let figures: Vec<String> = names(&dir).into_iter().filter(|f| f.ends_with(".png")).collect();
+    assert_eq!(figures, ["fig7_kinetics.png"]);
+    assert!(md.contains("(fig7_kinetics.png)") && md.contains("log-log, spheres"), "{md}");
 }

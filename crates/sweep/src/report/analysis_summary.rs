@@ -263,6 +263,10 @@ pub fn write(root: &Path, plan: &Plan, groups: &[GroupData], analyses: &[GroupAn
             row.extend(stat_cells(a.corr_means[k + 1]));
             orient.rows.push(row);
         }
+    }
+    // The kinetics of every finished group, spheres too.
+    for (g, a) in groups.iter().zip(analyses).filter(|(g, _)| !g.replicas.is_empty()) {
+        let (_, id) = identity(plan, g.first);
         for f in &a.fits {
             let mut row = id.clone();
             let axis = match f.axis {

@@ -53,6 +53,13 @@ pub fn build(
     let monomodal: HashMap<String, bool> =
         groups.iter().map(|g| (g.first.group.clone(), g.first.spec.powder.is_monomodal())).collect();
 
+    // The model versions the finished results were made with (blocks and spheres differ).
+    let mut versions: Vec<&str> = groups.iter().flat_map(|g| &g.replicas).map(|r| r.result.version.as_str()).collect();
+    versions.sort_unstable();
+    versions.dedup();
+    let versions = if versions.is_empty() { packing_core::MODEL_VERSION.to_string() } else { versions.join("`, `") };
+    let blocks = groups.iter().any(GroupData::has_blocks);
+
     let mut out = String::new();
     let w = &mut out;
     let _ = writeln!(w, "# Report: sweep `{}`\n", plan.name);
@@ -66,7 +73,7 @@ pub fn build(
         counts.failed,
         plan.realizations.len(),
         groups.len(),
-        packing_core::MODEL_VERSION,
+        versions,
         dir.display()
     );
     let mut differing: Vec<String> = groups.iter().filter(|g| !g.replicas.is_empty()).flat_map(non_paper).collect();
@@ -94,37 +101,41 @@ pub fn build(
         let _ = writeln!(w, "Note: {n}.\n");
     }
 
-    let _ = writeln!(
-        w,
-        "## Table 3: packing fraction\n\nφ (%) per group; `summary.csv` columns `phi_touched_mean`, `phi_touched_sem`.\n"
-    );
-    let _ = writeln!(w, "{}", tables::table3(&summary, &paper, &spheres));
-    let _ = writeln!(
-        w,
-        "## Table 4: blocks and density per type\n\nBlocks and touched density (%) of each type; `summary.csv` columns \
-         `count_<class>_*`, `density_touched_<class>_*` (monomodal powders: `count_total_*`, `phi_touched_*`).\n"
-    );
-    let _ = writeln!(w, "{}", tables::table4(&summary, &paper, &monomodal, &spheres));
-    let _ = writeln!(
-        w,
-        "## Table 5: orientation differences\n\n⟨Δθ⟩ over all pairs of blocks (rad) and its variance (rad²), SPEC R14; \
-         `orientation_summary.csv`. For angles uniform on a width w: ⟨Δθ⟩ = w/3, variance w²/18 \
-         (θz on [−π/4, π/4]: 0.5236 and 0.1371). Angles whose range is zero in a case are left out \
-         (0 by construction, and 0 in the paper).\n"
-    );
-    let zero_range: HashMap<String, Vec<&str>> = groups
-        .iter()
-        .map(|g| {
-            let a = g.first.spec.case.ranges;
-            let zero = [("z", a.theta_z), ("x", a.theta_x), ("y", a.theta_y)].into_iter().filter(|x| x.1 == 0.0).map(|x| x.0);
-            (g.first.group.clone(), zero.collect())
-        })
-        .collect();
-    let table5 = tables::table5(&orientation, &paper, &zero_range, &spheres);
-    if table5.lines().count() <= 2 {
-        let _ = writeln!(w, "Every group here has aligned angles only (⟨Δθ⟩ = 0, as in the paper).\n");
+    if blocks {
+        let _ = writeln!(
+            w,
+            "## Table 3: packing fraction\n\nφ (%) per group; `summary.csv` columns `phi_touched_mean`, `phi_touched_sem`.\n"
+        );
+        let _ = writeln!(w, "{}", tables::table3(&summary, &paper, &spheres));
+        let _ = writeln!(
+            w,
+            "## Table 4: blocks and density per type\n\nBlocks and touched density (%) of each type; `summary.csv` columns \
+             `count_<class>_*`, `density_touched_<class>_*` (monomodal powders: `count_total_*`, `phi_touched_*`).\n"
+        );
+        let _ = writeln!(w, "{}", tables::table4(&summary, &paper, &monomodal, &spheres));
+        let _ = writeln!(
+            w,
+            "## Table 5: orientation differences\n\n⟨Δθ⟩ over all pairs of blocks (rad) and its variance (rad²), SPEC R14; \
+             `orientation_summary.csv`. For angles uniform on a width w: ⟨Δθ⟩ = w/3, variance w²/18 \
+             (θz on [−π/4, π/4]: 0.5236 and 0.1371). Angles whose range is zero in a case are left out \
+             (0 by construction, and 0 in the paper).\n"
+        );
+        let zero_range: HashMap<String, Vec<&str>> = groups
+            .iter()
+            .map(|g| {
+                let a = g.first.spec.case.ranges;
+                let zero = [("z", a.theta_z), ("x", a.theta_x), ("y", a.theta_y)].into_iter().filter(|x| x.1 == 0.0).map(|x| x.0);
+                (g.first.group.clone(), zero.collect())
+            })
+            .collect();
+        let table5 = tables::table5(&orientation, &paper, &zero_range, &spheres);
+        if table5.lines().count() <= 2 {
+            let _ = writeln!(w, "Every block group here has aligned angles only (⟨Δθ⟩ = 0, as in the paper).\n");
+        } else {
+            let _ = writeln!(w, "{table5}");
+        }
     } else {
-        let _ = writeln!(w, "{table5}");
+        let _ = writeln!(w, "## Tables 3–5: block fillers\n\nThis folder has no finished results with block fillers.\n");
     }
     let _ = writeln!(w, "## Table 6: spherical fillers\n\nφ (%) of sphere packings (SPEC R17); `summary.csv`.\n");
     let mut rules: Vec<DiameterRule> =
@@ -184,6 +195,10 @@ pub fn build(
     figs.extend(figures::kinetics::draw(dir, groups, analyses)?);
     figs.extend(figures::functions::draw_rdf(dir, groups, analyses)?);
     figs.extend(figures::functions::draw_correlation(dir, groups, analyses)?);
+    figures::remove_stale(dir, &figs)?;
+    if figs.is_empty() {
+        let _ = writeln!(w, "No figures: no finished group has what they show.\n");
+    }
     for f in &figs {
         let _ = writeln!(w, "### {}\n\n![{}]({})\n\n{}\n", f.title, f.title, f.file, f.caption);
     }

@@ -1,6 +1,7 @@
 //! Fig. 6: packing fraction against the volume ratio of the powder's classes (SPEC's powder
 //! table: bimodal1 33.3, bimodal2 8, bimodal3 3.1, granular 1; `fine` and custom powders
-//! have no ratio and are left out), one series per case, mean ± sem over replicas (bars),
+//! have no ratio and are left out), of the block fillers (the paper has no such figure for
+//! spheres, whose ratios differ), one series per case, mean ± sem over replicas (bars),
 //! with pressure ("press") when the folder has it, else without. Inset: Δφ = φ_press −
 //! φ_std per case (a side panel, so that it never hides a point), its bar `√(sem_press² + sem_std²)`. Values from `summary.csv`.
 
@@ -28,7 +29,8 @@ fn get(r: &BTreeMap<String, String>, k: &str) -> Option<f64> {
 pub fn draw(root: &Path, summary: &Rows) -> anyhow::Result<Option<Figure>> {
     // (case, pressure) -> points, over the powders with a volume ratio.
     let mut by: BTreeMap<(usize, String, String), Vec<Point>> = BTreeMap::new();
-    for r in summary.iter().filter(|r| get(r, "n").is_some_and(|n| n > 0.0)) {
+    let blocks = |r: &BTreeMap<String, String>| r.get("shape").is_none_or(|s| s == "blocks");
+    for r in summary.iter().filter(|r| blocks(r) && get(r, "n").is_some_and(|n| n > 0.0)) {
         let Some(x) = volume_ratio(&r["powder"]) else { continue };
         let (Some(m), e) = (get(r, "phi_touched_mean"), get(r, "phi_touched_sem")) else { continue };
         let key = (style::case_rank(&r["case"]), r["case"].clone(), r["pressure"].clone());

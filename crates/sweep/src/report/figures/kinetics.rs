@@ -30,7 +30,11 @@ struct Curve {
 
 /// Writes `fig7_kinetics.png`.
 pub fn draw(root: &Path, groups: &[GroupData], analyses: &[GroupAnalysis]) -> anyhow::Result<Option<Figure>> {
-    let done: Vec<(&GroupData, &GroupAnalysis)> = groups.iter().zip(analyses).filter(|(g, _)| g.has_blocks()).collect();
+    // The block groups; the sphere groups (R17) of a folder that has no blocks.
+    let blocks: Vec<(&GroupData, &GroupAnalysis)> = groups.iter().zip(analyses).filter(|(g, _)| g.has_blocks()).collect();
+    let done =
+        if blocks.is_empty() { groups.iter().zip(analyses).filter(|(g, _)| !g.replicas.is_empty()).collect() } else { blocks };
+    let spheres = done.first().is_some_and(|(g, _)| !g.has_blocks());
     let Some(case) = done.iter().map(|(g, _)| g.first.case.clone()).min_by_key(|c| style::case_rank(c)) else {
         return Ok(None);
     };
@@ -71,24 +75,25 @@ pub fn draw(root: &Path, groups: &[GroupData], analyses: &[GroupAnalysis]) -> an
     }
     let file = "fig7_kinetics.png";
     let path = root.join(file);
-    named(&path, plot(&path, &curves, &case))?;
+    let what = if spheres { "spheres".to_string() } else { format!("case {case}") };
+    named(&path, plot(&path, &curves, &what))?;
     Ok(Some(Figure {
         file: file.into(),
         title: "Fig. 7: packing fraction against trials".into(),
         caption: format!(
-            "Nominal packing fraction φ (%) against insertion trials t, log-log, case {case}: std solid, press dashed \
+            "Nominal packing fraction φ (%) against insertion trials t, log-log, {what}: std solid, press dashed \
              (first replica of each group; {}). Thin black lines: each curve's power-law fit φ = c t^γ over the \
              first class (the large blocks of a bimodal powder, all blocks of a monomodal one), drawn up to the top of the plot; \
              the legend's γ and R² are the means over replicas (± sem for γ; `kinetics_summary.csv`, axis \
              `trials`). The paper's axis is its program's run time; the trial count stands for it (ours is \
              deterministic, our wall time is not such a clock). The nominal φ is the blocks' volume over the \
-             domain's, below the touched-voxel φ of Table 3 (fine I: about 26% against 34%).",
+             domain's, below the touched-voxel φ of the tables (fine I blocks: about 26% against 34%).",
             if powders.iter().all(|p| paper.contains(&p.as_str())) { "the paper's two powders" } else { "every powder" }
         ),
     }))
 }
 
-fn plot(path: &Path, curves: &[Curve], case: &str) -> DrawResult<()> {
+fn plot(path: &Path, curves: &[Curve], what: &str) -> DrawResult<()> {
     style::init();
     let root = BitMapBackend::new(path, (1000, 720)).into_drawing_area();
     root.fill(&WHITE)?;
@@ -99,7 +104,7 @@ fn plot(path: &Path, curves: &[Curve], case: &str) -> DrawResult<()> {
     }
     let top = (y1 * 1.5).min(100.0);
     let mut chart = ChartBuilder::on(&root)
-        .caption(format!("Packing fraction against trials (case {case})"), (FONT, style::TITLE))
+        .caption(format!("Packing fraction against trials ({what})"), (FONT, style::TITLE))
         .margin(20)
         .x_label_area_size(55)
         .y_label_area_size(75)

@@ -28,6 +28,22 @@ pub struct Figure {
     pub caption: String,
 }
 
+/// Removes the figures of an earlier report that this one did not draw (files named
+/// `fig<digit>…png` in `dir` other than `kept`), so that the folder never shows a figure of
+/// results it no longer holds.
+pub fn remove_stale(dir: &std::path::Path, kept: &[Figure]) -> anyhow::Result<()> {
+    use anyhow::Context;
+    for entry in std::fs::read_dir(dir).with_context(|| format!("{}: cannot list", dir.display()))? {
+        let name = entry.with_context(|| format!("{}: cannot list", dir.display()))?.file_name();
+        let Some(name) = name.to_str() else { continue };
+        let ours = name.starts_with("fig") && name[3..].starts_with(|c: char| c.is_ascii_digit()) && name.ends_with(".png");
+        if ours && !kept.iter().any(|f| f.file == name) {
+            crate::output::remove_if_there(&dir.join(name), "a figure of an earlier report")?;
+        }
+    }
+    Ok(())
+}
+
 /// The error type of the drawing code (plotters' errors are generic over the backend).
 pub type DrawResult<T> = Result<T, Box<dyn std::error::Error>>;
 

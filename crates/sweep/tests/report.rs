@@ -133,7 +133,7 @@ fn report_of_the_smoke_sweep_holds_the_summaries_numbers() {
         let angle = row[1].trim_start_matches('θ');
         let s = orientation.iter().find(|r| r["group"] == row[0] && r["angle"] == angle).expect("orientation row");
         check_pm(&row[3], s, "mean_abs_delta", 1.0, 4, "Table 5 <Δθ>");
-        check_pm(&row[6], s, "variance", 1.0, 4, "Table 5 variance");
+        check_pm(&row[6], s, "variance", 1.0, 5, "Table 5 variance");
         // Angles drawn uniformly on [-π/4, π/4] (w = π/2) give <Δθ> = w/3 = π/6 (R14), with the
         // standard error of the U-statistic over the pairs of B blocks, averaged over R
         // replicas: Var = (4 (B − 2) ζ1 + 2 ζ2) / (B (B − 1)) / R, ζ1 = w²/180 (the variance

@@ -104,13 +104,22 @@ pub fn build(
     if blocks {
         let _ = writeln!(
             w,
-            "## Table 3: packing fraction\n\nφ (%) per group; `summary.csv` columns `phi_touched_mean`, `phi_touched_sem`.\n"
+            "## Table 3: packing fraction\n\nφ (%) per group; `summary.csv` columns `phi_touched_mean`, `phi_touched_sem` \
+             (fractions there, × 100 here).\n"
         );
         let _ = writeln!(w, "{}", tables::table3(&summary, &paper, &spheres));
+        if summary.iter().any(|r| r.get("group").is_some_and(|g| g == "granular-IV-press")) {
+            let _ = writeln!(
+                w,
+                "granular IV press: the paper's text gives φ = 42.2% for it as the mean of five realizations, \
+                 the one average it reports; its Table 3 (above) has 41.3%.\n"
+            );
+        }
         let _ = writeln!(
             w,
             "## Table 4: blocks and density per type\n\nBlocks and touched density (%) of each type; `summary.csv` columns \
-             `count_<class>_*`, `density_touched_<class>_*` (monomodal powders: `count_total_*`, `phi_touched_*`).\n"
+             `count_<class>_*`, `density_touched_<class>_*` (monomodal powders: `count_total_*`, `phi_touched_*`; \
+             densities are fractions there, × 100 here).\n"
         );
         let _ = writeln!(w, "{}", tables::table4(&summary, &paper, &monomodal, &spheres));
         let _ = writeln!(

@@ -101,9 +101,18 @@ pub fn pm(mean: Option<f64>, sem: Option<f64>, scale: f64, digits: usize) -> Str
     }
 }
 
+/// `ours × scale − paper` with a sign, rounded to `digits` decimals; a difference that rounds
+/// to zero is printed unsigned (`0.0000`, not `-0.0000`).
 fn diff(ours: Option<f64>, paper: Option<f64>, scale: f64, digits: usize) -> String {
     match (ours, paper) {
-        (Some(o), Some(p)) => format!("{:+.digits$}", scale * o - p),
+        (Some(o), Some(p)) => {
+            let d = format!("{:+.digits$}", scale * o - p);
+            if d[1..].bytes().all(|b| b == b'0' || b == b'.') {
+                d[1..].to_string()
+            } else {
+                d
+            }
+        }
         _ => "—".into(),
     }
 }
@@ -228,9 +237,11 @@ pub fn table5(orientation: &Rows, paper: &Paper, zero_range: &HashMap<String, Ve
             pm(mm, me, 1.0, 4),
             paper_cell(p.map(|p| p.0), 4),
             diff(mm, p.map(|p| p.0), 1.0, 4),
-            pm(vm, ve, 1.0, 4),
+            // One more decimal than the paper's for ours: the tilt variances are about 0.0017
+            // with sems near 1e-5, which four decimals print as ± 0.0000.
+            pm(vm, ve, 1.0, 5),
             paper_cell(p.map(|p| p.1), 4),
-            diff(vm, p.map(|p| p.1), 1.0, 4)
+            diff(vm, p.map(|p| p.1), 1.0, 5)
         );
     }
     out
@@ -254,4 +265,19 @@ pub fn table6(summary: &Rows, paper: &Paper, spheres: &[String]) -> String {
         }
     }
     out
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn differences_carry_a_sign_unless_they_round_to_zero() {
+        assert_eq!(diff(Some(1.2), Some(1.0), 1.0, 2), "+0.20");
+        assert_eq!(diff(Some(0.9), Some(1.0), 1.0, 2), "-0.10");
+        assert_eq!(diff(Some(0.00169), Some(0.0017), 1.0, 4), "0.0000");
+        assert_eq!(diff(Some(0.0017004), Some(0.0017), 1.0, 4), "0.0000");
+        assert_eq!(diff(Some(0.5), Some(50.0), 100.0, 1), "0.0");
+        assert_eq!(diff(None, Some(1.0), 1.0, 2), "—");
+    }
 }

@@ -66,8 +66,9 @@ pub fn draw(root: &Path, summary: &Rows) -> anyhow::Result<Option<Figure>> {
     named(&path, plot(&path, &series, &inset, &cases, main_pressure))?;
     let mut caption = format!(
         "Packing fraction φ (touched voxels, %) against the volume ratio of the large to the small blocks \
-         (bimodal1 33.3, bimodal2 8, bimodal3 3.1, granular 1; log scale), {}, one series per case, \
-         mean ± sem over replicas.",
+         (bimodal1 33.3, bimodal2 8, bimodal3 3.1, granular 1; log scale), {}, one series per case \
+         (the paper's × aligned I, + misaligned II, ∗ misaligned and tilted xy VI; each case a little apart \
+         along x so that its bars show), mean ± sem over replicas.",
         if main_pressure == "press" { "with pressure" } else { "without pressure (the folder has no press groups)" }
     );
     if inset.is_empty() {
@@ -128,27 +129,38 @@ where
         .y_label_formatter(&|y| format!("{y:.1}"))
         .light_line_style(WHITE.mix(0.0))
         .draw()?;
-    for (case, pts) in series {
-        let k = style::case_rank(case).min(7);
+    for (i, (case, pts)) in series.iter().enumerate() {
+        let k = style::case_rank(case);
         let colour = case_colour(case, cases);
+        // Each case a little apart along x (2.5% per case, centred), so that bars at one
+        // ratio do not cover each other; the tick marks the ratio itself.
+        let shift = 1.025f64.powf(i as f64 - 0.5 * (series.len() as f64 - 1.0));
+        let pts: Vec<Point> = pts.iter().map(|p| Point { x: p.x * shift, ..*p }).collect();
         chart.draw_series(
             pts.iter().map(|p| PathElement::new(vec![(p.x, p.y - p.e), (p.x, p.y + p.e)], colour.stroke_width(2))),
         )?;
         chart.draw_series(LineSeries::new(pts.iter().map(|p| (p.x, p.y)), colour.mix(0.6).stroke_width(1)))?;
-        // One of four glyphs (×, •, ▲, □) per case, also in the legend.
+        // A glyph per case, also in the legend: the paper's × (I, aligned), + (II, misaligned)
+        // and ∗ (VI, misaligned and tilted xy), then ▲ (III), □ (IV), ◆ (V), • (others).
         macro_rules! glyphs {
-            ($shape:expr) => {{
-                let s = chart.draw_series(pts.iter().map(|p| EmptyElement::at((p.x, p.y)) + $shape))?;
+            ($($shape:expr),+) => {{
+                let s = chart.draw_series(pts.iter().map(|p| EmptyElement::at((p.x, p.y)) $(+ $shape)+))?;
                 if legend {
-                    s.label(format!("case {case}")).legend(move |(x, y)| EmptyElement::at((x + 10, y)) + $shape);
+                    s.label(format!("case {case}")).legend(move |(x, y)| EmptyElement::at((x + 10, y)) $(+ $shape)+);
                 }
             }};
         }
-        match k % 4 {
-            0 => glyphs!(Cross::new((0, 0), 6, colour.stroke_width(3))),
-            1 => glyphs!(Circle::new((0, 0), 6, colour.filled())),
+        let line = colour.stroke_width(3);
+        let (across, up) =
+            (move || PathElement::new(vec![(-7, 0), (7, 0)], line), move || PathElement::new(vec![(0, -7), (0, 7)], line));
+        match k {
+            0 => glyphs!(Cross::new((0, 0), 6, line)),
+            1 => glyphs!(across(), up()),
             2 => glyphs!(TriangleMarker::new((0, 0), 8, colour.filled())),
-            _ => glyphs!(Rectangle::new([(-5, -5), (5, 5)], colour.stroke_width(3))),
+            3 => glyphs!(Rectangle::new([(-5, -5), (5, 5)], line)),
+            4 => glyphs!(Polygon::new(vec![(0, -7), (7, 0), (0, 7), (-7, 0)], colour.filled())),
+            5 => glyphs!(across(), up(), Cross::new((0, 0), 6, line)),
+            _ => glyphs!(Circle::new((0, 0), 6, colour.filled())),
         }
     }
     if legend {

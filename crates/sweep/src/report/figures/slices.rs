@@ -1,5 +1,5 @@
 //! Fig. 4: xy sections of packings, the voxel grid (SPEC R11, touched convention, `N³`)
-//! at height `z = L/2`, coloured by class. One packing (the first replica) per case, up to
+//! layer `N/2` (its centre at `z = (N/2 + 1/2) L / N`, just above `L/2`), coloured by class. One packing (the first replica) per case, up to
 //! four cases (the paper's I, II, IV, VI first), of bimodal1 with pressure when the folder
 //! has it (the paper's choice), else of its first powder and pressure.
 
@@ -84,7 +84,8 @@ pub fn draw(root: &Path, groups: &[GroupData]) -> anyhow::Result<Option<Figure>>
         title: "Fig. 4: sections of packings".into(),
         caption: format!(
             "xy sections of the voxel grid ({n}³ voxels, touched convention) at z = {:.3} L (voxel layer {k}) for {powder}, \
-             {pressure}, cases {}; first replica of each group. Colour: the class that fills the voxel; white: matrix. \
+             {pressure}, cases {}; first replica of each group; above each panel the φ of the whole packing (touched voxels), not of the \
+             section. Colour: the class that fills the voxel; white: matrix. \
              Rotated blocks (cases II, VI) show stepped, diagonal boundaries, as their cubes are axis-aligned (SPEC R5).",
             (k as f64 + 0.5) / n as f64,
             cases.join(", ")
@@ -98,7 +99,7 @@ fn plot(path: &Path, shown: &[&GroupData], n: usize, k: usize) -> DrawResult<()>
     let root = BitMapBackend::new(path, (panel * shown.len() as u32, panel + 150)).into_drawing_area();
     root.fill(&WHITE)?;
     let g0 = shown[0];
-    let title = format!("xy sections at z = L/2, {} ({})", g0.first.powder, g0.first.pressure);
+    let title = format!("xy sections at z = {:.3} L, {} ({})", (k as f64 + 0.5) / n as f64, g0.first.powder, g0.first.pressure);
     let body = root.titled(&title, (FONT, style::TITLE))?;
     let (top, legend_area) = body.split_vertically(panel + 60);
     let cells = top.split_evenly((1, shown.len()));
@@ -110,7 +111,12 @@ fn plot(path: &Path, shown: &[&GroupData], n: usize, k: usize) -> DrawResult<()>
         let voxels = slice(rep, n, k);
         let mut chart = ChartBuilder::on(cell)
             .caption(
-                format!("case {} ({}), φ = {:.1}%", g.first.case, case_title(&g.first.case), 100.0 * rep.result.phi_touched),
+                format!(
+                    "case {} ({}), packing φ = {:.1}%",
+                    g.first.case,
+                    case_title(&g.first.case),
+                    100.0 * rep.result.phi_touched
+                ),
                 (FONT, style::CAPTION - 2),
             )
             .margin(10)

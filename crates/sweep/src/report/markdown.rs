@@ -196,7 +196,12 @@ pub fn build(
     }
     let _ = writeln!(w);
 
-    let _ = writeln!(w, "## Figures\n");
+    let _ = writeln!(
+        w,
+        "## Figures\n\nNumbered as the SPEC numbers the paper's figures (Fig. 4 the sections … Fig. 9 the \
+         orientational correlations); the paper's LaTeX source numbers each one lower (Fig. 3 the \
+         sections … Fig. 8 the correlations).\n"
+    );
     let mut figs: Vec<Figure> = Vec::new();
     figs.extend(figures::slices::draw(dir, groups)?);
     figs.extend(figures::view3d::draw(dir, groups)?);

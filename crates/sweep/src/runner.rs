@@ -60,6 +60,9 @@ pub fn main(args: &RunArgs) -> Result<(), Failure> {
             }
         }
     }
+    for w in spec.same_values() {
+        eprintln!("warning: {}: {w}", spec.file.display());
+    }
     prepare(&layout, &spec.text, &plan).map_err(error::input)?;
 
     let mut todo = Vec::new();

@@ -609,6 +609,32 @@ impl Ctx<'_> {
     }
 }
 
+impl SweepSpec {
+    /// Warnings for entries with other names but the same values as an earlier one (a custom
+    /// pressure equal to `press`, a custom case equal to `I`, two powders with the same
+    /// classes): allowed, since their realizations get their own seeds, but they repeat work
+    /// that more replicas of one entry would do, and the paper's tables match by name only.
+    pub fn same_values(&self) -> Vec<String> {
+        fn pairs<T>(items: &[T], same: impl Fn(&T, &T) -> bool, name: impl Fn(&T) -> &str, what: &str) -> Vec<String> {
+            let mut out = Vec::new();
+            for (k, b) in items.iter().enumerate() {
+                if let Some(a) = items[..k].iter().find(|a| same(a, b)) {
+                    out.push(format!(
+                        "{what} '{}' has the same values as '{}': their groups differ only in their seeds (more replicas of one do the same)",
+                        name(b),
+                        name(a)
+                    ));
+                }
+            }
+            out
+        }
+        let mut out = pairs(&self.powders, |a, b| a.classes == b.classes, |p| &p.name, "powder");
+        out.extend(pairs(&self.cases, |a, b| a.ranges == b.ranges, |c| &c.name, "case"));
+        out.extend(pairs(&self.pressures, |a, b| a.p == b.p, |p| &p.name, "pressure"));
+        out
+    }
+}
+
 /// Resolves a list of named entries, rejecting unknown names, bad names and duplicates.
 fn named<R, T>(
     ctx: &Ctx,
@@ -645,4 +671,27 @@ fn named<R, T>(
         out.push(item);
     }
     Ok(out)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Entries with other names and the same values are warned of, each once, naming the
+    /// earlier one; distinct entries are not.
+    #[test]
+    fn entries_with_the_same_values_are_warned_of() {
+        let text = "name = 'd'\nseed = 1\nreplicas = 1\n\
+                    powders = ['fine', { name = 'f2', classes = [[0.1, 0.1, 0.02]] }, { name = 'f3', classes = [[0.1, 0.1, 0.02]] }]\n\
+                    cases = ['I', 'II', { name = 'flat', theta_x = 0.0, theta_y = 0.0, theta_z = 0.0 }]\n\
+                    pressures = ['std', 'press', { name = 'p1', p = [1.0, 1.0, 1.0] }, { name = 'p2', p = [1.0, 1.0, 0.5] }]\n";
+        let spec = parse(Path::new("t.toml"), text.to_string()).unwrap();
+        let warnings = spec.same_values();
+        assert_eq!(warnings.len(), 3, "{warnings:#?}");
+        assert!(warnings[0].starts_with("powder 'f3' has the same values as 'f2'"), "{}", warnings[0]);
+        assert!(warnings[1].starts_with("case 'flat' has the same values as 'I'"), "{}", warnings[1]);
+        assert!(warnings[2].starts_with("pressure 'p1' has the same values as 'press'"), "{}", warnings[2]);
+        let distinct = "name = 'd'\nseed = 1\nreplicas = 1\npowders = ['fine', 'granular']\ncases = ['I', 'II']\n";
+        assert!(parse(Path::new("t.toml"), distinct.to_string()).unwrap().same_values().is_empty());
+    }
 }

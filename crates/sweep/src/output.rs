@@ -219,6 +219,9 @@ mod tests {
         prepare_dir(&ok).unwrap();
         prepare_dir(&ok).unwrap();
         assert!(ok.is_dir());
+        // Folders made, then one whose name is too long for the file system: the made ones go.
+        assert!(prepare_dir(&tmp.path().join("n/m").join("x".repeat(300))).is_err());
+        assert!(!tmp.path().join("n").exists(), "the folders made for it are removed");
         // A file where a folder must go.
         std::fs::write(tmp.path().join("f"), b"x").unwrap();
         assert!(prepare_dir(&tmp.path().join("f/g/h")).is_err());

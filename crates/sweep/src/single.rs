@@ -68,8 +68,8 @@ pub fn main(args: &SingleArgs) -> Result<(), Failure> {
 const STOPPING: &str = "stopping: the realization is cancelled at its next check (Ctrl-C again to quit at once)";
 
 /// The failure of a realization stopped by Ctrl-C, in its generation or after it.
-fn interrupted(out: &std::path::Path, analysing: bool) -> Failure {
-    Failure::Interrupted(if analysing {
+fn interrupted(out: &std::path::Path, generated: bool) -> Failure {
+    Failure::Interrupted(if generated {
         format!(
             "interrupted before the result was written: {} is unfinished (no result.json); run the same command again",
             out.display()

@@ -176,6 +176,17 @@ fn lost_files_make_a_realization_pending_and_report_aggregates_afresh() {
     assert!(String::from_utf8_lossy(&out.stderr).contains("4 to run on"), "{}", String::from_utf8_lossy(&out.stderr));
     assert!(status_line(&file, &results).contains("8 done"));
     assert_eq!(std::fs::read(root.join("summary.csv")).unwrap(), summary, "made anew, the same bytes");
+    // A blocks.csv damaged inside passes `status` and `run` (which read result.json only), and
+    // `report` (which reads the table) stops at it with the same hint.
+    let table = real("fine-II-std-r02").join("blocks.csv");
+    let good = std::fs::read(&table).unwrap();
+    std::fs::write(&table, b"class,nx\n0,x\n").unwrap();
+    let out = sweep().arg("report").arg(&root).output().unwrap();
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(1), "{err}");
+    let hint = format!("(remove {} and `sweep run` runs this realization again)", real("fine-II-std-r02").display());
+    assert!(err.contains("fine-II-std-r02/blocks.csv: bad block table") && err.contains(&hint), "{err}");
+    std::fs::write(&table, good).unwrap();
     // A summary.csv cut short (or left by another run) is remade by the report.
     std::fs::write(root.join("summary.csv"), &summary[..summary.len() / 3]).unwrap();
     sweep().arg("report").arg(&root).assert().code(0);
@@ -374,6 +385,24 @@ fn a_bad_reference_folder_is_an_input_error() {
     sweep().arg("report").arg(results.join("r")).arg("--reference").arg(&bad).assert().code(2);
     assert!(!results.join("r/report.md").exists());
     assert_eq!(std::fs::read(&comparison).unwrap(), before);
+}
+
+/// A pressure with the same values as `press` under another name is warned of by `plan` and
+/// `run` (allowed: its groups differ only in their seeds).
+#[test]
+fn entries_with_the_same_values_are_warned_of() {
+    let tmp = tempfile::tempdir().unwrap();
+    let text = "name = \"v\"\nseed = 1\nreplicas = 1\npowders = [\"fine\"]\ncases = [\"I\"]\n\
+                pressures = [\"press\", { name = \"p1\", p = [1.0, 1.0, 1.0] }]\n[defaults]\nfail_limit = 200\n";
+    let file = write_sweep(tmp.path(), "v.toml", text);
+    let results = tmp.path().join("res");
+    for command in ["plan", "run"] {
+        let out = sweep().arg(command).arg(&file).arg("--results").arg(&results).output().unwrap();
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert_eq!(out.status.code(), Some(0), "{command}: {err}");
+        let warning = format!("warning: {}: pressure 'p1' has the same values as 'press'", file.display());
+        assert_eq!(err.matches(&warning).count(), 1, "{command}: {err}");
+    }
 }
 
 /// Realization folders that the plan does not name are kept and named in a warning (a review

@@ -166,10 +166,14 @@ fn blocks_and_spheres_run_aggregate_and_fill_table_6() {
     // The report: Table 6 has the sphere groups with summary.csv's numbers; Table 3 the blocks.
     // A figure of an earlier report that this one does not draw goes; other files stay.
     std::fs::write(dir.join("fig8_rdf_gone.png"), b"old").unwrap();
-    std::fs::write(dir.join("figures-notes.png"), b"mine").unwrap();
+    for mine in ["figures-notes.png", "fig1_my_notes.png", "fig10_mine.png"] {
+        std::fs::write(dir.join(mine), b"mine").unwrap();
+    }
     sweep().arg("report").arg(&dir).assert().code(0);
     assert!(!dir.join("fig8_rdf_gone.png").exists() && dir.join("fig8_rdf_fine.png").is_file());
-    assert!(dir.join("figures-notes.png").is_file());
+    for mine in ["figures-notes.png", "fig1_my_notes.png", "fig10_mine.png"] {
+        assert!(dir.join(mine).is_file(), "{mine} is not the report's");
+    }
     let md = std::fs::read_to_string(dir.join("report.md")).unwrap();
     // kinetics_summary.csv has every group, spheres too, both axes, as the report's table.
     let kinetics = csv_rows(&dir.join("kinetics_summary.csv"));
@@ -202,8 +206,9 @@ fn blocks_and_spheres_run_aggregate_and_fill_table_6() {
 }
 
 /// A folder of spheres alone (as `paper-table6`): the report says it has no block results
-/// instead of empty Tables 3–5, names the spheres' model version, and draws the kinetics of
-/// the spheres (no Fig. 6, whose volume ratios are the blocks').
+/// instead of empty Tables 3–5, names the spheres' model version, summarises and draws the
+/// RDFs of the sphere centres and the kinetics of the spheres (no Fig. 6, whose volume
+/// ratios are the blocks').
 #[test]
 fn a_report_of_spheres_alone() {
     let tmp = tempfile::tempdir().unwrap();
@@ -223,7 +228,22 @@ fn a_report_of_spheres_alone() {
     let version = format!("model `{}`", packing_core::spheres::SPHERE_MODEL_VERSION);
     assert!(md.contains(&version), "{md}");
     assert_eq!(md_table(&md, "## Table 6").len(), 4);
+    // R13 of the sphere centres: rdf_summary.csv's mean per shell is the mean of the
+    // replicas' rdf.csv (the same function of the same centres); no R14, R15 rows.
+    let rdf = csv_rows(&dir.join("rdf_summary.csv"));
+    for group in ["granular-sph-std", "fine-sph-press"] {
+        let per: Vec<Vec<Row>> = (1..=2).map(|k| csv_rows(&dir.join(format!("realizations/{group}-r{k:02}/rdf.csv")))).collect();
+        let rows: Vec<&Row> = rdf.iter().filter(|r| r["group"] == group && r["function"] == "g").collect();
+        assert_eq!(rows.len(), per[0].len(), "{group}: one row per shell");
+        for (k, row) in rows.iter().enumerate() {
+            let mean = 0.5 * (num(&per[0][k], "g") + num(&per[1][k], "g"));
+            assert!((num(row, "mean") - mean).abs() <= 1e-12 * mean.max(1.0), "{group} shell {k}");
+        }
+        assert!(rows.iter().any(|r| num(r, "mean") > 1.2), "{group}: a first peak");
+    }
+    assert_eq!(csv_rows(&dir.join("correlation_summary.csv")).len(), 0);
+    assert_eq!(csv_rows(&dir.join("orientation_summary.csv")).len(), 0);
     let figures: Vec<String> = names(&dir).into_iter().filter(|f| f.ends_with(".png")).collect();
-    assert_eq!(figures, ["fig7_kinetics.png"]);
+    assert_eq!(figures, ["fig7_kinetics.png", "fig8_rdf_fine_spheres.png", "fig8_rdf_granular_spheres.png"]);
     assert!(md.contains("(fig7_kinetics.png)") && md.contains("log-log, spheres"), "{md}");
 }

@@ -1,14 +1,15 @@
-//! The analyses of SPEC R13–R16 run on every finished replica (from its `blocks.csv` and
-//! `result.json`) and summarised over the replicas of each group, written next to
+//! The analyses of SPEC R13–R16 run on every finished replica (from its `blocks.csv` or
+//! `spheres.csv` and its `result.json`) and summarised over the replicas of each group, written next to
 //! `summary.csv`:
 //!
-//! - `rdf_summary.csv`: `g, g_ll, g_ls, g_ss` (R13) per shell, mean ± sem over replicas;
-//! - `correlation_summary.csv`: `g, g_z, g_x, g_y, g_u` (R15) per shell, mean ± sem;
-//! - `orientation_summary.csv`: per angle `z, x, y` the R14 `<Δθ>` and variance (Table 5),
+//! - `rdf_summary.csv`: `g, g_ll, g_ls, g_ss` (R13) per shell, mean ± sem over replicas, of
+//!   the blocks' centres of mass, or of the spheres' centres (R17);
+//! - `correlation_summary.csv` (blocks): `g, g_z, g_x, g_y, g_u` (R15) per shell, mean ± sem;
+//! - `orientation_summary.csv` (blocks): per angle `z, x, y` the R14 `<Δθ>` and variance (Table 5),
 //!   and for `z, x, y, u` the mean over the shells of the R15 function (the paper's red
 //!   line), each mean ± sem over replicas;
 //! - `kinetics_summary.csv`: the exponent `γ` of `φ ~ t^γ` (R16) against trials and against
-//!   wall time, mean ± sem over replicas, with the mean `R²` and fit range.
+//!   wall time, mean ± sem, min and max over replicas, with the mean `R²`; blocks and spheres.
 //!
 //! Settings are the sweep's `[analysis]` shell width `Δr`, cutoff `r_max` and width `Γ`
 //! (the paper's `5/256`, `L/2` and `1e-4` by default, as the per-realization files), and the
@@ -99,11 +100,16 @@ struct ReplicaAnalysis {
     orientation: Option<OrientationStats>,
 }
 
+/// R13 to R15 of one replica: of its blocks, or R13 alone of its spheres' centres (R17; no
+/// orientations, so an empty R15 and no R14).
 fn analyse(rep: &Replica, shells: Shells, width: f64, corr_class: Option<u32>) -> ReplicaAnalysis {
     let domain = PeriodicBox::new(rep.result.domain);
-    let centres: Vec<[f64; 3]> = rep.blocks.iter().map(|b| [b.cx, b.cy, b.cz]).collect();
-    let types: Vec<u32> = rep.blocks.iter().map(|b| b.class).collect();
-    let orientations: Vec<Orientation> = rep.blocks.iter().map(|b| b.block().orientation).collect();
+    let (centres, types, orientations): (Vec<[f64; 3]>, Vec<u32>, Vec<Orientation>) = if rep.shape == "blocks" {
+        let centres = rep.blocks.iter().map(|b| [b.cx, b.cy, b.cz]).collect();
+        (centres, rep.blocks.iter().map(|b| b.class).collect(), rep.blocks.iter().map(|b| b.block().orientation).collect())
+    } else {
+        (rep.spheres.iter().map(|s| [s.x, s.y, s.z]).collect(), rep.spheres.iter().map(|s| s.class).collect(), Vec::new())
+    };
     let rdf = Rdf::compute_in(&centres, &types, &domain, shells);
     let (cc, co): (Vec<[f64; 3]>, Vec<Orientation>) = centres
         .iter()
@@ -145,13 +151,13 @@ impl GroupAnalysis {
         let corr_class = correlation_class(&group.first.powder);
         let params = &group.first.analysis.params;
         let shells = params.shells(group.first.spec.params.domain);
-        // Block fillers only: a sphere replica has no blocks (and an empty point set has no RDF).
+        // Blocks, or the centres of spheres (R13 only); an empty point set has no RDF.
         // The replicas on all cores; `collect` keeps their order, so the sums below run in
         // replica order whatever the threads.
         let each: Vec<ReplicaAnalysis> = group
             .replicas
             .par_iter()
-            .filter(|r| r.shape == "blocks" && !r.blocks.is_empty())
+            .filter(|r| !r.blocks.is_empty() || !r.spheres.is_empty())
             .map(|r| analyse(r, shells, params.lorentz_width, corr_class))
             .collect();
         let rdf = RDF_FUNCTIONS
@@ -238,10 +244,12 @@ pub fn write(root: &Path, plan: &Plan, groups: &[GroupData], analyses: &[GroupAn
         header: header(&["axis", "n", "gamma_mean", "gamma_sem", "gamma_min", "gamma_max", "r_squared_mean"]),
         rows: Vec::new(),
     };
-    for (g, a) in groups.iter().zip(analyses).filter(|(g, _)| g.has_blocks()) {
+    // R13 of every finished group (the centres of spheres too); R14 and R15 of the blocks.
+    for (g, a) in groups.iter().zip(analyses).filter(|(g, _)| g.is_finished()) {
         let (_, id) = identity(plan, g.first);
         let class = a.corr_class.map(|c| c.to_string()).unwrap_or_default();
-        for (table, curves, lead) in [(&mut rdf, &a.rdf, None), (&mut corr, &a.corr, Some(&class))] {
+        let both = [(&mut rdf, &a.rdf, None), (&mut corr, &a.corr, Some(&class))];
+        for (table, curves, lead) in both.into_iter().take(if g.has_blocks() { 2 } else { 1 }) {
             for c in curves.iter().filter(|c| c.present()) {
                 for (k, s) in c.bins.iter().enumerate() {
                     let mut row = id.clone();
@@ -252,6 +260,9 @@ pub fn write(root: &Path, plan: &Plan, groups: &[GroupData], analyses: &[GroupAn
                     table.rows.push(row);
                 }
             }
+        }
+        if !g.has_blocks() {
+            continue;
         }
         for (k, angle) in ["z", "x", "y", "u"].iter().enumerate() {
             let stats = a.angles.get(k);
@@ -265,7 +276,7 @@ pub fn write(root: &Path, plan: &Plan, groups: &[GroupData], analyses: &[GroupAn
         }
     }
     // The kinetics of every finished group, spheres too.
-    for (g, a) in groups.iter().zip(analyses).filter(|(g, _)| !g.replicas.is_empty()) {
+    for (g, a) in groups.iter().zip(analyses).filter(|(g, _)| g.is_finished()) {
         let (_, id) = identity(plan, g.first);
         for f in &a.fits {
             let mut row = id.clone();

@@ -1,12 +1,13 @@
 //! A sweep's results folder read back for the report: the plan (from the folder's copy of
 //! the sweep file) and, per group in plan order, the finished replicas with their
-//! `result.json` and `blocks.csv`. Only realizations that are *done* with the plan's
+//! `result.json` and `blocks.csv` (or `spheres.csv`). Only realizations that are *done* with the plan's
 //! parameters enter (see [`crate::layout`]); stale, failed and pending ones are counted.
 
 use crate::layout::{Counts, Layout, Status};
 use crate::plan::{Plan, Realization};
 use anyhow::Context;
 use packing_core::io::read_blocks;
+use packing_core::spheres::{read_spheres, SphereRow};
 use packing_core::{BlockRow, RunResult};
 use std::path::Path;
 
@@ -18,6 +19,8 @@ pub struct Replica {
     pub result: RunResult,
     /// Its block table (empty for sphere fillers).
     pub blocks: Vec<BlockRow>,
+    /// Its sphere table (empty for block fillers).
+    pub spheres: Vec<SphereRow>,
     /// Filler shape from result.json's `shape` field (`"blocks"` when absent).
     pub shape: String,
 }
@@ -35,6 +38,16 @@ impl GroupData<'_> {
     /// and pictures need).
     pub fn has_blocks(&self) -> bool {
         self.replicas.first().is_some_and(|r| r.shape == "blocks")
+    }
+
+    /// Whether the group has finished replicas.
+    pub fn is_finished(&self) -> bool {
+        !self.replicas.is_empty()
+    }
+
+    /// Whether the group has finished replicas of sphere fillers (SPEC R17).
+    pub fn has_spheres(&self) -> bool {
+        self.replicas.first().is_some_and(|r| r.shape == "spheres")
     }
 }
 
@@ -72,15 +85,20 @@ pub fn groups<'a>(layout: &Layout, plan: &'a Plan) -> anyhow::Result<(Vec<GroupD
         let dir = layout.dir(&r.id);
         let read = crate::layout::read_result(&dir.join("result.json"), &r.case);
         let (result, shape) = read.map_err(|e| layout.damaged(&r.id, e))?;
-        let blocks = if shape == "blocks" {
-            let path = dir.join("blocks.csv");
-            let file = std::fs::File::open(&path).with_context(|| format!("{}: cannot read", path.display()))?;
-            let rows = read_blocks(std::io::BufReader::new(file)).with_context(|| format!("{}: bad block table", path.display()));
-            rows.map_err(|e| layout.damaged(&r.id, e))?
-        } else {
-            Vec::new()
+        let table = |name: &str| -> anyhow::Result<std::io::BufReader<std::fs::File>> {
+            let path = dir.join(name);
+            let file = std::fs::File::open(&path).with_context(|| format!("{}: cannot read", path.display()));
+            Ok(std::io::BufReader::new(file.map_err(|e| layout.damaged(&r.id, e))?))
         };
-        groups.last_mut().expect("a group").replicas.push(Replica { id: r.id.clone(), result, blocks, shape });
+        let bad = |name: &str, kind: &str, e: csv::Error| {
+            layout.damaged(&r.id, anyhow::Error::new(e).context(format!("{}: bad {kind} table", dir.join(name).display())))
+        };
+        let (blocks, spheres) = if shape == "blocks" {
+            (read_blocks(table("blocks.csv")?).map_err(|e| bad("blocks.csv", "block", e))?, Vec::new())
+        } else {
+            (Vec::new(), read_spheres(table("spheres.csv")?).map_err(|e| bad("spheres.csv", "sphere", e))?)
+        };
+        groups.last_mut().expect("a group").replicas.push(Replica { id: r.id.clone(), result, blocks, spheres, shape });
     }
     Ok((groups, counts))
 }

@@ -76,7 +76,7 @@ pub fn build(
         versions,
         dir.display()
     );
-    let mut differing: Vec<String> = groups.iter().filter(|g| !g.replicas.is_empty()).flat_map(non_paper).collect();
+    let mut differing: Vec<String> = groups.iter().filter(|g| g.is_finished()).flat_map(non_paper).collect();
     differing.sort();
     differing.dedup();
     if differing.is_empty() {
@@ -172,16 +172,17 @@ pub fn build(
     let _ = writeln!(
         w,
         "## Kinetics exponent γ\n\nγ of φ ~ t^γ (SPEC R16), least squares in log-log over the first class's \
-         trials (from the first φ > 0 to the end of the large blocks, or of all blocks in a monomodal powder); \
+         trials (from the first φ > 0 to the end of the first class: the large fillers of a bimodal powder, the \
+         first of the two equal classes, nearly all fillers, of a monomodal one); \
          `kinetics_summary.csv`; γ mean ± sem, R² mean over replicas. Against trials the value is deterministic. \
          The local slope falls from about 1 in the first decades to nearly 0 at the end of a class, so one \
          power law is a rough description (R² well below 1): γ depends on the range fitted (the library's \
          `fit_kinetics` takes any range of trials). Against wall time, γ varies with the machine and has no physical \
-         meaning here: the clock starts with the set-up before the first trial, and late trials are rejected \
-         in batches (see Fig. 7's caption).\n"
+         meaning here: the clock starts with the set-up before the first trial, and the fast engine rejects \
+         late trials in batches, so late trials cost less time than early ones.\n"
     );
     let _ = writeln!(w, "| group | n | γ (trials) | R² (trials) | γ (time) | R² (time) |\n| --- | --- | --- | --- | --- | --- |");
-    for (g, a) in groups.iter().zip(analyses).filter(|(g, _)| !g.replicas.is_empty()) {
+    for (g, a) in groups.iter().zip(analyses).filter(|(g, _)| g.is_finished()) {
         let [t, s] = &a.fits;
         let _ = writeln!(
             w,

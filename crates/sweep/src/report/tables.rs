@@ -241,7 +241,7 @@ pub fn table5(orientation: &Rows, paper: &Paper, zero_range: &HashMap<String, Ve
             // with sems near 1e-5, which four decimals print as ± 0.0000.
             pm(vm, ve, 1.0, 5),
             paper_cell(p.map(|p| p.1), 4),
-            diff(vm, p.map(|p| p.1), 1.0, 5)
+            diff(vm, p.map(|p| p.1), 1.0, 4)
         );
     }
     out

@@ -6,7 +6,8 @@
 //!
 //! - Fig. 8: rows `g_ll, g_ls, g_ss` and `g` of all blocks (bimodal) or `g` (monomodal),
 //!   columns std / press with one y scale per row, one curve per case; the dashed grey line
-//!   is the ideal gas `g = 1`.
+//!   is the ideal gas `g = 1`. The same of the spheres' centres (R17) in
+//!   `fig8_rdf_<powder>_spheres.png`, one curve per panel.
 //! - Fig. 9: rows are the cases, columns `g_x, g_y, g_z, g_u`, one curve per pressure; the
 //!   dashed line of the curve's colour is its mean over the shells (the paper's red line).
 //!   bimodal1 uses its large blocks only, as the paper does.
@@ -125,9 +126,10 @@ where
     Ok(())
 }
 
-fn powders(groups: &[GroupData]) -> Vec<String> {
+/// The powders of the groups with finished blocks (or spheres), in order.
+fn powders(groups: &[GroupData], spheres: bool) -> Vec<String> {
     let mut p: Vec<String> = Vec::new();
-    for g in groups.iter().filter(|g| g.has_blocks()) {
+    for g in groups.iter().filter(|g| if spheres { g.has_spheres() } else { g.has_blocks() }) {
         if !p.contains(&g.first.powder) {
             p.push(g.first.powder.clone());
         }
@@ -139,9 +141,15 @@ fn powders(groups: &[GroupData]) -> Vec<String> {
 /// them (in order of first appearance; cases in the paper's order).
 type PowderGroups<'a, 'b> = (Vec<(&'a GroupData<'b>, &'a GroupAnalysis)>, Vec<String>, Vec<String>);
 
-fn powder_groups<'a, 'b>(groups: &'a [GroupData<'b>], analyses: &'a [GroupAnalysis], powder: &str) -> PowderGroups<'a, 'b> {
+fn powder_groups<'a, 'b>(
+    groups: &'a [GroupData<'b>],
+    analyses: &'a [GroupAnalysis],
+    powder: &str,
+    spheres: bool,
+) -> PowderGroups<'a, 'b> {
+    let shape = |g: &GroupData| if spheres { g.has_spheres() } else { g.has_blocks() };
     let mine: Vec<(&GroupData, &GroupAnalysis)> =
-        groups.iter().zip(analyses).filter(|(g, _)| g.first.powder == powder && g.has_blocks()).collect();
+        groups.iter().zip(analyses).filter(|(g, _)| g.first.powder == powder && shape(g)).collect();
     let pressures = ordered(mine.iter().map(|(g, _)| g.first.pressure.clone()));
     let mut cases = ordered(mine.iter().map(|(g, _)| g.first.case.clone()));
     cases.sort_by_key(|c| style::case_rank(c));
@@ -198,20 +206,23 @@ fn function_desc(name: &str) -> &'static str {
     }
 }
 
-/// Writes `fig8_rdf_<powder>.png` for every powder of the folder.
+/// Writes `fig8_rdf_<powder>.png` for every powder of the folder with blocks, and
+/// `fig8_rdf_<powder>_spheres.png` for every one with spheres.
 pub fn draw_rdf(root: &Path, groups: &[GroupData], analyses: &[GroupAnalysis]) -> anyhow::Result<Vec<Figure>> {
     let mut figs = Vec::new();
-    for powder in powders(groups) {
-        let (mine, pressures, cases) = powder_groups(groups, analyses, &powder);
+    let each = [false, true].into_iter().flat_map(|spheres| powders(groups, spheres).into_iter().map(move |p| (p, spheres)));
+    for (powder, spheres) in each.collect::<Vec<_>>() {
+        let (mine, pressures, cases) = powder_groups(groups, analyses, &powder, spheres);
         let monomodal = mine[0].0.first.spec.powder.is_monomodal();
         let functions: Vec<&str> = if monomodal { vec!["g"] } else { vec!["g_ll", "g_ls", "g_ss", "g"] };
-        let file = format!("fig8_rdf_{powder}.png");
+        let (suffix, what) = if spheres { ("_spheres", " spheres") } else { ("", "") };
+        let file = format!("fig8_rdf_{powder}{suffix}.png");
         let path = root.join(&file);
         let (w, h) = (680 * pressures.len() as u32, 420 * functions.len() as u32 + 50);
         named(
             &path,
             (|| -> DrawResult<()> {
-                let area = titled_canvas(&path, (w, h), &format!("Radial distribution functions, {powder}"))?;
+                let area = titled_canvas(&path, (w, h), &format!("Radial distribution functions, {powder}{what}"))?;
                 let cells = area.split_evenly((functions.len(), pressures.len()));
                 for (fi, f) in functions.iter().enumerate() {
                     let row: Vec<Vec<Line>> = pressures
@@ -222,7 +233,9 @@ pub fn draw_rdf(root: &Path, groups: &[GroupData], analyses: &[GroupAnalysis]) -
                                 .filter_map(|c| {
                                     let (_, a) = mine.iter().find(|(g, _)| &g.first.case == c && &g.first.pressure == p)?;
                                     let curve = a.rdf.iter().find(|x| x.name == *f).filter(|x| x.present())?;
-                                    Some(Line { label: format!("case {c}"), colour: case_colour(c, &cases), curve, mean: None })
+                                    let label = if spheres { "spheres".to_string() } else { format!("case {c}") };
+                                    let colour = if spheres { SERIES[0] } else { case_colour(c, &cases) };
+                                    Some(Line { label, colour, curve, mean: None })
                                 })
                                 .collect()
                         })
@@ -230,7 +243,8 @@ pub fn draw_rdf(root: &Path, groups: &[GroupData], analyses: &[GroupAnalysis]) -
                     // One scale per row, so that std and press compare at a glance.
                     let top = y_top(row.iter().map(|l| highest(l, true)).fold(0.0, f64::max), fi == 0);
                     for (pi, (p, lines)) in pressures.iter().zip(&row).enumerate() {
-                        let cap = format!("{}, {p}", function_desc(f));
+                        let desc = function_desc(f);
+                        let cap = format!("{}, {p}", if spheres { desc.replace("blocks", "spheres") } else { desc.to_string() });
                         panel(&cells[fi * pressures.len() + pi], &cap, &format!("{f}(r)"), lines, top, true, fi == 0 && pi == 0)?;
                     }
                 }
@@ -240,14 +254,16 @@ pub fn draw_rdf(root: &Path, groups: &[GroupData], analyses: &[GroupAnalysis]) -
         )?;
         figs.push(Figure {
             file,
-            title: format!("Fig. 8: radial distribution functions, {powder}"),
+            title: format!("Fig. 8: radial distribution functions, {powder}{what}"),
             caption: format!(
-                "RDFs of the centres of mass (SPEC R13, {}, ρ₂ = N₂/V) for {powder}: {} per row, \
-                 {} per column (one y scale per row), one curve per case; mean over replicas with a ± sem band. \
+                "RDFs of the {} (SPEC R13, {}, ρ₂ = N₂/V) for {powder}: {} per row, \
+                 {} per column (one y scale per row), {}; mean over replicas with a ± sem band. \
                  Dashed grey: the ideal gas g = 1.",
+                if spheres { "sphere centres (R17; the paper shows none)" } else { "centres of mass" },
                 shells_text(mine[0].0),
                 functions.join(", "),
-                pressures.join(" / ")
+                pressures.join(" / "),
+                if spheres { "one curve per panel" } else { "one curve per case" }
             ),
         });
     }
@@ -258,8 +274,8 @@ pub fn draw_rdf(root: &Path, groups: &[GroupData], analyses: &[GroupAnalysis]) -
 pub fn draw_correlation(root: &Path, groups: &[GroupData], analyses: &[GroupAnalysis]) -> anyhow::Result<Vec<Figure>> {
     const SHOWN: [(&str, usize); 4] = [("g_x", 2), ("g_y", 3), ("g_z", 1), ("g_u", 4)];
     let mut figs = Vec::new();
-    for powder in powders(groups) {
-        let (mine, pressures, cases) = powder_groups(groups, analyses, &powder);
+    for powder in powders(groups, false) {
+        let (mine, pressures, cases) = powder_groups(groups, analyses, &powder, false);
         let class = mine[0].1.corr_class;
         let file = format!("fig9_correlation_{powder}.png");
         let path = root.join(&file);

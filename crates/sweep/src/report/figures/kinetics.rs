@@ -32,8 +32,7 @@ struct Curve {
 pub fn draw(root: &Path, groups: &[GroupData], analyses: &[GroupAnalysis]) -> anyhow::Result<Option<Figure>> {
     // The block groups; the sphere groups (R17) of a folder that has no blocks.
     let blocks: Vec<(&GroupData, &GroupAnalysis)> = groups.iter().zip(analyses).filter(|(g, _)| g.has_blocks()).collect();
-    let done =
-        if blocks.is_empty() { groups.iter().zip(analyses).filter(|(g, _)| !g.replicas.is_empty()).collect() } else { blocks };
+    let done = if blocks.is_empty() { groups.iter().zip(analyses).filter(|(g, _)| g.is_finished()).collect() } else { blocks };
     let spheres = done.first().is_some_and(|(g, _)| !g.has_blocks());
     let Some(case) = done.iter().map(|(g, _)| g.first.case.clone()).min_by_key(|c| style::case_rank(c)) else {
         return Ok(None);
@@ -83,12 +82,20 @@ pub fn draw(root: &Path, groups: &[GroupData], analyses: &[GroupAnalysis]) -> an
         caption: format!(
             "Nominal packing fraction φ (%) against insertion trials t, log-log, {what}: std solid, press dashed \
              (first replica of each group; {}). Thin black lines: each curve's power-law fit φ = c t^γ over the \
-             first class (the large blocks of a bimodal powder, all blocks of a monomodal one), drawn up to the top of the plot; \
-             the legend's γ and R² are the means over replicas (± sem for γ; `kinetics_summary.csv`, axis \
-             `trials`). The paper's axis is its program's run time; the trial count stands for it (ours is \
-             deterministic, our wall time is not such a clock). The nominal φ is the blocks' volume over the \
-             domain's, below the touched-voxel φ of the tables (fine I blocks: about 26% against 34%).",
-            if powders.iter().all(|p| paper.contains(&p.as_str())) { "the paper's two powders" } else { "every powder" }
+             first class ({}), drawn over the fitted range and cut at the top of the plot; the legend's γ and R² \
+             are the means over replicas (± sem for γ; `kinetics_summary.csv`, axis `trials`). The paper's axis \
+             is its program's run time; the trial count stands for it: ours is deterministic, while our wall time \
+             starts with the set-up before the first trial and has late trials rejected in batches. The nominal φ \
+             is the fillers' volume over the domain's, below the touched-voxel φ of the tables{}.",
+            powders.join(" and "),
+            if spheres {
+                "the large spheres of a bimodal powder, the first of the two equal classes, nearly all spheres, of a \
+                 monomodal one"
+            } else {
+                "the large blocks of a bimodal powder, the first of the two equal classes, nearly all blocks, of a \
+                 monomodal one"
+            },
+            if spheres { "" } else { " (fine I: about 26% against 34%)" }
         ),
     }))
 }

@@ -1,8 +1,9 @@
 //! The report's PNG figures (plotters, bitmap backend), one file per figure of the paper:
 //!
 //! - [`fraction`]: φ against the volume ratio, with the Δφ = φ_press − φ_std inset (Fig. 6);
-//! - [`kinetics`]: φ against wall time, log-log, with the power-law fits (Fig. 7);
-//! - [`functions`]: RDF panels (Fig. 8) and orientational correlation panels (Fig. 9);
+//! - [`kinetics`]: φ against insertion trials, log-log, with the power-law fits (Fig. 7);
+//! - [`functions`]: RDF panels (Fig. 8, blocks and spheres) and orientational correlation
+//!   panels (Fig. 9);
 //! - [`slices`]: xy sections of the voxel grid coloured by class (Fig. 4);
 //! - [`view3d`]: an isometric rendering of one packing (Fig. 5).
 //!
@@ -28,20 +29,27 @@ pub struct Figure {
     pub caption: String,
 }
 
-/// Removes the figures of an earlier report that this one did not draw (files named
-/// `fig<digit>…png` in `dir` other than `kept`), so that the folder never shows a figure of
-/// results it no longer holds.
+/// Removes the figures of an earlier report that this one did not draw (files with the names
+/// the report gives its figures, [`is_report_figure`], other than `kept`), so that the folder
+/// never shows a figure of results it no longer holds.
 pub fn remove_stale(dir: &std::path::Path, kept: &[Figure]) -> anyhow::Result<()> {
     use anyhow::Context;
     for entry in std::fs::read_dir(dir).with_context(|| format!("{}: cannot list", dir.display()))? {
         let name = entry.with_context(|| format!("{}: cannot list", dir.display()))?.file_name();
         let Some(name) = name.to_str() else { continue };
-        let ours = name.starts_with("fig") && name[3..].starts_with(|c: char| c.is_ascii_digit()) && name.ends_with(".png");
-        if ours && !kept.iter().any(|f| f.file == name) {
+        if is_report_figure(name) && !kept.iter().any(|f| f.file == name) {
             crate::output::remove_if_there(&dir.join(name), "a figure of an earlier report")?;
         }
     }
     Ok(())
+}
+
+/// Whether `name` is one the report gives a figure: `fig4_slices.png`, `fig5_3d.png`,
+/// `fig6_phi_vs_volume_ratio.png`, `fig7_kinetics.png`, `fig8_rdf_*.png`, `fig9_correlation_*.png`.
+pub fn is_report_figure(name: &str) -> bool {
+    const FIXED: [&str; 4] = ["fig4_slices.png", "fig5_3d.png", "fig6_phi_vs_volume_ratio.png", "fig7_kinetics.png"];
+    let per_powder = ["fig8_rdf_", "fig9_correlation_"].iter().any(|p| name.starts_with(p) && name.len() > p.len() + 4);
+    FIXED.contains(&name) || (per_powder && name.ends_with(".png"))
 }
 
 /// The error type of the drawing code (plotters' errors are generic over the backend).

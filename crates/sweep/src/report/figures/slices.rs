@@ -1,5 +1,6 @@
-//! Fig. 4: xy sections of packings, the voxel grid (SPEC R11, touched convention, `N³`)
-//! layer `N/2` (its centre at `z = (N/2 + 1/2) L / N`, just above `L/2`), coloured by class. One packing (the first replica) per case, up to
+//! Fig. 4: xy sections of packings, the voxel grid (SPEC R11, touched convention, `N³`) at
+//! layer `⌊N/2⌋` (its centre at `z = (⌊N/2⌋ + 1/2) L / N`: `L/2` for odd `N`, just above it
+//! for even `N`), coloured by class. One packing (the first replica) per case, up to
 //! four cases (the paper's I, II, IV, VI first), of bimodal1 with pressure when the folder
 //! has it (the paper's choice), else of its first powder and pressure.
 

@@ -1,13 +1,13 @@
 //! The analyses of SPEC R13–R16 run on every finished replica (from its `blocks.csv` or
-//! `spheres.csv` and its `result.json`) and summarised over the replicas of each group, written next to
-//! `summary.csv`:
+//! `spheres.csv` and its `result.json`) and summarised over the replicas of each group,
+//! written next to `summary.csv`:
 //!
 //! - `rdf_summary.csv`: `g, g_ll, g_ls, g_ss` (R13) per shell, mean ± sem over replicas, of
 //!   the blocks' centres of mass, or of the spheres' centres (R17);
 //! - `correlation_summary.csv` (blocks): `g, g_z, g_x, g_y, g_u` (R15) per shell, mean ± sem;
-//! - `orientation_summary.csv` (blocks): per angle `z, x, y` the R14 `<Δθ>` and variance (Table 5),
-//!   and for `z, x, y, u` the mean over the shells of the R15 function (the paper's red
-//!   line), each mean ± sem over replicas;
+//! - `orientation_summary.csv` (blocks): per angle `z, x, y` the R14 `<Δθ>` and variance
+//!   (Table 5), and for `z, x, y, u` the mean over the shells of the R15 function (the
+//!   paper's red line), each mean ± sem over replicas;
 //! - `kinetics_summary.csv`: the exponent `γ` of `φ ~ t^γ` (R16) against trials and against
 //!   wall time, mean ± sem, min and max over replicas, with the mean `R²`; blocks and spheres.
 //!

@@ -1,7 +1,8 @@
 //! A sweep's results folder read back for the report: the plan (from the folder's copy of
 //! the sweep file) and, per group in plan order, the finished replicas with their
-//! `result.json` and `blocks.csv` (or `spheres.csv`). Only realizations that are *done* with the plan's
-//! parameters enter (see [`crate::layout`]); stale, failed and pending ones are counted.
+//! `result.json` and `blocks.csv` (or `spheres.csv`). Only realizations that are *done* with
+//! the plan's parameters enter (see [`crate::layout`]); stale, failed and pending ones are
+//! counted.
 
 use crate::layout::{Counts, Layout, Status};
 use crate::plan::{Plan, Realization};

@@ -2,8 +2,10 @@
 //! table: bimodal1 33.3, bimodal2 8, bimodal3 3.1, granular 1; `fine` and custom powders
 //! have no ratio and are left out), of the block fillers (the paper has no such figure for
 //! spheres, whose ratios differ), one series per case, mean ± sem over replicas (bars),
-//! with pressure ("press") when the folder has it, else without. Inset: Δφ = φ_press −
-//! φ_std per case (a side panel, so that it never hides a point), its bar `√(sem_press² + sem_std²)`. Values from `summary.csv`.
+//! with pressure ("press") when the folder has it, else without; each case has its own glyph
+//! (the paper's × + ∗ for I, II, VI) and sits a little apart along x. Inset: Δφ = φ_press −
+//! φ_std per case (a side panel, so that it never hides a point), its bar
+//! `√(sem_press² + sem_std²)`. Values from `summary.csv`.
 
 use super::style::{self, case_colour, volume_ratio, FONT};
 use super::{named, DrawResult, Figure};

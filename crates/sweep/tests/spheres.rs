@@ -171,6 +171,8 @@ fn blocks_and_spheres_run_aggregate_and_fill_table_6() {
     }
     sweep().arg("report").arg(&dir).assert().code(0);
     assert!(!dir.join("fig8_rdf_gone.png").exists() && dir.join("fig8_rdf_fine.png").is_file());
+    // The RDFs of fine's blocks and of its spheres, side by side.
+    assert!(dir.join("fig8_spheres_rdf_fine.png").is_file() && dir.join("fig8_spheres_rdf_bimodal1.png").is_file());
     for mine in ["figures-notes.png", "fig1_my_notes.png", "fig10_mine.png"] {
         assert!(dir.join(mine).is_file(), "{mine} is not the report's");
     }
@@ -244,6 +246,6 @@ fn a_report_of_spheres_alone() {
     assert_eq!(csv_rows(&dir.join("correlation_summary.csv")).len(), 0);
     assert_eq!(csv_rows(&dir.join("orientation_summary.csv")).len(), 0);
     let figures: Vec<String> = names(&dir).into_iter().filter(|f| f.ends_with(".png")).collect();
-    assert_eq!(figures, ["fig7_kinetics.png", "fig8_rdf_fine_spheres.png", "fig8_rdf_granular_spheres.png"]);
+    assert_eq!(figures, ["fig7_kinetics.png", "fig8_spheres_rdf_fine.png", "fig8_spheres_rdf_granular.png"]);
     assert!(md.contains("(fig7_kinetics.png)") && md.contains("log-log, spheres"), "{md}");
 }

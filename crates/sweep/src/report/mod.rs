@@ -5,7 +5,7 @@
 //! report.md                       Tables 3–6 (ours ± sem beside the paper's) and the figures
 //! rdf_summary.csv  correlation_summary.csv  orientation_summary.csv  kinetics_summary.csv
 //! fig4_slices.png  fig5_3d.png  fig6_phi_vs_volume_ratio.png  fig7_kinetics.png
-//! fig8_rdf_<powder>.png  fig8_rdf_<powder>_spheres.png  fig9_correlation_<powder>.png
+//! fig8_rdf_<powder>.png  fig8_spheres_rdf_<powder>.png  fig9_correlation_<powder>.png
 //! ```
 //!
 //! The pipeline: read the plan from the folder's `sweep.toml` and the finished replicas

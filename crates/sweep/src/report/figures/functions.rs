@@ -7,7 +7,8 @@
 //! - Fig. 8: rows `g_ll, g_ls, g_ss` and `g` of all blocks (bimodal) or `g` (monomodal),
 //!   columns std / press with one y scale per row, one curve per case; the dashed grey line
 //!   is the ideal gas `g = 1`. The same of the spheres' centres (R17) in
-//!   `fig8_rdf_<powder>_spheres.png`, one curve per panel.
+//!   `fig8_spheres_rdf_<powder>.png` (a prefix of its own, so that no powder's name can make
+//!   it collide with a block figure), one curve per panel.
 //! - Fig. 9: rows are the cases, columns `g_x, g_y, g_z, g_u`, one curve per pressure; the
 //!   dashed line of the curve's colour is its mean over the shells (the paper's red line).
 //!   bimodal1 uses its large blocks only, as the paper does.
@@ -207,7 +208,7 @@ fn function_desc(name: &str) -> &'static str {
 }
 
 /// Writes `fig8_rdf_<powder>.png` for every powder of the folder with blocks, and
-/// `fig8_rdf_<powder>_spheres.png` for every one with spheres.
+/// `fig8_spheres_rdf_<powder>.png` for every one with spheres.
 pub fn draw_rdf(root: &Path, groups: &[GroupData], analyses: &[GroupAnalysis]) -> anyhow::Result<Vec<Figure>> {
     let mut figs = Vec::new();
     let each = [false, true].into_iter().flat_map(|spheres| powders(groups, spheres).into_iter().map(move |p| (p, spheres)));
@@ -215,8 +216,8 @@ pub fn draw_rdf(root: &Path, groups: &[GroupData], analyses: &[GroupAnalysis]) -
         let (mine, pressures, cases) = powder_groups(groups, analyses, &powder, spheres);
         let monomodal = mine[0].0.first.spec.powder.is_monomodal();
         let functions: Vec<&str> = if monomodal { vec!["g"] } else { vec!["g_ll", "g_ls", "g_ss", "g"] };
-        let (suffix, what) = if spheres { ("_spheres", " spheres") } else { ("", "") };
-        let file = format!("fig8_rdf_{powder}{suffix}.png");
+        let (prefix, what) = if spheres { ("fig8_spheres_rdf", " spheres") } else { ("fig8_rdf", "") };
+        let file = format!("{prefix}_{powder}.png");
         let path = root.join(&file);
         let (w, h) = (680 * pressures.len() as u32, 420 * functions.len() as u32 + 50);
         named(

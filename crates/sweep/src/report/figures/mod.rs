@@ -45,10 +45,12 @@ pub fn remove_stale(dir: &std::path::Path, kept: &[Figure]) -> anyhow::Result<()
 }
 
 /// Whether `name` is one the report gives a figure: `fig4_slices.png`, `fig5_3d.png`,
-/// `fig6_phi_vs_volume_ratio.png`, `fig7_kinetics.png`, `fig8_rdf_*.png`, `fig9_correlation_*.png`.
+/// `fig6_phi_vs_volume_ratio.png`, `fig7_kinetics.png`, `fig8_rdf_*.png`, `fig8_spheres_rdf_*.png`,
+/// `fig9_correlation_*.png`.
 pub fn is_report_figure(name: &str) -> bool {
     const FIXED: [&str; 4] = ["fig4_slices.png", "fig5_3d.png", "fig6_phi_vs_volume_ratio.png", "fig7_kinetics.png"];
-    let per_powder = ["fig8_rdf_", "fig9_correlation_"].iter().any(|p| name.starts_with(p) && name.len() > p.len() + 4);
+    let per_powder =
+        ["fig8_rdf_", "fig8_spheres_rdf_", "fig9_correlation_"].iter().any(|p| name.starts_with(p) && name.len() > p.len() + 4);
     FIXED.contains(&name) || (per_powder && name.ends_with(".png"))
 }
 

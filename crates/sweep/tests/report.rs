@@ -172,12 +172,29 @@ fn report_of_the_smoke_sweep_holds_the_summaries_numbers() {
     let tk = md_table(&md, "## Kinetics exponent γ");
     assert_eq!(tk.len(), summary.len(), "one kinetics row per group");
     for row in &tk {
-        for (axis, at) in [("trials", 2), ("time", 4)] {
+        for (axis, at) in [("trials", 2), ("time", 5)] {
             let k = kinetics.iter().find(|k| k["group"] == row[0] && k["axis"] == axis).expect("a kinetics row");
             let what = format!("kinetics {} {axis}", row[0]);
             assert_eq!(row[1], k["n"], "{what}");
             check_pm(&row[at], k, "gamma", 1.0, 3, &what);
             same(pm(&row[at + 1]).0, num(k, "r_squared_mean"), 3, &what);
+            if axis == "trials" {
+                // The trials fitted: from trial 1 (the first sample, φ > 0) to the end of the
+                // longest first class.
+                let (lo, hi) = row[4].split_once(" to ").expect("a range");
+                assert_eq!((lo.parse::<f64>().unwrap(), num(k, "fit_t_min")), (1.0, 1.0), "{what}");
+                let hi: f64 = hi.parse().unwrap();
+                assert!((hi - num(k, "fit_t_max")).abs() <= 5e-4 * hi, "{what}: {hi} vs {}", k["fit_t_max"]);
+                assert!(num(k, "fit_points_mean") >= 10.0, "{what}");
+                // … which is the largest first class of the group's realizations.
+                let first_class = |r: usize| -> f64 {
+                    let path = dir.join(format!("realizations/{}-r{r:02}/result.json", row[0]));
+                    let v: serde_json::Value = serde_json::from_slice(&std::fs::read(path).unwrap()).unwrap();
+                    v["trials_per_class"][0].as_f64().unwrap()
+                };
+                let longest = (1..=num(k, "n") as usize).map(first_class).fold(0.0, f64::max);
+                assert_eq!(num(k, "fit_t_max"), longest, "{what}");
+            }
         }
     }
     sweep().arg("report").arg(&dir).assert().code(0);

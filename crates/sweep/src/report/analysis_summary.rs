@@ -9,7 +9,9 @@
 //!   (Table 5), and for `z, x, y, u` the mean over the shells of the R15 function (the
 //!   paper's red line), each mean ± sem over replicas;
 //! - `kinetics_summary.csv`: the exponent `γ` of `φ ~ t^γ` (R16) against trials and against
-//!   wall time, mean ± sem, min and max over replicas, with the mean `R²`; blocks and spheres.
+//!   wall time, mean ± sem, min and max over replicas, with the mean `R²` and the range fitted
+//!   (`fit_t_min`, `fit_t_max`: the smallest and largest `t` of any replica's fit, and the
+//!   mean number of samples); blocks and spheres.
 //!
 //! Settings are the sweep's `[analysis]` shell width `Δr`, cutoff `r_max` and width `Γ`
 //! (the paper's `5/256`, `L/2` and `1e-4` by default, as the per-realization files), and the
@@ -71,6 +73,21 @@ pub struct FitSummary {
     pub gamma: Option<Stats>,
     /// `R²` over the replicas with a fit.
     pub r_squared: Option<Stats>,
+}
+
+impl FitSummary {
+    /// The fitted range over all replicas: the smallest `t_min` and the largest `t_max`.
+    pub fn range(&self) -> Option<(f64, f64)> {
+        let fits = self.fits.iter().flatten();
+        let lo = fits.clone().map(|f| f.t_min).reduce(f64::min)?;
+        Some((lo, fits.map(|f| f.t_max).fold(lo, f64::max)))
+    }
+
+    /// The mean number of points fitted.
+    pub fn points(&self) -> Option<f64> {
+        let n: Vec<f64> = self.fits.iter().flatten().map(|f| f.points as f64).collect();
+        (!n.is_empty()).then(|| n.iter().sum::<f64>() / n.len() as f64)
+    }
 }
 
 /// Everything the report shows about one group's analyses.
@@ -241,7 +258,18 @@ pub fn write(root: &Path, plan: &Plan, groups: &[GroupData], analyses: &[GroupAn
         rows: Vec::new(),
     };
     let mut kin = Table {
-        header: header(&["axis", "n", "gamma_mean", "gamma_sem", "gamma_min", "gamma_max", "r_squared_mean"]),
+        header: header(&[
+            "axis",
+            "n",
+            "gamma_mean",
+            "gamma_sem",
+            "gamma_min",
+            "gamma_max",
+            "r_squared_mean",
+            "fit_t_min",
+            "fit_t_max",
+            "fit_points_mean",
+        ]),
         rows: Vec::new(),
     };
     // R13 of every finished group (the centres of spheres too); R14 and R15 of the blocks.
@@ -287,6 +315,8 @@ pub fn write(root: &Path, plan: &Plan, groups: &[GroupData], analyses: &[GroupAn
             row.extend([axis.to_string(), f.gamma.map(|s| s.n).unwrap_or(0).to_string()]);
             row.extend(stat_cells(f.gamma));
             row.extend([num(f.gamma.map(|s| s.min)), num(f.gamma.map(|s| s.max)), num(f.r_squared.map(|s| s.mean))]);
+            let range = f.range();
+            row.extend([num(range.map(|r| r.0)), num(range.map(|r| r.1)), num(f.points())]);
             kin.rows.push(row);
         }
     }

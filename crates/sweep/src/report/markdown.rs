@@ -174,23 +174,29 @@ pub fn build(
         "## Kinetics exponent γ\n\nγ of φ ~ t^γ (SPEC R16), least squares in log-log over the first class's \
          trials (from the first φ > 0 to the end of the first class: the large fillers of a bimodal powder, the \
          first of the two equal classes, nearly all fillers, of a monomodal one); \
-         `kinetics_summary.csv`; γ mean ± sem, R² mean over replicas. Against trials the value is deterministic. \
+         `kinetics_summary.csv`; γ mean ± sem, R² mean over replicas, and the trials fitted (from the \
+         smallest of any replica's fit to the largest). Against trials the value is deterministic. \
          The local slope falls from about 1 in the first decades to nearly 0 at the end of a class, so one \
          power law is a rough description (R² well below 1): γ depends on the range fitted (the library's \
          `fit_kinetics` takes any range of trials). Against wall time, γ varies with the machine and has no physical \
          meaning here: the clock starts with the set-up before the first trial, and the fast engine rejects \
          late trials in batches, so late trials cost less time than early ones.\n"
     );
-    let _ = writeln!(w, "| group | n | γ (trials) | R² (trials) | γ (time) | R² (time) |\n| --- | --- | --- | --- | --- | --- |");
+    let _ = writeln!(
+        w,
+        "| group | n | γ (trials) | R² (trials) | trials fitted | γ (time) | R² (time) |\n\
+         | --- | --- | --- | --- | --- | --- | --- |"
+    );
     for (g, a) in groups.iter().zip(analyses).filter(|(g, _)| g.is_finished()) {
         let [t, s] = &a.fits;
         let _ = writeln!(
             w,
-            "| {} | {} | {} | {} | {} | {} |",
+            "| {} | {} | {} | {} | {} | {} | {} |",
             g.first.group,
             g.replicas.len(),
             tables::pm(t.gamma.map(|s| s.mean), t.gamma.and_then(|s| s.sem), 1.0, 3),
             tables::pm(t.r_squared.map(|s| s.mean), None, 1.0, 3),
+            t.range().map_or("—".to_string(), |(lo, hi)| format!("{lo:.0} to {hi:.3e}")),
             tables::pm(s.gamma.map(|s| s.mean), s.gamma.and_then(|s| s.sem), 1.0, 3),
             tables::pm(s.r_squared.map(|s| s.mean), None, 1.0, 3),
         );

@@ -134,6 +134,10 @@ fn report_of_the_smoke_sweep_holds_the_summaries_numbers() {
         let s = orientation.iter().find(|r| r["group"] == row[0] && r["angle"] == angle).expect("orientation row");
         check_pm(&row[3], s, "mean_abs_delta", 1.0, 4, "Table 5 <Δθ>");
         check_pm(&row[6], s, "variance", 1.0, 5, "Table 5 variance");
+        // Ours with one decimal more than the paper's four; the differences with four.
+        for (cell, decimals) in [(&row[5], 4), (&row[8], 4), (&row[7], 4)] {
+            assert_eq!(cell.split_once('.').map(|(_, d)| d.len()), Some(decimals), "Table 5 {}: {cell}", row[0]);
+        }
         // Angles drawn uniformly on [-π/4, π/4] (w = π/2) give <Δθ> = w/3 = π/6 (R14), with the
         // standard error of the U-statistic over the pairs of B blocks, averaged over R
         // replicas: Var = (4 (B − 2) ζ1 + 2 ζ2) / (B (B − 1)) / R, ζ1 = w²/180 (the variance
@@ -172,30 +176,34 @@ fn report_of_the_smoke_sweep_holds_the_summaries_numbers() {
     let tk = md_table(&md, "## Kinetics exponent γ");
     assert_eq!(tk.len(), summary.len(), "one kinetics row per group");
     for row in &tk {
-        for (axis, at) in [("trials", 2), ("time", 5)] {
+        // Each replica's samples fitted, from its kinetics.csv: from the first with φ > 0 to
+        // the end of its first class (result.json's trials_per_class[0]).
+        let replicas = num(&by_group(&row[0]), "n") as usize;
+        let fitted: Vec<Vec<Row>> = (1..=replicas)
+            .map(|r| {
+                let real = dir.join(format!("realizations/{}-r{r:02}", row[0]));
+                let v: serde_json::Value = serde_json::from_slice(&std::fs::read(real.join("result.json")).unwrap()).unwrap();
+                let end = v["trials_per_class"][0].as_f64().unwrap();
+                let samples = csv_rows(&real.join("kinetics.csv"));
+                samples.into_iter().skip_while(|p| num(p, "phi_nominal") <= 0.0).take_while(|p| num(p, "trials") <= end).collect()
+            })
+            .collect();
+        let points = fitted.iter().map(Vec::len).sum::<usize>() as f64 / replicas as f64;
+        for (axis, at, column) in [("trials", 2, "trials"), ("time", 5, "time_s")] {
             let k = kinetics.iter().find(|k| k["group"] == row[0] && k["axis"] == axis).expect("a kinetics row");
             let what = format!("kinetics {} {axis}", row[0]);
-            assert_eq!(row[1], k["n"], "{what}");
+            assert_eq!(num(k, "n") as usize, replicas, "{what}: every replica fits");
             check_pm(&row[at], k, "gamma", 1.0, 3, &what);
             same(pm(&row[at + 1]).0, num(k, "r_squared_mean"), 3, &what);
-            if axis == "trials" {
-                // The trials fitted: from trial 1 (the first sample, φ > 0) to the end of the
-                // longest first class.
-                let (lo, hi) = row[4].split_once(" to ").expect("a range");
-                assert_eq!((lo.parse::<f64>().unwrap(), num(k, "fit_t_min")), (1.0, 1.0), "{what}");
-                let hi: f64 = hi.parse().unwrap();
-                assert!((hi - num(k, "fit_t_max")).abs() <= 5e-4 * hi, "{what}: {hi} vs {}", k["fit_t_max"]);
-                assert!(num(k, "fit_points_mean") >= 10.0, "{what}");
-                // … which is the largest first class of the group's realizations.
-                let first_class = |r: usize| -> f64 {
-                    let path = dir.join(format!("realizations/{}-r{r:02}/result.json", row[0]));
-                    let v: serde_json::Value = serde_json::from_slice(&std::fs::read(path).unwrap()).unwrap();
-                    v["trials_per_class"][0].as_f64().unwrap()
-                };
-                let longest = (1..=num(k, "n") as usize).map(first_class).fold(0.0, f64::max);
-                assert_eq!(num(k, "fit_t_max"), longest, "{what}");
-            }
+            // The range fitted: the smallest first and the largest last sample over replicas.
+            let lo = fitted.iter().map(|f| num(&f[0], column)).fold(f64::INFINITY, f64::min);
+            let hi = fitted.iter().map(|f| num(f.last().unwrap(), column)).fold(0.0, f64::max);
+            assert_eq!((num(k, "fit_t_min"), num(k, "fit_t_max")), (lo, hi), "{what}");
+            assert_eq!(num(k, "fit_points_mean"), points, "{what}");
         }
+        let trials = kinetics.iter().find(|k| k["group"] == row[0] && k["axis"] == "trials").unwrap();
+        assert_eq!(row[1], trials["n"]);
+        assert_eq!(row[4], format!("{} to {}", trials["fit_t_min"], trials["fit_t_max"]), "the trials fitted");
     }
     sweep().arg("report").arg(&dir).assert().code(0);
     for (f, b) in files.iter().zip(&before) {

@@ -217,35 +217,48 @@ fn a_report_of_spheres_alone() {
     let file = write_sweep(
         tmp.path(),
         "s.toml",
-        "name = \"s\"\nseed = 5\nreplicas = 2\nshape = \"spheres\"\npowders = [\"granular\", \"fine\"]\n\
+        "name = \"s\"\nseed = 5\nreplicas = 2\nshape = \"spheres\"\npowders = [\"bimodal1\", \"fine\"]\n\
          pressures = [\"std\", \"press\"]\n[spheres]\nfail_limit = 300\n",
     );
     let results = tmp.path().join("res");
     sweep().arg("run").arg(&file).arg("--results").arg(&results).assert().code(0);
     let dir = results.join("s");
+    // A stale sphere figure of an earlier report goes.
+    std::fs::write(dir.join("fig8_spheres_rdf_gone.png"), b"old").unwrap();
     sweep().arg("report").arg(&dir).assert().code(0);
+    assert!(!dir.join("fig8_spheres_rdf_gone.png").exists());
     let md = std::fs::read_to_string(dir.join("report.md")).unwrap();
     assert!(md.contains("## Tables 3–5: block fillers\n\nThis folder has no finished results with block fillers."), "{md}");
     assert!(!md.contains("## Table 3:") && !md.contains("aligned angles"), "{md}");
     let version = format!("model `{}`", packing_core::spheres::SPHERE_MODEL_VERSION);
     assert!(md.contains(&version), "{md}");
     assert_eq!(md_table(&md, "## Table 6").len(), 4);
-    // R13 of the sphere centres: rdf_summary.csv's mean per shell is the mean of the
-    // replicas' rdf.csv (the same function of the same centres); no R14, R15 rows.
+    // R13 of the sphere centres by class: rdf_summary.csv's mean per shell is the mean of the
+    // replicas' rdf.csv (the same functions of the same centres and classes); no R14, R15 rows.
     let rdf = csv_rows(&dir.join("rdf_summary.csv"));
-    for group in ["granular-sph-std", "fine-sph-press"] {
+    for (group, functions) in [("bimodal1-sph-std", &["g", "g_ll", "g_ls", "g_ss"][..]), ("fine-sph-press", &["g"][..])] {
         let per: Vec<Vec<Row>> = (1..=2).map(|k| csv_rows(&dir.join(format!("realizations/{group}-r{k:02}/rdf.csv")))).collect();
-        let rows: Vec<&Row> = rdf.iter().filter(|r| r["group"] == group && r["function"] == "g").collect();
-        assert_eq!(rows.len(), per[0].len(), "{group}: one row per shell");
-        for (k, row) in rows.iter().enumerate() {
-            let mean = 0.5 * (num(&per[0][k], "g") + num(&per[1][k], "g"));
-            assert!((num(row, "mean") - mean).abs() <= 1e-12 * mean.max(1.0), "{group} shell {k}");
+        for f in functions {
+            let rows: Vec<&Row> = rdf.iter().filter(|r| r["group"] == group && r["function"] == *f).collect();
+            assert_eq!(rows.len(), per[0].len(), "{group} {f}: one row per shell");
+            for (k, row) in rows.iter().enumerate() {
+                let mean = 0.5 * (num(&per[0][k], f) + num(&per[1][k], f));
+                assert!((num(row, "mean") - mean).abs() <= 1e-12 * mean.max(1.0), "{group} {f} shell {k}");
+            }
+            assert!(rows.iter().any(|r| num(r, "mean") > 1.2), "{group} {f}: a first peak");
         }
-        assert!(rows.iter().any(|r| num(r, "mean") > 1.2), "{group}: a first peak");
     }
     assert_eq!(csv_rows(&dir.join("correlation_summary.csv")).len(), 0);
     assert_eq!(csv_rows(&dir.join("orientation_summary.csv")).len(), 0);
     let figures: Vec<String> = names(&dir).into_iter().filter(|f| f.ends_with(".png")).collect();
-    assert_eq!(figures, ["fig7_kinetics.png", "fig8_spheres_rdf_fine.png", "fig8_spheres_rdf_granular.png"]);
+    assert_eq!(figures, ["fig7_kinetics.png", "fig8_spheres_rdf_bimodal1.png", "fig8_spheres_rdf_fine.png"]);
     assert!(md.contains("(fig7_kinetics.png)") && md.contains("log-log, spheres"), "{md}");
+    // A spheres.csv damaged inside stops the report (which reads it), with what to do.
+    let real = dir.join("realizations/fine-sph-std-r01");
+    std::fs::write(real.join("spheres.csv"), b"class,diameter\n0,x\n").unwrap();
+    let out = sweep().arg("report").arg(&dir).output().unwrap();
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(1), "{err}");
+    let hint = format!("(remove {} and `sweep run` runs this realization again)", real.display());
+    assert!(err.contains("fine-sph-std-r01/spheres.csv: bad sphere table") && err.contains(&hint), "{err}");
 }

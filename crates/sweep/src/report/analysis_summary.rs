@@ -10,14 +10,14 @@
 //!   paper's red line), each mean ± sem over replicas;
 //! - `kinetics_summary.csv`: the exponent `γ` of `φ ~ t^γ` (R16) against trials and against
 //!   wall time, mean ± sem, min and max over replicas, with the mean `R²` and the range fitted
-//!   (`fit_t_min`, `fit_t_max`: the smallest and largest `t` of any replica's fit, and the
-//!   mean number of samples); blocks and spheres.
+//!   (`fit_t_min`, `fit_t_max`: the smallest and largest `t` of any replica's fit, in trials or
+//!   in seconds, and `fit_points_mean`, the mean number of samples fitted); blocks and spheres.
 //!
 //! Settings are the sweep's `[analysis]` shell width `Δr`, cutoff `r_max` and width `Γ`
 //! (the paper's `5/256`, `L/2` and `1e-4` by default, as the per-realization files), and the
 //! fit over the first class ([`FitRange::FirstClass`]). The RDF uses the SPEC's
-//! `ρ₂ = N₂ / V` (see [`packing_core::analysis::rdf`]). As in the paper, R15 omits the small blocks of
-//! `bimodal1` (class 0 only); every other powder uses all blocks. Table 5 (R14) always uses
+//! `ρ₂ = N₂ / V` (see [`packing_core::analysis::rdf`]). As in the paper, R15 omits the small
+//! blocks of `bimodal1` (class 0 only); every other powder uses all blocks. Table 5 (R14) always uses
 //! all blocks. Mean, sem: [`Stats`] (sample std over `√n`; empty sem for one replica). Rows
 //! come in plan order of groups, then function, then shell outward, and the sums run over
 //! replicas in replica order, so the same results give the same bytes — except the

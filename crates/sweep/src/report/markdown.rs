@@ -175,12 +175,12 @@ pub fn build(
          trials (from the first φ > 0 to the end of the first class: the large fillers of a bimodal powder, the \
          first of the two equal classes, nearly all fillers, of a monomodal one); \
          `kinetics_summary.csv`; γ mean ± sem, R² mean over replicas, and the trials fitted (from the \
-         smallest of any replica's fit to the largest). Against trials the value is deterministic. \
+         smallest of any replica's fit to the largest); n counts the replicas with a fit against trials. Against trials the value is deterministic. \
          The local slope falls from about 1 in the first decades to nearly 0 at the end of a class, so one \
          power law is a rough description (R² well below 1): γ depends on the range fitted (the library's \
          `fit_kinetics` takes any range of trials). Against wall time, γ varies with the machine and has no physical \
-         meaning here: the clock starts with the set-up before the first trial, and the fast engine rejects \
-         late trials in batches, so late trials cost less time than early ones.\n"
+         meaning here: the clock starts with the set-up before the first trial, and the fast engine (the \
+         default) rejects late trials in batches, so late trials cost less time than early ones.\n"
     );
     let _ = writeln!(
         w,
@@ -193,10 +193,10 @@ pub fn build(
             w,
             "| {} | {} | {} | {} | {} | {} | {} |",
             g.first.group,
-            g.replicas.len(),
+            t.gamma.map_or(0, |s| s.n),
             tables::pm(t.gamma.map(|s| s.mean), t.gamma.and_then(|s| s.sem), 1.0, 3),
             tables::pm(t.r_squared.map(|s| s.mean), None, 1.0, 3),
-            t.range().map_or("—".to_string(), |(lo, hi)| format!("{lo:.0} to {hi:.3e}")),
+            t.range().map_or("—".to_string(), |(lo, hi)| format!("{lo:.0} to {hi:.0}")),
             tables::pm(s.gamma.map(|s| s.mean), s.gamma.and_then(|s| s.sem), 1.0, 3),
             tables::pm(s.r_squared.map(|s| s.mean), None, 1.0, 3),
         );
@@ -227,7 +227,7 @@ pub fn build(
         w,
         "## Files\n\n`summary.csv` (φ, counts, densities, trials per group), `paper_comparison.csv`, `timing.csv` \
          (from `sweep aggregate`); `rdf_summary.csv`, `correlation_summary.csv`, `orientation_summary.csv`, \
-         `kinetics_summary.csv` (from this report: per shell or angle, mean and sem over replicas)."
+         `kinetics_summary.csv` (from this report: per shell, angle or fit axis, over replicas)."
     );
     Ok(out)
 }

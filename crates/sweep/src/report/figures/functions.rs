@@ -257,10 +257,14 @@ pub fn draw_rdf(root: &Path, groups: &[GroupData], analyses: &[GroupAnalysis]) -
             file,
             title: format!("Fig. 8: radial distribution functions, {powder}{what}"),
             caption: format!(
-                "RDFs of the {} (SPEC R13, {}, ρ₂ = N₂/V) for {powder}: {} per row, \
+                "RDFs of the {}, {}, ρ₂ = N₂/V) for {powder}: {} per row, \
                  {} per column (one y scale per row), {}; mean over replicas with a ± sem band. \
                  Dashed grey: the ideal gas g = 1.",
-                if spheres { "sphere centres (R17; the paper shows none)" } else { "centres of mass" },
+                if spheres {
+                    "sphere centres (SPEC R13 of R17's spheres; the paper shows none"
+                } else {
+                    "centres of mass (SPEC R13"
+                },
                 shells_text(mine[0].0),
                 functions.join(", "),
                 pressures.join(" / "),

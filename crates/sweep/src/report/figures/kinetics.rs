@@ -86,8 +86,8 @@ pub fn draw(root: &Path, groups: &[GroupData], analyses: &[GroupAnalysis]) -> an
              are the means over replicas (± sem for γ; `kinetics_summary.csv`, axis `trials`). The paper's axis \
              is its program's run time; the trial count stands for it: ours is deterministic, while our wall time \
              starts with the set-up before the first trial and, with the fast engine, has late trials \
-             rejected in batches. The nominal φ \
-             is the fillers' volume over the domain's, below the touched-voxel φ of the tables{}.",
+             rejected in batches. The nominal φ is the fillers' volume over the domain's, below the \
+             touched-voxel φ of the tables{}.",
             powders.join(" and "),
             if spheres {
                 "the large spheres of a bimodal powder, the first of the two equal classes, nearly all spheres, of a \

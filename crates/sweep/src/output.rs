@@ -125,14 +125,32 @@ pub fn write_realization(
     if let Some(conv) = outputs.voxel_image {
         write_voxel_image(dir, &VoxelImage::of_packing(packing, conv).context("voxels.npy")?)?;
     }
+    let Some(analysis_s) = finish(dir, outputs, ("spheres.csv", "a sphere table"), start, stop, &result)? else {
+        return Ok(None);
+    };
+    Ok(Some(Written { result, analysis_s }))
+}
+
+/// The end of both writers: removes the analysis files `outputs` does not write and the other
+/// shape's table (`other`: its file and what it is), then, unless `stop` is set (the last look
+/// before it), writes `record` as `result.json`. Returns the seconds since `start`, the
+/// analyses' time, or `None` when stopped.
+fn finish<T: serde::Serialize>(
+    dir: &Path,
+    outputs: &AnalysisOutputs,
+    other: (&str, &str),
+    start: Instant,
+    stop: &AtomicBool,
+    record: &T,
+) -> anyhow::Result<Option<f64>> {
     remove_switched_off(dir, outputs)?;
-    remove_if_there(&dir.join("spheres.csv"), "a sphere table of an earlier run")?;
+    remove_if_there(&dir.join(other.0), &format!("{} of an earlier run", other.1))?;
     let analysis_s = start.elapsed().as_secs_f64();
     if stop.load(Ordering::SeqCst) {
         return Ok(None);
     }
-    write_json(&dir.join("result.json"), &result)?;
-    Ok(Some(Written { result, analysis_s }))
+    write_json(&dir.join("result.json"), record)?;
+    Ok(Some(analysis_s))
 }
 
 /// Writes `voxels.npy`.
@@ -190,13 +208,9 @@ pub fn write_sphere_realization(
     if let Some(conv) = outputs.voxel_image {
         write_voxel_image(dir, &VoxelImage::of_spheres(packing, conv).context("voxels.npy")?)?;
     }
-    remove_switched_off(dir, outputs)?;
-    remove_if_there(&dir.join("blocks.csv"), "a block table of an earlier run")?;
-    let analysis_s = start.elapsed().as_secs_f64();
-    if stop.load(Ordering::SeqCst) {
+    let Some(analysis_s) = finish(dir, outputs, ("blocks.csv", "a block table"), start, stop, &record)? else {
         return Ok(None);
-    }
-    write_json(&dir.join("result.json"), &record)?;
+    };
     let (result, _) = crate::layout::as_run_result(serde_json::to_value(&record)?, crate::plan::NO_CASE)?;
     Ok(Some(Written { result, analysis_s }))
 }

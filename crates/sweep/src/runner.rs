@@ -60,9 +60,7 @@ pub fn main(args: &RunArgs) -> Result<(), Failure> {
             }
         }
     }
-    for w in spec.same_values() {
-        eprintln!("warning: {}: {w}", spec.file.display());
-    }
+    spec.warn_of_same_values();
     prepare(&layout, &spec.text, &plan).map_err(error::input)?;
 
     let mut todo = Vec::new();

@@ -633,6 +633,13 @@ impl SweepSpec {
         out.extend(pairs(&self.pressures, |a, b| a.p == b.p, |p| &p.name, "pressure"));
         out
     }
+
+    /// Prints [`SweepSpec::same_values`] as warnings naming the file (`plan` and `run`).
+    pub fn warn_of_same_values(&self) {
+        for w in self.same_values() {
+            eprintln!("warning: {}: {w}", self.file.display());
+        }
+    }
 }
 
 /// Resolves a list of named entries, rejecting unknown names, bad names and duplicates.

@@ -45,11 +45,7 @@ pub fn build(
     let orientation = tables::read_rows(&dir.join("orientation_summary.csv"))?;
     let mut notes = Vec::new();
     let paper = Paper::load(reference, &mut notes);
-    let spheres: Vec<String> = groups
-        .iter()
-        .filter(|g| g.replicas.first().is_some_and(|r| r.shape == "spheres"))
-        .map(|g| g.first.group.clone())
-        .collect();
+    let spheres: Vec<String> = groups.iter().filter(|g| g.has_spheres()).map(|g| g.first.group.clone()).collect();
     let monomodal: HashMap<String, bool> =
         groups.iter().map(|g| (g.first.group.clone(), g.first.spec.powder.is_monomodal())).collect();
 
@@ -212,7 +208,7 @@ pub fn build(
     let mut figs: Vec<Figure> = Vec::new();
     figs.extend(figures::slices::draw(dir, groups)?);
     figs.extend(figures::view3d::draw(dir, groups)?);
-    figs.extend(figures::fraction::draw(dir, &summary)?);
+    figs.extend(figures::fraction::draw(dir, &summary, &spheres)?);
     figs.extend(figures::kinetics::draw(dir, groups, analyses)?);
     figs.extend(figures::functions::draw_rdf(dir, groups, analyses)?);
     figs.extend(figures::functions::draw_correlation(dir, groups, analyses)?);

@@ -28,11 +28,11 @@ fn get(r: &BTreeMap<String, String>, k: &str) -> Option<f64> {
 }
 
 /// Writes `fig6_phi_vs_volume_ratio.png`.
-pub fn draw(root: &Path, summary: &Rows) -> anyhow::Result<Option<Figure>> {
+/// The groups in `spheres` (SPEC R17 fillers, the list the tables leave out too) are not drawn.
+pub fn draw(root: &Path, summary: &Rows, spheres: &[String]) -> anyhow::Result<Option<Figure>> {
     // (case, pressure) -> points, over the powders with a volume ratio.
     let mut by: BTreeMap<(usize, String, String), Vec<Point>> = BTreeMap::new();
-    let blocks = |r: &BTreeMap<String, String>| r.get("shape").is_none_or(|s| s == "blocks");
-    for r in summary.iter().filter(|r| blocks(r) && get(r, "n").is_some_and(|n| n > 0.0)) {
+    for r in summary.iter().filter(|r| !spheres.contains(&r["group"]) && get(r, "n").is_some_and(|n| n > 0.0)) {
         let Some(x) = volume_ratio(&r["powder"]) else { continue };
         let (Some(m), e) = (get(r, "phi_touched_mean"), get(r, "phi_touched_sem")) else { continue };
         let key = (style::case_rank(&r["case"]), r["case"].clone(), r["pressure"].clone());

@@ -265,14 +265,31 @@ fn analysed<T>(f: impl FnOnce() -> anyhow::Result<Option<T>>) -> anyhow::Result<
         .unwrap_or_else(|p| Err(anyhow!("the analyses panicked: {}", panic_message(&p))))
 }
 
-/// Removes what an earlier attempt left: its markers and any temporary files.
+/// How old a temporary file must be before a run takes it for the leftover of a killed one.
+/// Each lives only while one file is written and synced (seconds at most), so a younger one
+/// may be another process's that runs the same realization at this moment.
+const LEFTOVER_AGE: std::time::Duration = std::time::Duration::from_secs(600);
+
+/// Removes what an earlier attempt left: its markers and its temporary files (those older
+/// than [`LEFTOVER_AGE`]; a younger one is left for the process writing it).
 fn clear_previous(dir: &Path) -> anyhow::Result<()> {
     for entry in std::fs::read_dir(dir).with_context(|| format!("cannot read {}", dir.display()))? {
         let entry = entry?;
         let name = entry.file_name();
         let name = name.to_string_lossy();
-        if name == "done.json" || name == "error.json" || name.starts_with(".tmp-") {
-            std::fs::remove_file(entry.path()).with_context(|| format!("cannot remove {}", entry.path().display()))?;
+        let leftover = || {
+            let modified = entry.metadata().and_then(|m| m.modified());
+            // (A time in the future, a clock skew between hosts, counts as young.)
+            modified.is_ok_and(|t| t.elapsed().is_ok_and(|age| age > LEFTOVER_AGE))
+        };
+        if name == "done.json" || name == "error.json" || (name.starts_with(".tmp-") && leftover()) {
+            match std::fs::remove_file(entry.path()) {
+                // (Another process may have removed it first.)
+                Err(e) if e.kind() != std::io::ErrorKind::NotFound => {
+                    return Err(e).with_context(|| format!("cannot remove {}", entry.path().display()));
+                }
+                _ => {}
+            }
         }
     }
     Ok(())
@@ -297,4 +314,26 @@ fn resume_command(args: &RunArgs) -> String {
         cmd += " --rerun-stale";
     }
     cmd
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use std::time::{Duration, SystemTime};
+
+    /// The markers and the old temporary files go; a young temporary file (perhaps another
+    /// process's, about to be renamed into place) and the results stay.
+    #[test]
+    fn clearing_keeps_young_temporary_files() {
+        let dir = tempfile::tempdir().unwrap();
+        let names = ["done.json", "error.json", ".tmp-old", ".tmp-young", "result.json", "blocks.csv"];
+        for name in names {
+            std::fs::write(dir.path().join(name), b"x").unwrap();
+        }
+        let old = SystemTime::now() - LEFTOVER_AGE - Duration::from_secs(60);
+        std::fs::File::options().write(true).open(dir.path().join(".tmp-old")).unwrap().set_modified(old).unwrap();
+        clear_previous(dir.path()).unwrap();
+        let left: Vec<bool> = names.iter().map(|n| dir.path().join(n).exists()).collect();
+        assert_eq!(left, [false, false, false, true, true, true], "{names:?}");
+    }
 }

@@ -46,3 +46,37 @@ fn sigkill_midway_then_rerun_gives_the_same_summary() {
     let read = |d: &str| std::fs::read(tmp.path().join(d).join("k/paper_comparison.csv")).ok();
     assert_eq!(read("whole"), read("killed"));
 }
+
+/// Two processes running the same realizations into one folder at once only duplicate work
+/// (crates/sweep/README.md, "Beyond one machine"): neither fails, no `error.json` is left,
+/// and the summary is that of one run. (A run used to remove the other's temporary files
+/// just before it renamed them into place: every attempt of the helper's showed failures.)
+#[test]
+fn two_runs_at_once_on_one_folder() {
+    let tmp = tempfile::tempdir().unwrap();
+    let file = write_sweep(tmp.path(), "c.toml", &tiny("c", "\"bimodal1\", \"fine\"", 3, 2000));
+    sweep().arg("run").arg(&file).arg("--results").arg(tmp.path().join("one")).assert().code(0);
+    let both = tmp.path().join("both");
+    let spawn = || {
+        std::process::Command::new(assert_cmd::cargo::cargo_bin("sweep"))
+            .arg("run")
+            .arg(&file)
+            .arg("--results")
+            .arg(&both)
+            .args(["--threads", "1"])
+            .stderr(std::process::Stdio::piped())
+            .spawn()
+            .unwrap()
+    };
+    let (a, b) = (spawn(), spawn());
+    for child in [a, b] {
+        let out = child.wait_with_output().unwrap();
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert_eq!(out.status.code(), Some(0), "{err}");
+        assert!(!err.contains("FAILED"), "{err}");
+    }
+    assert_eq!(common::files_named(&both, &["error.json"]), Vec::<std::path::PathBuf>::new());
+    sweep().arg("aggregate").arg(&file).arg("--results").arg(&both).assert().code(0);
+    let read = |d: &str| std::fs::read(tmp.path().join(d).join("c/summary.csv")).unwrap();
+    assert_eq!(read("one"), read("both"));
+}

@@ -9,9 +9,10 @@
 #   ./target/release/sweep aggregate sweeps/paper-table3.toml --results results
 #
 # Task ids must run from 1 to N (--array=1-N); N is the array's size. A task that is killed
-# (time limit, preemption) loses only its running realizations: resubmit the same array
-# (or just the failed task ids) and it resumes. Exit code 1 of a task: some of its
-# realizations failed (see realizations/<id>/error.json); 2: bad sweep file or flags.
+# (time limit, preemption) loses only its running realizations: Slurm's SIGTERM stops it as a
+# Ctrl-C does (its summary is written, exit 130). Resubmit the same array (or just the failed
+# task ids) and it resumes. Exit code 1 of a task: some of its realizations failed (see
+# realizations/<id>/error.json); 2: bad sweep file or flags.
 #SBATCH --job-name=sweep
 #SBATCH --cpus-per-task=8
 #SBATCH --time=24:00:00

@@ -80,7 +80,7 @@ pub struct Written {
 ///
 /// `None` when `stop` is set before `result.json` is written (a Ctrl-C; looked at inside the
 /// pass over the pairs, which it ends, and last before `result.json`): the folder is then
-/// unfinished.
+/// unfinished, and left without any of the realization files ([`discard`]).
 pub fn write_realization(
     dir: &Path,
     packing: &Packing,
@@ -108,7 +108,7 @@ pub fn write_realization(
         };
         Some((rdf, corr))
     };
-    let Some((rdf, corr)) = pair_functions() else { return Ok(None) };
+    let Some((rdf, corr)) = pair_functions() else { return discard(dir) };
     if let Some(rdf) = &rdf {
         write_atomic(&dir.join("rdf.csv"), |w| Ok(export::write_rdf(rdf, w)?))?;
     }
@@ -147,10 +147,20 @@ fn finish<T: serde::Serialize>(
     remove_if_there(&dir.join(other.0), &format!("{} of an earlier run", other.1))?;
     let analysis_s = start.elapsed().as_secs_f64();
     if stop.load(Ordering::SeqCst) {
-        return Ok(None);
+        return discard(dir);
     }
     write_json(&dir.join("result.json"), record)?;
     Ok(Some(analysis_s))
+}
+
+/// Removes the realization files from `dir` (the tables, [`FILES`] and `result.json`: an
+/// interrupted realization leaves neither its own partial files nor an earlier run's beside
+/// them; other files stay), and says `None`: stopped.
+fn discard<T>(dir: &Path) -> anyhow::Result<Option<T>> {
+    for file in ["result.json", "blocks.csv", "spheres.csv"].iter().chain(&FILES) {
+        remove_if_there(&dir.join(file), "a file of the interrupted realization")?;
+    }
+    Ok(None)
 }
 
 /// Writes `voxels.npy`.
@@ -181,7 +191,7 @@ pub fn remove_if_there(path: &Path, what: &str) -> anyhow::Result<()> {
 /// `outputs` asks for them, then `result.json` (a [`SphereResult`]). The returned record is
 /// the sphere record read as a block one ([`crate::layout::as_run_result`]). As
 /// [`write_realization`]: an earlier `result.json` is removed first, and `None` means stopped
-/// before `result.json` was written.
+/// before `result.json` was written (and the realization files removed).
 pub fn write_sphere_realization(
     dir: &Path,
     packing: &SpherePacking,
@@ -198,7 +208,7 @@ pub fn write_sphere_realization(
         let classes: Vec<u32> = packing.spheres.iter().map(|s| s.class).collect();
         let shells = outputs.params.shells(packing.domain().side());
         let Some(rdf) = Rdf::compute_in_until(&centres, &classes, &packing.domain(), shells, stop) else {
-            return Ok(None);
+            return discard(dir);
         };
         write_atomic(&dir.join("rdf.csv"), |w| Ok(export::write_rdf(&rdf, w)?))?;
     }
@@ -254,7 +264,8 @@ mod tests {
     /// A stop flag set before the result is written leaves the folder without `result.json`,
     /// also when no analysis is asked for (no pass over the pairs that could stop), and ends
     /// the pass over the pairs before `rdf.csv`; unset, the same call writes both. Blocks and
-    /// spheres.
+    /// spheres. Stopped, the folder keeps no realization file, neither this run's nor an
+    /// earlier run's, and keeps the others.
     #[test]
     fn a_set_stop_flag_leaves_no_result() {
         let params = ModelParams { fail_limit: 300, ..ModelParams::default() };
@@ -267,17 +278,37 @@ mod tests {
         let none = AnalysisSettings { rdf: false, correlation: false, orientation: false, kinetics: false, ..Default::default() };
         for settings in [none, AnalysisSettings::default()] {
             for set in [true, false] {
-                let tmp = tempfile::tempdir().unwrap();
+                // An earlier run's files (one of each kind) and a user's.
+                let earlier = || {
+                    let tmp = tempfile::tempdir().unwrap();
+                    for f in ["result.json", "blocks.csv", "spheres.csv", "kinetics.csv", "voxels.npy", "notes.txt"] {
+                        std::fs::write(tmp.path().join(f), b"earlier").unwrap();
+                    }
+                    tmp
+                };
+                let left = |dir: &Path| {
+                    let mut names: Vec<String> =
+                        std::fs::read_dir(dir).unwrap().map(|e| e.unwrap().file_name().to_string_lossy().into_owned()).collect();
+                    names.sort();
+                    names
+                };
                 let stop = AtomicBool::new(set);
+                let tmp = earlier();
                 let written = write_realization(tmp.path(), &blocks, &settings.resolve(&powder), &stop).unwrap();
                 assert_eq!(written.is_some(), !set);
                 assert_eq!(tmp.path().join("result.json").exists(), !set);
                 assert_eq!(tmp.path().join("rdf.csv").exists(), settings.rdf && !set);
-                let tmp = tempfile::tempdir().unwrap();
+                if set {
+                    assert_eq!(left(tmp.path()), ["notes.txt"]);
+                }
+                let tmp = earlier();
                 let written = write_sphere_realization(tmp.path(), &spheres, &settings.resolve_spheres(), &stop).unwrap();
                 assert_eq!(written.is_some(), !set);
                 assert_eq!(tmp.path().join("result.json").exists(), !set);
                 assert_eq!(tmp.path().join("rdf.csv").exists(), settings.rdf && !set);
+                if set {
+                    assert_eq!(left(tmp.path()), ["notes.txt"]);
+                }
             }
         }
     }

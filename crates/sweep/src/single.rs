@@ -71,7 +71,7 @@ const STOPPING: &str = "stopping: the realization is cancelled at its next check
 fn interrupted(out: &std::path::Path, generated: bool) -> Failure {
     Failure::Interrupted(if generated {
         format!(
-            "interrupted before the result was written: {} is unfinished (no result.json); run the same command again",
+            "interrupted before the result was written: the realization's files in {} were removed; run the same command again",
             out.display()
         )
     } else {

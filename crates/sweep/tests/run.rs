@@ -308,10 +308,18 @@ fn wait_until(what: &str, ready: impl Fn() -> bool) {
 
 /// Ctrl-C stops every running realization, the one in its analyses too: the signal goes
 /// out once a realization has written its `blocks.csv` (its pass over 3 billion pairs then
-/// takes seconds), and none may finish.
+/// takes seconds), none may finish, the cancelled ones keep no file, and the summary is
+/// written. SIGTERM (`kill`, Slurm's time limit) does the same.
 #[cfg(unix)]
 #[test]
 fn ctrl_c_stops_cleanly_and_says_how_to_resume() {
+    for signal in ["-INT", "-TERM"] {
+        stops_cleanly_on(signal);
+    }
+}
+
+#[cfg(unix)]
+fn stops_cleanly_on(signal: &str) {
     let tmp = tempfile::tempdir().unwrap();
     // Long by construction: the fine powder at the paper's F on a domain 27 times the paper's
     // (about 80,000 blocks: seconds of generation, then R13 and R15 over 3 billion pairs).
@@ -331,23 +339,38 @@ fn ctrl_c_stops_cleanly_and_says_how_to_resume() {
     let analysing =
         || std::fs::read_dir(&folders).is_ok_and(|d| d.filter_map(|e| e.ok()).any(|e| e.path().join("blocks.csv").is_file()));
     wait_until("a realization in its analyses", analysing);
-    let ok = std::process::Command::new("kill").args(["-INT", &child.id().to_string()]).status().unwrap();
+    let ok = std::process::Command::new("kill").args([signal, &child.id().to_string()]).status().unwrap();
     assert!(ok.success());
     let out = child.wait_with_output().unwrap();
-    assert_eq!(out.status.code(), Some(130));
+    assert_eq!(out.status.code(), Some(130), "{signal}");
     let err = String::from_utf8(out.stderr).unwrap();
     assert!(err.contains("interrupted") && err.contains("run the same command again to resume"), "{err}");
     assert!(err.contains("0 realization(s) finished"), "{err}");
+    assert_eq!(common::files_named(&folders, &["blocks.csv", "result.json"]), Vec::<std::path::PathBuf>::new());
+    assert!(results.join("c/summary.csv").is_file(), "{signal}: the summary is written");
     let status = status_line(&file, &results);
     assert!(status.contains("0 done") && status.contains("0 failed"), "a cancelled realization is not a failure: {status}");
 }
 
-/// `sweep single` stops in its analyses too: exit 130, no `result.json`, one line saying so.
+/// `sweep single` stops in its analyses too: exit 130, one line saying so, and the folder
+/// keeps none of the realization's files (not the new `blocks.csv`, not an earlier run's
+/// `rdf.csv`), but keeps a user's. SIGTERM does the same.
 #[cfg(unix)]
 #[test]
 fn ctrl_c_stops_single_in_its_analyses() {
+    for signal in ["-INT", "-TERM"] {
+        single_stops_on(signal);
+    }
+}
+
+#[cfg(unix)]
+fn single_stops_on(signal: &str) {
     let tmp = tempfile::tempdir().unwrap();
     let out_dir = tmp.path().join("one");
+    std::fs::create_dir(&out_dir).unwrap();
+    for earlier in ["rdf.csv", "notes.txt"] {
+        std::fs::write(out_dir.join(earlier), b"earlier").unwrap();
+    }
     let child = std::process::Command::new(assert_cmd::cargo::cargo_bin("sweep"))
         .args(["single", "--powder", "fine", "--domain", "3", "--voxels", "768", "--out"])
         .arg(&out_dir)
@@ -355,14 +378,15 @@ fn ctrl_c_stops_single_in_its_analyses() {
         .spawn()
         .unwrap();
     wait_until("the analyses of sweep single", || out_dir.join("blocks.csv").is_file());
-    let ok = std::process::Command::new("kill").args(["-INT", &child.id().to_string()]).status().unwrap();
+    let ok = std::process::Command::new("kill").args([signal, &child.id().to_string()]).status().unwrap();
     assert!(ok.success());
     let out = child.wait_with_output().unwrap();
-    assert_eq!(out.status.code(), Some(130));
+    assert_eq!(out.status.code(), Some(130), "{signal}");
     let err = String::from_utf8(out.stderr).unwrap();
     let last = err.lines().last().unwrap_or_default();
-    assert!(last.starts_with("error: interrupted before the result was written") && last.contains("no result.json"), "{err}");
-    assert!(!out_dir.join("result.json").exists());
+    assert!(last.starts_with("error: interrupted before the result was written") && last.contains("were removed"), "{err}");
+    let left: Vec<_> = std::fs::read_dir(&out_dir).unwrap().map(|e| e.unwrap().file_name()).collect();
+    assert_eq!(left, ["notes.txt"], "{signal}");
 }
 
 /// A `--reference` folder given on the command line that cannot be read is exit code 2 for

@@ -264,3 +264,32 @@ fn report_follows_the_sweeps_cutoff() {
         assert_eq!(num(&own[0][k], "r_hi"), if k == 7 { 0.15 } else { (k + 1) as f64 * 5.0 / 256.0 });
     }
 }
+
+/// Table 4 lists every class of a custom powder of three classes (a review found classes
+/// 2 and up left out), each row holding `summary.csv`'s numbers, and their densities add
+/// up to the group's φ.
+#[test]
+fn table4_lists_every_class_of_a_custom_powder() {
+    let tmp = tempfile::tempdir().unwrap();
+    let text = "name = \"tri\"\nseed = 5\nreplicas = 2\ncases = [\"I\"]\n\
+                powders = [{ name = \"tri\", classes = [[0.2, 0.2, 0.12], [0.1, 0.1, 0.06], [0.06, 0.06, 0.04]] }]\n\
+                [defaults]\nfail_limit = 1000\n";
+    let file = common::write_sweep(tmp.path(), "tri.toml", text);
+    let results = tmp.path().join("results");
+    sweep().arg("run").arg(&file).arg("--results").arg(&results).assert().code(0);
+    let dir = results.join("tri");
+    sweep().arg("report").arg(&dir).assert().code(0);
+    let md = std::fs::read_to_string(dir.join("report.md")).unwrap();
+    let summary = csv_rows(&dir.join("summary.csv"));
+    let s = &summary[0];
+    let t4 = md_table(&md, "## Table 4");
+    let types: Vec<&str> = t4.iter().map(|r| r[1].as_str()).collect();
+    assert_eq!(types, ["class 0", "class 1", "class 2"]);
+    let mut total = 0.0;
+    for (k, row) in t4.iter().enumerate() {
+        check_pm(&row[3], s, &format!("count_{k}"), 1.0, 1, "Table 4 blocks");
+        check_pm(&row[6], s, &format!("density_touched_{k}"), 100.0, 2, "Table 4 density");
+        total += num(s, &format!("density_touched_{k}_mean"));
+    }
+    same(total, num(s, "phi_touched_mean"), 12, "the classes' densities add up to φ");
+}

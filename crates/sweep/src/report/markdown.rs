@@ -113,7 +113,8 @@ pub fn build(
         }
         let _ = writeln!(
             w,
-            "## Table 4: blocks and density per type\n\nBlocks and touched density (%) of each type; `summary.csv` columns \
+            "## Table 4: blocks and density per type\n\nBlocks and touched density (%) of each type (class 0 large, 1 \
+             small; a powder of more classes lists each by its index); `summary.csv` columns \
              `count_<class>_*`, `density_touched_<class>_*` (monomodal powders: `count_total_*`, `phi_touched_*`; \
              densities are fractions there, × 100 here).\n"
         );

@@ -182,14 +182,29 @@ pub fn table4(summary: &Rows, paper: &Paper, monomodal: &HashMap<String, bool>, 
         let key = |t: &str| (powder.clone(), case.clone(), pressure.clone(), t.to_string());
         let (large, small) = (paper.table4.get(&key("large")).copied(), paper.table4.get(&key("small")).copied());
         // (type, count column, density column, paper value)
-        let mut rows: Vec<(&str, &str, &str, Option<CountDensity>)> = Vec::new();
+        let mut rows: Vec<(String, String, String, Option<CountDensity>)> = Vec::new();
         if monomodal.get(&r["group"]).copied().unwrap_or(false) {
             let kind = if large.is_some_and(|l| l.0 == 0.0) || powder == "fine" { "small" } else { "large" };
-            rows.push((kind, "count_total", "phi_touched", if kind == "small" { small } else { large }));
+            rows.push((kind.into(), "count_total".into(), "phi_touched".into(), if kind == "small" { small } else { large }));
         } else {
-            rows.push(("large", "count_0", "density_touched_0", large));
-            if r.contains_key("count_1_mean") && !r["count_1_mean"].is_empty() {
-                rows.push(("small", "count_1", "density_touched_1", small));
+            // Every class of the powder: the paper's two are "large" and "small"; a custom
+            // powder of more classes names each by its index.
+            let has = |k: usize| r.get(&format!("count_{k}_mean")).is_some_and(|v| !v.is_empty());
+            let classes = (0..).take_while(|&k| has(k)).count();
+            for k in 0..classes {
+                let kind = match (classes, k) {
+                    (..=2, 0) => "large".to_string(),
+                    (..=2, _) => "small".to_string(),
+                    _ => format!("class {k}"),
+                };
+                let p = if classes > 2 {
+                    None
+                } else if k == 0 {
+                    large
+                } else {
+                    small
+                };
+                rows.push((kind, format!("count_{k}"), format!("density_touched_{k}"), p));
             }
         }
         for (kind, count, density, p) in rows {

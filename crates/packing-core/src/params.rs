@@ -143,6 +143,13 @@ impl ModelParams {
         out
     }
 
+    /// The voxels' side `L / N` in units of the paper's, `1 / 256` (R11): 1 at the paper's
+    /// settings, 2 for `L = 2` with the default `N = 256` (and `d_min = 2 L / N` doubles with
+    /// it unless it is set).
+    pub fn voxel_size_in_papers(&self) -> f64 {
+        256.0 * self.domain / f64::from(self.voxels)
+    }
+
     /// Checks every parameter against the powder and case it will run with: each in its
     /// range, and at most [`MAX_SIDE_IN_RADII`] radii along the side and a size variance of at
     /// most [`MAX_SIGMA2`], which bound the memory of a run and the size tables of R3.

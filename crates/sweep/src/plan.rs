@@ -327,6 +327,31 @@ pub fn sphere_params_hash(spec: &SphereSpec, analysis: &AnalysisOutputs, seed: u
     h.finalize().to_hex()[..16].to_string()
 }
 
+/// Prints the warnings of a sweep (`plan` and `run`): powders with sides below `2 r`,
+/// voxels not of the paper's size by default ([`crate::spec::default_voxels_warning`]), and
+/// entries with the same values under other names. Each once.
+pub fn warn(spec: &SweepSpec, plan: &Plan) {
+    let mut warned = std::collections::BTreeSet::new();
+    let voxels_set = spec.sets("voxels");
+    for r in &plan.realizations {
+        let params = &r.spec.params;
+        let mut ws = if r.shape == Shape::Blocks { params.thin_sides(&r.spec.powder) } else { Vec::new() };
+        let swept = if spec.axes.iter().any(|a| a.key == "domain") {
+            " (a [sweep] of domain takes every voxels value with every domain: give each domain its own sweep file)"
+        } else {
+            ""
+        };
+        let voxels = crate::spec::default_voxels_warning(params, "voxels = ").filter(|_| !voxels_set);
+        ws.extend(voxels.map(|w| w + swept));
+        for w in ws {
+            if warned.insert(w.clone()) {
+                eprintln!("warning: {}: {w}", spec.file.display());
+            }
+        }
+    }
+    spec.warn_of_same_values();
+}
+
 /// Reads a sweep file and expands it; nothing is valid unless all of it is.
 pub fn load(file: &std::path::Path) -> Result<(SweepSpec, Plan), SpecError> {
     let spec = crate::spec::load(file)?;

@@ -52,15 +52,7 @@ pub fn main(args: &RunArgs) -> Result<(), Failure> {
         None => std::thread::available_parallelism().map_or(1, |n| n.get()),
     };
     let layout = Layout::new(&args.sweep.results, &plan.name);
-    let mut warned = std::collections::BTreeSet::new();
-    for r in plan.realizations.iter().filter(|r| r.shape == Shape::Blocks) {
-        for w in r.spec.params.thin_sides(&r.spec.powder) {
-            if warned.insert(w.clone()) {
-                eprintln!("warning: {w}");
-            }
-        }
-    }
-    spec.warn_of_same_values();
+    crate::plan::warn(&spec, &plan);
     prepare(&layout, &spec.text, &plan).map_err(error::input)?;
 
     let mut todo = Vec::new();

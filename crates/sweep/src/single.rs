@@ -26,7 +26,8 @@ pub fn main(args: &SingleArgs) -> Result<(), Failure> {
     }
     let spec = resolve(args).map_err(error::input)?;
     spec.params.validate(&spec.powder, &spec.case).map_err(error::input)?;
-    for w in spec.params.thin_sides(&spec.powder) {
+    let voxels = crate::spec::default_voxels_warning(&spec.params, "--voxels ").filter(|_| args.model.voxels.is_none());
+    for w in spec.params.thin_sides(&spec.powder).into_iter().chain(voxels) {
         eprintln!("warning: {w}");
     }
     let analysis = analysis_settings(&args.analysis).map_err(error::input)?;

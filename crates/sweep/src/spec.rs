@@ -640,6 +640,33 @@ impl SweepSpec {
             eprintln!("warning: {}: {w}", self.file.display());
         }
     }
+
+    /// Whether the file sets the model parameter `key` itself, in `[defaults]` or `[sweep]`.
+    pub fn sets(&self, key: &str) -> bool {
+        let in_defaults = self
+            .text
+            .parse::<toml::Table>()
+            .ok()
+            .is_some_and(|t| t.get("defaults").and_then(toml::Value::as_table).is_some_and(|d| d.contains_key(key)));
+        in_defaults || self.axes.iter().any(|a| a.key == key)
+    }
+}
+
+/// A warning for parameters whose voxels are not the paper's size when the user left `N` at
+/// its default (`how`: how to set it, `voxels = ` or `--voxels `): `N = 256` whatever the
+/// domain, so a larger `L` gets coarser voxels and, unless `d_min` is set, a larger `d_min`.
+pub fn default_voxels_warning(p: &ModelParams, how: &str) -> Option<String> {
+    let ratio = p.voxel_size_in_papers();
+    if (ratio - 1.0).abs() < 1e-9 {
+        return None;
+    }
+    let keep = (256.0 * p.domain).round().clamp(2.0, 4096.0);
+    let d_min = if p.d_min.is_none() { format!(", and d_min = 2 L / N = {} with them", p.d_min()) } else { String::new() };
+    Some(format!(
+        "domain = {} with the default voxels = {} (R11): voxels of side L / N {ratio:.3} times the paper's 1/256{d_min}; \
+         give {how}{keep} to keep the paper's (or {how}{} to keep this)",
+        p.domain, p.voxels, p.voxels
+    ))
 }
 
 /// Resolves a list of named entries, rejecting unknown names, bad names and duplicates.

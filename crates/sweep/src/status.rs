@@ -10,7 +10,7 @@ use std::io::Write;
 /// Runs `sweep plan`.
 pub fn plan(args: &PlanArgs) -> Result<(), Failure> {
     let (spec, plan) = crate::plan::load(&args.sweep.file).map_err(error::input)?;
-    spec.warn_of_same_values();
+    crate::plan::warn(&spec, &plan);
     let chosen = select(&plan, &args.select).map_err(error::input)?;
     let layout = Layout::new(&args.sweep.results, &plan.name);
     let width = chosen.iter().map(|r| r.id.len()).max().unwrap_or(2).max(2);

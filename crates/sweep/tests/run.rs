@@ -429,6 +429,68 @@ fn entries_with_the_same_values_are_warned_of() {
     }
 }
 
+/// A domain other than the paper's with `voxels` left at its default 256 is warned of, once,
+/// by `plan` and `single` (coarser voxels and a larger `d_min`, which a review found lowering
+/// φ by 6 points at L = 2 without a word); not when `voxels` is given, in `[defaults]`,
+/// `[sweep]` or `--voxels`, nor at the paper's domain.
+#[test]
+fn default_voxels_on_another_domain_are_warned_of() {
+    let tmp = tempfile::tempdir().unwrap();
+    let warning = "with the default voxels = 256 (R11): voxels of side L / N 2.000 times the paper's";
+    let base = "name = \"d\"\nseed = 1\nreplicas = 2\npowders = [\"fine\"]\ncases = [\"I\", \"II\"]\n";
+    for (k, (extra, warns)) in [
+        ("[defaults]\ndomain = 2.0\n", true),
+        ("[defaults]\ndomain = 2.0\nvoxels = 512\n", false),
+        ("[defaults]\ndomain = 2.0\n[sweep]\nvoxels = [256, 512]\n", false),
+        ("[defaults]\nvoxels = 256\n", false),
+        ("", false),
+    ]
+    .into_iter()
+    .enumerate()
+    {
+        let file = write_sweep(tmp.path(), &format!("d{k}.toml"), &format!("{base}{extra}"));
+        let out = sweep().arg("plan").arg(&file).output().unwrap();
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert_eq!(out.status.code(), Some(0), "{extra}: {err}");
+        assert_eq!(err.matches(warning).count(), usize::from(warns), "{extra}: {err}");
+        if warns {
+            assert!(err.contains("give voxels = 512 to keep the paper's"), "{err}");
+        }
+    }
+    for (voxels, warns) in [(None, true), (Some("512"), false), (Some("256"), false)] {
+        let mut cmd = sweep();
+        cmd.args(["single", "--powder", "fine", "--domain", "2", "--fail-limit", "50", "--no-rdf", "--no-correlation"]);
+        cmd.arg("--out").arg(tmp.path().join(format!("one-{voxels:?}")));
+        if let Some(v) = voxels {
+            cmd.args(["--voxels", v]);
+        }
+        let out = cmd.output().unwrap();
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert_eq!(out.status.code(), Some(0), "{err}");
+        assert_eq!(err.matches(warning).count(), usize::from(warns), "--voxels {voxels:?}: {err}");
+        if warns {
+            assert!(err.contains("give --voxels 512 to keep the paper's"), "{err}");
+        }
+    }
+}
+
+/// A powder with a mean side below `2 r` is warned of by `plan` and `run`, once (a review
+/// found `plan` silent).
+#[test]
+fn thin_sides_are_warned_of_by_plan_and_run() {
+    let tmp = tempfile::tempdir().unwrap();
+    let text = "name = \"t\"\nseed = 1\nreplicas = 2\ncases = [\"I\"]\n\
+                powders = [{ name = \"flake\", classes = [[0.2, 0.2, 0.01]] }]\n[defaults]\nfail_limit = 100\n";
+    let file = write_sweep(tmp.path(), "t.toml", text);
+    for command in ["plan", "run"] {
+        let out = sweep().arg(command).arg(&file).arg("--results").arg(tmp.path().join("res")).output().unwrap();
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert_eq!(out.status.code(), Some(0), "{command}: {err}");
+        let warning = "powder 'flake' class 0: mean side lz = 0.01 is below the smallest block side 2 r = 0.04";
+        assert_eq!(err.matches(warning).count(), 1, "{command}: {err}");
+    }
+}
+
 /// Realization folders that the plan does not name are kept and named in a warning (a review
 /// found another sweep file with the same name taking the folder over without a word).
 #[test]

@@ -68,6 +68,15 @@ pub fn main_for(layout: &Layout, plan: &Plan, reference: Option<&Path>, drop_sta
     }
     let done: usize = groups.iter().map(|g| g.results.len()).sum();
     eprintln!("aggregated {done} of {} realization(s) -> {}", plan.realizations.len(), layout.root.join("summary.csv").display());
+    let stale: Vec<&str> =
+        plan.realizations.iter().filter(|r| layout.status_of(r) == Status::Stale).map(|r| r.id.as_str()).collect();
+    if let Some(first) = stale.first() {
+        eprintln!(
+            "warning: {} result(s) made with other parameters (stale, e.g. {first}) are left out of the summaries; \
+             `sweep run --rerun-stale` runs them again",
+            stale.len()
+        );
+    }
     Ok(())
 }
 

@@ -53,26 +53,18 @@ pub fn main(args: &RunArgs) -> Result<(), Failure> {
     };
     let layout = Layout::new(&args.sweep.results, &plan.name);
     crate::plan::warn(&spec, &plan);
+    if !args.rerun_stale {
+        refuse_stale(&args.sweep.file, &layout, &plan).map_err(error::input)?;
+    }
     prepare(&layout, &spec.text, &plan).map_err(error::input)?;
 
     let mut todo = Vec::new();
-    let mut stale = Vec::new();
     let mut already = 0;
     for r in chosen {
         match layout.status_of(r) {
             Status::Done if read_result(&layout.dir(&r.id).join("result.json"), &r.case).is_ok() => already += 1,
-            Status::Stale if !args.rerun_stale => stale.push(r),
             _ => todo.push(r),
         }
-    }
-    if !stale.is_empty() {
-        let ids: Vec<&str> = stale.iter().take(10).map(|r| r.id.as_str()).collect();
-        let more = if stale.len() > 10 { format!(" and {} more", stale.len() - 10) } else { String::new() };
-        eprintln!(
-            "warning: {} stale result(s), made with other parameters, kept, not re-run and left out of the summaries: {}{more}; re-run them with --rerun-stale",
-            stale.len(),
-            ids.join(", ")
-        );
     }
     // No more workers than realizations to run.
     let threads = threads.min(todo.len()).max(1);
@@ -108,8 +100,31 @@ pub fn main(args: &RunArgs) -> Result<(), Failure> {
             r.id
         )));
     }
-    eprintln!("{}: {done} realization(s) run, {} stale; results in {}", plan.name, stale.len(), layout.root.display());
+    eprintln!("{}: {done} realization(s) run; results in {}", plan.name, layout.root.display());
     Ok(())
+}
+
+/// Refuses to run when results of the plan were made with other parameters (the sweep file
+/// or the model changed since): running the rest would rewrite `summary.csv` without them
+/// and the folder's copy of the sweep file with one they were not made with. Nothing is
+/// written; `--rerun-stale` runs them again.
+fn refuse_stale(file: &Path, layout: &Layout, plan: &Plan) -> anyhow::Result<()> {
+    let stale: Vec<&str> =
+        plan.realizations.iter().filter(|r| layout.status_of(r) == Status::Stale).map(|r| r.id.as_str()).collect();
+    if stale.is_empty() {
+        return Ok(());
+    }
+    let more = if stale.len() > 3 { format!(" and {} more", stale.len() - 3) } else { String::new() };
+    anyhow::bail!(
+        "{}: {} result(s) in {} were made with other parameters (this file or the model changed since they ran): {}{more}; \
+         nothing was run or written: give --rerun-stale to run them again, or run the file they were made with (its \
+         copy: {})",
+        file.display(),
+        stale.len(),
+        layout.root.display(),
+        stale[..stale.len().min(3)].join(", "),
+        layout.root.join("sweep.toml").display()
+    )
 }
 
 /// Warns of realization folders that the plan does not name (kept, and left out of the

@@ -230,11 +230,23 @@ fn a_changed_parameter_is_stale_and_reruns_only_when_asked() {
     // Same sweep, another F: every result is stale; the ids and seeds stay.
     write_sweep(tmp.path(), "s.toml", &tiny("s", "\"fine\"", 1, 600));
     assert!(status_line(&file, &results).contains("0 done, 0 pending, 4 stale, 0 failed"));
+    // Without --rerun-stale: refused (exit 2, one line), nothing re-run or rewritten (a
+    // review found the summary rewritten without them and the folder's sweep.toml replaced).
+    let kept = ["s/summary.csv", "s/sweep.toml", "s/manifest.json"].map(|f| std::fs::read(results.join(f)).unwrap());
     let out = sweep().arg("run").arg(&file).arg("--results").arg(&results).output().unwrap();
-    assert_eq!(out.status.code(), Some(0));
     let err = String::from_utf8(out.stderr).unwrap();
-    assert!(err.contains("4 stale") && err.contains("--rerun-stale") && err.contains("fine-I-std-r01"), "{err}");
+    assert_eq!(out.status.code(), Some(2), "{err}");
+    let line = err.lines().last().unwrap_or_default();
+    assert!(line.starts_with(&format!("error: {}: 4 result(s) in ", file.display())), "{err}");
+    assert!(line.contains("fine-I-std-r01") && line.contains("give --rerun-stale") && line.contains("nothing was run"), "{err}");
     assert_eq!(std::fs::read_to_string(&done).unwrap(), before, "not re-run silently");
+    let now = ["s/summary.csv", "s/sweep.toml", "s/manifest.json"].map(|f| std::fs::read(results.join(f)).unwrap());
+    assert_eq!(now, kept, "nothing rewritten");
+    // aggregate only reads the realizations: it leaves the stale ones out and says so.
+    let out = sweep().arg("aggregate").arg(&file).arg("--results").arg(&results).output().unwrap();
+    let err = String::from_utf8(out.stderr).unwrap();
+    assert_eq!(out.status.code(), Some(0), "{err}");
+    assert!(err.contains("warning: 4 result(s) made with other parameters (stale, e.g. fine-I-std-r01) are left out"), "{err}");
     let summary = std::fs::read_to_string(results.join("s/summary.csv")).unwrap();
     assert!(summary.contains("\nfine-I-std,blocks,fine,I,std,0,1,"), "stale results are not aggregated: {summary}");
     sweep().arg("run").arg(&file).arg("--results").arg(&results).arg("--rerun-stale").assert().code(0);

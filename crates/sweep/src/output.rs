@@ -261,6 +261,34 @@ mod tests {
         std::fs::set_permissions(&ro, std::fs::Permissions::from_mode(0o755)).unwrap();
     }
 
+    /// A write that fails halfway leaves the earlier file as it was and no temporary file; one
+    /// that succeeds replaces it whole, readable by others (0644 less the umask).
+    #[test]
+    fn a_failed_write_leaves_the_earlier_file() {
+        let tmp = tempfile::tempdir().unwrap();
+        let path = tmp.path().join("summary.csv");
+        std::fs::write(&path, b"earlier\n").unwrap();
+        let failed = write_atomic(&path, |w| {
+            w.write_all(&[b'x'; 100_000])?;
+            anyhow::bail!("disk full")
+        });
+        assert!(failed.is_err());
+        assert_eq!(std::fs::read(&path).unwrap(), b"earlier\n");
+        assert_eq!(std::fs::read_dir(tmp.path()).unwrap().count(), 1, "no temporary file is left");
+        write_atomic(&path, |w| Ok(w.write_all(b"new\n")?)).unwrap();
+        assert_eq!(std::fs::read(&path).unwrap(), b"new\n");
+        assert_eq!(std::fs::read_dir(tmp.path()).unwrap().count(), 1);
+        #[cfg(unix)]
+        {
+            use std::os::unix::fs::PermissionsExt;
+            // (As readable as a file the umask lets `std::fs::write` make: 0666 less it.)
+            let plain = tmp.path().join("plain");
+            std::fs::write(&plain, b"").unwrap();
+            let mode = |p: &Path| std::fs::metadata(p).unwrap().permissions().mode() & 0o444;
+            assert_eq!(mode(&path), mode(&plain), "readable as a plain file");
+        }
+    }
+
     /// A stop flag set before the result is written leaves the folder without `result.json`,
     /// also when no analysis is asked for (no pass over the pairs that could stop), and ends
     /// the pass over the pairs before `rdf.csv`; unset, the same call writes both. Blocks and

@@ -303,25 +303,22 @@ pub fn seed_of(master: u64, id: &str) -> u64 {
 
 /// The parameter hash: resolved spec, seed, model version and analysis outputs.
 pub fn params_hash(spec: &RunSpec, analysis: &AnalysisOutputs, seed: u64) -> String {
-    let json = serde_json::to_string(spec).expect("a RunSpec serializes");
-    let mut h = blake3::Hasher::new();
-    h.update(MODEL_VERSION.as_bytes());
-    h.update(b"\0");
-    h.update(&seed.to_le_bytes());
-    h.update(json.as_bytes());
-    h.update(b"\0analysis\0");
-    h.update(serde_json::to_string(analysis).expect("analysis outputs serialize").as_bytes());
-    h.finalize().to_hex()[..16].to_string()
+    hash_of(MODEL_VERSION, seed, &serde_json::to_string(spec).expect("a RunSpec serializes"), analysis)
 }
 
 /// The parameter hash of a sphere realization: resolved [`SphereSpec`], seed,
 /// [`SPHERE_MODEL_VERSION`] and analysis outputs.
 pub fn sphere_params_hash(spec: &SphereSpec, analysis: &AnalysisOutputs, seed: u64) -> String {
+    hash_of(SPHERE_MODEL_VERSION, seed, &serde_json::to_string(spec).expect("a SphereSpec serializes"), analysis)
+}
+
+/// The hash of both shapes: `version`, the seed, the spec's JSON and the analysis outputs.
+fn hash_of(version: &str, seed: u64, spec_json: &str, analysis: &AnalysisOutputs) -> String {
     let mut h = blake3::Hasher::new();
-    h.update(SPHERE_MODEL_VERSION.as_bytes());
+    h.update(version.as_bytes());
     h.update(b"\0");
     h.update(&seed.to_le_bytes());
-    h.update(serde_json::to_string(spec).expect("a SphereSpec serializes").as_bytes());
+    h.update(spec_json.as_bytes());
     h.update(b"\0analysis\0");
     h.update(serde_json::to_string(analysis).expect("analysis outputs serialize").as_bytes());
     h.finalize().to_hex()[..16].to_string()
@@ -382,6 +379,23 @@ mod tests {
         assert_ne!(a.realizations[0].seed, a.realizations[1].seed);
         let c = plan("name='a'\nseed=2\nreplicas=2\npowders=['fine']\ncases=['I']\n");
         assert_ne!(c.realizations[0].seed, a.realizations[0].seed);
+    }
+
+    /// The parameter hash covers the model version of each shape (so that results of another
+    /// model are stale), besides the seed, the spec and the analysis outputs.
+    #[test]
+    fn the_parameter_hash_covers_the_model_version() {
+        let p = plan("name='a'\nseed=1\nreplicas=1\nshape=['blocks','spheres']\npowders=['fine']\ncases=['I']\n");
+        let (b, s) = (&p.realizations[0], &p.realizations[1]);
+        let json = |r: &Realization| match r.shape {
+            Shape::Blocks => serde_json::to_string(&r.spec).unwrap(),
+            Shape::Spheres => serde_json::to_string(&r.sphere_spec()).unwrap(),
+        };
+        for (r, version) in [(b, MODEL_VERSION), (s, SPHERE_MODEL_VERSION)] {
+            assert_eq!(r.params_hash, hash_of(version, r.seed, &json(r), &r.analysis), "{}", r.id);
+            assert_ne!(r.params_hash, hash_of("another model", r.seed, &json(r), &r.analysis));
+            assert_ne!(r.params_hash, hash_of(version, r.seed + 1, &json(r), &r.analysis));
+        }
     }
 
     #[test]

@@ -252,6 +252,19 @@ mod tests {
         assert!((off_centre(&sim.blocks[0]) - (before + 0.10)).abs() < 1e-9);
     }
 
+    /// R9: a placed block's first step on every axis is `initial_step · L`, a fraction of the
+    /// domain's side whatever it is.
+    #[test]
+    fn the_first_step_is_a_fraction_of_the_side() {
+        for (side, initial) in [(1.0, 0.5), (2.0, 0.5), (3.0, 0.1)] {
+            let mut spec = spec([1.0; 3], initial);
+            spec.params.domain = side;
+            let mut sim = Simulation::new(&spec, 1);
+            sim.insert_unchecked(cube([0.3, 0.3, 0.3]));
+            assert_eq!(sim.steps[0], [initial * side; 3], "L = {side}");
+        }
+    }
+
     #[test]
     fn a_jammed_block_halves_its_steps_and_freezes() {
         let spec = spec([1.0; 3], 0.02);
@@ -266,8 +279,15 @@ mod tests {
             sim.insert_unchecked(cube(o));
         }
         sim.active = vec![0];
+        // Only the refused axis's step halves (R9's s_a): while the block is active, the
+        // halvings read off its three steps add up to the refused attempts, at most one each.
         for _ in 0..20 {
             sim.sweep();
+            if !sim.active.is_empty() {
+                let halvings: Vec<f64> = sim.steps[0].iter().map(|&s| (0.02 / s).log2()).collect();
+                assert!(halvings.iter().all(|&h| h == 0.0 || h == 1.0), "steps {:?}", sim.steps[0]);
+                assert_eq!(halvings.iter().sum::<f64>(), sim.stats.move_attempts as f64, "steps {:?}", sim.steps[0]);
+            }
         }
         // Each refused move halves a step: 0.02, 0.01, then 0.005 < d_min freezes the block
         // on the second refusal along one axis, after 2 to 4 attempts.

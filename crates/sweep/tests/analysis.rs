@@ -35,6 +35,30 @@ fn single_writes_the_four_analysis_files_and_no_rdf_suppresses_one() {
     // The paper's R15 for bimodal1: large blocks (class 0) only.
     let orientation = std::fs::read_to_string(out.join("orientation.csv")).unwrap();
     assert!(orientation.lines().skip(1).all(|l| l.ends_with(",0")), "{orientation}");
+    // R15's means over the shells (the paper's red lines): orientation.csv's corr_mean of
+    // each angle is the mean of its function's column in correlation.csv over every shell,
+    // corr_mean_g that of g.
+    let table = |file: &str| -> Vec<std::collections::HashMap<String, String>> {
+        let mut r = csv::Reader::from_path(out.join(file)).unwrap();
+        let header: Vec<String> = r.headers().unwrap().iter().map(String::from).collect();
+        r.records().map(|rec| header.iter().cloned().zip(rec.unwrap().iter().map(String::from)).collect()).collect()
+    };
+    let (shells, angles) = (table("correlation.csv"), table("orientation.csv"));
+    let mean = |col: &str| shells.iter().map(|r| r[col].parse::<f64>().unwrap()).sum::<f64>() / shells.len() as f64;
+    let value = |row: &std::collections::HashMap<String, String>, col: &str| row[col].parse::<f64>().unwrap();
+    assert_eq!(angles.len(), 4, "{orientation}");
+    for row in &angles {
+        let col = match row["angle"].as_str() {
+            "z" => "g_z",
+            "x" => "g_x",
+            "y" => "g_y",
+            "u" => "g_u",
+            other => panic!("angle {other}"),
+        };
+        for (got, want) in [(value(row, "corr_mean"), mean(col)), (value(row, "corr_mean_g"), mean("g"))] {
+            assert!((got - want).abs() <= 1e-12 * want.abs(), "{}: {got} against the mean {want}", row["angle"]);
+        }
+    }
 
     // Again into the same folder without rdf.csv: the old one goes, the others stay.
     sweep()

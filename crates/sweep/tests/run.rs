@@ -180,12 +180,19 @@ fn lost_files_make_a_realization_pending_and_report_aggregates_afresh() {
     // `report` (which reads the table) stops at it with the same hint.
     let table = real("fine-II-std-r02").join("blocks.csv");
     let good = std::fs::read(&table).unwrap();
-    std::fs::write(&table, b"class,nx\n0,x\n").unwrap();
+    // (Line 3's x0, the fifth field, no longer a number.)
+    let text = String::from_utf8(good.clone()).unwrap();
+    let mut lines: Vec<String> = text.lines().map(String::from).collect();
+    let mut fields: Vec<&str> = lines[2].split(',').collect();
+    fields[4] = "x";
+    lines[2] = fields.join(",");
+    std::fs::write(&table, lines.join("\n") + "\n").unwrap();
     let out = sweep().arg("report").arg(&root).output().unwrap();
     let err = String::from_utf8_lossy(&out.stderr);
     assert_eq!(out.status.code(), Some(1), "{err}");
     let hint = format!("(remove {} and `sweep run` runs this realization again)", real("fine-II-std-r02").display());
     assert!(err.contains("fine-II-std-r02/blocks.csv: bad block table") && err.contains(&hint), "{err}");
+    assert!(err.contains("line: 3") && err.contains("field 4"), "names the line and the (0-based) field: {err}");
     std::fs::write(&table, good).unwrap();
     // A summary.csv cut short (or left by another run) is remade by the report.
     std::fs::write(root.join("summary.csv"), &summary[..summary.len() / 3]).unwrap();

@@ -147,6 +147,11 @@ mod tests {
         assert!((t.mean() - 0.19).abs() < 0.002, "{}", t.mean());
         assert_eq!(t.upper_quantile(0.3), 0.2);
         assert!(t.max_diameter() <= 0.32);
+        // The longest side, on whichever axis it lies (R17): the same table.
+        for sides in [[0.12, 0.2, 0.2], [0.12, 0.06, 0.2], [0.2, 0.04, 0.04]] {
+            assert_eq!(longest_side(&SizeClass { mean_sides: sides }), 0.2, "{sides:?}");
+            assert_eq!(DiameterTable::new(&SizeClass { mean_sides: sides }, 0.02, 0.3, SmallDraw::Clamp), t, "{sides:?}");
+        }
     }
 
     /// `Round` moves each probability to the rounded `n` of the same Gaussian: `P(n) =

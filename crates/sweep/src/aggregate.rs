@@ -30,6 +30,7 @@ pub fn main(args: &AggregateArgs) -> Result<(), Failure> {
             plan.name
         )));
     }
+    crate::output::check_writable(&layout.root, "--results").map_err(error::input)?;
     main_for(&layout, &plan, args.reference.as_deref(), true).map_err(error::run)
 }
 

@@ -30,9 +30,6 @@ pub fn main(args: &ImageArgs) -> Result<(), Failure> {
     let out = args.out.clone().unwrap_or_else(|| args.dir.join("voxels.npy"));
     let folder = out.parent().filter(|p| !p.as_os_str().is_empty()).unwrap_or(Path::new("."));
     let bad_out = |why: String| Err(error::input(anyhow::anyhow!("invalid --out = {}: {why}", out.display())));
-    if !folder.is_dir() {
-        return bad_out(format!("the folder {} does not exist", folder.display()));
-    }
     if out.is_dir() {
         return bad_out("it is a folder".into());
     }
@@ -40,6 +37,8 @@ pub fn main(args: &ImageArgs) -> Result<(), Failure> {
         return bad_out("the file exists (perhaps the image the sweep wrote); give --force to replace it".into());
     }
     let image = image_of(&args.dir, conv).map_err(error::input)?;
+    // (Its folder made with its parents, as `single --out`; checked writable, else exit 2.)
+    crate::output::prepare_dir(folder).map_err(error::input)?;
     write_atomic(&out, |w| Ok(image.write_npy(w)?)).map_err(error::run)?;
     eprintln!("{}³ voxels, {} -> {}", image.n, conv.name(), out.display());
     Ok(())

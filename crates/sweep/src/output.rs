@@ -54,6 +54,14 @@ pub fn prepare_dir(dir: &Path) -> anyhow::Result<()> {
     prepared.map(drop)
 }
 
+/// Checks that `dir` (an existing folder, `what` it is for the message) takes new files,
+/// before a command writes its outputs there: an unwritable folder is bad input (exit 2).
+pub fn check_writable(dir: &Path, what: &str) -> anyhow::Result<()> {
+    tempfile::tempfile_in(dir)
+        .map(drop)
+        .with_context(|| format!("invalid {what} = {}: the folder is not writable", dir.display()))
+}
+
 /// Writes a small value as pretty JSON, atomically, with a final newline.
 pub fn write_json<T: serde::Serialize>(path: &Path, value: &T) -> anyhow::Result<()> {
     write_atomic(path, |w| {

@@ -38,6 +38,7 @@ pub fn status(args: &SweepArgs) -> Result<(), Failure> {
         }
     } else {
         counts.pending = plan.realizations.len();
+        eprintln!("note: {} does not exist yet: nothing of this sweep has run there", layout.realizations().display());
     }
     println!(
         "{}: {} realizations: {} done, {} pending, {} stale, {} failed ({})",

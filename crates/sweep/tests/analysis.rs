@@ -157,7 +157,8 @@ fn voxel_images_hold_the_voxel_fractions_of_their_results() {
         assert_eq!(fractions[1..], densities[..], "{}", d.display());
         assert!(fractions[1] > 0.05 && fractions[2] > 0.01, "{fractions:?}");
         // `sweep image` rebuilds the same bytes from the folder's tables, after the run.
-        let again = tmp.path().join("again.npy");
+        // (--out's folder is made with its parents, as for `single --out`.)
+        let again = tmp.path().join("new/folders/again.npy");
         sweep().arg("image").arg(d).args(["--convention", "centre", "--out"]).arg(&again).assert().code(0);
         assert!(std::fs::read(&again).unwrap() == std::fs::read(d.join("voxels.npy")).unwrap(), "{}", d.display());
         let touched = tmp.path().join("touched.npy");
@@ -249,15 +250,18 @@ fn voxel_images_hold_the_voxel_fractions_of_their_results() {
     assert_eq!(out.status.code(), Some(2));
     assert!(String::from_utf8(out.stderr).unwrap().contains("blocks.csv: cannot read"));
     assert!(!empty.join("voxels.npy").exists());
+    // An --out whose folder cannot be made (a file is in the way): exit 2, nothing made.
+    std::fs::write(tmp.path().join("a-file"), b"x").unwrap();
     let out = sweep()
         .arg("image")
         .arg(&one)
         .args(["--convention", "touched", "--out"])
-        .arg(tmp.path().join("no/x.npy"))
+        .arg(tmp.path().join("a-file/no/x.npy"))
         .output()
         .unwrap();
     assert_eq!(out.status.code(), Some(2));
     assert!(String::from_utf8(out.stderr).unwrap().contains("invalid --out"));
+    assert_eq!(std::fs::read(tmp.path().join("a-file")).unwrap(), b"x");
 }
 
 /// `--r-max` keeps the shells below it: rdf.csv and correlation.csv end at `r_max`, each row

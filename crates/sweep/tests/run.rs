@@ -493,6 +493,39 @@ fn default_voxels_on_another_domain_are_warned_of() {
     }
 }
 
+/// `aggregate` and `report` into a folder they cannot write are bad input (exit 2), as for
+/// `run`, and change nothing; `status` of a folder where nothing has run says so. (The
+/// read-only part needs a user whom permissions bind: it is skipped as root.)
+#[cfg(unix)]
+#[test]
+fn unwritable_folders_are_bad_input_and_status_says_when_nothing_ran() {
+    use std::os::unix::fs::PermissionsExt;
+    let tmp = tempfile::tempdir().unwrap();
+    let file = write_sweep(tmp.path(), "w.toml", &tiny("w", "\"fine\"", 1, 200));
+    let results = tmp.path().join("res");
+    let out = sweep().arg("status").arg(&file).arg("--results").arg(&results).output().unwrap();
+    assert_eq!(out.status.code(), Some(0));
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(err.contains("does not exist yet: nothing of this sweep has run there"), "{err}");
+    assert!(String::from_utf8_lossy(&out.stdout).contains("0 done, 4 pending"));
+    sweep().arg("run").arg(&file).arg("--results").arg(&results).assert().code(0);
+    let root = results.join("w");
+    let summary = std::fs::read(root.join("summary.csv")).unwrap();
+    std::fs::set_permissions(&root, std::fs::Permissions::from_mode(0o555)).unwrap();
+    if std::fs::create_dir(root.join("probe")).is_err() {
+        let aggregate = sweep().arg("aggregate").arg(&file).arg("--results").arg(&results).output().unwrap();
+        let report = sweep().arg("report").arg(&root).output().unwrap();
+        for (what, out) in [("--results", aggregate), ("RESULTS_DIR", report)] {
+            let err = String::from_utf8_lossy(&out.stderr);
+            assert_eq!(out.status.code(), Some(2), "{err}");
+            assert!(err.contains(&format!("invalid {what} = ")) && err.contains("the folder is not writable"), "{err}");
+        }
+        assert_eq!(std::fs::read(root.join("summary.csv")).unwrap(), summary);
+        assert!(!root.join("report.md").exists());
+    }
+    std::fs::set_permissions(&root, std::fs::Permissions::from_mode(0o755)).unwrap();
+}
+
 /// A powder with a mean side below `2 r` is warned of by `plan` and `run`, once (a review
 /// found `plan` silent).
 #[test]

@@ -32,6 +32,7 @@ use rayon::prelude::*;
 pub fn main(args: &ReportArgs) -> Result<(), Failure> {
     let plan = data::plan_of(&args.dir).map_err(error::input)?;
     crate::paper::check_given(args.reference.as_deref(), false)?;
+    crate::output::check_writable(&args.dir, "RESULTS_DIR").map_err(error::input)?;
     run(&args.dir, &plan, args.reference.as_deref()).map_err(error::run)
 }
 

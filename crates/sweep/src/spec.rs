@@ -469,9 +469,15 @@ pub fn parse(file: &Path, text: String) -> Result<SweepSpec, SpecError> {
         let mut set: Vec<(ModelParams, &toml::Value)> = Vec::new();
         for v in values.get_ref() {
             let p = with_value(&defaults, key, v).map_err(|e| {
+                // An unknown key is no fault of its value; pressure is not one to sweep (above).
+                let message = if e.starts_with("unknown field") {
+                    format!("[sweep] {key}: {}", e.replace(", `pressure`", ""))
+                } else {
+                    format!("[sweep] {key} = {v}: {e}")
+                };
                 ctx.at(
                     at,
-                    format!("[sweep] {key} = {v}: {e}"),
+                    message,
                     "[sweep] keys are model parameters (as in [defaults]) with a list of values of that parameter's type",
                 )
             })?;

@@ -606,12 +606,20 @@ impl Ctx<'_> {
             loc.key = if *start == 0 || loc.key.is_empty() { field.to_string() } else { format!("{}.{field}", loc.key) };
         }
         let mut message = message;
+        let mut hint = hint.to_string();
+        // A powder has no composition to give: say so where one is tried (`fractions`, ...).
+        if message.contains("unknown field") && at.as_ref().is_some_and(|(_, l)| l.key.starts_with("powders.")) {
+            hint = "a custom powder is { name = \"...\", classes = [[lx, ly, lz], ...] }; its composition is not an input: \
+                    each class, in order, is added until F consecutive failures (SPEC R8), so the counts and densities \
+                    per class come out of the packing (summary.csv, Table 4)"
+                .into();
+        }
         // [defaults] is read as the model's parameters, whose `pressure` is refused there
         // (the `pressures` list sets it): do not offer it.
         if message.contains("unknown field") && at.as_ref().is_some_and(|(_, l)| l.key.starts_with("defaults.")) {
             message = message.replace(", `pressure`", "");
         }
-        SpecError { file: self.file.to_path_buf(), at: at.map(|(_, l)| l), message, hint: hint.to_string() }
+        SpecError { file: self.file.to_path_buf(), at: at.map(|(_, l)| l), message, hint }
     }
 }
 

@@ -105,8 +105,32 @@ pub fn write_blocks<W: io::Write>(packing: &Packing, out: W) -> Result<(), csv::
 }
 
 /// Reads `blocks.csv` back.
-pub fn read_blocks<R: io::Read>(input: R) -> Result<Vec<BlockRow>, csv::Error> {
-    csv::Reader::from_reader(input).deserialize().collect()
+pub fn read_blocks<R: io::Read>(input: R) -> Result<Vec<BlockRow>, TableError> {
+    read_table(input)
+}
+
+/// A table (`blocks.csv`, `spheres.csv`) that cannot be read: where (the line, and the
+/// column by its header name when one field is at fault) and why.
+#[derive(Debug, thiserror::Error)]
+#[error("{0}")]
+pub struct TableError(String);
+
+/// The rows of a CSV table with a header, each deserialized as `T`.
+pub(crate) fn read_table<T: serde::de::DeserializeOwned, R: io::Read>(input: R) -> Result<Vec<T>, TableError> {
+    let mut reader = csv::Reader::from_reader(input);
+    let header: Vec<String> = reader.headers().map(|h| h.iter().map(String::from).collect()).unwrap_or_default();
+    reader.deserialize().collect::<Result<Vec<T>, csv::Error>>().map_err(|e| {
+        TableError(match e.kind() {
+            csv::ErrorKind::Deserialize { pos, err } => {
+                let line = pos.as_ref().map_or(String::from("?"), |p| p.line().to_string());
+                match err.field().and_then(|f| header.get(f as usize)) {
+                    Some(column) => format!("line {line}, column {column}: {}", err.kind()),
+                    None => format!("line {line}: {}", err.kind()),
+                }
+            }
+            _ => e.to_string(),
+        })
+    })
 }
 
 /// The contents of `result.json`: resolved parameters, fractions and counters.
@@ -224,5 +248,24 @@ impl RunResult {
             k.time_s = 0.0;
         }
         r
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::spheres::SphereRow;
+
+    /// A table that cannot be read names the line and the column at fault.
+    #[test]
+    fn a_bad_table_names_its_line_and_column() {
+        let header = "class,diameter,x,y,z\n";
+        let rows: Vec<SphereRow> = read_table(format!("{header}0,0.2,0.1,0.2,0.3\n").as_bytes()).unwrap();
+        assert_eq!(rows.len(), 1);
+        let bad = |rows: &str| read_table::<SphereRow, _>(format!("{header}{rows}").as_bytes()).unwrap_err().to_string();
+        assert_eq!(bad("0,0.2,0.1,0.2,0.3\n1,0.2,0.1,oops,0.3\n"), "line 3, column y: invalid float literal");
+        assert_eq!(bad("-1,0.2,0.1,0.2,0.3\n"), "line 2, column class: invalid digit found in string");
+        let short = bad("0,0.2,0.1\n");
+        assert!(short.contains("line: 2"), "{short}");
     }
 }

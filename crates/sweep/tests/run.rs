@@ -192,7 +192,7 @@ fn lost_files_make_a_realization_pending_and_report_aggregates_afresh() {
     assert_eq!(out.status.code(), Some(1), "{err}");
     let hint = format!("(remove {} and `sweep run` runs this realization again)", real("fine-II-std-r02").display());
     assert!(err.contains("fine-II-std-r02/blocks.csv: bad block table") && err.contains(&hint), "{err}");
-    assert!(err.contains("line: 3") && err.contains("field 4"), "names the line and the (0-based) field: {err}");
+    assert!(err.contains("blocks.csv: bad block table: line 3, column x0: "), "names the line and the column: {err}");
     std::fs::write(&table, good).unwrap();
     // A summary.csv cut short (or left by another run) is remade by the report.
     std::fs::write(root.join("summary.csv"), &summary[..summary.len() / 3]).unwrap();

@@ -41,8 +41,8 @@ pub fn write_spheres<W: io::Write>(packing: &SpherePacking, out: W) -> Result<()
 }
 
 /// Reads `spheres.csv` back.
-pub fn read_spheres<R: io::Read>(input: R) -> Result<Vec<SphereRow>, csv::Error> {
-    csv::Reader::from_reader(input).deserialize().collect()
+pub fn read_spheres<R: io::Read>(input: R) -> Result<Vec<SphereRow>, crate::io::TableError> {
+    crate::io::read_table(input)
 }
 
 /// The contents of a sphere realization's `result.json`.

@@ -91,7 +91,7 @@ pub fn groups<'a>(layout: &Layout, plan: &'a Plan) -> anyhow::Result<(Vec<GroupD
             let file = std::fs::File::open(&path).with_context(|| format!("{}: cannot read", path.display()));
             Ok(std::io::BufReader::new(file.map_err(|e| layout.damaged(&r.id, e))?))
         };
-        let bad = |name: &str, kind: &str, e: csv::Error| {
+        let bad = |name: &str, kind: &str, e: packing_core::io::TableError| {
             layout.damaged(&r.id, anyhow::Error::new(e).context(format!("{}: bad {kind} table", dir.join(name).display())))
         };
         let (blocks, spheres) = if shape == "blocks" {

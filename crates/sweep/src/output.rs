@@ -88,7 +88,8 @@ pub struct Written {
 ///
 /// `None` when `stop` is set before `result.json` is written (a Ctrl-C; looked at inside the
 /// pass over the pairs, which it ends, and last before `result.json`): the folder is then
-/// unfinished, and left without any of the realization files ([`discard`]).
+/// unfinished (`single` then removes its files, [`discard`]; `run` leaves them, as another
+/// process may be writing the same realization, and without `done.json` it is pending).
 pub fn write_realization(
     dir: &Path,
     packing: &Packing,
@@ -116,7 +117,7 @@ pub fn write_realization(
         };
         Some((rdf, corr))
     };
-    let Some((rdf, corr)) = pair_functions() else { return discard(dir) };
+    let Some((rdf, corr)) = pair_functions() else { return Ok(None) };
     if let Some(rdf) = &rdf {
         write_atomic(&dir.join("rdf.csv"), |w| Ok(export::write_rdf(rdf, w)?))?;
     }
@@ -155,20 +156,20 @@ fn finish<T: serde::Serialize>(
     remove_if_there(&dir.join(other.0), &format!("{} of an earlier run", other.1))?;
     let analysis_s = start.elapsed().as_secs_f64();
     if stop.load(Ordering::SeqCst) {
-        return discard(dir);
+        return Ok(None);
     }
     write_json(&dir.join("result.json"), record)?;
     Ok(Some(analysis_s))
 }
 
-/// Removes the realization files from `dir` (the tables, [`FILES`] and `result.json`: an
-/// interrupted realization leaves neither its own partial files nor an earlier run's beside
-/// them; other files stay), and says `None`: stopped.
-fn discard<T>(dir: &Path) -> anyhow::Result<Option<T>> {
+/// Removes the realization files from `dir` (the tables, [`FILES`] and `result.json`; other
+/// files stay): `single` stopped after its generation leaves neither its own partial files
+/// nor an earlier run's beside them.
+pub fn discard(dir: &Path) -> anyhow::Result<()> {
     for file in ["result.json", "blocks.csv", "spheres.csv"].iter().chain(&FILES) {
         remove_if_there(&dir.join(file), "a file of the interrupted realization")?;
     }
-    Ok(None)
+    Ok(())
 }
 
 /// Writes `voxels.npy`.
@@ -199,7 +200,7 @@ pub fn remove_if_there(path: &Path, what: &str) -> anyhow::Result<()> {
 /// `outputs` asks for them, then `result.json` (a [`SphereResult`]). The returned record is
 /// the sphere record read as a block one ([`crate::layout::as_run_result`]). As
 /// [`write_realization`]: an earlier `result.json` is removed first, and `None` means stopped
-/// before `result.json` was written (and the realization files removed).
+/// before `result.json` was written.
 pub fn write_sphere_realization(
     dir: &Path,
     packing: &SpherePacking,
@@ -216,7 +217,7 @@ pub fn write_sphere_realization(
         let classes: Vec<u32> = packing.spheres.iter().map(|s| s.class).collect();
         let shells = outputs.params.shells(packing.domain().side());
         let Some(rdf) = Rdf::compute_in_until(&centres, &classes, &packing.domain(), shells, stop) else {
-            return discard(dir);
+            return Ok(None);
         };
         write_atomic(&dir.join("rdf.csv"), |w| Ok(export::write_rdf(&rdf, w)?))?;
     }
@@ -300,8 +301,8 @@ mod tests {
     /// A stop flag set before the result is written leaves the folder without `result.json`,
     /// also when no analysis is asked for (no pass over the pairs that could stop), and ends
     /// the pass over the pairs before `rdf.csv`; unset, the same call writes both. Blocks and
-    /// spheres. Stopped, the folder keeps no realization file, neither this run's nor an
-    /// earlier run's, and keeps the others.
+    /// spheres. Stopped, then [`discard`]ed, the folder keeps no realization file, neither
+    /// this run's nor an earlier run's, and keeps the others.
     #[test]
     fn a_set_stop_flag_leaves_no_result() {
         let params = ModelParams { fail_limit: 300, ..ModelParams::default() };
@@ -335,6 +336,8 @@ mod tests {
                 assert_eq!(tmp.path().join("result.json").exists(), !set);
                 assert_eq!(tmp.path().join("rdf.csv").exists(), settings.rdf && !set);
                 if set {
+                    // (What `single` does then.)
+                    discard(tmp.path()).unwrap();
                     assert_eq!(left(tmp.path()), ["notes.txt"]);
                 }
                 let tmp = earlier();
@@ -343,6 +346,8 @@ mod tests {
                 assert_eq!(tmp.path().join("result.json").exists(), !set);
                 assert_eq!(tmp.path().join("rdf.csv").exists(), settings.rdf && !set);
                 if set {
+                    // (What `single` does then.)
+                    discard(tmp.path()).unwrap();
                     assert_eq!(left(tmp.path()), ["notes.txt"]);
                 }
             }

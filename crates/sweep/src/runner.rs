@@ -70,7 +70,7 @@ pub fn main(args: &RunArgs) -> Result<(), Failure> {
     let threads = threads.min(todo.len()).max(1);
     eprintln!("{}: {} to run on {threads} thread(s), {already} already done -> {}", plan.name, todo.len(), layout.root.display());
 
-    let stop = stop_on_ctrl_c("stopping: waiting for running realizations to cancel (Ctrl-C again to quit at once)");
+    let stop = stop_on_ctrl_c("waiting for running realizations to cancel");
     let pool = rayon::ThreadPoolBuilder::new().num_threads(threads).build().map_err(error::run)?;
     let progress = SweepProgress::new(todo.len());
     let outcomes: Vec<(&Realization, Outcome)> =
@@ -168,16 +168,37 @@ fn prepare(layout: &Layout, text: &str, plan: &Plan) -> anyhow::Result<()> {
     Ok(())
 }
 
-/// A flag that the first Ctrl-C sets (saying `message`), for the run and its analyses to stop
-/// cleanly at their next check; a second Ctrl-C exits at once with code 130.
+/// A flag that the first Ctrl-C or SIGTERM sets (saying "stopping (signal): `message` (Ctrl-C
+/// again to quit at once)"), for the run and its analyses to stop cleanly at their next check;
+/// a second Ctrl-C exits at once with code 130. A second SIGTERM does not (GNU parallel sends
+/// two, 200 ms apart), and SIGHUP is left as it was (ignored under `nohup`).
 pub fn stop_on_ctrl_c(message: &'static str) -> Arc<AtomicBool> {
     let stop = Arc::new(AtomicBool::new(false));
     let flag = Arc::clone(&stop);
+    let say = move |signal: &str| eprintln!("\nstopping ({signal}): {message} (Ctrl-C again to quit at once)");
+    #[cfg(unix)]
+    {
+        use signal_hook::consts::{SIGINT, SIGTERM};
+        if let Ok(mut signals) = signal_hook::iterator::Signals::new([SIGINT, SIGTERM]) {
+            std::thread::spawn(move || {
+                for signal in signals.forever() {
+                    let again = flag.swap(true, Ordering::SeqCst);
+                    if again && signal == SIGINT {
+                        std::process::exit(130);
+                    }
+                    if !again {
+                        say(if signal == SIGINT { "Ctrl-C" } else { "SIGTERM" });
+                    }
+                }
+            });
+        }
+    }
+    #[cfg(not(unix))]
     let _ = ctrlc::set_handler(move || {
         if flag.swap(true, Ordering::SeqCst) {
             std::process::exit(130);
         }
-        eprintln!("\n{message}");
+        say("Ctrl-C");
     });
     stop
 }

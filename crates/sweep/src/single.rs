@@ -5,7 +5,7 @@
 use crate::analyses::{AnalysisSettings, CorrelationClass};
 use crate::cli::{AnalysisArgs, DiameterArg, EngineArg, ModelArgs, RedrawArg, ShapeArg, SingleArgs, SmallDrawArg};
 use crate::error::{self, Failure};
-use crate::output::{prepare_dir, write_realization, write_sphere_realization};
+use crate::output::{discard, prepare_dir, write_realization, write_sphere_realization};
 use crate::progress::SingleProgress;
 use crate::runner::stop_on_ctrl_c;
 use anyhow::{anyhow, bail, Context};
@@ -66,10 +66,16 @@ pub fn main(args: &SingleArgs) -> Result<(), Failure> {
 }
 
 /// What the first Ctrl-C says.
-const STOPPING: &str = "stopping: the realization is cancelled at its next check (Ctrl-C again to quit at once)";
+const STOPPING: &str = "the realization is cancelled at its next check";
 
-/// The failure of a realization stopped by Ctrl-C, in its generation or after it.
+/// The failure of a realization stopped by Ctrl-C, in its generation or after it (then its
+/// files are removed, [`discard`]).
 fn interrupted(out: &std::path::Path, generated: bool) -> Failure {
+    if generated {
+        if let Err(e) = discard(out) {
+            return error::run(e.context("interrupted before the result was written"));
+        }
+    }
     Failure::Interrupted(if generated {
         format!(
             "interrupted before the result was written: the realization's files in {} were removed; run the same command again",

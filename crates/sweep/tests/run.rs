@@ -360,12 +360,22 @@ fn stops_cleanly_on(signal: &str) {
     wait_until("a realization in its analyses", analysing);
     let ok = std::process::Command::new("kill").args([signal, &child.id().to_string()]).status().unwrap();
     assert!(ok.success());
+    if signal == "-TERM" {
+        // GNU parallel sends a second SIGTERM 200 ms after the first: it must not cut the
+        // clean stop short (only a second Ctrl-C quits at once). 3 ms: late enough not to be
+        // merged with the first, early enough to find the process stopping (a mutant that
+        // quits on any second signal failed 4 of 4). (Gone already: no matter.)
+        std::thread::sleep(std::time::Duration::from_millis(3));
+        let _ = std::process::Command::new("kill").args([signal, &child.id().to_string()]).status();
+    }
     let out = child.wait_with_output().unwrap();
     assert_eq!(out.status.code(), Some(130), "{signal}");
     let err = String::from_utf8(out.stderr).unwrap();
     assert!(err.contains("interrupted") && err.contains("run the same command again to resume"), "{err}");
     assert!(err.contains("0 realization(s) finished"), "{err}");
-    assert_eq!(common::files_named(&folders, &["blocks.csv", "result.json"]), Vec::<std::path::PathBuf>::new());
+    // (A cancelled realization keeps what it wrote, but neither result.json nor done.json:
+    // pending. Another process may be finishing the same realization's files.)
+    assert_eq!(common::files_named(&folders, &["done.json", "result.json"]), Vec::<std::path::PathBuf>::new());
     assert!(results.join("c/summary.csv").is_file(), "{signal}: the summary is written");
     let status = status_line(&file, &results);
     assert!(status.contains("0 done") && status.contains("0 failed"), "a cancelled realization is not a failure: {status}");
@@ -406,6 +416,33 @@ fn single_stops_on(signal: &str) {
     assert!(last.starts_with("error: interrupted before the result was written") && last.contains("were removed"), "{err}");
     let left: Vec<_> = std::fs::read_dir(&out_dir).unwrap().map(|e| e.unwrap().file_name()).collect();
     assert_eq!(left, ["notes.txt"], "{signal}");
+}
+
+/// SIGHUP is left as it was: under `nohup` (which ignores it) a run goes on when it comes;
+/// Ctrl-C then stops it as usual.
+#[cfg(unix)]
+#[test]
+fn nohup_keeps_a_run_going_on_sighup() {
+    let tmp = tempfile::tempdir().unwrap();
+    let out_dir = tmp.path().join("one");
+    let mut child = std::process::Command::new("nohup")
+        .arg(assert_cmd::cargo::cargo_bin("sweep"))
+        .args(["single", "--powder", "fine", "--domain", "3", "--voxels", "768", "--out"])
+        .arg(&out_dir)
+        .current_dir(tmp.path())
+        .stdout(std::process::Stdio::null())
+        .stderr(std::process::Stdio::piped())
+        .spawn()
+        .unwrap();
+    wait_until("the analyses of sweep single", || out_dir.join("blocks.csv").is_file());
+    let pid = child.id().to_string();
+    let kill = |signal: &str| std::process::Command::new("kill").args([signal, &pid]).status().unwrap();
+    assert!(kill("-HUP").success());
+    std::thread::sleep(std::time::Duration::from_millis(300));
+    assert!(child.try_wait().unwrap().is_none(), "SIGHUP under nohup stopped the run");
+    assert!(kill("-INT").success());
+    let out = child.wait_with_output().unwrap();
+    assert_eq!(out.status.code(), Some(130), "{}", String::from_utf8_lossy(&out.stderr));
 }
 
 /// A `--reference` folder given on the command line that cannot be read is exit code 2 for

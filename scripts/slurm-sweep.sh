@@ -4,7 +4,8 @@
 # shared sweep.toml and manifest.json are written atomically with identical bytes).
 #
 #   cargo build --release -p sweep
-#   sbatch --array=1-8 scripts/slurm-sweep.sh sweeps/paper-table3.toml [results]
+#   sbatch --array=1-8 scripts/slurm-sweep.sh sweeps/paper-table3.toml [results] [run flags...]
+#   # e.g. after the sweep file or the model changed: ... results --rerun-stale
 #   # when every task has finished (or as a dependent job):
 #   ./target/release/sweep aggregate sweeps/paper-table3.toml --results results
 #
@@ -12,7 +13,8 @@
 # (time limit, preemption) loses only its running realizations: Slurm's SIGTERM stops it as a
 # Ctrl-C does (its summary is written, exit 130). Resubmit the same array (or just the failed
 # task ids) and it resumes. Exit code 1 of a task: some of its realizations failed (see
-# realizations/<id>/error.json); 2: bad sweep file or flags.
+# realizations/<id>/error.json); 2: bad sweep file or flags, or stale results of its shard
+# (the sweep file or the model changed) without --rerun-stale.
 #SBATCH --job-name=sweep
 #SBATCH --cpus-per-task=8
 #SBATCH --time=24:00:00
@@ -21,6 +23,7 @@ set -euo pipefail
 
 sweep_file=${1:?usage: sbatch --array=1-N scripts/slurm-sweep.sh SWEEP.toml [RESULTS_DIR]}
 results=${2:-results}
+shift $(( $# < 2 ? $# : 2 ))
 : "${SLURM_ARRAY_TASK_ID:?run this with sbatch --array=1-N}"
 : "${SLURM_ARRAY_TASK_COUNT:?run this with sbatch --array=1-N}"
 if [[ "${SLURM_ARRAY_TASK_MIN:-1}" != 1 || "${SLURM_ARRAY_TASK_MAX:-$SLURM_ARRAY_TASK_COUNT}" != "$SLURM_ARRAY_TASK_COUNT" ]]; then
@@ -32,4 +35,5 @@ bin=${SWEEP_BIN:-./target/release/sweep}
 exec "$bin" run "$sweep_file" \
   --results "$results" \
   --shard "${SLURM_ARRAY_TASK_ID}/${SLURM_ARRAY_TASK_COUNT}" \
-  --threads "${SLURM_CPUS_PER_TASK:-1}"
+  --threads "${SLURM_CPUS_PER_TASK:-1}" \
+  "$@"

@@ -52,7 +52,7 @@ pub struct Group<'a> {
 /// (`report`, which only refreshes the summaries it reads and may run where the tables that
 /// an earlier `aggregate --reference` used are not).
 pub fn main_for(layout: &Layout, plan: &Plan, reference: Option<&Path>, drop_stale: bool) -> anyhow::Result<()> {
-    let groups = collect(layout, plan)?;
+    let (groups, stale) = collect(layout, plan)?;
     let classes = plan.realizations.iter().map(|r| r.spec.powder.classes.len()).max().unwrap_or(0);
     let metrics = metrics(classes);
     write_csv(&layout.root.join("summary.csv"), summary_rows(plan, &groups, &metrics))?;
@@ -69,8 +69,6 @@ pub fn main_for(layout: &Layout, plan: &Plan, reference: Option<&Path>, drop_sta
     }
     let done: usize = groups.iter().map(|g| g.results.len()).sum();
     eprintln!("aggregated {done} of {} realization(s) -> {}", plan.realizations.len(), layout.root.join("summary.csv").display());
-    let stale: Vec<&str> =
-        plan.realizations.iter().filter(|r| layout.status_of(r) == Status::Stale).map(|r| r.id.as_str()).collect();
     if let Some(first) = stale.first() {
         eprintln!(
             "warning: {} result(s) made with other parameters (stale, e.g. {first}) are left out of the summaries; \
@@ -81,23 +79,29 @@ pub fn main_for(layout: &Layout, plan: &Plan, reference: Option<&Path>, drop_sta
     Ok(())
 }
 
-/// The groups in plan order, with the finished results read from disk.
-fn collect<'a>(layout: &Layout, plan: &'a Plan) -> anyhow::Result<Vec<Group<'a>>> {
+/// The groups in plan order, with the finished results read from disk, and the ids of the
+/// stale realizations (left out).
+fn collect<'a>(layout: &Layout, plan: &'a Plan) -> anyhow::Result<(Vec<Group<'a>>, Vec<&'a str>)> {
     let mut groups: Vec<Group> = Vec::new();
+    let mut stale = Vec::new();
     for r in &plan.realizations {
         if groups.last().is_none_or(|g| g.first.group != r.group) {
             groups.push(Group { first: r, planned: 0, results: Vec::new(), analysis_s: Vec::new() });
         }
         let g = groups.last_mut().expect("a group");
         g.planned += 1;
-        if let (Status::Done, done) = layout.status_and_done(r) {
-            let read = read_result(&layout.dir(&r.id).join("result.json"), &r.case);
-            let (result, _) = read.map_err(|e| layout.damaged(&r.id, e))?;
-            g.results.push(result);
-            g.analysis_s.push(done.and_then(|d| d.analysis_s));
+        match layout.status_and_done(r) {
+            (Status::Done, done) => {
+                let read = read_result(&layout.dir(&r.id).join("result.json"), &r.case);
+                let (result, _) = read.map_err(|e| layout.damaged(&r.id, e))?;
+                g.results.push(result);
+                g.analysis_s.push(done.and_then(|d| d.analysis_s));
+            }
+            (Status::Stale, _) => stale.push(r.id.as_str()),
+            _ => {}
         }
     }
-    Ok(groups)
+    Ok((groups, stale))
 }
 
 /// A quantity summarised per group.

@@ -2,13 +2,14 @@
 //! finishes, then the aggregation.
 //!
 //! Resume: a realization whose `done.json` carries the plan's parameter hash (and whose
-//! `result.json` parses) is skipped; a stale one (other hash) is listed and re-run only with
-//! `--rerun-stale`; pending and failed ones run. Every file is written atomically, and
+//! `result.json` parses) is skipped; a stale one (other hash) among those chosen refuses the
+//! run (exit 2, nothing written) unless `--rerun-stale` runs it again; pending and failed
+//! ones run. Every file is written atomically, and
 //! `done.json` last, so a process killed at any point leaves nothing that looks finished.
 //! Several processes may run different shards into one results folder: they share only
 //! `sweep.toml` and `manifest.json`, which every process writes with the same bytes.
-//! Ctrl-C asks every running realization to stop (the observer returns `Break`), lets the
-//! pool drain and says how to resume; a second Ctrl-C exits at once.
+//! Ctrl-C or SIGTERM asks every running realization to stop (the observer returns `Break`),
+//! lets the pool drain and says how to resume; a second Ctrl-C exits at once.
 
 use crate::cli::RunArgs;
 use crate::error::{self, Failure};
@@ -53,17 +54,25 @@ pub fn main(args: &RunArgs) -> Result<(), Failure> {
     };
     let layout = Layout::new(&args.sweep.results, &plan.name);
     crate::plan::warn(&spec, &plan);
+    // (One look at each chosen realization's done.json, for the refusal and the work list.)
+    let statuses: Vec<(&Realization, Status, Option<Done>)> = chosen
+        .iter()
+        .map(|r| {
+            let (status, done) = layout.status_and_done(r);
+            (*r, status, done)
+        })
+        .collect();
     if !args.rerun_stale {
-        refuse_stale(&args.sweep.file, &layout, &plan).map_err(error::input)?;
+        refuse_stale(&args.sweep.file, &layout, &statuses).map_err(error::input)?;
     }
     prepare(&layout, &spec.text, &plan).map_err(error::input)?;
 
     let mut todo = Vec::new();
     let mut already = 0;
-    for r in chosen {
-        match layout.status_of(r) {
+    for (r, status, _) in &statuses {
+        match status {
             Status::Done if read_result(&layout.dir(&r.id).join("result.json"), &r.case).is_ok() => already += 1,
-            _ => todo.push(r),
+            _ => todo.push(*r),
         }
     }
     // No more workers than realizations to run.
@@ -104,26 +113,38 @@ pub fn main(args: &RunArgs) -> Result<(), Failure> {
     Ok(())
 }
 
-/// Refuses to run when results of the plan were made with other parameters (the sweep file
-/// or the model changed since): running the rest would rewrite `summary.csv` without them
-/// and the folder's copy of the sweep file with one they were not made with. Nothing is
-/// written; `--rerun-stale` runs them again.
-fn refuse_stale(file: &Path, layout: &Layout, plan: &Plan) -> anyhow::Result<()> {
-    let stale: Vec<&str> =
-        plan.realizations.iter().filter(|r| layout.status_of(r) == Status::Stale).map(|r| r.id.as_str()).collect();
+/// Refuses to run when realizations it was asked to run have results made with other
+/// parameters (the sweep file or the model changed since): skipping them would rewrite
+/// `summary.csv` without them and the folder's copy of the sweep file with one they were not
+/// made with. Nothing is written; `--rerun-stale` runs them again. (Stale results outside
+/// `--only` or `--shard` are left to `aggregate`'s warning.)
+fn refuse_stale(file: &Path, layout: &Layout, statuses: &[(&Realization, Status, Option<Done>)]) -> anyhow::Result<()> {
+    let stale: Vec<(&Realization, &Done)> =
+        statuses.iter().filter_map(|(r, s, d)| if *s == Status::Stale { d.as_ref().map(|d| (*r, d)) } else { None }).collect();
     if stale.is_empty() {
         return Ok(());
     }
+    let ids: Vec<&str> = stale.iter().take(3).map(|(r, _)| r.id.as_str()).collect();
     let more = if stale.len() > 3 { format!(" and {} more", stale.len() - 3) } else { String::new() };
+    let current = |r: &Realization| match r.shape {
+        Shape::Blocks => MODEL_VERSION,
+        Shape::Spheres => SPHERE_MODEL_VERSION,
+    };
+    // Which changed: the model (then the folder's copy of the file cannot bring them back).
+    let old: Vec<&str> = stale.iter().filter(|(r, d)| d.version != current(r)).map(|(_, d)| d.version.as_str()).collect();
+    let why = match old.first() {
+        Some(v) => format!("made by another model version ({v}, now {})", current(stale[0].0)),
+        None => format!(
+            "made with other parameters (this file changed since they ran; the one they were made with is {})",
+            layout.root.join("sweep.toml").display()
+        ),
+    };
     anyhow::bail!(
-        "{}: {} result(s) in {} were made with other parameters (this file or the model changed since they ran): {}{more}; \
-         nothing was run or written: give --rerun-stale to run them again, or run the file they were made with (its \
-         copy: {})",
+        "{}: {} result(s) in {} were {why}: {}{more}; nothing was run or written: give --rerun-stale to run them again",
         file.display(),
         stale.len(),
         layout.root.display(),
-        stale[..stale.len().min(3)].join(", "),
-        layout.root.join("sweep.toml").display()
+        ids.join(", "),
     )
 }
 

@@ -263,6 +263,34 @@ fn a_changed_parameter_is_stale_and_reruns_only_when_asked() {
     assert_eq!(r.fail_limit, 600);
 }
 
+/// The refusal covers the realizations asked for: `--only` others runs them (and
+/// `aggregate`'s warning names the stale ones left out); results of another model version
+/// are named as such (the folder's sweep.toml cannot bring them back).
+#[test]
+fn stale_results_outside_the_selection_and_of_another_model() {
+    let tmp = tempfile::tempdir().unwrap();
+    let file = write_sweep(tmp.path(), "m.toml", &tiny("m", "\"fine\"", 1, 300));
+    let results = tmp.path().join("res");
+    sweep().arg("run").arg(&file).arg("--results").arg(&results).assert().code(0);
+    // fine-I-std-r01 as if made by an older model (another version, so another hash).
+    let done = results.join("m/realizations/fine-I-std-r01/done.json");
+    let mut d: serde_json::Value = serde_json::from_slice(&std::fs::read(&done).unwrap()).unwrap();
+    d["version"] = "packing-core 0.0.9 model 0".into();
+    d["params_hash"] = "0000000000000000".into();
+    std::fs::write(&done, serde_json::to_vec(&d).unwrap()).unwrap();
+    let out = sweep().arg("run").arg(&file).arg("--results").arg(&results).output().unwrap();
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(2), "{err}");
+    assert!(
+        err.contains("1 result(s) in ") && err.contains("were made by another model version (packing-core 0.0.9 model 0, now "),
+        "{err}"
+    );
+    let out = sweep().arg("run").arg(&file).arg("--results").arg(&results).args(["--only", "case=II"]).output().unwrap();
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(0), "{err}");
+    assert!(err.contains("warning: 1 result(s) made with other parameters (stale, e.g. fine-I-std-r01) are left out"), "{err}");
+}
+
 #[test]
 fn threads_and_shards_give_identical_results() {
     let tmp = tempfile::tempdir().unwrap();

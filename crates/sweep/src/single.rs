@@ -105,6 +105,9 @@ fn spheres(args: &SingleArgs) -> Result<(), Failure> {
     let diameter = args.diameter.map_or(DiameterRule::Floor, diameter_rule);
     let spec = SphereSpec { params: ModelParams { fail_limit, ..spec.params }, powder: spec.powder, fail_limit, diameter };
     spec.validate().map_err(error::input)?;
+    if let Some(w) = crate::spec::default_voxels_warning(&spec.params, "--voxels ").filter(|_| args.model.voxels.is_none()) {
+        eprintln!("warning: {w}");
+    }
     let analysis = analysis_settings(&args.analysis).map_err(error::input)?;
     analysis.validate(spec.params.domain).map_err(|(_, m)| error::input(anyhow!(m)))?;
     analysis.check_image(&spec.powder).map_err(|m| error::input(anyhow!("{}", m.replace("voxel_image", "--voxel-image"))))?;

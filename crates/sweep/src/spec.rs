@@ -677,8 +677,8 @@ pub fn default_voxels_warning(p: &ModelParams, how: &str) -> Option<String> {
     let keep = (256.0 * p.domain).round().clamp(2.0, 4096.0);
     let d_min = if p.d_min.is_none() { format!(", and d_min = 2 L / N = {} with them", p.d_min()) } else { String::new() };
     Some(format!(
-        "domain = {} with the default voxels = {} (R11): voxels of side L / N {ratio:.3} times the paper's 1/256{d_min}; \
-         give {how}{keep} to keep the paper's (or {how}{} to keep this)",
+        "domain = {} with the default voxels = {} (R11): voxels {ratio:.3} times the paper's side (L / N against \
+         1/256){d_min}; give {how}{keep} to keep the paper's voxels (or {how}{} to keep these without this warning)",
         p.domain, p.voxels, p.voxels
     ))
 }

@@ -520,7 +520,7 @@ fn entries_with_the_same_values_are_warned_of() {
 #[test]
 fn default_voxels_on_another_domain_are_warned_of() {
     let tmp = tempfile::tempdir().unwrap();
-    let warning = "with the default voxels = 256 (R11): voxels of side L / N 2.000 times the paper's";
+    let warning = "with the default voxels = 256 (R11): voxels 2.000 times the paper's side (L / N against 1/256)";
     let base = "name = \"d\"\nseed = 1\nreplicas = 2\npowders = [\"fine\"]\ncases = [\"I\", \"II\"]\n";
     for (k, (extra, warns)) in [
         ("[defaults]\ndomain = 2.0\n", true),
@@ -541,10 +541,19 @@ fn default_voxels_on_another_domain_are_warned_of() {
             assert!(err.contains("give voxels = 512 to keep the paper's"), "{err}");
         }
     }
-    for (voxels, warns) in [(None, true), (Some("512"), false), (Some("256"), false)] {
+    for (voxels, warns, shape) in [
+        (None, true, "blocks"),
+        (Some("512"), false, "blocks"),
+        (Some("256"), false, "blocks"),
+        (None, true, "spheres"),
+        (Some("512"), false, "spheres"),
+    ] {
         let mut cmd = sweep();
-        cmd.args(["single", "--powder", "fine", "--domain", "2", "--fail-limit", "50", "--no-rdf", "--no-correlation"]);
-        cmd.arg("--out").arg(tmp.path().join(format!("one-{voxels:?}")));
+        cmd.args(["single", "--shape", shape, "--powder", "fine", "--domain", "2", "--fail-limit", "50", "--no-rdf"]);
+        if shape == "blocks" {
+            cmd.arg("--no-correlation");
+        }
+        cmd.arg("--out").arg(tmp.path().join(format!("one-{shape}-{voxels:?}")));
         if let Some(v) = voxels {
             cmd.args(["--voxels", v]);
         }

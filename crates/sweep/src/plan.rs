@@ -330,14 +330,14 @@ fn hash_of(version: &str, seed: u64, spec_json: &str, analysis: &AnalysisOutputs
 pub fn warn(spec: &SweepSpec, plan: &Plan) {
     let mut warned = std::collections::BTreeSet::new();
     let voxels_set = spec.sets("voxels");
+    let swept = if spec.axes.iter().any(|a| a.key == "domain") {
+        " (a [sweep] of domain takes every voxels value with every domain: give each domain its own sweep file)"
+    } else {
+        ""
+    };
     for r in &plan.realizations {
         let params = &r.spec.params;
         let mut ws = if r.shape == Shape::Blocks { params.thin_sides(&r.spec.powder) } else { Vec::new() };
-        let swept = if spec.axes.iter().any(|a| a.key == "domain") {
-            " (a [sweep] of domain takes every voxels value with every domain: give each domain its own sweep file)"
-        } else {
-            ""
-        };
         let voxels = crate::spec::default_voxels_warning(params, "voxels = ").filter(|_| !voxels_set);
         ws.extend(voxels.map(|w| w + swept));
         for w in ws {

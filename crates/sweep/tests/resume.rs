@@ -12,15 +12,7 @@ fn sigkill_midway_then_rerun_gives_the_same_summary() {
     sweep().arg("run").arg(&file).arg("--results").arg(tmp.path().join("whole")).assert().code(0);
 
     let killed = tmp.path().join("killed");
-    let mut child = std::process::Command::new(assert_cmd::cargo::cargo_bin("sweep"))
-        .arg("run")
-        .arg(&file)
-        .arg("--results")
-        .arg(&killed)
-        .args(["--threads", "1"])
-        .stderr(std::process::Stdio::null())
-        .spawn()
-        .unwrap();
+    let mut child = common::spawn_run(&file, &killed, &["--threads", "1"], std::process::Stdio::null());
     let realizations = killed.join("k/realizations");
     let done = || {
         std::fs::read_dir(&realizations)
@@ -57,17 +49,7 @@ fn two_runs_at_once_on_one_folder() {
     let file = write_sweep(tmp.path(), "c.toml", &tiny("c", "\"bimodal1\", \"fine\"", 3, 2000));
     sweep().arg("run").arg(&file).arg("--results").arg(tmp.path().join("one")).assert().code(0);
     let both = tmp.path().join("both");
-    let spawn = || {
-        std::process::Command::new(assert_cmd::cargo::cargo_bin("sweep"))
-            .arg("run")
-            .arg(&file)
-            .arg("--results")
-            .arg(&both)
-            .args(["--threads", "1"])
-            .stderr(std::process::Stdio::piped())
-            .spawn()
-            .unwrap()
-    };
+    let spawn = || common::spawn_run(&file, &both, &["--threads", "1"], std::process::Stdio::piped());
     let (a, b) = (spawn(), spawn());
     for child in [a, b] {
         let out = child.wait_with_output().unwrap();

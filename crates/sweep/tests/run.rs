@@ -5,6 +5,7 @@ mod common;
 use common::{done_without_clock, files_named, result_without_clock, sweep, tiny, write_sweep};
 use std::ffi::OsString;
 use std::path::Path;
+use std::process::Stdio;
 
 fn status_line(file: &Path, results: &Path) -> String {
     let out = sweep().arg("status").arg(file).arg("--results").arg(results).output().unwrap();
@@ -301,17 +302,7 @@ fn threads_and_shards_give_identical_results() {
     run("t1", &["--threads", "1"]);
     run("t2", &["--threads", "2"]);
     // Two shards at once into one folder, then the aggregate.
-    let shard = |k: &str| {
-        std::process::Command::new(assert_cmd::cargo::cargo_bin("sweep"))
-            .arg("run")
-            .arg(&file)
-            .arg("--results")
-            .arg(tmp.path().join("sh"))
-            .args(["--shard", k, "--threads", "1"])
-            .stderr(std::process::Stdio::null())
-            .spawn()
-            .unwrap()
-    };
+    let shard = |k: &str| common::spawn_run(&file, &tmp.path().join("sh"), &["--shard", k, "--threads", "1"], Stdio::null());
     let (mut a, mut b) = (shard("1/2"), shard("2/2"));
     assert!(a.wait().unwrap().success() && b.wait().unwrap().success());
     sweep().arg("aggregate").arg(&file).arg("--results").arg(tmp.path().join("sh")).assert().code(0);
@@ -373,15 +364,7 @@ fn stops_cleanly_on(signal: &str) {
     let text = tiny("c", "\"fine\"", 1, 200_000) + "domain = 3.0\nvoxels = 768\n";
     let file = write_sweep(tmp.path(), "c.toml", &text);
     let results = tmp.path().join("res");
-    let child = std::process::Command::new(assert_cmd::cargo::cargo_bin("sweep"))
-        .arg("run")
-        .arg(&file)
-        .arg("--results")
-        .arg(&results)
-        .args(["--threads", "2"])
-        .stderr(std::process::Stdio::piped())
-        .spawn()
-        .unwrap();
+    let child = common::spawn_run(&file, &results, &["--threads", "2"], Stdio::piped());
     let folders = results.join("c/realizations");
     let analysing =
         || std::fs::read_dir(&folders).is_ok_and(|d| d.filter_map(|e| e.ok()).any(|e| e.path().join("blocks.csv").is_file()));

@@ -9,6 +9,20 @@ pub fn sweep() -> Command {
     Command::cargo_bin("sweep").expect("the sweep binary is built")
 }
 
+/// `sweep run FILE --results RESULTS EXTRA...` started as a child process (for the tests that
+/// signal it or run several at once), its stderr going to `stderr`.
+pub fn spawn_run(file: &Path, results: &Path, extra: &[&str], stderr: std::process::Stdio) -> std::process::Child {
+    std::process::Command::new(assert_cmd::cargo::cargo_bin("sweep"))
+        .arg("run")
+        .arg(file)
+        .arg("--results")
+        .arg(results)
+        .args(extra)
+        .stderr(stderr)
+        .spawn()
+        .expect("start sweep run")
+}
+
 /// The workspace's `sweeps/` folder.
 pub fn sweeps_dir() -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR")).join("../../sweeps")

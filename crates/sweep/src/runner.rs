@@ -130,20 +130,26 @@ fn refuse_stale(file: &Path, layout: &Layout, statuses: &[(&Realization, Status,
         Shape::Blocks => MODEL_VERSION,
         Shape::Spheres => SPHERE_MODEL_VERSION,
     };
-    // Which changed: the model (then the folder's copy of the file cannot bring them back).
-    let old: Vec<&str> = stale.iter().filter(|(r, d)| d.version != current(r)).map(|(_, d)| d.version.as_str()).collect();
-    let why = match old.first() {
-        Some(v) => format!("made by another model version ({v}, now {})", current(stale[0].0)),
-        None => format!(
-            "made with other parameters (this file changed since they ran; the one they were made with is {})",
-            layout.root.join("sweep.toml").display()
-        ),
-    };
+    // Which changed: the model, or the parameters (the file they ran with is kept).
+    let other_model: Vec<&(&Realization, &Done)> = stale.iter().filter(|(r, d)| d.version != current(r)).collect();
+    let mut why = Vec::new();
+    if let Some((r, d)) = other_model.first() {
+        why.push(format!("{} made by another model version ({}, now {})", other_model.len(), d.version, current(r)));
+    }
+    if other_model.len() < stale.len() {
+        why.push(format!(
+            "{} made with other parameters (the sweep file changed since they ran; the one they ran with is kept in {} as \
+             sweep.toml or an earlier sweep-<hash>.toml)",
+            stale.len() - other_model.len(),
+            layout.root.display()
+        ));
+    }
     anyhow::bail!(
-        "{}: {} result(s) in {} were {why}: {}{more}; nothing was run or written: give --rerun-stale to run them again",
+        "{}: {} result(s) in {} are stale ({}): {}{more}; nothing was run or written: give --rerun-stale to run them again",
         file.display(),
         stale.len(),
         layout.root.display(),
+        why.join("; "),
         ids.join(", "),
     )
 }
@@ -183,10 +189,30 @@ fn prepare(layout: &Layout, text: &str, plan: &Plan) -> anyhow::Result<()> {
     // Every realization's folder goes in there: find out now, before any runs, that it can.
     tempfile::tempdir_in(layout.realizations())
         .with_context(|| format!("invalid --results: cannot write into {}", layout.realizations().display()))?;
+    keep_earlier_copy(layout, text)?;
     write_atomic(&layout.root.join("sweep.toml"), |w| Ok(w.write_all(text.as_bytes())?))
         .with_context(|| format!("invalid --results: cannot write into {}", layout.root.display()))?;
     write_json(&layout.root.join("manifest.json"), &Manifest::of(plan))?;
     Ok(())
+}
+
+/// Before the folder's copy of the sweep file (`sweep.toml`) is replaced by another text, keeps
+/// it as `sweep-<hash>.toml` (the first 8 hex digits of its blake3): results made with an
+/// earlier version of the file keep their record whatever is run since. (Two processes doing
+/// it at once move the same bytes to the same name.)
+fn keep_earlier_copy(layout: &Layout, text: &str) -> anyhow::Result<()> {
+    let copy = layout.root.join("sweep.toml");
+    let Ok(earlier) = std::fs::read(&copy) else { return Ok(()) };
+    if earlier == text.as_bytes() {
+        return Ok(());
+    }
+    let kept = layout.root.join(format!("sweep-{}.toml", &blake3::hash(&earlier).to_hex()[..8]));
+    match std::fs::rename(&copy, &kept) {
+        Err(e) if e.kind() != std::io::ErrorKind::NotFound => {
+            Err(e).with_context(|| format!("cannot keep {} as {}", copy.display(), kept.display()))
+        }
+        _ => Ok(()),
+    }
 }
 
 /// A flag that the first Ctrl-C or SIGTERM sets (saying "stopping (signal): `message` (Ctrl-C

@@ -283,13 +283,45 @@ fn stale_results_outside_the_selection_and_of_another_model() {
     let err = String::from_utf8_lossy(&out.stderr);
     assert_eq!(out.status.code(), Some(2), "{err}");
     assert!(
-        err.contains("1 result(s) in ") && err.contains("were made by another model version (packing-core 0.0.9 model 0, now "),
+        err.contains("1 result(s) in ")
+            && err.contains("are stale (1 made by another model version (packing-core 0.0.9 model 0, now "),
         "{err}"
     );
     let out = sweep().arg("run").arg(&file).arg("--results").arg(&results).args(["--only", "case=II"]).output().unwrap();
     let err = String::from_utf8_lossy(&out.stderr);
     assert_eq!(out.status.code(), Some(0), "{err}");
     assert!(err.contains("warning: 1 result(s) made with other parameters (stale, e.g. fine-I-std-r01) are left out"), "{err}");
+}
+
+/// A run whose selection has no stale results goes on and replaces the folder's copy of the
+/// sweep file, but keeps the earlier copy, the record of what the stale results ran with, as
+/// `sweep-<hash>.toml` (a review found it overwritten), and the refusal points there.
+#[test]
+fn earlier_copies_of_the_sweep_file_are_kept() {
+    let tmp = tempfile::tempdir().unwrap();
+    let results = tmp.path().join("res");
+    let v1 = tiny("k", "\"fine\"", 1, 300).replace("cases = [\"I\", \"II\"]", "cases = [\"I\"]");
+    assert!(v1.contains("cases = [\"I\"]\n"), "{v1}");
+    let file = write_sweep(tmp.path(), "k.toml", &v1);
+    sweep().arg("run").arg(&file).arg("--results").arg(&results).assert().code(0);
+    let v2 = tiny("k", "\"fine\"", 1, 400);
+    write_sweep(tmp.path(), "k.toml", &v2);
+    sweep().arg("run").arg(&file).arg("--results").arg(&results).arg("--only").arg("case=II").assert().code(0);
+    let root = results.join("k");
+    assert_eq!(std::fs::read_to_string(root.join("sweep.toml")).unwrap(), v2);
+    let kept = || -> Vec<std::path::PathBuf> {
+        let names = std::fs::read_dir(&root).unwrap().map(|e| e.unwrap().path());
+        names.filter(|p| p.file_name().unwrap().to_string_lossy().starts_with("sweep-")).collect()
+    };
+    assert_eq!(kept().len(), 1, "{:?}", kept());
+    assert_eq!(std::fs::read_to_string(&kept()[0]).unwrap(), v1);
+    let out = sweep().arg("run").arg(&file).arg("--results").arg(&results).output().unwrap();
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(2), "{err}");
+    assert!(err.contains("2 made with other parameters") && err.contains("an earlier sweep-<hash>.toml"), "{err}");
+    // The same text again moves nothing.
+    sweep().arg("run").arg(&file).arg("--results").arg(&results).arg("--rerun-stale").assert().code(0);
+    assert_eq!(kept().len(), 1, "{:?}", kept());
 }
 
 #[test]
@@ -387,6 +419,7 @@ fn stops_cleanly_on(signal: &str) {
     // (A cancelled realization keeps what it wrote, but neither result.json nor done.json:
     // pending. Another process may be finishing the same realization's files.)
     assert_eq!(common::files_named(&folders, &["done.json", "result.json"]), Vec::<std::path::PathBuf>::new());
+    assert!(!common::files_named(&folders, &["blocks.csv"]).is_empty(), "{signal}: what a cancelled realization wrote stays");
     assert!(results.join("c/summary.csv").is_file(), "{signal}: the summary is written");
     let status = status_line(&file, &results);
     assert!(status.contains("0 done") && status.contains("0 failed"), "a cancelled realization is not a failure: {status}");

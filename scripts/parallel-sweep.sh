@@ -13,11 +13,15 @@
 # GNU parallel 20221122 (the same summary.csv as a one-process run); the ssh path is untested.
 set -euo pipefail
 
-sweep_file=${1:?usage: scripts/parallel-sweep.sh SWEEP.toml N [RESULTS_DIR] [THREADS_PER_SHARD] [RUN FLAGS...]}
-shards=${2:?give the number of shards N}
-results=${3:-results}
-threads=${4:-1}
-shift $(( $# < 4 ? $# : 4 ))
+usage="usage: scripts/parallel-sweep.sh SWEEP.toml N [RESULTS_DIR] [THREADS_PER_SHARD] [RUN FLAGS...]"
+sweep_file=${1:?$usage}
+shards=${2:?$usage}
+shift 2
+# The optional positions end at the first flag (so `... 4 --rerun-stale` keeps the defaults).
+results=results
+threads=1
+if [[ $# -gt 0 && $1 != -* ]]; then results=$1; shift; fi
+if [[ $# -gt 0 && $1 != -* ]]; then threads=$1; shift; fi
 bin=${SWEEP_BIN:-$PWD/target/release/sweep}
 hosts=()
 if [[ -n "${SSH_HOSTS:-}" ]]; then
@@ -25,8 +29,21 @@ if [[ -n "${SSH_HOSTS:-}" ]]; then
 fi
 
 status=0
-parallel --line-buffer --tagstring 'shard {}' "${hosts[@]}" \
+# -q: each argument reaches sweep as given (spaces too). --termseq: a stopped parallel sends
+# each shard one SIGTERM and 30 s to stop cleanly (cancel, write its summary) before SIGKILL;
+# its default (TERM, +200 ms TERM, +100 ms TERM, +50 ms KILL) kills a large sweep's shard
+# while it aggregates.
+parallel -q --line-buffer --termseq TERM,30000,KILL,25 --tagstring 'shard {}' "${hosts[@]}" \
   "$bin" run "$sweep_file" --results "$results" --threads "$threads" --shard "{}/$shards" "$@" \
   ::: $(seq 1 "$shards") || status=$?
-"$bin" aggregate "$sweep_file" --results "$results"
+# The final aggregate takes the run flags that apply to it (--reference).
+aggregate_flags=()
+while [[ $# -gt 0 ]]; do
+  case $1 in
+    --reference) aggregate_flags+=("$1" "${2:-}"); shift $(( $# < 2 ? 1 : 2 )) ;;
+    --reference=*) aggregate_flags+=("$1"); shift ;;
+    *) shift ;;
+  esac
+done
+"$bin" aggregate "$sweep_file" --results "$results" "${aggregate_flags[@]}"
 exit "$status"

@@ -21,9 +21,11 @@
 #SBATCH --output=sweep-%A_%a.log
 set -euo pipefail
 
-sweep_file=${1:?usage: sbatch --array=1-N scripts/slurm-sweep.sh SWEEP.toml [RESULTS_DIR]}
-results=${2:-results}
-shift $(( $# < 2 ? $# : 2 ))
+sweep_file=${1:?usage: sbatch --array=1-N scripts/slurm-sweep.sh SWEEP.toml [RESULTS_DIR] [RUN FLAGS...]}
+shift
+# RESULTS_DIR is optional and ends at the first flag (`... SWEEP.toml --rerun-stale` keeps it).
+results=results
+if [[ $# -gt 0 && $1 != -* ]]; then results=$1; shift; fi
 : "${SLURM_ARRAY_TASK_ID:?run this with sbatch --array=1-N}"
 : "${SLURM_ARRAY_TASK_COUNT:?run this with sbatch --array=1-N}"
 if [[ "${SLURM_ARRAY_TASK_MIN:-1}" != 1 || "${SLURM_ARRAY_TASK_MAX:-$SLURM_ARRAY_TASK_COUNT}" != "$SLURM_ARRAY_TASK_COUNT" ]]; then

@@ -217,8 +217,9 @@ fn keep_earlier_copy(layout: &Layout, text: &str) -> anyhow::Result<()> {
 
 /// A flag that the first Ctrl-C or SIGTERM sets (saying "stopping (signal): `message` (Ctrl-C
 /// again to quit at once)"), for the run and its analyses to stop cleanly at their next check;
-/// a second Ctrl-C exits at once with code 130. A second SIGTERM does not (GNU parallel sends
-/// two, 200 ms apart), and SIGHUP is left as it was (ignored under `nohup`).
+/// a second Ctrl-C exits at once with code 130. A second SIGTERM does not (GNU parallel's
+/// default stop sequence sends three, 200 and 100 ms apart), and SIGHUP is left as it was
+/// (ignored under `nohup`).
 pub fn stop_on_ctrl_c(message: &'static str) -> Arc<AtomicBool> {
     let stop = Arc::new(AtomicBool::new(false));
     let flag = Arc::clone(&stop);

@@ -404,7 +404,7 @@ fn stops_cleanly_on(signal: &str) {
     let ok = std::process::Command::new("kill").args([signal, &child.id().to_string()]).status().unwrap();
     assert!(ok.success());
     if signal == "-TERM" {
-        // GNU parallel sends a second SIGTERM 200 ms after the first: it must not cut the
+        // GNU parallel's default stop sends a second SIGTERM 200 ms after the first: it must not cut the
         // clean stop short (only a second Ctrl-C quits at once). 3 ms: late enough not to be
         // merged with the first, early enough to find the process stopping (a mutant that
         // quits on any second signal failed 4 of 4). (Gone already: no matter.)

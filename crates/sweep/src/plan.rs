@@ -68,6 +68,14 @@ impl Realization {
         sphere_spec(&self.spec.params, &self.spec.powder, self.diameter)
     }
 
+    /// The model version its shape runs: [`MODEL_VERSION`] or [`SPHERE_MODEL_VERSION`].
+    pub fn model_version(&self) -> &'static str {
+        match self.shape {
+            Shape::Blocks => MODEL_VERSION,
+            Shape::Spheres => SPHERE_MODEL_VERSION,
+        }
+    }
+
     /// The parameter hash: see [`params_hash`] and [`sphere_params_hash`].
     fn hash(&self) -> String {
         match self.shape {

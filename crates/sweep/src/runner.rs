@@ -20,8 +20,8 @@ use crate::progress::SweepProgress;
 use crate::select::select;
 use crate::spec::Shape;
 use anyhow::{anyhow, Context};
-use packing_core::spheres::{run_spheres, SPHERE_MODEL_VERSION};
-use packing_core::{run, RunError, MODEL_VERSION};
+use packing_core::spheres::run_spheres;
+use packing_core::{run, RunError};
 use rayon::prelude::*;
 use std::path::Path;
 use std::sync::atomic::{AtomicBool, Ordering};
@@ -126,15 +126,11 @@ fn refuse_stale(file: &Path, layout: &Layout, statuses: &[(&Realization, Status,
     }
     let ids: Vec<&str> = stale.iter().take(3).map(|(r, _)| r.id.as_str()).collect();
     let more = if stale.len() > 3 { format!(" and {} more", stale.len() - 3) } else { String::new() };
-    let current = |r: &Realization| match r.shape {
-        Shape::Blocks => MODEL_VERSION,
-        Shape::Spheres => SPHERE_MODEL_VERSION,
-    };
     // Which changed: the model, or the parameters (the file they ran with is kept).
-    let other_model: Vec<&(&Realization, &Done)> = stale.iter().filter(|(r, d)| d.version != current(r)).collect();
+    let other_model: Vec<&(&Realization, &Done)> = stale.iter().filter(|(r, d)| d.version != r.model_version()).collect();
     let mut why = Vec::new();
     if let Some((r, d)) = other_model.first() {
-        why.push(format!("{} made by another model version ({}, now {})", other_model.len(), d.version, current(r)));
+        why.push(format!("{} made by another model version ({}, now {})", other_model.len(), d.version, r.model_version()));
     }
     if other_model.len() < stale.len() {
         why.push(format!(
@@ -277,10 +273,7 @@ fn run_one(layout: &Layout, r: &Realization, stop: &AtomicBool, progress: &Sweep
                 written
             }
         };
-        let version = match r.shape {
-            Shape::Blocks => MODEL_VERSION,
-            Shape::Spheres => SPHERE_MODEL_VERSION,
-        };
+        let version = r.model_version();
         let done = Done {
             id: r.id.clone(),
             seed: r.seed,

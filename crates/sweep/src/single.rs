@@ -26,8 +26,7 @@ pub fn main(args: &SingleArgs) -> Result<(), Failure> {
     }
     let spec = resolve(args).map_err(error::input)?;
     spec.params.validate(&spec.powder, &spec.case).map_err(error::input)?;
-    let voxels = crate::spec::default_voxels_warning(&spec.params, "--voxels ").filter(|_| args.model.voxels.is_none());
-    for w in spec.params.thin_sides(&spec.powder).into_iter().chain(voxels) {
+    for w in spec.params.thin_sides(&spec.powder).into_iter().chain(default_voxels(&spec.params, args)) {
         eprintln!("warning: {w}");
     }
     let analysis = analysis_settings(&args.analysis).map_err(error::input)?;
@@ -86,6 +85,11 @@ fn interrupted(out: &std::path::Path, generated: bool) -> Failure {
     })
 }
 
+/// The default-voxels warning ([`crate::spec::default_voxels_warning`]) unless `--voxels` is given.
+fn default_voxels(params: &ModelParams, args: &SingleArgs) -> Option<String> {
+    crate::spec::default_voxels_warning(params, "--voxels ").filter(|_| args.model.voxels.is_none())
+}
+
 /// The model's rule for `--diameter`.
 fn diameter_rule(d: DiameterArg) -> DiameterRule {
     match d {
@@ -105,7 +109,7 @@ fn spheres(args: &SingleArgs) -> Result<(), Failure> {
     let diameter = args.diameter.map_or(DiameterRule::Floor, diameter_rule);
     let spec = SphereSpec { params: ModelParams { fail_limit, ..spec.params }, powder: spec.powder, fail_limit, diameter };
     spec.validate().map_err(error::input)?;
-    if let Some(w) = crate::spec::default_voxels_warning(&spec.params, "--voxels ").filter(|_| args.model.voxels.is_none()) {
+    if let Some(w) = default_voxels(&spec.params, args) {
         eprintln!("warning: {w}");
     }
     let analysis = analysis_settings(&args.analysis).map_err(error::input)?;

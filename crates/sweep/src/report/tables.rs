@@ -192,17 +192,10 @@ pub fn table4(summary: &Rows, paper: &Paper, monomodal: &HashMap<String, bool>, 
             let has = |k: usize| r.get(&format!("count_{k}_mean")).is_some_and(|v| !v.is_empty());
             let classes = (0..).take_while(|&k| has(k)).count();
             for k in 0..classes {
-                let kind = match (classes, k) {
-                    (..=2, 0) => "large".to_string(),
-                    (..=2, _) => "small".to_string(),
-                    _ => format!("class {k}"),
-                };
-                let p = if classes > 2 {
-                    None
-                } else if k == 0 {
-                    large
-                } else {
-                    small
+                let (kind, p) = match (classes, k) {
+                    (..=2, 0) => ("large".to_string(), large),
+                    (..=2, _) => ("small".to_string(), small),
+                    _ => (format!("class {k}"), None),
                 };
                 rows.push((kind, format!("count_{k}"), format!("density_touched_{k}"), p));
             }

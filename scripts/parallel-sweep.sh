@@ -7,6 +7,10 @@
 #   # several machines (the binary and the folders at the same paths on each):
 #   SSH_HOSTS=node1,node2 scripts/parallel-sweep.sh sweeps/paper-table3.toml 8 /shared/results 4
 #
+# Needs GNU parallel (Debian/Ubuntu: apt-get install parallel) and a built binary:
+# `cargo build --release -p sweep` puts it in $CARGO_TARGET_DIR/release (target/release when
+# that is unset); SWEEP_BIN=/path/to/sweep picks another.
+#
 # The recipe is the one line:
 #   parallel --line-buffer sweep run SWEEP --results DIR --threads T --shard {}/N ::: $(seq 1 N)
 # Rerunning the same command resumes: finished realizations are skipped. Checked locally with
@@ -22,7 +26,15 @@ results=results
 threads=1
 if [[ $# -gt 0 && $1 != -* ]]; then results=$1; shift; fi
 if [[ $# -gt 0 && $1 != -* ]]; then threads=$1; shift; fi
-bin=${SWEEP_BIN:-$PWD/target/release/sweep}
+bin=${SWEEP_BIN:-${CARGO_TARGET_DIR:-$PWD/target}/release/sweep}
+if ! command -v parallel >/dev/null; then
+  echo "error: GNU parallel is not installed (Debian/Ubuntu: apt-get install parallel)" >&2
+  exit 127
+fi
+if [[ ! -x $bin ]]; then
+  echo "error: no sweep binary at $bin: run \`cargo build --release -p sweep\` or set SWEEP_BIN" >&2
+  exit 127
+fi
 hosts=()
 if [[ -n "${SSH_HOSTS:-}" ]]; then
   hosts=(--sshlogin "$SSH_HOSTS" --workdir "$PWD")

@@ -9,6 +9,8 @@
 #   # when every task has finished (or as a dependent job):
 #   ./target/release/sweep aggregate sweeps/paper-table3.toml --results results
 #
+# The binary is $CARGO_TARGET_DIR/release/sweep (./target/release/sweep when that is unset), or
+# SWEEP_BIN=/path/to/sweep (sbatch passes the environment on).
 # Task ids must run from 1 to N (--array=1-N); N is the array's size. A task that is killed
 # (time limit, preemption) loses only its running realizations: Slurm's SIGTERM stops it as a
 # Ctrl-C does (its summary is written, exit 130). Resubmit the same array (or just the failed
@@ -33,7 +35,11 @@ if [[ "${SLURM_ARRAY_TASK_MIN:-1}" != 1 || "${SLURM_ARRAY_TASK_MAX:-$SLURM_ARRAY
   exit 2
 fi
 
-bin=${SWEEP_BIN:-./target/release/sweep}
+bin=${SWEEP_BIN:-${CARGO_TARGET_DIR:-./target}/release/sweep}
+if [[ ! -x $bin ]]; then
+  echo "error: no sweep binary at $bin: run \`cargo build --release -p sweep\` or set SWEEP_BIN" >&2
+  exit 127
+fi
 exec "$bin" run "$sweep_file" \
   --results "$results" \
   --shard "${SLURM_ARRAY_TASK_ID}/${SLURM_ARRAY_TASK_COUNT}" \

@@ -1,7 +1,8 @@
 //! `sweep aggregate`: the finished realizations of a plan summarised per group (every
 //! identity field but the replica) into `summary.csv`, their wall-clock into `timing.csv`
 //! (generation and analyses), and the paper comparison into `paper_comparison.csv`
-//! ([`crate::paper`]).
+//! ([`crate::paper`]). It records the sweep file it follows as the folder's `sweep.toml` and
+//! `manifest.json`, as `run` does ([`crate::runner::record`]), so that `report` follows it too.
 //!
 //! For each quantity `x` over the `n` finished replicas of a group: `mean = Σx / n`,
 //! `std` the sample standard deviation (`n - 1` in the denominator; empty for `n < 2`),
@@ -20,7 +21,7 @@ use std::path::Path;
 
 /// Runs `sweep aggregate`.
 pub fn main(args: &AggregateArgs) -> Result<(), Failure> {
-    let (_, plan) = crate::plan::load(&args.sweep.file).map_err(error::input)?;
+    let (spec, plan) = crate::plan::load(&args.sweep.file).map_err(error::input)?;
     crate::paper::check_given(args.reference.as_deref(), true)?;
     let layout = Layout::new(&args.sweep.results, &plan.name);
     if !layout.realizations().is_dir() {
@@ -31,6 +32,8 @@ pub fn main(args: &AggregateArgs) -> Result<(), Failure> {
         )));
     }
     crate::output::check_writable(&layout.root, "--results").map_err(error::input)?;
+    // The summaries follow this file: so does the folder's record, which `report` reads.
+    crate::runner::record(&layout, &args.sweep.file, &spec.text, &plan).map_err(error::input)?;
     main_for(&layout, &plan, args.reference.as_deref(), true).map_err(error::run)
 }
 

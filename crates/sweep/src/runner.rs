@@ -23,7 +23,7 @@ use anyhow::{anyhow, Context};
 use packing_core::spheres::run_spheres;
 use packing_core::{run, RunError};
 use rayon::prelude::*;
-use std::path::Path;
+use std::path::{Path, PathBuf};
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::Arc;
 
@@ -65,7 +65,7 @@ pub fn main(args: &RunArgs) -> Result<(), Failure> {
     if !args.rerun_stale {
         refuse_stale(&args.sweep.file, &layout, &statuses).map_err(error::input)?;
     }
-    prepare(&layout, &spec.text, &plan).map_err(error::input)?;
+    prepare(&layout, &args.sweep.file, &spec.text, &plan).map_err(error::input)?;
 
     let mut todo = Vec::new();
     let mut already = 0;
@@ -178,36 +178,54 @@ fn warn_of_others(layout: &Layout, plan: &Plan) {
 }
 
 /// Creates the folders and writes the shared files (same bytes from every process).
-fn prepare(layout: &Layout, text: &str, plan: &Plan) -> anyhow::Result<()> {
+fn prepare(layout: &Layout, file: &Path, text: &str, plan: &Plan) -> anyhow::Result<()> {
     warn_of_others(layout, plan);
     std::fs::create_dir_all(layout.realizations())
         .with_context(|| format!("invalid --results: cannot create {}", layout.realizations().display()))?;
     // Every realization's folder goes in there: find out now, before any runs, that it can.
     tempfile::tempdir_in(layout.realizations())
         .with_context(|| format!("invalid --results: cannot write into {}", layout.realizations().display()))?;
-    keep_earlier_copy(layout, text)?;
-    write_atomic(&layout.root.join("sweep.toml"), |w| Ok(w.write_all(text.as_bytes())?))
+    record(layout, file, text, plan)
+}
+
+/// Writes the folder's record of the sweep its summaries follow: `sweep.toml` (the sweep
+/// file's text, which `report` reads) and `manifest.json` (its plan), as `run` and `aggregate`
+/// do. An earlier `sweep.toml` of another text is kept first ([`keep_earlier_copy`]), with a
+/// note naming the copy and `file`, the sweep file now recorded.
+pub fn record(layout: &Layout, file: &Path, text: &str, plan: &Plan) -> anyhow::Result<()> {
+    let kept = keep_earlier_copy(layout, text)?;
+    let copy = layout.root.join("sweep.toml");
+    write_atomic(&copy, |w| Ok(w.write_all(text.as_bytes())?))
         .with_context(|| format!("invalid --results: cannot write into {}", layout.root.display()))?;
     write_json(&layout.root.join("manifest.json"), &Manifest::of(plan))?;
+    if let Some(kept) = kept {
+        eprintln!(
+            "note: {} held another sweep file: kept as {}; the summaries (and `sweep report`) now follow {}",
+            copy.display(),
+            kept.display(),
+            file.display()
+        );
+    }
     Ok(())
 }
 
 /// Before the folder's copy of the sweep file (`sweep.toml`) is replaced by another text, keeps
-/// it as `sweep-<hash>.toml` (the first 8 hex digits of its blake3): results made with an
-/// earlier version of the file keep their record whatever is run since. (Two processes doing
-/// it at once move the same bytes to the same name.)
-fn keep_earlier_copy(layout: &Layout, text: &str) -> anyhow::Result<()> {
+/// it as `sweep-<hash>.toml` (the first 8 hex digits of its blake3), and returns that path:
+/// results made with an earlier version of the file keep their record whatever is run since.
+/// (Two processes doing it at once move the same bytes to the same name.)
+fn keep_earlier_copy(layout: &Layout, text: &str) -> anyhow::Result<Option<PathBuf>> {
     let copy = layout.root.join("sweep.toml");
-    let Ok(earlier) = std::fs::read(&copy) else { return Ok(()) };
+    let Ok(earlier) = std::fs::read(&copy) else { return Ok(None) };
     if earlier == text.as_bytes() {
-        return Ok(());
+        return Ok(None);
     }
     let kept = layout.root.join(format!("sweep-{}.toml", &blake3::hash(&earlier).to_hex()[..8]));
     match std::fs::rename(&copy, &kept) {
         Err(e) if e.kind() != std::io::ErrorKind::NotFound => {
             Err(e).with_context(|| format!("cannot keep {} as {}", copy.display(), kept.display()))
         }
-        _ => Ok(()),
+        Err(_) => Ok(None),
+        Ok(()) => Ok(Some(kept)),
     }
 }
 

@@ -324,6 +324,50 @@ fn earlier_copies_of_the_sweep_file_are_kept() {
     assert_eq!(kept().len(), 1, "{:?}", kept());
 }
 
+/// `aggregate` of another sweep file of the same name (fewer replicas, say) records that file
+/// in the folder, as `run` does, keeping the earlier copy: `sweep.toml`, `manifest.json` and
+/// `summary.csv` then agree, and `report`, which reads the folder's `sweep.toml`, follows it (a
+/// new user's walkthrough saw `report` go back to the run's file).
+#[test]
+fn aggregate_records_the_sweep_file_it_follows() {
+    let tmp = tempfile::tempdir().unwrap();
+    let results = tmp.path().join("res");
+    let v2 = tiny("a", "\"fine\"", 2, 300);
+    let file = write_sweep(tmp.path(), "a.toml", &v2);
+    sweep().arg("run").arg(&file).arg("--results").arg(&results).assert().code(0);
+    let v1 = v2.replace("replicas = 2", "replicas = 1");
+    assert_ne!(v1, v2);
+    let smaller = write_sweep(tmp.path(), "a1.toml", &v1);
+    let out = sweep().arg("aggregate").arg(&smaller).arg("--results").arg(&results).output().unwrap();
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(0), "{err}");
+    assert!(err.contains("held another sweep file: kept as") && err.contains("now follow"), "{err}");
+    let root = results.join("a");
+    assert_eq!(std::fs::read_to_string(root.join("sweep.toml")).unwrap(), v1);
+    let kept: Vec<_> = std::fs::read_dir(&root)
+        .unwrap()
+        .map(|e| e.unwrap().path())
+        .filter(|p| p.file_name().unwrap().to_string_lossy().starts_with("sweep-"))
+        .collect();
+    assert_eq!(kept.len(), 1, "{kept:?}");
+    assert_eq!(std::fs::read_to_string(&kept[0]).unwrap(), v2);
+    let manifest: serde_json::Value = serde_json::from_slice(&std::fs::read(root.join("manifest.json")).unwrap()).unwrap();
+    assert_eq!(manifest["realizations"].as_array().unwrap().len(), 4, "four groups of one replica");
+    let n_column = |csv: &str| -> Vec<String> {
+        let mut rows = csv.lines().map(|l| l.split(',').map(str::to_string).collect::<Vec<_>>());
+        let header = rows.next().unwrap();
+        let at = header.iter().position(|h| h == "n").unwrap();
+        rows.map(|r| r[at].clone()).collect()
+    };
+    let summary = || std::fs::read_to_string(root.join("summary.csv")).unwrap();
+    assert_eq!(n_column(&summary()), ["1"; 4]);
+    sweep().arg("report").arg(&root).assert().code(0);
+    assert_eq!(n_column(&summary()), ["1"; 4], "report follows the recorded file");
+    // The same file again: nothing kept, no note.
+    let out = sweep().arg("aggregate").arg(&smaller).arg("--results").arg(&results).output().unwrap();
+    assert!(!String::from_utf8_lossy(&out.stderr).contains("held another"));
+}
+
 #[test]
 fn threads_and_shards_give_identical_results() {
     let tmp = tempfile::tempdir().unwrap();

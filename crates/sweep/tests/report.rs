@@ -292,4 +292,7 @@ fn table4_lists_every_class_of_a_custom_powder() {
         total += num(s, &format!("density_touched_{k}_mean"));
     }
     same(total, num(s, "phi_touched_mean"), 12, "the classes' densities add up to φ");
+    // A powder of the user's own is no reproduction test (a walkthrough saw the report say it was).
+    assert!(md.contains("**Not the paper's settings**: ") && md.contains("powder tri (not one of the paper's)"), "{md}");
+    assert!(!md.contains("reproduction test"));
 }

@@ -26,10 +26,21 @@ fn non_paper(group: &GroupData) -> Vec<String> {
         return Vec::new();
     };
     let spheres = group.first.shape == crate::spec::Shape::Spheres;
-    a.iter()
+    let mut differing: Vec<String> = a
+        .iter()
         .filter(|(k, v)| b.get(*k) != Some(v))
         .map(|(k, v)| if spheres && k == "fail_limit" { format!("[spheres] fail_limit = {v}") } else { format!("{k} = {v}") })
-        .collect()
+        .collect();
+    // A powder or case of the user's own has no paper values to test against.
+    let powder = &group.first.spec.powder;
+    if packing_core::Powder::builtin(&powder.name).as_ref() != Some(powder) {
+        differing.push(format!("powder {} (not one of the paper's)", powder.name));
+    }
+    let case = &group.first.spec.case;
+    if !spheres && packing_core::Case::builtin(&case.name).as_ref() != Some(case) {
+        differing.push(format!("case {} (not one of the paper's)", case.name));
+    }
+    differing
 }
 
 /// The text of report.md; draws the figures into `dir` on the way.

@@ -194,15 +194,20 @@ fn shells_text(group: &GroupData) -> String {
     }
 }
 
-fn function_desc(name: &str) -> &'static str {
-    match name {
-        "g" => "g: all blocks",
-        "g_ll" => "g_ll: large around large",
-        "g_ls" => "g_ls: small around large",
-        "g_ss" => "g_ss: small around small",
-        "g_x" => "g_x",
-        "g_y" => "g_y",
-        "g_z" => "g_z",
+/// A panel's caption: the paper's large and small for two classes; with three or more, the
+/// partials' classes (0 and 1, the larger two: R13), as Table 4 names them.
+fn function_desc(name: &str, classes: usize) -> &'static str {
+    match (name, classes > 2) {
+        ("g", _) => "g: all blocks",
+        ("g_ll", false) => "g_ll: large around large",
+        ("g_ls", false) => "g_ls: small around large",
+        ("g_ss", false) => "g_ss: small around small",
+        ("g_ll", true) => "g_ll: class 0 around class 0",
+        ("g_ls", true) => "g_ls: class 1 around class 0",
+        ("g_ss", true) => "g_ss: class 1 around class 1",
+        ("g_x", _) => "g_x",
+        ("g_y", _) => "g_y",
+        ("g_z", _) => "g_z",
         _ => "g_u",
     }
 }
@@ -244,7 +249,7 @@ pub fn draw_rdf(root: &Path, groups: &[GroupData], analyses: &[GroupAnalysis]) -
                     // One scale per row, so that std and press compare at a glance.
                     let top = y_top(row.iter().map(|l| highest(l, true)).fold(0.0, f64::max), fi == 0);
                     for (pi, (p, lines)) in pressures.iter().zip(&row).enumerate() {
-                        let desc = function_desc(f);
+                        let desc = function_desc(f, mine[0].0.first.spec.powder.classes.len());
                         let cap = format!("{}, {p}", if spheres { desc.replace("blocks", "spheres") } else { desc.to_string() });
                         panel(&cells[fi * pressures.len() + pi], &cap, &format!("{f}(r)"), lines, top, true, fi == 0 && pi == 0)?;
                     }
@@ -312,7 +317,7 @@ pub fn draw_correlation(root: &Path, groups: &[GroupData], analyses: &[GroupAnal
                         let legend = ci == 0 && fi == 0;
                         panel(
                             &cells[ci * SHOWN.len() + fi],
-                            &format!("{}, case {c}", function_desc(f)),
+                            &format!("{}, case {c}", function_desc(f, 0)),
                             &format!("{f}(r)"),
                             &lines,
                             y_top(highest(&lines, false), legend),

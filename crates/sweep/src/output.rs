@@ -40,6 +40,10 @@ pub fn write_atomic(path: &Path, fill: impl FnOnce(&mut dyn Write) -> anyhow::Re
 pub fn prepare_dir(dir: &Path) -> anyhow::Result<()> {
     // The folders to create, deepest first.
     let missing: Vec<&Path> = dir.ancestors().take_while(|a| !a.as_os_str().is_empty() && !a.exists()).collect();
+    // The deepest existing ancestor must be a folder (`create_dir_all` would say "File exists").
+    if let Some(file) = dir.ancestors().find(|a| a.exists()).filter(|a| !a.is_dir()) {
+        anyhow::bail!("invalid --out = {}: {} is a file, not a folder", dir.display(), file.display());
+    }
     let prepared = std::fs::create_dir_all(dir)
         .with_context(|| format!("invalid --out = {}: cannot create the folder", dir.display()))
         .and_then(|()| {

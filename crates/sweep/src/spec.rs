@@ -614,6 +614,13 @@ impl Ctx<'_> {
                     per class come out of the packing (summary.csv, Table 4)"
                 .into();
         }
+        // A top-level key written below a [table] header belongs to that table in TOML.
+        if let Some(top) = at.as_ref().and_then(|(_, l)| top_level_key_in_table(message.as_str(), &l.key)) {
+            hint = format!(
+                "`{top}` is a top-level key, but in TOML every key below a [table] header belongs to that table: \
+                 move `{top} = ...` above the first [table] header"
+            );
+        }
         // [defaults] is read as the model's parameters, whose `pressure` is refused there
         // (the `pressures` list sets it): do not offer it.
         if message.contains("unknown field") && at.as_ref().is_some_and(|(_, l)| l.key.starts_with("defaults.")) {
@@ -621,6 +628,13 @@ impl Ctx<'_> {
         }
         SpecError { file: self.file.to_path_buf(), at: at.map(|(_, l)| l), message, hint }
     }
+}
+
+/// The top-level key that an "unknown field" error at `key` (`table.k`) names, if it is one.
+fn top_level_key_in_table<'k>(message: &str, key: &'k str) -> Option<&'k str> {
+    const TOP: [&str; 7] = ["name", "seed", "replicas", "powders", "shape", "cases", "pressures"];
+    let (_, k) = key.rsplit_once('.')?;
+    (message.contains("unknown field") && TOP.contains(&k)).then_some(k)
 }
 
 impl SweepSpec {

@@ -108,6 +108,7 @@ fn output_folder_is_made_with_its_parents_or_refused() {
         let assert = sweep().args(["single", "--powder", "fine", "--fail-limit", "300", "--out"]).arg(&out).assert().code(2);
         let err = String::from_utf8_lossy(&assert.get_output().stderr).to_string();
         assert!(err.contains("invalid --out") && err.lines().count() == 1, "{err}");
+        assert!(err.contains(&format!("{} is a file, not a folder", file.display())), "{err}");
     }
     assert_eq!(std::fs::read(&file).unwrap(), b"x");
 }

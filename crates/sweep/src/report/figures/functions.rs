@@ -38,12 +38,19 @@ fn highest(lines: &[Line], ideal_gas: bool) -> f64 {
 }
 
 /// The top of a y axis over data up to `highest`, with room for a legend.
-fn y_top(highest: f64, legend: bool) -> f64 {
-    if highest > 0.0 {
-        highest * if legend { 1.35 } else { 1.1 }
-    } else {
-        1.0
+/// The top of a panel's y axis: 10% above the highest curve, or, in the panel with the legend
+/// (`legend_rows` entries, in the upper right), enough above it for the legend to clear the
+/// curves in a panel `panel_px` pixels high.
+fn y_top(highest: f64, legend_rows: usize, panel_px: u32) -> f64 {
+    if highest <= 0.0 {
+        return 1.0;
     }
+    // The plot is the panel less its caption, x labels and margins; a legend row takes about
+    // its font's size plus 3 px, and the box and its offset from the top 20 px more (measured
+    // on the drawn figures).
+    let plot = panel_px.saturating_sub(style::CAPTION + 12 + 45 + 24).max(1) as f64;
+    let legend = if legend_rows == 0 { 0.0 } else { (legend_rows as f64 * f64::from(style::LEGEND + 3) + 20.0) / plot };
+    highest * (1.1f64).max(1.05 / (1.0 - legend.min(0.6)))
 }
 
 /// One panel: its y axis from 0 to `top`.
@@ -105,20 +112,24 @@ where
             .label(&l.label)
             .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 22, y)], colour.stroke_width(3)));
         if let Some(m) = l.mean {
-            chart
-                .draw_series(DashedLineSeries::new([(0.0, m), (r_max, m)], 10, 6, colour.stroke_width(2)))?
-                .label(format!("{}: mean over shells", l.label))
-                .legend(move |(x, y)| {
-                    EmptyElement::at((x, y))
-                        + PathElement::new(vec![(0, 0), (9, 0)], colour.stroke_width(2))
-                        + PathElement::new(vec![(14, 0), (22, 0)], colour.stroke_width(2))
-                });
+            chart.draw_series(DashedLineSeries::new([(0.0, m), (r_max, m)], 10, 6, colour.stroke_width(2)))?;
         }
+    }
+    // One legend entry for the dashed means of every colour.
+    if lines.iter().any(|l| l.mean.is_some()) {
+        let grey = BLACK.mix(0.6);
+        chart.draw_series(std::iter::empty::<PathElement<(f64, f64)>>())?.label("dashed: mean over shells").legend(
+            move |(x, y)| {
+                EmptyElement::at((x, y))
+                    + PathElement::new(vec![(0, 0), (9, 0)], grey.stroke_width(2))
+                    + PathElement::new(vec![(14, 0), (22, 0)], grey.stroke_width(2))
+            },
+        );
     }
     if legend {
         chart
             .configure_series_labels()
-            .position(if ideal_gas { SeriesLabelPosition::UpperRight } else { SeriesLabelPosition::LowerRight })
+            .position(SeriesLabelPosition::UpperRight)
             .background_style(WHITE.mix(0.9))
             .border_style(BLACK.mix(0.5))
             .label_font((FONT, style::LEGEND))
@@ -247,7 +258,8 @@ pub fn draw_rdf(root: &Path, groups: &[GroupData], analyses: &[GroupAnalysis]) -
                         })
                         .collect();
                     // One scale per row, so that std and press compare at a glance.
-                    let top = y_top(row.iter().map(|l| highest(l, true)).fold(0.0, f64::max), fi == 0);
+                    let rows = if fi == 0 { row.first().map_or(0, Vec::len) } else { 0 };
+                    let top = y_top(row.iter().map(|l| highest(l, true)).fold(0.0, f64::max), rows, cells[0].dim_in_pixel().1);
                     for (pi, (p, lines)) in pressures.iter().zip(&row).enumerate() {
                         let desc = function_desc(f, mine[0].0.first.spec.powder.classes.len());
                         let cap = format!("{}, {p}", if spheres { desc.replace("blocks", "spheres") } else { desc.to_string() });
@@ -320,7 +332,11 @@ pub fn draw_correlation(root: &Path, groups: &[GroupData], analyses: &[GroupAnal
                             &format!("{}, case {c}", function_desc(f, 0)),
                             &format!("{f}(r)"),
                             &lines,
-                            y_top(highest(&lines, false), legend),
+                            y_top(
+                                highest(&lines, false),
+                                if legend { lines.len() + usize::from(lines.iter().any(|l| l.mean.is_some())) } else { 0 },
+                                cells[0].dim_in_pixel().1,
+                            ),
                             false,
                             legend,
                         )?;

@@ -81,8 +81,8 @@ pub fn draw(root: &Path, groups: &[GroupData], analyses: &[GroupAnalysis]) -> an
         title: "Fig. 7: packing fraction against trials".into(),
         caption: format!(
             "Nominal packing fraction φ (%) against insertion trials t, log-log, {what}: std solid, press dashed \
-             (first replica of each group; {}). Thin black lines: each curve's power-law fit φ = c t^γ over the \
-             first class ({}), drawn over the fitted range and cut at the top of the plot; the legend's γ and R² \
+             (first replica of each group; {}). Thin lines in a darker shade of each curve's colour (dashed for press): its power-law \
+             fit φ = c t^γ over the first class ({}), drawn over the fitted range and cut at the top of the plot; the legend's γ and R² \
              are the means over replicas (± sem for γ; `kinetics_summary.csv`, axis `trials`). The paper's axis \
              is its program's run time; the trial count stands for it: ours is deterministic, while our wall time \
              starts with the set-up before the first trial and, with the fast engine, has late trials \
@@ -152,10 +152,17 @@ fn plot(path: &Path, curves: &[Curve], what: &str) -> DrawResult<()> {
                 .map(|t| (t, a * t.powf(gamma)))
                 .take_while(|&(_, y)| y <= top)
                 .collect();
-            let s = chart.draw_series(LineSeries::new(pts, BLACK.mix(0.8).stroke_width(1)))?;
+            // The curve's colour, darker, thin; dashed as its curve is.
+            let RGBColor(r, g, b) = c.colour;
+            let dark = RGBColor((f64::from(r) * 0.55) as u8, (f64::from(g) * 0.55) as u8, (f64::from(b) * 0.55) as u8);
+            let s = if c.dashed {
+                chart.draw_series(DashedLineSeries::new(pts, 4, 4, dark.stroke_width(1)))?
+            } else {
+                chart.draw_series(LineSeries::new(pts, dark.stroke_width(1)))?
+            };
             if !fit_label {
                 fit_label = true;
-                s.label("power-law fits φ = c t^γ (first class)")
+                s.label("power-law fits φ = c t^γ (first class), thin")
                     .legend(|(x, y)| PathElement::new(vec![(x, y), (x + 22, y)], BLACK.mix(0.8).stroke_width(1)));
             }
         }

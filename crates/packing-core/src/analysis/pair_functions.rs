@@ -242,10 +242,14 @@ pub(crate) fn pair_sums(
                 let (r2, tj) = (&r2[at..at + run.len()], &types[run.clone()]);
                 at += run.len();
                 let mut quads = r2.chunks_exact(LANES).zip(tj.chunks_exact(LANES));
+                let (l01, l23) = lanes.split_at_mut(2 * stride);
+                let (l0, l1) = l01.split_at_mut(stride);
+                let (l2, l3) = l23.split_at_mut(stride);
                 for (r4, t4) in &mut quads {
-                    for lane in 0..LANES {
-                        lanes[lane * stride + off[t4[lane] as usize] + index.bin(r4[lane]) as usize] += 1;
-                    }
+                    l0[off[t4[0] as usize] + index.bin(r4[0]) as usize] += 1;
+                    l1[off[t4[1] as usize] + index.bin(r4[1]) as usize] += 1;
+                    l2[off[t4[2] as usize] + index.bin(r4[2]) as usize] += 1;
+                    l3[off[t4[3] as usize] + index.bin(r4[3]) as usize] += 1;
                 }
                 let rest = r2.len() / LANES * LANES;
                 for (lane, (&r, &t)) in r2[rest..].iter().zip(&tj[rest..]).enumerate() {

@@ -289,6 +289,33 @@ mod tests {
         assert!(close([ey.x, ey.y, ey.z], [-1.0, 0.0, 0.0]));
     }
 
+    /// R4: each angle uniform on its whole range `[-a, a]`: over 30,000 draws the mean is 0 and
+    /// the variance `a²/3`, each within 4 standard errors (`a/√(3n)` and `√(4a⁴/45n)`), and the
+    /// largest `|θ|` comes within `a/1000` of `a` (missed with probability `e^-30`). (An audit's
+    /// mutant drawing on `0.8 · [-a, a]` passed the bound `|θ| <= a` of every other test.)
+    #[test]
+    fn angles_are_uniform_on_their_whole_range() {
+        let ranges = AngleRanges { theta_x: std::f64::consts::PI / 36.0, theta_y: 0.3, theta_z: std::f64::consts::FRAC_PI_4 };
+        let mut rng = random::stream(23);
+        let n = 30_000;
+        let draws: Vec<Orientation> = (0..n).map(|_| Orientation::draw(&mut rng, &ranges)).collect();
+        for (a, pick, name) in [
+            (ranges.theta_x, (|o: &Orientation| o.theta_x) as fn(&Orientation) -> f64, "theta_x"),
+            (ranges.theta_y, |o: &Orientation| o.theta_y, "theta_y"),
+            (ranges.theta_z, |o: &Orientation| o.theta_z, "theta_z"),
+        ] {
+            let v: Vec<f64> = draws.iter().map(pick).collect();
+            let nf = n as f64;
+            let mean = v.iter().sum::<f64>() / nf;
+            let var = v.iter().map(|x| x * x).sum::<f64>() / nf;
+            let max = v.iter().fold(0.0f64, |m, x| m.max(x.abs()));
+            assert!(mean.abs() < 4.0 * a / (3.0 * nf).sqrt(), "{name}: mean {mean}");
+            let se = (4.0 * a.powi(4) / (45.0 * nf)).sqrt();
+            assert!((var - a * a / 3.0).abs() < 4.0 * se, "{name}: variance {var} against {}", a * a / 3.0);
+            assert!(max <= a && max > a * (1.0 - 1e-3), "{name}: largest |θ| {max} of {a}");
+        }
+    }
+
     #[test]
     fn lattice_axes_are_the_matrix_columns() {
         let mut rng = random::stream(2);

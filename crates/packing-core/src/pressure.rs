@@ -240,6 +240,27 @@ mod tests {
         assert!(steps(2).abs() < 4.0 * nz.sqrt(), "z drifted {} steps in {nz} moves with p_z = 1/2", steps(2));
     }
 
+    /// R9's sense is judged from the first sphere: a block whose first sphere lies just below
+    /// `L/2` but whose centre of mass lies above it still drifts up. (An audit's mutant that
+    /// judged from the centre of mass passed every test but a pinned fingerprint.)
+    #[test]
+    fn toward_the_centre_is_judged_from_the_first_sphere() {
+        let spec = spec([1.0; 3], 0.001);
+        let mut sim = Simulation::new(&spec, 7);
+        let start = [0.49; 3];
+        sim.insert_unchecked(cube(start));
+        let com = sim.blocks[0].centre_of_mass(0.02, &sim.domain);
+        assert!(com.iter().all(|&c| c > 0.5), "the centre of mass {com:?} lies beyond L/2");
+        for _ in 0..9 {
+            sim.sweep();
+        }
+        // Nine free moves of 0.001, each up one axis (no axis gets past 0.499).
+        let end = sim.blocks[0].origin;
+        assert!(end.iter().zip(&start).all(|(e, s)| e >= s), "{end:?}");
+        let up: f64 = end.iter().zip(&start).map(|(e, s)| e - s).sum();
+        assert!((up - 0.009).abs() < 1e-12, "moved {up} in all");
+    }
+
     #[test]
     fn outward_pressure_drifts_away() {
         let spec = spec([0.0; 3], 0.01);
@@ -298,5 +319,38 @@ mod tests {
         let attempts = sim.stats.move_attempts;
         sim.sweep();
         assert_eq!(sim.stats.move_attempts, attempts, "a frozen block is never moved again");
+    }
+
+    /// R9 freezes a block when a step falls *below* `d_min`: a step of exactly `d_min` is still
+    /// tried. The paper's steps reach it exactly (`0.5 / 2⁶ = 2/256`); here the jammed block of
+    /// the test above starts at `4 d_min`, so it freezes at the third refusal along one axis,
+    /// after 3 to 7 attempts, and is active while a step equals `d_min`. (An audit's mutant
+    /// freezing at `<= d_min` passed every test but a pinned fingerprint.)
+    #[test]
+    fn a_step_of_exactly_d_min_is_still_tried() {
+        let d_min = ModelParams::default().d_min();
+        assert_eq!(0.5 / 64.0, d_min, "the paper's steps reach d_min exactly");
+        let spec = spec([1.0; 3], 4.0 * d_min);
+        let d = spec.params.conflict_distance();
+        let mut sim = Simulation::new(&spec, 5);
+        let a = [0.6, 0.6, 0.6];
+        sim.insert_unchecked(cube(a));
+        for axis in 0..3 {
+            let mut o = a;
+            o[axis] -= 0.04 + d + 0.001;
+            sim.insert_unchecked(cube(o));
+        }
+        sim.active = vec![0];
+        let mut at_d_min = false;
+        for _ in 0..30 {
+            sim.sweep();
+            if sim.steps[0].contains(&d_min) {
+                assert_eq!(sim.active, vec![0], "a step of d_min is no reason to freeze");
+                at_d_min = true;
+            }
+        }
+        assert!(at_d_min, "some step came down to d_min");
+        assert!(sim.active.is_empty(), "the jammed block must freeze");
+        assert!((3..=7).contains(&sim.stats.move_attempts), "{} attempts", sim.stats.move_attempts);
     }
 }

@@ -139,4 +139,34 @@ mod tests {
         sim.sweep();
         assert_eq!(sim.stats.move_attempts, attempts, "a frozen sphere is never moved again");
     }
+
+    /// As for blocks, a step of exactly `d_min` is still tried (the freeze is at `< d_min`):
+    /// the jammed sphere above, starting at `4 d_min`, is active while a step equals `d_min`
+    /// and freezes after 3 to 7 attempts. (An audit's mutant `<= d_min` passed every test but
+    /// a pinned fingerprint.)
+    #[test]
+    fn a_step_of_exactly_d_min_is_still_tried() {
+        let d_min = ModelParams::default().d_min();
+        let spec = spec([1.0; 3], 4.0 * d_min);
+        let mut sim = SphereSim::new(&spec, 5);
+        let a = [0.6, 0.6, 0.6];
+        sim.place(Sphere { class: 0, diameter: 0.06, centre: a });
+        for axis in 0..3 {
+            let mut o = a;
+            o[axis] -= 0.06 + d_min + 0.001;
+            sim.place(Sphere { class: 0, diameter: 0.06, centre: o });
+        }
+        sim.active = vec![0];
+        let mut at_d_min = false;
+        for _ in 0..30 {
+            sim.sweep();
+            if sim.steps[0].contains(&d_min) {
+                assert_eq!(sim.active, vec![0], "a step of d_min is no reason to freeze");
+                at_d_min = true;
+            }
+        }
+        assert!(at_d_min, "some step came down to d_min");
+        assert!(sim.active.is_empty(), "the jammed sphere must freeze");
+        assert!((3..=7).contains(&sim.stats.move_attempts), "{} attempts", sim.stats.move_attempts);
+    }
 }

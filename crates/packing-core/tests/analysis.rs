@@ -368,3 +368,38 @@ fn optimised_pair_loops_match_the_reference() {
         }
     }
 }
+
+/// R13 and R15 take the blocks' centres of mass (R4), not their first spheres: `Rdf::of`,
+/// `Correlation::of` (all blocks, and the large ones alone as for bimodal1) and the one pass
+/// `PairFunctions::of` equal `compute` of the centres of mass, and `compute` of the first
+/// spheres differs (so the comparison can fail). An audit's mutants that fed the first
+/// spheres passed every test of this crate.
+#[test]
+fn the_functions_of_a_packing_take_the_centres_of_mass() {
+    use packing_core::analysis::PairFunctions;
+    let spec = RunSpec {
+        params: ModelParams { fail_limit: 3_000, ..ModelParams::default() },
+        powder: Powder::builtin("bimodal1").unwrap(),
+        case: Case::builtin("VI").unwrap(),
+    };
+    let p = run(&spec, 4, &mut Silent).unwrap();
+    let (domain, r, dr, w) = (p.domain(), spec.params.radius, PAPER_SHELL_WIDTH, PAPER_LORENTZ_WIDTH);
+    let large = |c: Option<u32>| move |b: &&packing_core::Block| c.is_none_or(|c| b.class == c);
+    let com =
+        |c: Option<u32>| -> Vec<[f64; 3]> { p.blocks.iter().filter(large(c)).map(|b| b.centre_of_mass(r, &domain)).collect() };
+    let first = |c: Option<u32>| -> Vec<[f64; 3]> { p.blocks.iter().filter(large(c)).map(|b| b.origin).collect() };
+    let orientations = |c: Option<u32>| -> Vec<Orientation> { p.blocks.iter().filter(large(c)).map(|b| b.orientation).collect() };
+    let types: Vec<u32> = p.blocks.iter().map(|b| b.class).collect();
+    assert!(p.blocks.iter().any(|b| b.class == 0) && p.blocks.iter().any(|b| b.class == 1));
+
+    let rdf = Rdf::of(&p, dr);
+    assert_eq!(rdf, Rdf::compute(&com(None), &types, &domain, dr));
+    assert_ne!(rdf, Rdf::compute(&first(None), &types, &domain, dr));
+    for class in [None, Some(0)] {
+        let corr = Correlation::of(&p, dr, w, class);
+        assert_eq!(corr, Correlation::compute(&com(class), &orientations(class), &domain, dr, w, class), "class {class:?}");
+        assert_ne!(corr, Correlation::compute(&first(class), &orientations(class), &domain, dr, w, class), "class {class:?}");
+        let f = PairFunctions::of(&p, dr, w, class);
+        assert_eq!((&f.rdf, &f.correlation), (&rdf, &corr), "class {class:?}");
+    }
+}

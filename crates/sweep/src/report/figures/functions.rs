@@ -37,7 +37,6 @@ fn highest(lines: &[Line], ideal_gas: bool) -> f64 {
         .fold(if ideal_gas { 1.0f64 } else { 0.0 }, f64::max)
 }
 
-/// The top of a y axis over data up to `highest`, with room for a legend.
 /// The top of a panel's y axis: 10% above the highest curve, or, in the panel with the legend
 /// (`legend_rows` entries, in the upper right), enough above it for the legend to clear the
 /// curves in a panel `panel_px` pixels high.

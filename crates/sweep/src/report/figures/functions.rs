@@ -12,6 +12,8 @@
 //! - Fig. 9: rows are the cases, columns `g_x, g_y, g_z, g_u`, one curve per pressure; the
 //!   dashed line of the curve's colour is its mean over the shells (the paper's red line).
 //!   bimodal1 uses its large blocks only, as the paper does.
+//!
+//! Each figure's legend is one row below its title ([`key_strip`]), clear of every panel.
 
 use super::style::{self, case_colour, FONT, SERIES};
 use super::{named, DrawResult, Figure};
@@ -19,11 +21,11 @@ use crate::report::analysis_summary::{Curve, GroupAnalysis};
 use crate::report::data::GroupData;
 use plotters::coord::Shift;
 use plotters::prelude::*;
+use plotters::style::text_anchor::{HPos, Pos, VPos};
 use std::path::Path;
 
 /// One curve of a panel.
 struct Line<'a> {
-    label: String,
     colour: RGBColor,
     curve: &'a Curve,
     mean: Option<f64>,
@@ -37,19 +39,51 @@ fn highest(lines: &[Line], ideal_gas: bool) -> f64 {
         .fold(if ideal_gas { 1.0f64 } else { 0.0 }, f64::max)
 }
 
-/// The top of a panel's y axis: 10% above the highest curve, or, in the panel with the legend
-/// (`legend_rows` entries, in the upper right), enough above it for the legend to clear the
-/// curves in a panel `panel_px` pixels high.
-fn y_top(highest: f64, legend_rows: usize, panel_px: u32) -> f64 {
-    if highest <= 0.0 {
-        return 1.0;
+/// The top of a panel's y axis: 10% above the highest curve.
+fn y_top(highest: f64) -> f64 {
+    if highest > 0.0 {
+        highest * 1.1
+    } else {
+        1.0
     }
-    // The plot is the panel less its caption, x labels and margins; a legend row takes about
-    // its font's size plus 3 px, and the box and its offset from the top 20 px more (measured
-    // on the drawn figures).
-    let plot = panel_px.saturating_sub(style::CAPTION + 12 + 45 + 24).max(1) as f64;
-    let legend = if legend_rows == 0 { 0.0 } else { (legend_rows as f64 * f64::from(style::LEGEND + 3) + 20.0) / plot };
-    highest * (1.1f64).max(1.05 / (1.0 - legend.min(0.6)))
+}
+
+/// One entry of a figure's legend: a solid or dashed line of a colour, and its label.
+struct Key {
+    label: String,
+    colour: RGBColor,
+    dashed: bool,
+}
+
+/// Height (px) of the legend strip below a figure's title.
+const KEY_STRIP: u32 = 36;
+
+/// Draws the figure's legend as one centred row in a strip at the top of `area` (below the
+/// title), clear of every panel, and returns the area below it for the panels.
+fn key_strip<DB: DrawingBackend>(area: &DrawingArea<DB, Shift>, keys: &[Key]) -> DrawResult<DrawingArea<DB, Shift>>
+where
+    DB::ErrorType: 'static,
+{
+    let (strip, rest) = area.split_vertically(KEY_STRIP);
+    let font = TextStyle::from((FONT, style::LEGEND).into_font()).pos(Pos::new(HPos::Left, VPos::Center));
+    let (sample, gap, spacing) = (26i32, 8i32, 34i32);
+    let widths: Vec<i32> =
+        keys.iter().map(|k| strip.estimate_text_size(&k.label, &font).map_or(100, |(w, _)| w as i32)).collect();
+    let total: i32 = widths.iter().map(|w| sample + gap + w).sum::<i32>() + spacing * (keys.len() as i32 - 1).max(0);
+    let mut x = (strip.dim_in_pixel().0 as i32 - total).max(0) / 2;
+    let y = KEY_STRIP as i32 / 2;
+    for (k, w) in keys.iter().zip(widths) {
+        let line = k.colour.stroke_width(3);
+        if k.dashed {
+            strip.draw(&PathElement::new(vec![(x, y), (x + 10, y)], line))?;
+            strip.draw(&PathElement::new(vec![(x + 16, y), (x + sample, y)], line))?;
+        } else {
+            strip.draw(&PathElement::new(vec![(x, y), (x + sample, y)], line))?;
+        }
+        strip.draw(&Text::new(k.label.clone(), (x + sample + gap, y), font.clone()))?;
+        x += sample + gap + w + spacing;
+    }
+    Ok(rest)
 }
 
 /// One panel: its y axis from 0 to `top`.
@@ -61,7 +95,6 @@ fn panel<DB: DrawingBackend>(
     lines: &[Line],
     top: f64,
     ideal_gas: bool,
-    legend: bool,
 ) -> DrawResult<()>
 where
     DB::ErrorType: 'static,
@@ -105,34 +138,10 @@ where
         let mut band: Vec<(f64, f64)> = pts.iter().map(|p| (p.0, p.1 + p.2)).collect();
         band.extend(pts.iter().rev().map(|p| (p.0, (p.1 - p.2).max(0.0))));
         chart.draw_series(std::iter::once(Polygon::new(band, l.colour.mix(0.2).filled())))?;
-        let colour = l.colour;
-        chart
-            .draw_series(LineSeries::new(pts.iter().map(|p| (p.0, p.1)), colour.stroke_width(2)))?
-            .label(&l.label)
-            .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 22, y)], colour.stroke_width(3)));
+        chart.draw_series(LineSeries::new(pts.iter().map(|p| (p.0, p.1)), l.colour.stroke_width(2)))?;
         if let Some(m) = l.mean {
-            chart.draw_series(DashedLineSeries::new([(0.0, m), (r_max, m)], 10, 6, colour.stroke_width(2)))?;
+            chart.draw_series(DashedLineSeries::new([(0.0, m), (r_max, m)], 10, 6, l.colour.stroke_width(2)))?;
         }
-    }
-    // One legend entry for the dashed means of every colour.
-    if lines.iter().any(|l| l.mean.is_some()) {
-        let grey = BLACK.mix(0.6);
-        chart.draw_series(std::iter::empty::<PathElement<(f64, f64)>>())?.label("dashed: mean over shells").legend(
-            move |(x, y)| {
-                EmptyElement::at((x, y))
-                    + PathElement::new(vec![(0, 0), (9, 0)], grey.stroke_width(2))
-                    + PathElement::new(vec![(14, 0), (22, 0)], grey.stroke_width(2))
-            },
-        );
-    }
-    if legend {
-        chart
-            .configure_series_labels()
-            .position(SeriesLabelPosition::UpperRight)
-            .background_style(WHITE.mix(0.9))
-            .border_style(BLACK.mix(0.5))
-            .label_font((FONT, style::LEGEND))
-            .draw()?;
     }
     Ok(())
 }
@@ -234,11 +243,17 @@ pub fn draw_rdf(root: &Path, groups: &[GroupData], analyses: &[GroupAnalysis]) -
         let (prefix, what) = if spheres { ("fig8_spheres_rdf", " spheres") } else { ("fig8_rdf", "") };
         let file = format!("{prefix}_{powder}.png");
         let path = root.join(&file);
-        let (w, h) = (680 * pressures.len() as u32, 420 * functions.len() as u32 + 50);
+        let (w, h) = (680 * pressures.len() as u32, 420 * functions.len() as u32 + 50 + KEY_STRIP);
+        let keys: Vec<Key> = if spheres {
+            vec![Key { label: "spheres".into(), colour: SERIES[0], dashed: false }]
+        } else {
+            cases.iter().map(|c| Key { label: format!("case {c}"), colour: case_colour(c, &cases), dashed: false }).collect()
+        };
         named(
             &path,
             (|| -> DrawResult<()> {
                 let area = titled_canvas(&path, (w, h), &format!("Radial distribution functions, {powder}{what}"))?;
+                let area = key_strip(&area, &keys)?;
                 let cells = area.split_evenly((functions.len(), pressures.len()));
                 for (fi, f) in functions.iter().enumerate() {
                     let row: Vec<Vec<Line>> = pressures
@@ -249,20 +264,18 @@ pub fn draw_rdf(root: &Path, groups: &[GroupData], analyses: &[GroupAnalysis]) -
                                 .filter_map(|c| {
                                     let (_, a) = mine.iter().find(|(g, _)| &g.first.case == c && &g.first.pressure == p)?;
                                     let curve = a.rdf.iter().find(|x| x.name == *f).filter(|x| x.present())?;
-                                    let label = if spheres { "spheres".to_string() } else { format!("case {c}") };
                                     let colour = if spheres { SERIES[0] } else { case_colour(c, &cases) };
-                                    Some(Line { label, colour, curve, mean: None })
+                                    Some(Line { colour, curve, mean: None })
                                 })
                                 .collect()
                         })
                         .collect();
                     // One scale per row, so that std and press compare at a glance.
-                    let rows = if fi == 0 { row.first().map_or(0, Vec::len) } else { 0 };
-                    let top = y_top(row.iter().map(|l| highest(l, true)).fold(0.0, f64::max), rows, cells[0].dim_in_pixel().1);
+                    let top = y_top(row.iter().map(|l| highest(l, true)).fold(0.0, f64::max));
                     for (pi, (p, lines)) in pressures.iter().zip(&row).enumerate() {
                         let desc = function_desc(f, mine[0].0.first.spec.powder.classes.len());
                         let cap = format!("{}, {p}", if spheres { desc.replace("blocks", "spheres") } else { desc.to_string() });
-                        panel(&cells[fi * pressures.len() + pi], &cap, &format!("{f}(r)"), lines, top, true, fi == 0 && pi == 0)?;
+                        panel(&cells[fi * pressures.len() + pi], &cap, &format!("{f}(r)"), lines, top, true)?;
                     }
                 }
                 area.present()?;
@@ -300,12 +313,26 @@ pub fn draw_correlation(root: &Path, groups: &[GroupData], analyses: &[GroupAnal
         let class = mine[0].1.corr_class;
         let file = format!("fig9_correlation_{powder}.png");
         let path = root.join(&file);
-        let (w, h) = (4 * 460, 340 * cases.len() as u32 + 50);
+        let (w, h) = (4 * 460, 340 * cases.len() as u32 + 50 + KEY_STRIP);
+        // std blue, press vermillion, other pressures the next colours.
+        let colour = |pi: usize, p: &str| {
+            SERIES[if p == "std" {
+                0
+            } else if p == "press" {
+                1
+            } else {
+                2 + pi % 5
+            }]
+        };
+        let mut keys: Vec<Key> =
+            pressures.iter().enumerate().map(|(pi, p)| Key { label: p.clone(), colour: colour(pi, p), dashed: false }).collect();
+        keys.push(Key { label: "dashed: its mean over the shells".into(), colour: RGBColor(110, 110, 110), dashed: true });
         named(
             &path,
             (|| -> DrawResult<()> {
                 let which = if class.is_some() { " (large blocks only)" } else { "" };
                 let area = titled_canvas(&path, (w, h), &format!("Orientational correlation functions, {powder}{which}"))?;
+                let area = key_strip(&area, &keys)?;
                 let cells = area.split_evenly((cases.len(), SHOWN.len()));
                 for (ci, c) in cases.iter().enumerate() {
                     for (fi, (f, k)) in SHOWN.iter().enumerate() {
@@ -315,29 +342,16 @@ pub fn draw_correlation(root: &Path, groups: &[GroupData], analyses: &[GroupAnal
                             .filter_map(|(pi, p)| {
                                 let (_, a) = mine.iter().find(|(g, _)| &g.first.case == c && &g.first.pressure == p)?;
                                 let curve = a.corr.iter().find(|x| x.name == *f).filter(|x| x.present())?;
-                                let colour = SERIES[if p == "std" {
-                                    0
-                                } else if p == "press" {
-                                    1
-                                } else {
-                                    2 + pi % 5
-                                }];
-                                Some(Line { label: p.clone(), colour, curve, mean: a.corr_means[*k].map(|s| s.mean) })
+                                Some(Line { colour: colour(pi, p), curve, mean: a.corr_means[*k].map(|s| s.mean) })
                             })
                             .collect();
-                        let legend = ci == 0 && fi == 0;
                         panel(
                             &cells[ci * SHOWN.len() + fi],
                             &format!("{}, case {c}", function_desc(f, 0)),
                             &format!("{f}(r)"),
                             &lines,
-                            y_top(
-                                highest(&lines, false),
-                                if legend { lines.len() + usize::from(lines.iter().any(|l| l.mean.is_some())) } else { 0 },
-                                cells[0].dim_in_pixel().1,
-                            ),
+                            y_top(highest(&lines, false)),
                             false,
-                            legend,
                         )?;
                     }
                 }
@@ -361,4 +375,21 @@ pub fn draw_correlation(root: &Path, groups: &[GroupData], analyses: &[GroupAnal
         });
     }
     Ok(figs)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::function_desc;
+
+    /// The partials are named large and small for two classes, by class for three or more (as
+    /// Table 4 names them).
+    #[test]
+    fn partials_are_named_by_class_beyond_two_classes() {
+        assert_eq!(function_desc("g_ss", 2), "g_ss: small around small");
+        assert_eq!(function_desc("g_ls", 2), "g_ls: small around large");
+        assert_eq!(function_desc("g_ll", 3), "g_ll: class 0 around class 0");
+        assert_eq!(function_desc("g_ls", 4), "g_ls: class 1 around class 0");
+        assert_eq!(function_desc("g_ss", 3), "g_ss: class 1 around class 1");
+        assert_eq!(function_desc("g", 3), "g: all blocks");
+    }
 }

@@ -162,7 +162,7 @@ fn plot(path: &Path, curves: &[Curve], what: &str) -> DrawResult<()> {
             };
             if !fit_label {
                 fit_label = true;
-                s.label("power-law fits φ = c t^γ (first class), thin")
+                s.label("thin: power-law fits φ = c t^γ (first class), in a darker shade")
                     .legend(|(x, y)| PathElement::new(vec![(x, y), (x + 22, y)], BLACK.mix(0.8).stroke_width(1)));
             }
         }

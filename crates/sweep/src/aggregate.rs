@@ -75,7 +75,8 @@ pub fn main_for(layout: &Layout, plan: &Plan, reference: Option<&Path>, drop_sta
     if let Some(first) = stale.first() {
         eprintln!(
             "warning: {} result(s) made with other parameters (stale, e.g. {first}) are left out of the summaries; \
-             `sweep run --rerun-stale` runs them again",
+             `sweep run --rerun-stale` runs them again (or `sweep aggregate` the file they ran with: the folder keeps \
+             earlier ones as sweep-<hash>.toml)",
             stale.len()
         );
     }

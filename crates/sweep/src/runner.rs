@@ -91,6 +91,9 @@ pub fn main(args: &RunArgs) -> Result<(), Failure> {
     let done = outcomes.iter().filter(|(_, o)| matches!(o, Outcome::Done)).count();
     let not_run = outcomes.len() - done - failed.len();
 
+    // The summary follows this file, so the folder's record does again (an `aggregate` of
+    // another file may have replaced it meanwhile; otherwise this writes the same bytes).
+    record(&layout, &args.sweep.file, &spec.text, &plan).map_err(error::run)?;
     crate::aggregate::main_for(&layout, &plan, args.reference.as_deref(), true).map_err(error::run)?;
 
     if stop.load(Ordering::SeqCst) {

@@ -630,11 +630,13 @@ impl Ctx<'_> {
     }
 }
 
-/// The top-level key that an "unknown field" error at `key` (`table.k`) names, if it is one.
+/// The top-level key that an "unknown field" error at `key` (`table.k`, of a `[table]` header:
+/// `[defaults]`, `[spheres]` or `[analysis]`) names, if it is one.
 fn top_level_key_in_table<'k>(message: &str, key: &'k str) -> Option<&'k str> {
     const TOP: [&str; 7] = ["name", "seed", "replicas", "powders", "shape", "cases", "pressures"];
-    let (_, k) = key.rsplit_once('.')?;
-    (message.contains("unknown field") && TOP.contains(&k)).then_some(k)
+    let (table, k) = key.split_once('.')?;
+    let header = ["defaults", "spheres", "analysis"].contains(&table);
+    (message.contains("unknown field") && header && TOP.contains(&k)).then_some(k)
 }
 
 impl SweepSpec {

@@ -296,3 +296,24 @@ fn table4_lists_every_class_of_a_custom_powder() {
     assert!(md.contains("**Not the paper's settings**: ") && md.contains("powder tri (not one of the paper's)"), "{md}");
     assert!(!md.contains("reproduction test"));
 }
+
+/// A case or pressure of the user's own is listed under "Not the paper's settings" too (a review
+/// found a custom pressure called a reproduction test).
+#[test]
+fn custom_cases_and_pressures_are_not_the_papers_settings() {
+    let tmp = tempfile::tempdir().unwrap();
+    let text = "name = \"own\"\nseed = 5\nreplicas = 1\npowders = [\"fine\"]\n\
+                cases = [\"I\", { name = \"tilt\", theta_z = 0.2 }]\n\
+                pressures = [\"press\", { name = \"half\", p = [0.3, 0.3, 0.3] }]\n\
+                [defaults]\nfail_limit = 300\n";
+    let file = common::write_sweep(tmp.path(), "own.toml", text);
+    let results = tmp.path().join("results");
+    sweep().arg("run").arg(&file).arg("--results").arg(&results).assert().code(0);
+    let dir = results.join("own");
+    sweep().arg("report").arg(&dir).assert().code(0);
+    let md = std::fs::read_to_string(dir.join("report.md")).unwrap();
+    let line = md.lines().find(|l| l.starts_with("**Not the paper's settings**: ")).unwrap_or_else(|| panic!("{md}"));
+    assert!(line.contains("case tilt (not one of the paper's)"), "{line}");
+    assert!(line.contains("pressure half = [0.3, 0.3, 0.3] (not one of the paper's)"), "{line}");
+    assert!(!line.contains("case I ") && !line.contains("pressure press"), "{line}");
+}

@@ -368,6 +368,39 @@ fn aggregate_records_the_sweep_file_it_follows() {
     assert!(!String::from_utf8_lossy(&out.stderr).contains("held another"));
 }
 
+/// A run that ends after an `aggregate` of another file of the same name has replaced the
+/// folder's record records its own file again with its summary, so `sweep.toml`,
+/// `manifest.json` and `summary.csv` agree (a review found the aggregate's file left there).
+#[test]
+fn a_run_records_its_file_again_when_it_aggregates() {
+    let tmp = tempfile::tempdir().unwrap();
+    let results = tmp.path().join("res");
+    let a = tiny("c", "\"fine\"", 8, 200_000);
+    let file = write_sweep(tmp.path(), "c.toml", &a);
+    let b = a.replace("replicas = 8", "replicas = 1");
+    let other = write_sweep(tmp.path(), "c1.toml", &b);
+    let mut child = common::spawn_run(&file, &results, &["--threads", "1"], Stdio::null());
+    // Once the run has made its first realization, aggregate the other file.
+    let root = results.join("c");
+    let started = std::time::Instant::now();
+    let any_done =
+        || std::fs::read_dir(root.join("realizations")).is_ok_and(|d| d.flatten().any(|e| e.path().join("done.json").exists()));
+    while !any_done() {
+        assert!(started.elapsed().as_secs() < 60, "no realization finished");
+        std::thread::sleep(std::time::Duration::from_millis(5));
+    }
+    sweep().arg("aggregate").arg(&other).arg("--results").arg(&results).assert().code(0);
+    assert_eq!(std::fs::read_to_string(root.join("sweep.toml")).unwrap(), b);
+    // 32 realizations of about 50 ms on one thread: the run is still going.
+    assert!(child.try_wait().unwrap().is_none(), "the run ended before the aggregate: no race to test");
+    assert!(child.wait().unwrap().success());
+    assert_eq!(std::fs::read_to_string(root.join("sweep.toml")).unwrap(), a);
+    let manifest: serde_json::Value = serde_json::from_slice(&std::fs::read(root.join("manifest.json")).unwrap()).unwrap();
+    assert_eq!(manifest["realizations"].as_array().unwrap().len(), 32);
+    let summary = std::fs::read_to_string(root.join("summary.csv")).unwrap();
+    assert!(summary.lines().skip(1).all(|l| l.contains(",8,8,")), "n = planned = 8 in every group: {summary}");
+}
+
 #[test]
 fn threads_and_shards_give_identical_results() {
     let tmp = tempfile::tempdir().unwrap();

@@ -40,6 +40,10 @@ fn non_paper(group: &GroupData) -> Vec<String> {
     if !spheres && packing_core::Case::builtin(&case.name).as_ref() != Some(case) {
         differing.push(format!("case {} (not one of the paper's)", case.name));
     }
+    // The paper's pressures are std (none) and press, p = (1, 1, 1) (R10).
+    if let Some(p) = p.pressure.filter(|&p| p != packing_core::PRESS) {
+        differing.push(format!("pressure {} = {p:?} (not one of the paper's)", group.first.pressure));
+    }
     differing
 }
 

@@ -42,7 +42,8 @@ fn run(dir: &std::path::Path, plan: &crate::plan::Plan, reference: Option<&std::
     anyhow::ensure!(
         counts.done > 0,
         "{}: no finished realization to report on ({} pending, {} stale, {} failed; run `sweep run` first, \
-         with --rerun-stale for results made by other parameters or another model version)",
+         with --rerun-stale for results made by other parameters or another model version; stale results made \
+         with an earlier sweep file it kept as sweep-<hash>.toml are reported after `sweep aggregate` of that file)",
         dir.display(),
         counts.pending,
         counts.stale,

@@ -286,20 +286,28 @@ mod tests {
         }
     }
 
-    #[test]
-    fn a_jammed_block_halves_its_steps_and_freezes() {
-        let spec = spec([1.0; 3], 0.02);
+    /// Where the jammed block sits.
+    const JAMMED: [f64; 3] = [0.6, 0.6, 0.6];
+
+    /// A block at `JAMMED`, the only active one, with a blocker on each side toward the centre
+    /// just out of reach (gap D + 0.001): every move toward the centre is refused.
+    fn jammed(spec: &RunSpec) -> Simulation<'_> {
         let d = spec.params.conflict_distance();
-        let mut sim = Simulation::new(&spec, 5);
-        let a = [0.6, 0.6, 0.6];
-        sim.insert_unchecked(cube(a));
-        // A blocker on each side toward the centre, just out of reach (gap D + 0.001).
+        let mut sim = Simulation::new(spec, 5);
+        sim.insert_unchecked(cube(JAMMED));
         for axis in 0..3 {
-            let mut o = a;
+            let mut o = JAMMED;
             o[axis] -= 0.04 + d + 0.001;
             sim.insert_unchecked(cube(o));
         }
         sim.active = vec![0];
+        sim
+    }
+
+    #[test]
+    fn a_jammed_block_halves_its_steps_and_freezes() {
+        let spec = spec([1.0; 3], 0.02);
+        let mut sim = jammed(&spec);
         // Only the refused axis's step halves (R9's s_a): while the block is active, the
         // halvings read off its three steps add up to the refused attempts, at most one each.
         for _ in 0..20 {
@@ -315,7 +323,7 @@ mod tests {
         assert!(sim.active.is_empty(), "the jammed block must freeze");
         assert_eq!(sim.stats.moves, 0);
         assert!((2..=4).contains(&sim.stats.move_attempts), "{} attempts", sim.stats.move_attempts);
-        assert_eq!(sim.blocks[0].origin, a);
+        assert_eq!(sim.blocks[0].origin, JAMMED);
         let attempts = sim.stats.move_attempts;
         sim.sweep();
         assert_eq!(sim.stats.move_attempts, attempts, "a frozen block is never moved again");
@@ -331,16 +339,7 @@ mod tests {
         let d_min = ModelParams::default().d_min();
         assert_eq!(0.5 / 64.0, d_min, "the paper's steps reach d_min exactly");
         let spec = spec([1.0; 3], 4.0 * d_min);
-        let d = spec.params.conflict_distance();
-        let mut sim = Simulation::new(&spec, 5);
-        let a = [0.6, 0.6, 0.6];
-        sim.insert_unchecked(cube(a));
-        for axis in 0..3 {
-            let mut o = a;
-            o[axis] -= 0.04 + d + 0.001;
-            sim.insert_unchecked(cube(o));
-        }
-        sim.active = vec![0];
+        let mut sim = jammed(&spec);
         let mut at_d_min = false;
         for _ in 0..30 {
             sim.sweep();

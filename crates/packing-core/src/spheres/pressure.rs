@@ -111,20 +111,28 @@ mod tests {
         assert!(mean.abs() < 4.0 * 0.0005, "pure diffusion drifted by {mean}");
     }
 
-    #[test]
-    fn a_jammed_sphere_halves_its_steps_and_freezes() {
-        let spec = spec([1.0; 3], 0.02);
+    /// Where the jammed sphere sits.
+    const JAMMED: [f64; 3] = [0.6, 0.6, 0.6];
+
+    /// A sphere at `JAMMED`, the only active one, with a blocker toward the centre on each
+    /// axis just out of reach (gap 0.001): every move toward the centre is refused.
+    fn jammed(spec: &SphereSpec) -> SphereSim<'_> {
         let d_min = spec.params.d_min();
-        let mut sim = SphereSim::new(&spec, 5);
-        let a = [0.6, 0.6, 0.6];
-        sim.place(Sphere { class: 0, diameter: 0.06, centre: a });
-        // A blocker toward the centre on each axis, just out of reach (gap 0.001).
+        let mut sim = SphereSim::new(spec, 5);
+        sim.place(Sphere { class: 0, diameter: 0.06, centre: JAMMED });
         for axis in 0..3 {
-            let mut o = a;
+            let mut o = JAMMED;
             o[axis] -= 0.06 + d_min + 0.001;
             sim.place(Sphere { class: 0, diameter: 0.06, centre: o });
         }
         sim.active = vec![0];
+        sim
+    }
+
+    #[test]
+    fn a_jammed_sphere_halves_its_steps_and_freezes() {
+        let spec = spec([1.0; 3], 0.02);
+        let mut sim = jammed(&spec);
         for _ in 0..20 {
             sim.sweep();
         }
@@ -133,7 +141,7 @@ mod tests {
         assert!(sim.active.is_empty(), "the jammed sphere must freeze");
         assert_eq!(sim.stats.moves, 0);
         assert!((2..=4).contains(&sim.stats.move_attempts), "{} attempts", sim.stats.move_attempts);
-        assert_eq!(sim.spheres[0].centre, a);
+        assert_eq!(sim.spheres[0].centre, JAMMED);
         assert_eq!(sim.steps[0], [0.0; 3]);
         let attempts = sim.stats.move_attempts;
         sim.sweep();
@@ -148,15 +156,7 @@ mod tests {
     fn a_step_of_exactly_d_min_is_still_tried() {
         let d_min = ModelParams::default().d_min();
         let spec = spec([1.0; 3], 4.0 * d_min);
-        let mut sim = SphereSim::new(&spec, 5);
-        let a = [0.6, 0.6, 0.6];
-        sim.place(Sphere { class: 0, diameter: 0.06, centre: a });
-        for axis in 0..3 {
-            let mut o = a;
-            o[axis] -= 0.06 + d_min + 0.001;
-            sim.place(Sphere { class: 0, diameter: 0.06, centre: o });
-        }
-        sim.active = vec![0];
+        let mut sim = jammed(&spec);
         let mut at_d_min = false;
         for _ in 0..30 {
             sim.sweep();

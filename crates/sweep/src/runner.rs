@@ -92,7 +92,7 @@ pub fn main(args: &RunArgs) -> Result<(), Failure> {
     let not_run = outcomes.len() - done - failed.len();
 
     // The summary follows this file, so the folder's record does again (an `aggregate` of
-    // another file may have replaced it meanwhile; otherwise this writes the same bytes).
+    // another file may have replaced it meanwhile; otherwise nothing is written).
     record(&layout, &args.sweep.file, &spec.text, &plan).map_err(error::run)?;
     crate::aggregate::main_for(&layout, &plan, args.reference.as_deref(), true).map_err(error::run)?;
 
@@ -194,13 +194,22 @@ fn prepare(layout: &Layout, file: &Path, text: &str, plan: &Plan) -> anyhow::Res
 /// Writes the folder's record of the sweep its summaries follow: `sweep.toml` (the sweep
 /// file's text, which `report` reads) and `manifest.json` (its plan), as `run` and `aggregate`
 /// do. An earlier `sweep.toml` of another text is kept first ([`keep_earlier_copy`]), with a
-/// note naming the copy and `file`, the sweep file now recorded.
+/// note naming the copy and `file`, the sweep file now recorded. A file that already holds
+/// these bytes is left as it is (the run's second record, at its end, mostly writes nothing).
 pub fn record(layout: &Layout, file: &Path, text: &str, plan: &Plan) -> anyhow::Result<()> {
-    let kept = keep_earlier_copy(layout, text)?;
     let copy = layout.root.join("sweep.toml");
-    write_atomic(&copy, |w| Ok(w.write_all(text.as_bytes())?))
-        .with_context(|| format!("invalid --results: cannot write into {}", layout.root.display()))?;
-    write_json(&layout.root.join("manifest.json"), &Manifest::of(plan))?;
+    let holds = |path: &Path, bytes: &[u8]| std::fs::read(path).is_ok_and(|b| b == bytes);
+    let kept = keep_earlier_copy(layout, text)?;
+    if !holds(&copy, text.as_bytes()) {
+        write_atomic(&copy, |w| Ok(w.write_all(text.as_bytes())?))
+            .with_context(|| format!("invalid --results: cannot write into {}", layout.root.display()))?;
+    }
+    let manifest = layout.root.join("manifest.json");
+    let mut bytes = serde_json::to_vec_pretty(&Manifest::of(plan))?;
+    bytes.push(b'\n');
+    if !holds(&manifest, &bytes) {
+        write_atomic(&manifest, |w| Ok(w.write_all(&bytes)?))?;
+    }
     if let Some(kept) = kept {
         eprintln!(
             "note: {} held another sweep file: kept as {}; the summaries (and `sweep report`) now follow {}",

@@ -38,7 +38,7 @@ pub fn main(args: &ImageArgs) -> Result<(), Failure> {
     }
     let image = image_of(&args.dir, conv).map_err(error::input)?;
     // (Its folder made with its parents, as `single --out`; checked writable, else exit 2.)
-    crate::output::prepare_dir(folder).map_err(error::input)?;
+    crate::output::prepare_dir(folder, &out).map_err(error::input)?;
     write_atomic(&out, |w| Ok(image.write_npy(w)?)).map_err(error::run)?;
     eprintln!("{}³ voxels, {} -> {}", image.n, conv.name(), out.display());
     Ok(())

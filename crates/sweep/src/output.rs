@@ -37,17 +37,19 @@ pub fn write_atomic(path: &Path, fill: impl FnOnce(&mut dyn Write) -> anyhow::Re
 
 /// Makes sure `dir` exists (creating it and its parents, as `mkdir -p`) and is writable. On
 /// failure the folders it created are removed again, so that bad input leaves nothing behind.
-pub fn prepare_dir(dir: &Path) -> anyhow::Result<()> {
+/// Errors name `out`, the `--out` as given (`dir` itself, or the file to be written in it).
+pub fn prepare_dir(dir: &Path, out: &Path) -> anyhow::Result<()> {
     // The folders to create, deepest first.
     let missing: Vec<&Path> = dir.ancestors().take_while(|a| !a.as_os_str().is_empty() && !a.exists()).collect();
     // The deepest existing ancestor must be a folder (`create_dir_all` would say "File exists").
     if let Some(file) = dir.ancestors().find(|a| a.exists()).filter(|a| !a.is_dir()) {
-        anyhow::bail!("invalid --out = {}: {} is a file, not a folder", dir.display(), file.display());
+        anyhow::bail!("invalid --out = {}: {} is a file, not a folder", out.display(), file.display());
     }
+    let folder = if dir == out { String::from("the folder") } else { format!("its folder {}", dir.display()) };
     let prepared = std::fs::create_dir_all(dir)
-        .with_context(|| format!("invalid --out = {}: cannot create the folder", dir.display()))
+        .with_context(|| format!("invalid --out = {}: cannot create {folder}", out.display()))
         .and_then(|()| {
-            tempfile::tempfile_in(dir).with_context(|| format!("invalid --out = {}: the folder is not writable", dir.display()))
+            tempfile::tempfile_in(dir).with_context(|| format!("invalid --out = {}: {folder} is not writable", out.display()))
         });
     if prepared.is_err() {
         for created in missing {
@@ -253,22 +255,32 @@ mod tests {
         use std::os::unix::fs::PermissionsExt;
         let tmp = tempfile::tempdir().unwrap();
         let ok = tmp.path().join("a/b/c");
-        prepare_dir(&ok).unwrap();
-        prepare_dir(&ok).unwrap();
+        prepare_dir(&ok, &ok).unwrap();
+        prepare_dir(&ok, &ok).unwrap();
         assert!(ok.is_dir());
         // Folders made, then one whose name is too long for the file system: the made ones go.
-        assert!(prepare_dir(&tmp.path().join("n/m").join("x".repeat(300))).is_err());
+        let long = tmp.path().join("n/m").join("x".repeat(300));
+        assert!(prepare_dir(&long, &long).is_err());
         assert!(!tmp.path().join("n").exists(), "the folders made for it are removed");
         // A file where a folder must go.
         std::fs::write(tmp.path().join("f"), b"x").unwrap();
-        assert!(prepare_dir(&tmp.path().join("f/g/h")).is_err());
+        let below = tmp.path().join("f/g/h");
+        let err = prepare_dir(&below, &below.join("v.npy")).unwrap_err().to_string();
+        assert_eq!(
+            err,
+            format!(
+                "invalid --out = {}: {} is a file, not a folder",
+                below.join("v.npy").display(),
+                tmp.path().join("f").display()
+            )
+        );
         assert_eq!(std::fs::read(tmp.path().join("f")).unwrap(), b"x");
         // Inside a read-only folder (skipped as root, who may write there anyway).
         let ro = tmp.path().join("ro");
         std::fs::create_dir(&ro).unwrap();
         std::fs::set_permissions(&ro, std::fs::Permissions::from_mode(0o555)).unwrap();
         if std::fs::create_dir(ro.join("probe")).is_err() {
-            assert!(prepare_dir(&ro.join("p/q")).is_err());
+            assert!(prepare_dir(&ro.join("p/q"), &ro.join("p/q")).is_err());
             assert_eq!(std::fs::read_dir(&ro).unwrap().count(), 0);
         }
         std::fs::set_permissions(&ro, std::fs::Permissions::from_mode(0o755)).unwrap();

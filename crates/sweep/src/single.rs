@@ -36,7 +36,7 @@ pub fn main(args: &SingleArgs) -> Result<(), Failure> {
         .map_err(|m| error::input(anyhow!("{}", m.replace("correlation_class", "--correlation-class"))))?;
     analysis.check_image(&spec.powder).map_err(|m| error::input(anyhow!("{}", m.replace("voxel_image", "--voxel-image"))))?;
     let outputs = analysis.resolve(&spec.powder);
-    prepare_dir(&args.out).map_err(error::input)?;
+    prepare_dir(&args.out, &args.out).map_err(error::input)?;
 
     let stop = stop_on_ctrl_c(STOPPING);
     let mut progress = SingleProgress::new(&spec, Arc::clone(&stop));
@@ -115,7 +115,7 @@ fn spheres(args: &SingleArgs) -> Result<(), Failure> {
     let analysis = analysis_settings(&args.analysis).map_err(error::input)?;
     analysis.validate(spec.params.domain).map_err(|(_, m)| error::input(anyhow!(m)))?;
     analysis.check_image(&spec.powder).map_err(|m| error::input(anyhow!("{}", m.replace("voxel_image", "--voxel-image"))))?;
-    prepare_dir(&args.out).map_err(error::input)?;
+    prepare_dir(&args.out, &args.out).map_err(error::input)?;
 
     let pressure = if spec.params.pressure.is_some() { "press" } else { "std" };
     let stop = stop_on_ctrl_c(STOPPING);

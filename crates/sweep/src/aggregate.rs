@@ -31,6 +31,22 @@ pub fn main(args: &AggregateArgs) -> Result<(), Failure> {
             plan.name
         )));
     }
+    if !args.allow_stale {
+        let statuses: Vec<_> = plan
+            .realizations
+            .iter()
+            .map(|r| {
+                let (status, done) = layout.status_and_done(r);
+                (r, status, done)
+            })
+            .collect();
+        let next = format!(
+            "nothing was written (summary.csv would lose them): `sweep aggregate` the file they ran with, `sweep run {} \
+             --rerun-stale` to run them again, or give --allow-stale to summarise the others",
+            args.sweep.file.display()
+        );
+        crate::runner::refuse_stale(&args.sweep.file, &layout, &statuses, &next).map_err(error::input)?;
+    }
     crate::output::check_writable(&layout.root, "--results").map_err(error::input)?;
     // The summaries follow this file: so does the folder's record, which `report` reads.
     crate::runner::record(&layout, &args.sweep.file, &spec.text, &plan).map_err(error::input)?;

@@ -63,7 +63,8 @@ pub fn main(args: &RunArgs) -> Result<(), Failure> {
         })
         .collect();
     if !args.rerun_stale {
-        refuse_stale(&args.sweep.file, &layout, &statuses).map_err(error::input)?;
+        refuse_stale(&args.sweep.file, &layout, &statuses, "nothing was run or written: give --rerun-stale to run them again")
+            .map_err(error::input)?;
     }
     prepare(&layout, &args.sweep.file, &spec.text, &plan).map_err(error::input)?;
 
@@ -116,12 +117,18 @@ pub fn main(args: &RunArgs) -> Result<(), Failure> {
     Ok(())
 }
 
-/// Refuses to run when realizations it was asked to run have results made with other
-/// parameters (the sweep file or the model changed since): skipping them would rewrite
-/// `summary.csv` without them and the folder's copy of the sweep file with one they were not
-/// made with. Nothing is written; `--rerun-stale` runs them again. (Stale results outside
-/// `--only` or `--shard` are left to `aggregate`'s warning.)
-fn refuse_stale(file: &Path, layout: &Layout, statuses: &[(&Realization, Status, Option<Done>)]) -> anyhow::Result<()> {
+/// Refuses to run (or to aggregate, as `sweep aggregate` does without `--allow-stale`) when
+/// realizations it was asked to run have results made with other parameters (the sweep file
+/// or the model changed since): skipping them would rewrite `summary.csv` without them and
+/// the folder's copy of the sweep file with one they were not made with. Nothing is written;
+/// the message ends with `next`, what the user can do instead. (Stale results outside
+/// `--only` or `--shard` are left to the closing aggregate's warning.)
+pub(crate) fn refuse_stale(
+    file: &Path,
+    layout: &Layout,
+    statuses: &[(&Realization, Status, Option<Done>)],
+    next: &str,
+) -> anyhow::Result<()> {
     let stale: Vec<(&Realization, &Done)> =
         statuses.iter().filter_map(|(r, s, d)| if *s == Status::Stale { d.as_ref().map(|d| (*r, d)) } else { None }).collect();
     if stale.is_empty() {
@@ -144,7 +151,7 @@ fn refuse_stale(file: &Path, layout: &Layout, statuses: &[(&Realization, Status,
         ));
     }
     anyhow::bail!(
-        "{}: {} result(s) in {} are stale ({}): {}{more}; nothing was run or written: give --rerun-stale to run them again",
+        "{}: {} result(s) in {} are stale ({}): {}{more}; {next}",
         file.display(),
         stale.len(),
         layout.root.display(),

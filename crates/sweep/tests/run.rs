@@ -250,8 +250,17 @@ fn a_changed_parameter_is_stale_and_reruns_only_when_asked() {
     assert_eq!(std::fs::read_to_string(&done).unwrap(), before, "not re-run silently");
     let now = ["s/summary.csv", "s/sweep.toml", "s/manifest.json"].map(|f| std::fs::read(results.join(f)).unwrap());
     assert_eq!(now, kept, "nothing rewritten");
-    // aggregate only reads the realizations: it leaves the stale ones out and says so.
+    // aggregate refuses as run does (a user found summary.csv replaced by n = 0 rows), and
+    // writes nothing; with --allow-stale it leaves the stale ones out and says so.
     let out = sweep().arg("aggregate").arg(&file).arg("--results").arg(&results).output().unwrap();
+    let err = String::from_utf8(out.stderr).unwrap();
+    assert_eq!(out.status.code(), Some(2), "{err}");
+    let line = err.lines().last().unwrap_or_default();
+    assert!(line.starts_with(&format!("error: {}: 4 result(s) in ", file.display())), "{err}");
+    assert!(line.contains("nothing was written") && line.contains("--allow-stale") && line.contains("--rerun-stale"), "{err}");
+    let now = ["s/summary.csv", "s/sweep.toml", "s/manifest.json"].map(|f| std::fs::read(results.join(f)).unwrap());
+    assert_eq!(now, kept, "nothing rewritten by aggregate");
+    let out = sweep().arg("aggregate").arg(&file).arg("--results").arg(&results).arg("--allow-stale").output().unwrap();
     let err = String::from_utf8(out.stderr).unwrap();
     assert_eq!(out.status.code(), Some(0), "{err}");
     assert!(err.contains("warning: 4 result(s) made with other parameters (stale, e.g. fine-I-std-r01) are left out"), "{err}");

@@ -167,7 +167,11 @@ pub fn rows(plan: &Plan, groups: &[Group], reference: &Reference) -> Table {
                 Some(usize::MAX) => 100.0 * x.densities_touched.iter().sum::<f64>(),
                 Some(k) => 100.0 * x.densities_touched.get(k).copied().unwrap_or(0.0),
             };
-            push("4", "count", kind, Some(count), &pick_count);
+            // The paper's counts are those of its domain (L = 1); they grow as L³, its
+            // densities do not.
+            if r.spec.params.domain == ModelParams::default().domain {
+                push("4", "count", kind, Some(count), &pick_count);
+            }
             push("4", "density_percent", kind, density, &pick_density);
         }
     }

@@ -317,3 +317,39 @@ fn custom_cases_and_pressures_are_not_the_papers_settings() {
     assert!(line.contains("pressure half = [0.3, 0.3, 0.3] (not one of the paper's)"), "{line}");
     assert!(!line.contains("case I ") && !line.contains("pressure press"), "{line}");
 }
+
+/// On another domain than the paper's `L = 1` the paper's block counts, which grow as `L³`,
+/// are not compared (a user saw z = 492 for fine on `L = 2`): `paper_comparison.csv` has no
+/// count rows for those groups and Table 4 no paper count, while the densities are compared
+/// on both domains and the counts on `L = 1`.
+#[test]
+fn counts_are_compared_with_the_paper_only_on_its_domain() {
+    let tmp = tempfile::tempdir().unwrap();
+    let text = "name = \"dom\"\nseed = 2\nreplicas = 1\npowders = [\"bimodal1\"]\ncases = [\"I\"]\n\
+                [defaults]\nfail_limit = 300\n[sweep]\ndomain = [1.0, 1.25]\n";
+    let file = common::write_sweep(tmp.path(), "dom.toml", text);
+    let results = tmp.path().join("results");
+    sweep().arg("run").arg(&file).arg("--results").arg(&results).assert().code(0);
+    let dir = results.join("dom");
+    sweep().arg("report").arg(&dir).assert().code(0);
+    let rows = csv_rows(&dir.join("paper_comparison.csv"));
+    let quantities = |domain: f64| -> Vec<String> {
+        let mut q: Vec<String> =
+            rows.iter().filter(|r| r["domain"].parse::<f64>().unwrap() == domain).map(|r| r["quantity"].clone()).collect();
+        q.sort();
+        q.dedup();
+        q
+    };
+    assert_eq!(quantities(1.0), ["count", "density_percent", "phi_percent"]);
+    assert_eq!(quantities(1.25), ["density_percent", "phi_percent"]);
+    let md = std::fs::read_to_string(dir.join("report.md")).unwrap();
+    let t4 = md_table(&md, "## Table 4");
+    let groups: Vec<&str> = t4.iter().map(|r| r[0].as_str()).collect();
+    assert_eq!(t4.len(), 4, "two types in each of two groups: {groups:?}");
+    for row in &t4 {
+        let larger = row[0] != t4[0][0];
+        assert_eq!(row[4] == "—", larger, "paper count {row:?}");
+        assert_ne!(row[7], "—", "paper density {row:?}");
+    }
+    assert!(md.contains("are compared by density only"), "{md}");
+}

@@ -133,7 +133,21 @@ pub fn build(
              `count_<class>_*`, `density_touched_<class>_*` (monomodal powders: `count_total_*`, `phi_touched_*`; \
              densities are fractions there, × 100 here).\n"
         );
-        let _ = writeln!(w, "{}", tables::table4(&summary, &paper, &monomodal, &spheres));
+        let default_domain = packing_core::ModelParams::default().domain;
+        let other_domain: Vec<String> = groups
+            .iter()
+            .filter(|g| g.is_finished() && g.has_blocks() && g.first.spec.params.domain != default_domain)
+            .map(|g| g.first.group.clone())
+            .collect();
+        let _ = writeln!(w, "{}", tables::table4(&summary, &paper, &monomodal, &spheres, &other_domain));
+        if !other_domain.is_empty() {
+            let _ = writeln!(
+                w,
+                "The paper's block counts are those of its domain, L = 1, and grow as L³: the groups on another \
+                 domain ({}) are compared by density only.\n",
+                other_domain.join(", ")
+            );
+        }
         let _ = writeln!(
             w,
             "## Table 5: orientation differences\n\n⟨Δθ⟩ over all pairs of blocks (rad) and its variance (rad²), SPEC R14; \

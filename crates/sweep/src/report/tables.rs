@@ -160,8 +160,15 @@ pub fn table3(summary: &Rows, paper: &Paper, spheres: &[String]) -> String {
     out
 }
 
-/// Table 4: blocks and touched density (%) per type and group.
-pub fn table4(summary: &Rows, paper: &Paper, monomodal: &HashMap<String, bool>, spheres: &[String]) -> String {
+/// Table 4: blocks and touched density (%) per type and group. The groups of `other_domain`
+/// (another domain than the paper's `L = 1`) get no paper count: counts grow as `L³`.
+pub fn table4(
+    summary: &Rows,
+    paper: &Paper,
+    monomodal: &HashMap<String, bool>,
+    spheres: &[String],
+    other_domain: &[String],
+) -> String {
     let mut out = String::new();
     head(
         &mut out,
@@ -203,7 +210,8 @@ pub fn table4(summary: &Rows, paper: &Paper, monomodal: &HashMap<String, bool>, 
         for (kind, count, density, p) in rows {
             let (cm, ce) = (get(r, &format!("{count}_mean")), get(r, &format!("{count}_sem")));
             let (dm, de) = (get(r, &format!("{density}_mean")), get(r, &format!("{density}_sem")));
-            let (pc, pd) = (p.map(|p| p.0), p.and_then(|p| p.1));
+            let pc = p.map(|p| p.0).filter(|_| !other_domain.contains(&r["group"]));
+            let pd = p.and_then(|p| p.1);
             let _ = writeln!(
                 out,
                 "| {} | {kind} | {} | {} | {} | {} | {} | {} | {} |",

@@ -43,7 +43,7 @@ impl SingleProgress {
 /// One line describing a progress snapshot.
 pub fn describe(label: &str, p: &Progress) -> String {
     format!(
-        "{label}: class {}/{}: {} placed ({} in all), failures {}/{}, phi {:.1}%, {} trials",
+        "{label}: class {}/{}: {} placed ({} in all), failures {}/{}, phi nominal {:.1}%, {} trials",
         p.class + 1,
         p.classes,
         p.placed_in_class,

@@ -325,7 +325,7 @@ fn run_one(layout: &Layout, r: &Realization, stop: &AtomicBool, progress: &Sweep
         Ok(Some(Written { result: res, analysis_s })) => {
             let counts: Vec<String> = res.counts.iter().map(usize::to_string).collect();
             let msg = format!(
-                "done {}: phi {:.2}%, {} {}, {:.1} s (analyses {:.2} s)",
+                "done {}: phi touched {:.2}%, {} {}, {:.1} s (analyses {:.2} s)",
                 r.id,
                 100.0 * res.phi_touched,
                 r.shape.word(),

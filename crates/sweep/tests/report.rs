@@ -241,6 +241,25 @@ fn report_of_a_folder_that_is_no_sweep_is_bad_input() {
     assert!(err.contains("not a sweep's results folder"), "{err}");
 }
 
+/// A results folder with no finished realization (all interrupted, say) is bad input too:
+/// exit 2 (a user saw 1, the code of failed realizations), one line, no report.md.
+#[test]
+fn report_of_a_folder_with_nothing_finished_is_bad_input() {
+    let tmp = tempfile::tempdir().unwrap();
+    let file = common::write_sweep(tmp.path(), "none.toml", &common::tiny("none", "\"fine\"", 1, 300));
+    let results = tmp.path().join("results");
+    sweep().arg("run").arg(&file).arg("--results").arg(&results).assert().code(0);
+    let dir = results.join("none");
+    for entry in std::fs::read_dir(dir.join("realizations")).unwrap() {
+        std::fs::remove_file(entry.unwrap().path().join("done.json")).unwrap();
+    }
+    let out = sweep().arg("report").arg(&dir).output().unwrap();
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(2), "{err}");
+    assert!(err.contains("no finished realization to report on (4 pending") && err.lines().count() == 1, "{err}");
+    assert!(!dir.join("report.md").exists());
+}
+
 /// With `[analysis] r_max` the report works in the sweep's shells: `rdf_summary.csv` ends at
 /// `r_max`, and each of its means is the mean over replicas of the realizations' own
 /// `rdf.csv` (the same pass, the same shells).

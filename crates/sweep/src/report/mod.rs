@@ -33,12 +33,15 @@ pub fn main(args: &ReportArgs) -> Result<(), Failure> {
     let plan = data::plan_of(&args.dir).map_err(error::input)?;
     crate::paper::check_given(args.reference.as_deref(), false)?;
     crate::output::check_writable(&args.dir, "RESULTS_DIR").map_err(error::input)?;
-    run(&args.dir, &plan, args.reference.as_deref()).map_err(error::run)
+    let layout = Layout { root: args.dir.clone() };
+    let (groups, counts) = data::groups(&layout, &plan).map_err(error::run)?;
+    // Nothing to report on is bad input (exit 2, nothing written), as for `aggregate`.
+    nothing_finished(&args.dir, &counts).map_err(error::input)?;
+    run(&layout, &plan, &groups, &counts, args.reference.as_deref()).map_err(error::run)
 }
 
-fn run(dir: &std::path::Path, plan: &crate::plan::Plan, reference: Option<&std::path::Path>) -> anyhow::Result<()> {
-    let layout = Layout { root: dir.to_path_buf() };
-    let (groups, counts) = data::groups(&layout, plan)?;
+/// An error when no realization of the folder has finished.
+fn nothing_finished(dir: &std::path::Path, counts: &crate::layout::Counts) -> anyhow::Result<()> {
     anyhow::ensure!(
         counts.done > 0,
         "{}: no finished realization to report on ({} pending, {} stale, {} failed; run `sweep run` first, \
@@ -49,12 +52,23 @@ fn run(dir: &std::path::Path, plan: &crate::plan::Plan, reference: Option<&std::
         counts.stale,
         counts.failed
     );
-    crate::aggregate::main_for(&layout, plan, reference, false)?;
+    Ok(())
+}
+
+fn run(
+    layout: &Layout,
+    plan: &crate::plan::Plan,
+    groups: &[data::GroupData],
+    counts: &crate::layout::Counts,
+    reference: Option<&std::path::Path>,
+) -> anyhow::Result<()> {
+    let dir = &layout.root;
+    crate::aggregate::main_for(layout, plan, reference, false)?;
     // Groups and their replicas on all cores, collected in plan order.
     let analyses: Vec<GroupAnalysis> = groups.par_iter().map(GroupAnalysis::of).collect();
-    analysis_summary::write(dir, plan, &groups, &analyses)?;
+    analysis_summary::write(dir, plan, groups, &analyses)?;
     let reference = reference.map(std::path::Path::to_path_buf).unwrap_or_else(crate::paper::default_reference);
-    let text = markdown::build(dir, plan, &groups, &analyses, &counts, &reference)?;
+    let text = markdown::build(dir, plan, groups, &analyses, counts, &reference)?;
     write_atomic(&dir.join("report.md"), |w| Ok(std::io::Write::write_all(w, text.as_bytes())?))?;
     eprintln!("report of {} realization(s) -> {}", counts.done, dir.join("report.md").display());
     Ok(())

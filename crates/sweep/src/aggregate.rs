@@ -71,7 +71,7 @@ pub struct Group<'a> {
 /// (`report`, which only refreshes the summaries it reads and may run where the tables that
 /// an earlier `aggregate --reference` used are not).
 pub fn main_for(layout: &Layout, plan: &Plan, reference: Option<&Path>, drop_stale: bool) -> anyhow::Result<()> {
-    let (groups, stale) = collect(layout, plan)?;
+    let (groups, stale, unfinished) = collect(layout, plan)?;
     let classes = plan.realizations.iter().map(|r| r.spec.powder.classes.len()).max().unwrap_or(0);
     let metrics = metrics(classes);
     write_csv(&layout.root.join("summary.csv"), summary_rows(plan, &groups, &metrics))?;
@@ -87,7 +87,24 @@ pub fn main_for(layout: &Layout, plan: &Plan, reference: Option<&Path>, drop_sta
         }
     }
     let done: usize = groups.iter().map(|g| g.results.len()).sum();
-    eprintln!("aggregated {done} of {} realization(s) -> {}", plan.realizations.len(), layout.root.join("summary.csv").display());
+    // What the others are (a user saw "11 of 12" while another process rewrote one).
+    let [pending, failed] = unfinished;
+    let mut others: Vec<String> = Vec::new();
+    if pending > 0 {
+        others.push(format!("{pending} pending: not run yet, interrupted, or being written by another process now"));
+    }
+    if failed > 0 {
+        others.push(format!("{failed} failed"));
+    }
+    if !stale.is_empty() {
+        others.push(format!("{} stale", stale.len()));
+    }
+    let others = if others.is_empty() { String::new() } else { format!(" ({})", others.join(", ")) };
+    eprintln!(
+        "aggregated {done} of {} realization(s){others} -> {}",
+        plan.realizations.len(),
+        layout.root.join("summary.csv").display()
+    );
     if let Some(first) = stale.first() {
         eprintln!(
             "warning: {} result(s) made with other parameters (stale, e.g. {first}) are left out of the summaries; \
@@ -99,11 +116,12 @@ pub fn main_for(layout: &Layout, plan: &Plan, reference: Option<&Path>, drop_sta
     Ok(())
 }
 
-/// The groups in plan order, with the finished results read from disk, and the ids of the
-/// stale realizations (left out).
-fn collect<'a>(layout: &Layout, plan: &'a Plan) -> anyhow::Result<(Vec<Group<'a>>, Vec<&'a str>)> {
+/// The groups in plan order, with the finished results read from disk, the ids of the stale
+/// realizations (left out), and the numbers pending and failed.
+fn collect<'a>(layout: &Layout, plan: &'a Plan) -> anyhow::Result<(Vec<Group<'a>>, Vec<&'a str>, [usize; 2])> {
     let mut groups: Vec<Group> = Vec::new();
     let mut stale = Vec::new();
+    let mut unfinished = [0usize; 2];
     for r in &plan.realizations {
         if groups.last().is_none_or(|g| g.first.group != r.group) {
             groups.push(Group { first: r, planned: 0, results: Vec::new(), analysis_s: Vec::new() });
@@ -118,10 +136,11 @@ fn collect<'a>(layout: &Layout, plan: &'a Plan) -> anyhow::Result<(Vec<Group<'a>
                 g.analysis_s.push(done.and_then(|d| d.analysis_s));
             }
             (Status::Stale, _) => stale.push(r.id.as_str()),
-            _ => {}
+            (Status::Pending, _) => unfinished[0] += 1,
+            (Status::Failed, _) => unfinished[1] += 1,
         }
     }
-    Ok((groups, stale))
+    Ok((groups, stale, unfinished))
 }
 
 /// A quantity summarised per group.

@@ -161,6 +161,10 @@ fn lost_files_make_a_realization_pending_and_report_aggregates_afresh() {
     let pending: Vec<&str> =
         plan.lines().filter(|l| l.ends_with("pending")).map(|l| l.split_whitespace().next().unwrap()).collect();
     assert_eq!(pending, ["fine-I-std-r01", "fine-II-std-r01", "fine-II-press-r02"]);
+    // `aggregate` says what the realizations it leaves out are.
+    let out = sweep().arg("aggregate").arg(&file).arg("--results").arg(&results).output().unwrap();
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(err.contains("aggregated 5 of 8 realization(s) (3 pending: not run yet, interrupted, or being written"), "{err}");
     // A result.json damaged inside passes the metadata check of `status`, but `run` reads it.
     std::fs::write(real("fine-I-press-r02").join("result.json"), b"{\"version\": ").unwrap();
     // `aggregate` and `report` stop at it, and say how to have it made again.

@@ -111,15 +111,26 @@ impl SweepProgress {
         RealizationProgress { bar, label: id.to_string(), stop }
     }
 
-    /// A realization ended (done, failed or cancelled) with a one-line message.
+    /// A realization ended (done or failed) with a one-line message, counted as `[n/total]`.
     pub fn finish(&self, line: RealizationProgress<'_>, message: &str) {
         let n = self.finished.fetch_add(1, std::sync::atomic::Ordering::SeqCst) + 1;
-        let text = format!("[{n}/{}] {message}", self.total);
+        self.end(line, &format!("[{n}/{}] {message}", self.total), true);
+    }
+
+    /// A realization was cancelled: its message, not counted (a user read "[4/12] cancelled"
+    /// with 3 done as 4 done).
+    pub fn cancel(&self, line: RealizationProgress<'_>, message: &str) {
+        self.end(line, message, false);
+    }
+
+    fn end(&self, line: RealizationProgress<'_>, text: &str, counted: bool) {
         match (&self.multi, line.bar) {
             (Some((m, overall)), Some(b)) => {
                 b.finish_and_clear();
                 m.remove(&b);
-                overall.inc(1);
+                if counted {
+                    overall.inc(1);
+                }
                 let _ = m.println(text);
             }
             _ => eprintln!("{text}"),

@@ -337,7 +337,7 @@ fn run_one(layout: &Layout, r: &Realization, stop: &AtomicBool, progress: &Sweep
             Outcome::Done
         }
         Ok(None) => {
-            progress.finish(line, &format!("cancelled {}", r.id));
+            progress.cancel(line, &format!("cancelled {}", r.id));
             Outcome::Cancelled
         }
         Err(e) => {

@@ -506,6 +506,9 @@ fn stops_cleanly_on(signal: &str) {
     let err = String::from_utf8(out.stderr).unwrap();
     assert!(err.contains("interrupted") && err.contains("run the same command again to resume"), "{err}");
     assert!(err.contains("0 realization(s) finished"), "{err}");
+    // Cancelled realizations are named but not counted as ended ("[1/4] cancelled" read as done).
+    assert!(err.lines().any(|l| l.starts_with("cancelled c") || l.starts_with("cancelled fine")), "{err}");
+    assert!(!err.contains("] cancelled"), "{err}");
     // (A cancelled realization keeps what it wrote, but neither result.json nor done.json:
     // pending. Another process may be finishing the same realization's files.)
     assert_eq!(common::files_named(&folders, &["done.json", "result.json"]), Vec::<std::path::PathBuf>::new());

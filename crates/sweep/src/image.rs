@@ -34,7 +34,7 @@ pub fn main(args: &ImageArgs) -> Result<(), Failure> {
         return bad_out("it is a folder".into());
     }
     if out.exists() && !args.force {
-        return bad_out("the file exists (perhaps the image the sweep wrote); give --force to replace it".into());
+        return bad_out("the file exists (perhaps the image that `run` or `single` wrote); give --force to replace it".into());
     }
     let image = image_of(&args.dir, conv).map_err(error::input)?;
     // (Its folder made with its parents, as `single --out`; checked writable, else exit 2.)

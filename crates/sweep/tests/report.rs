@@ -239,6 +239,15 @@ fn report_of_a_folder_that_is_no_sweep_is_bad_input() {
     let out = sweep().arg("report").arg(tmp.path()).assert().code(2);
     let err = String::from_utf8_lossy(&out.get_output().stderr).to_string();
     assert!(err.contains("not a sweep's results folder"), "{err}");
+    // A folder that does not exist, and the sweep file given by mistake, say so.
+    let missing = tmp.path().join("results/nope");
+    let out = sweep().arg("report").arg(&missing).assert().code(2);
+    let err = String::from_utf8_lossy(&out.get_output().stderr).to_string();
+    assert!(err.contains(&format!("invalid RESULTS_DIR = {}: no such folder", missing.display())), "{err}");
+    let file = common::write_sweep(tmp.path(), "t.toml", &common::tiny("t", "\"fine\"", 1, 300));
+    let out = sweep().arg("report").arg(&file).assert().code(2);
+    let err = String::from_utf8_lossy(&out.get_output().stderr).to_string();
+    assert!(err.contains("a file, not a folder") && err.contains("not the sweep file") && err.lines().count() == 1, "{err}");
 }
 
 /// A results folder with no finished realization (all interrupted, say) is bad input too:

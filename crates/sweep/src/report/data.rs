@@ -55,6 +55,9 @@ impl GroupData<'_> {
 /// Reads the plan from `<dir>/sweep.toml`.
 pub fn plan_of(dir: &Path) -> anyhow::Result<Plan> {
     let file = dir.join("sweep.toml");
+    let give = "give the results folder, e.g. results/paper-table3, written by `sweep run`";
+    anyhow::ensure!(dir.exists(), "invalid RESULTS_DIR = {}: no such folder ({give})", dir.display());
+    anyhow::ensure!(dir.is_dir(), "invalid RESULTS_DIR = {}: a file, not a folder ({give}, not the sweep file)", dir.display());
     anyhow::ensure!(
         file.is_file(),
         "invalid RESULTS_DIR = {}: no sweep.toml there, so it is not a sweep's results folder \

@@ -699,6 +699,30 @@ pub fn default_voxels_warning(p: &ModelParams, how: &str) -> Option<String> {
     ))
 }
 
+/// The memory per realization above which [`voxel_memory_warning`] warns (2 GiB).
+const VOXEL_MEMORY_WARNING: f64 = 2.0 * (1u64 << 30) as f64;
+
+/// A warning for a voxel grid whose memory alone passes 2 GiB per realization: the bit grid
+/// of `N³ / 8` bytes (measured: 140 MiB peak for a whole bimodal1 realization at `N = 1024`),
+/// and with `image` (`voxel_image`) `N³` bytes more (1.19 GB at `N = 1024`). `per` names what
+/// holds one at a time (a realization, or each of `run`'s threads).
+pub fn voxel_memory_warning(voxels: u32, image: bool, per: &str) -> Option<String> {
+    let cells = f64::from(voxels).powi(3);
+    let bytes = cells / 8.0 + if image { cells } else { 0.0 };
+    (bytes > VOXEL_MEMORY_WARNING).then(|| {
+        let gib = |b: f64| b / (1u64 << 30) as f64;
+        let image = if image {
+            format!(" and the voxel image {:.0} GiB ({:.0} GiB in all)", gib(cells), gib(bytes))
+        } else {
+            String::new()
+        };
+        format!(
+            "voxels = {voxels}: the voxel grid takes {:.1} GiB{image} {per} (R11: N³ voxels; memory grows as N³)",
+            gib(cells / 8.0)
+        )
+    })
+}
+
 /// Resolves a list of named entries, rejecting unknown names, bad names and duplicates.
 fn named<R, T>(
     ctx: &Ctx,
@@ -740,6 +764,19 @@ fn named<R, T>(
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// The voxel memory warning starts above 2 GiB per realization: the bit grid's `N³/8`
+    /// bytes, and `N³` more with the voxel image (a user found `voxels = 4096` accepted in
+    /// silence: 8 GiB, 72 with the image).
+    #[test]
+    fn large_voxel_grids_are_warned_of() {
+        assert_eq!(voxel_memory_warning(2048, false, "per realization"), None, "1 GiB");
+        assert_eq!(voxel_memory_warning(1024, true, "per realization"), None, "1.125 GiB");
+        let w = voxel_memory_warning(4096, false, "per realization").unwrap();
+        assert!(w.starts_with("voxels = 4096: the voxel grid takes 8.0 GiB per realization (R11"), "{w}");
+        let w = voxel_memory_warning(2048, true, "per realization").unwrap();
+        assert!(w.contains("1.0 GiB and the voxel image 8 GiB (9 GiB in all) per realization"), "{w}");
+    }
 
     /// Entries with other names and the same values are warned of, each once, naming the
     /// earlier one; distinct entries are not.

@@ -88,6 +88,8 @@ fn report_of_the_smoke_sweep_holds_the_summaries_numbers() {
         let (w, h) = png_size(&dir.join(f));
         assert!(w >= 600 && h >= 400, "{f}: {w}x{h}");
     }
+    // No spheres, but the paper's powders: the paper's Table 6 for reference, ten rows.
+    assert_eq!(md_table(&md, "## Table 6").iter().filter(|r| r[0].ends_with("(paper only)")).count(), 10, "{md}");
 
     let summary = csv_rows(&dir.join("summary.csv"));
     let by_group = |g: &str| summary.iter().find(|r| r["group"] == g).unwrap_or_else(|| panic!("no summary row {g}")).clone();
@@ -313,6 +315,8 @@ fn table4_lists_every_class_of_a_custom_powder() {
     let t4 = md_table(&md, "## Table 4");
     let types: Vec<&str> = t4.iter().map(|r| r[1].as_str()).collect();
     assert_eq!(types, ["class 0", "class 1", "class 2"]);
+    // No spheres and none of the paper's powders: no rows of the paper's Table 6 alone.
+    assert!(!md.contains("(paper only)") && md.contains("no results with spherical fillers (`sweeps/paper-table6.toml`"), "{md}");
     let mut total = 0.0;
     for (k, row) in t4.iter().enumerate() {
         check_pm(&row[3], s, &format!("count_{k}"), 1.0, 1, "Table 4 blocks");

@@ -190,10 +190,21 @@ pub fn build(
             }
         );
     }
-    if spheres.is_empty() {
-        let _ = writeln!(w, "This folder has no results with spherical fillers; the paper's values for reference:\n");
+    // Without spheres, the paper's values are shown for reference when some group has one
+    // of the paper's powders (a user's own powders alone got ten rows of the paper's only).
+    let papers_powder = |g: &&GroupData| {
+        let powder = &g.first.spec.powder;
+        packing_core::Powder::builtin(&powder.name).as_ref() == Some(powder)
+    };
+    if spheres.is_empty() && !groups.iter().filter(|g| g.is_finished()).any(|g| papers_powder(&g)) {
+        let _ =
+            writeln!(w, "This folder has no results with spherical fillers (`sweeps/paper-table6.toml` makes the paper's).\n");
+    } else {
+        if spheres.is_empty() {
+            let _ = writeln!(w, "This folder has no results with spherical fillers; the paper's values for reference:\n");
+        }
+        let _ = writeln!(w, "{}", tables::table6(&summary, &paper, &spheres));
     }
-    let _ = writeln!(w, "{}", tables::table6(&summary, &paper, &spheres));
 
     let _ = writeln!(
         w,

@@ -315,6 +315,15 @@ fn table4_lists_every_class_of_a_custom_powder() {
     let t4 = md_table(&md, "## Table 4");
     let types: Vec<&str> = t4.iter().map(|r| r[1].as_str()).collect();
     assert_eq!(types, ["class 0", "class 1", "class 2"]);
+    // Every pair of classes has its RDF (a user found class 2, most blocks, in none): in each
+    // realization's rdf.csv, in rdf_summary.csv, and as a row of Fig. 8.
+    let header = std::fs::read_to_string(dir.join("realizations/tri-I-std-r01/rdf.csv")).unwrap();
+    assert!(header.starts_with("shell,r_lo,r_hi,r_mid,pairs,g,g_ll,g_ls,g_ss,g_0_2,g_1_2,g_2_2\n"), "{header}");
+    let mut functions: Vec<String> = csv_rows(&dir.join("rdf_summary.csv")).into_iter().map(|r| r["function"].clone()).collect();
+    functions.dedup();
+    assert_eq!(functions, ["g", "g_ll", "g_ls", "g_ss", "g_0_2", "g_1_2", "g_2_2"]);
+    let (_, h) = png_size(&dir.join("fig8_rdf_tri.png"));
+    assert!(h > 7 * 400, "seven rows of panels: {h} px");
     // No spheres and none of the paper's powders: no rows of the paper's Table 6 alone.
     assert!(!md.contains("(paper only)") && md.contains("no results with spherical fillers (`sweeps/paper-table6.toml`"), "{md}");
     let mut total = 0.0;

@@ -6,7 +6,7 @@
 
 use super::correlation::Correlation;
 use super::orientation::{AngleStats, OrientationStats};
-use super::rdf::Rdf;
+use super::rdf::{PartialRdf, Rdf};
 use super::shells::Shells;
 use crate::kinetics::KineticsPoint;
 use serde::{Deserialize, Serialize};
@@ -147,9 +147,54 @@ fn write_rows<W: io::Write, T: Serialize>(rows: &[T], out: W) -> Result<(), csv:
     Ok(())
 }
 
-/// Writes `rdf.csv`.
+/// The name of the partial function of classes `a <= b` in `rdf.csv`: `g_ll`, `g_ls`, `g_ss`
+/// for the pairs of classes 0 and 1, `g_<a>_<b>` for the pairs with a class from 2 on.
+pub fn partial_name(a: u32, b: u32) -> String {
+    match (a, b) {
+        (0, 0) => "g_ll".into(),
+        (0, 1) => "g_ls".into(),
+        (1, 1) => "g_ss".into(),
+        _ => format!("g_{a}_{b}"),
+    }
+}
+
+/// The partial functions of a powder of three or more classes beyond `g_ll`, `g_ls`, `g_ss`
+/// (the pairs with a class from 2 on), in the order of [`Rdf::partials`].
+pub fn extra_partials(rdf: &Rdf) -> Vec<&PartialRdf> {
+    rdf.partials.iter().filter(|p| p.b >= 2).collect()
+}
+
+/// A cell of a row written as a sequence: an integer, or a float that may be empty.
+#[derive(Serialize)]
+#[serde(untagged)]
+enum Cell {
+    Int(u64),
+    Float(Option<f64>),
+}
+
+/// Writes `rdf.csv`: the columns of [`RdfRow`], then for a powder of three or more classes
+/// one column per further pair of classes, `g_<a>_<b>` ([`extra_partials`], empty cells
+/// where a pair has no pairs at all), written as serde writes the others.
 pub fn write_rdf<W: io::Write>(rdf: &Rdf, out: W) -> Result<(), csv::Error> {
-    write_rows(&rdf_rows(rdf), out)
+    let extra = extra_partials(rdf);
+    if extra.is_empty() {
+        return write_rows(&rdf_rows(rdf), out);
+    }
+    let mut w = csv::WriterBuilder::new().has_headers(false).from_writer(out);
+    let mut header: Vec<String> =
+        ["shell", "r_lo", "r_hi", "r_mid", "pairs", "g", "g_ll", "g_ls", "g_ss"].map(String::from).into();
+    header.extend(extra.iter().map(|p| partial_name(p.a, p.b)));
+    w.write_record(&header)?;
+    for (k, r) in rdf_rows(rdf).into_iter().enumerate() {
+        let mut cells = vec![Cell::Int(r.shell as u64)];
+        cells.extend([Some(r.r_lo), Some(r.r_hi), Some(r.r_mid)].map(Cell::Float));
+        cells.push(Cell::Int(r.pairs));
+        cells.extend([Some(r.g), r.g_ll, r.g_ls, r.g_ss].map(Cell::Float));
+        cells.extend(extra.iter().map(|p| Cell::Float(p.g.as_ref().map(|g| g[k]))));
+        w.serialize(cells)?;
+    }
+    w.flush()?;
+    Ok(())
 }
 
 /// Writes `correlation.csv`.
@@ -169,4 +214,52 @@ pub fn write_orientation<W: io::Write>(
 /// Writes `kinetics.csv`: `trials, blocks, phi_nominal, time_s`, one row per sample.
 pub fn write_kinetics<W: io::Write>(points: &[KineticsPoint], out: W) -> Result<(), csv::Error> {
     write_rows(points, out)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::domain::PeriodicBox;
+    use crate::random::{stream, unit};
+
+    fn written(rdf: &Rdf, rows: bool) -> String {
+        let mut v = Vec::new();
+        if rows {
+            write_rows(&rdf_rows(rdf), &mut v).unwrap();
+        } else {
+            write_rdf(rdf, &mut v).unwrap();
+        }
+        String::from_utf8(v).unwrap()
+    }
+
+    /// A powder of three classes gets a column for every further pair of classes (a user
+    /// found class 2, most of the blocks, in no partial function); the first columns are
+    /// those of two classes, byte for byte, and a pair without pairs is empty.
+    #[test]
+    fn rdf_csv_has_every_pair_of_classes() {
+        let mut rng = stream(11);
+        let centres: Vec<[f64; 3]> = (0..400).map(|_| [0.0; 3].map(|_| unit(&mut rng))).collect();
+        // Class 2 for most points; a single point of class 3, so that g_3_3 has no pairs.
+        let mut types: Vec<u32> = (0..400).map(|k| [0, 1, 2, 2][k % 4]).collect();
+        types[7] = 3;
+        let rdf = Rdf::compute(&centres, &types, &PeriodicBox::new(1.0), 5.0 / 256.0);
+        let text = written(&rdf, false);
+        let lines: Vec<&str> = text.lines().collect();
+        let names = "g_0_2,g_0_3,g_1_2,g_1_3,g_2_2,g_2_3,g_3_3";
+        assert_eq!(lines[0], format!("shell,r_lo,r_hi,r_mid,pairs,g,g_ll,g_ls,g_ss,{names}"));
+        let base = written(&rdf, true);
+        for (k, (line, b)) in lines.iter().zip(base.lines()).enumerate().skip(1) {
+            let cells: Vec<&str> = line.split(',').collect();
+            assert_eq!(cells[..9].join(","), b, "row {k}");
+            for (c, (a, bb)) in [(0, 2), (0, 3), (1, 2), (1, 3), (2, 2), (2, 3)].into_iter().enumerate() {
+                assert_eq!(cells[9 + c].parse::<f64>().unwrap(), rdf.partial(a, bb).unwrap()[k - 1], "row {k}, g_{a}_{bb}");
+            }
+            assert_eq!(cells[15], "", "g_3_3 has no pairs");
+        }
+        // Two classes: the columns of RdfRow alone.
+        let two: Vec<u32> = types.iter().map(|&t| t % 2).collect();
+        let rdf = Rdf::compute(&centres, &two, &PeriodicBox::new(1.0), 5.0 / 256.0);
+        assert_eq!(written(&rdf, false), written(&rdf, true));
+        assert!(extra_partials(&rdf).is_empty());
+    }
 }

@@ -2,8 +2,9 @@
 //! `spheres.csv` and its `result.json`) and summarised over the replicas of each group,
 //! written next to `summary.csv`:
 //!
-//! - `rdf_summary.csv`: `g, g_ll, g_ls, g_ss` (R13) per shell, mean ± sem over replicas, of
-//!   the blocks' centres of mass, or of the spheres' centres (R17);
+//! - `rdf_summary.csv`: `g, g_ll, g_ls, g_ss` (R13; and `g_<a>_<b>` of further classes) per
+//!   shell, mean ± sem over replicas, of the blocks' centres of mass, or of the spheres'
+//!   centres (R17);
 //! - `correlation_summary.csv` (blocks): `g, g_z, g_x, g_y, g_u` (R15) per shell, mean ± sem;
 //! - `orientation_summary.csv` (blocks): per angle `z, x, y` the R14 `<Δθ>` and variance
 //!   (Table 5), and for `z, x, y, u` the mean over the shells of the R15 function (the
@@ -31,15 +32,13 @@ use packing_core::{Orientation, PeriodicBox};
 use rayon::prelude::*;
 use std::path::Path;
 
-/// Names of the RDFs, in file order.
-pub const RDF_FUNCTIONS: [&str; 4] = ["g", "g_ll", "g_ls", "g_ss"];
 /// Names of the orientational correlation functions, in file order.
 pub const CORR_FUNCTIONS: [&str; 5] = ["g", "g_z", "g_x", "g_y", "g_u"];
 
 /// One function of `r` summarised over replicas.
 pub struct Curve {
-    /// Function name (`g_ll`, `g_z`, …).
-    pub name: &'static str,
+    /// Function name (`g_ll`, `g_z`, `g_0_2`, …).
+    pub name: String,
     /// Shell midpoints.
     pub r_mid: Vec<f64>,
     /// The outer edge of the last shell (`L/2`, or the sweep's `r_max`).
@@ -92,7 +91,8 @@ impl FitSummary {
 
 /// Everything the report shows about one group's analyses.
 pub struct GroupAnalysis {
-    /// R13 curves, in [`RDF_FUNCTIONS`] order.
+    /// R13 curves: `g`, `g_ll`, `g_ls`, `g_ss`, then for three or more classes `g_<a>_<b>`
+    /// for the pairs with a class from 2 on (the columns of `rdf.csv`).
     pub rdf: Vec<Curve>,
     /// R15 curves, in [`CORR_FUNCTIONS`] order.
     pub corr: Vec<Curve>,
@@ -139,7 +139,7 @@ fn analyse(rep: &Replica, shells: Shells, width: f64, corr_class: Option<u32>) -
     ReplicaAnalysis { rdf, corr, orientation: OrientationStats::compute(&orientations) }
 }
 
-fn curve(name: &'static str, shells: &Shells, per_replica: &[Option<&[f64]>]) -> Curve {
+fn curve(name: String, shells: &Shells, per_replica: &[Option<&[f64]>]) -> Curve {
     let bins = shells.count();
     let r_mid = (0..bins).map(|k| 0.5 * (shells.r_lo(k) + shells.r_hi(k))).collect();
     let bins = (0..bins)
@@ -177,18 +177,22 @@ impl GroupAnalysis {
             .filter(|r| !r.blocks.is_empty() || !r.spheres.is_empty())
             .map(|r| analyse(r, shells, params.lorentz_width, corr_class))
             .collect();
-        let rdf = RDF_FUNCTIONS
-            .iter()
-            .map(|&name| {
+        // `g`, the partials of classes 0 and 1, then those with a class from 2 on (a powder
+        // of three or more classes: `g_<a>_<b>`, as in `rdf.csv`).
+        let classes = group.first.spec.powder.classes.len() as u32;
+        let pairs = [None, Some((0, 0)), Some((0, 1)), Some((1, 1))]
+            .into_iter()
+            .chain((0..classes).flat_map(|a| (a.max(2)..classes).map(move |b| Some((a, b)))));
+        let rdf = pairs
+            .map(|pair| {
                 let v: Vec<Option<&[f64]>> = each
                     .iter()
-                    .map(|a| match name {
-                        "g" => Some(a.rdf.g.as_slice()),
-                        "g_ll" => a.rdf.g_ll(),
-                        "g_ls" => a.rdf.g_ls(),
-                        _ => a.rdf.g_ss(),
+                    .map(|a| match pair {
+                        None => Some(a.rdf.g.as_slice()),
+                        Some((x, y)) => a.rdf.partial(x, y),
                     })
                     .collect();
+                let name = pair.map_or("g".to_string(), |(x, y)| packing_core::analysis::export::partial_name(x, y));
                 curve(name, &shells, &v)
             })
             .collect();
@@ -200,7 +204,7 @@ impl GroupAnalysis {
             .map(|(k, &name)| {
                 let owned: Vec<Vec<f64>> = with_pairs.iter().map(|a| pick(&a.corr, k)).collect();
                 let v: Vec<Option<&[f64]>> = owned.iter().map(|x| Some(x.as_slice())).collect();
-                curve(name, &shells, &v)
+                curve(name.to_string(), &shells, &v)
             })
             .collect();
         let corr_means = (0..CORR_FUNCTIONS.len())

@@ -4,7 +4,8 @@
 //! the sweep's `r_max`, where the axis ends), its band ± sem; the values are those
 //! of `rdf_summary.csv` and `correlation_summary.csv`.
 //!
-//! - Fig. 8: rows `g_ll, g_ls, g_ss` and `g` of all blocks (bimodal) or `g` (monomodal),
+//! - Fig. 8: rows `g_ll, g_ls, g_ss` (and for three or more classes `g_<a>_<b>` for the pairs
+//!   with a class from 2 on) and `g` of all blocks (bimodal) or `g` (monomodal),
 //!   columns std / press with one y scale per row, one curve per case; the dashed grey line
 //!   is the ideal gas `g = 1`. The same of the spheres' centres (R17) in
 //!   `fig8_spheres_rdf_<powder>.png` (a prefix of its own, so that no powder's name can make
@@ -214,9 +215,12 @@ fn shells_text(group: &GroupData) -> String {
 }
 
 /// A panel's caption: the paper's large and small for two classes; with three or more, the
-/// partials' classes (0 and 1, the larger two: R13), as Table 4 names them.
-fn function_desc(name: &str, classes: usize) -> &'static str {
-    match (name, classes > 2) {
+/// partials' classes, as Table 4 names them (`g_<a>_<b>`: class `b` around class `a`).
+fn function_desc(name: &str, classes: usize) -> String {
+    if let Some((a, b)) = name.strip_prefix("g_").and_then(|ab| ab.split_once('_')) {
+        return format!("{name}: class {b} around class {a}");
+    }
+    let desc = match (name, classes > 2) {
         ("g", _) => "g: all blocks",
         ("g_ll", false) => "g_ll: large around large",
         ("g_ls", false) => "g_ls: small around large",
@@ -228,7 +232,8 @@ fn function_desc(name: &str, classes: usize) -> &'static str {
         ("g_y", _) => "g_y",
         ("g_z", _) => "g_z",
         _ => "g_u",
-    }
+    };
+    desc.to_string()
 }
 
 /// Writes `fig8_rdf_<powder>.png` for every powder of the folder with blocks, and
@@ -239,7 +244,9 @@ pub fn draw_rdf(root: &Path, groups: &[GroupData], analyses: &[GroupAnalysis]) -
     for (powder, spheres) in each.collect::<Vec<_>>() {
         let (mine, pressures, cases) = powder_groups(groups, analyses, &powder, spheres);
         let monomodal = mine[0].0.first.spec.powder.is_monomodal();
-        let functions: Vec<&str> = if monomodal { vec!["g"] } else { vec!["g_ll", "g_ls", "g_ss", "g"] };
+        // The partials as the group's curves name them (`g` first there, last here).
+        let functions: Vec<&str> =
+            if monomodal { vec!["g"] } else { mine[0].1.rdf.iter().skip(1).map(|c| c.name.as_str()).chain(["g"]).collect() };
         let (prefix, what) = if spheres { ("fig8_spheres_rdf", " spheres") } else { ("fig8_rdf", "") };
         let file = format!("{prefix}_{powder}.png");
         let path = root.join(&file);
@@ -274,7 +281,7 @@ pub fn draw_rdf(root: &Path, groups: &[GroupData], analyses: &[GroupAnalysis]) -
                     let top = y_top(row.iter().map(|l| highest(l, true)).fold(0.0, f64::max));
                     for (pi, (p, lines)) in pressures.iter().zip(&row).enumerate() {
                         let desc = function_desc(f, mine[0].0.first.spec.powder.classes.len());
-                        let cap = format!("{}, {p}", if spheres { desc.replace("blocks", "spheres") } else { desc.to_string() });
+                        let cap = format!("{}, {p}", if spheres { desc.replace("blocks", "spheres") } else { desc });
                         panel(&cells[fi * pressures.len() + pi], &cap, &format!("{f}(r)"), lines, top, true)?;
                     }
                 }
@@ -391,5 +398,7 @@ mod tests {
         assert_eq!(function_desc("g_ls", 4), "g_ls: class 1 around class 0");
         assert_eq!(function_desc("g_ss", 3), "g_ss: class 1 around class 1");
         assert_eq!(function_desc("g", 3), "g: all blocks");
+        assert_eq!(function_desc("g_0_2", 3), "g_0_2: class 2 around class 0");
+        assert_eq!(function_desc("g_2_2", 3), "g_2_2: class 2 around class 2");
     }
 }

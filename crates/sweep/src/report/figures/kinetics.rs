@@ -123,8 +123,8 @@ fn plot(path: &Path, curves: &[Curve], what: &str) -> DrawResult<()> {
         .y_desc("nominal packing fraction φ (%)")
         .label_style((FONT, style::TICK))
         .axis_desc_style((FONT, style::LABEL))
-        .x_label_formatter(&|x| format!("{x:.0e}"))
-        .y_label_formatter(&|y| if *y >= 1.0 { format!("{y:.0}") } else { format!("{y:.2}") })
+        .x_label_formatter(&|x| style::exp_tick(*x))
+        .y_label_formatter(&|y| style::log_tick(*y))
         .light_line_style(BLACK.mix(0.05))
         .draw()?;
     for c in curves {

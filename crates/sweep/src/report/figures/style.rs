@@ -32,6 +32,29 @@ pub const TICK: u32 = 16;
 /// Legend size (px).
 pub const LEGEND: u32 = 17;
 
+/// A value rounded to 3 significant digits: plotters places a log axis's ticks at powers of ten
+/// computed by `powf`, a few ulps off (`0.0010000000000000002`).
+fn significant(v: f64) -> f64 {
+    format!("{v:.2e}").parse().unwrap_or(v)
+}
+
+/// The label of a tick on a log axis, its value in plain decimals from 0.001 to 9999 (`0.001`,
+/// `0.01`, `0.1`, `1`, `20`) and in exponent form beyond (`1e4`, `2e-4`).
+pub fn log_tick(v: f64) -> String {
+    let v = significant(v);
+    if (1e-3..1e4).contains(&v.abs()) {
+        format!("{v}")
+    } else {
+        format!("{v:e}")
+    }
+}
+
+/// The label of a tick on a log axis in exponent form (`1e0`, `1e3`, `2.5e3`), for axes that
+/// span many decades.
+pub fn exp_tick(v: f64) -> String {
+    format!("{:e}", significant(v))
+}
+
 /// Colour-blind-safe qualitative colours (Okabe–Ito), for series.
 pub const SERIES: [RGBColor; 8] = [
     RGBColor(0, 114, 178),   // blue
@@ -82,5 +105,33 @@ pub fn volume_ratio(powder: &str) -> Option<f64> {
         "bimodal3" => Some(3.1),
         "granular" => Some(1.0),
         _ => None,
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::{exp_tick, log_tick};
+
+    /// Log-axis ticks show their value (a fixed number of decimals made 0.001 "0.00").
+    #[test]
+    fn log_ticks_show_their_value() {
+        let powers: Vec<String> = (-5..=5).map(|k| log_tick(10f64.powf(f64::from(k)))).collect();
+        assert_eq!(powers, ["1e-5", "1e-4", "0.001", "0.01", "0.1", "1", "10", "100", "1000", "1e4", "1e5"]);
+        assert_eq!(log_tick(0.0010000000000000002), "0.001");
+        assert_eq!(log_tick(0.0009999999999999998), "0.001");
+        assert_eq!(log_tick(2e-4), "2e-4");
+        assert_eq!(log_tick(0.03), "0.03");
+        assert_eq!(log_tick(25.0), "25");
+        assert_eq!(log_tick(0.25), "0.25");
+    }
+
+    /// Exponent-form ticks keep the mantissa (`{:.0e}` made 2500 "2e3").
+    #[test]
+    fn exponent_ticks_show_their_value() {
+        let powers: Vec<String> = (0..=7).map(|k| exp_tick(10f64.powf(f64::from(k)))).collect();
+        assert_eq!(powers, ["1e0", "1e1", "1e2", "1e3", "1e4", "1e5", "1e6", "1e7"]);
+        assert_eq!(exp_tick(2.5e3), "2.5e3");
+        assert_eq!(exp_tick(2999.9999999999995), "3e3");
+        assert_eq!(exp_tick(0.001), "1e-3");
     }
 }

@@ -177,6 +177,9 @@ fn blocks_and_spheres_run_aggregate_and_fill_table_6() {
         assert!(dir.join(mine).is_file(), "{mine} is not the report's");
     }
     let md = std::fs::read_to_string(dir.join("report.md")).unwrap();
+    // Fig. 7 draws the kinetics of fine's spheres beside those of its blocks (it drew the blocks
+    // alone, though kinetics_summary.csv has both).
+    assert!(md.contains("log-log, blocks of case I and spheres") && md.contains("spheres with triangles"), "{md}");
     // kinetics_summary.csv has every group, spheres too, both axes, as the report's table.
     let kinetics = csv_rows(&dir.join("kinetics_summary.csv"));
     for s in &summary {

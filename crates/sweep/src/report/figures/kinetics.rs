@@ -2,9 +2,11 @@
 //! `φ = c t^γ` (SPEC R16) of each group's first finished replica over the first class. One
 //! curve per powder and pressure (std solid, press dashed), for the aligned case I and the
 //! granular and fine powders, as in the paper (the folder's first case when it has no case
-//! I, and all its powders when it has neither of the two). φ is the nominal fraction the
-//! kinetics record holds ([`packing_core::kinetics`]); the legend gives γ mean ± sem over
-//! replicas.
+//! I, and all its powders when it has neither of the two). The sphere groups (SPEC R17) are
+//! drawn too, of the same powders by the same rule ([`shown`]): with blocks, each (powder,
+//! shape) has a colour of its own, samples of blocks are dots and of spheres triangles, and
+//! the legend names the shape. φ is the nominal fraction the kinetics record holds
+//! ([`packing_core::kinetics`]); the legend gives γ mean ± sem over replicas.
 //!
 //! The paper's axis is its program's run time. Ours is the trial count: deterministic, and
 //! what a program with a constant cost per trial would show. Our wall time is not such a
@@ -24,29 +26,48 @@ struct Curve {
     label: String,
     colour: RGBColor,
     dashed: bool,
+    spheres: bool,
     points: Vec<(f64, f64)>,
     fit: Option<(f64, f64, f64, f64)>, // c, γ, t_min, t_max
 }
 
+/// A group as the choice of curves sees it: whether it holds spheres (R17), its powder and its
+/// case (`-` for spheres).
+type Identity<'a> = (bool, &'a str, &'a str);
+
+/// The groups Fig. 7 draws, as indices into `groups` (finished groups, plan order): the block
+/// groups of case I (else of the folder's first case in the paper's order) and the sphere
+/// groups, which have no case; of each shape the granular and fine powders, as in the paper,
+/// or all of its powders when it has neither. Also the case of the blocks shown.
+fn shown(groups: &[Identity]) -> (Vec<usize>, Option<String>) {
+    let case = groups.iter().filter(|g| !g.0).map(|g| g.2).min_by_key(|c| style::case_rank(c));
+    let mine = |g: &Identity| g.0 || Some(g.2) == case;
+    let paper = ["granular", "fine"];
+    let has_paper = |spheres: bool| groups.iter().any(|g| g.0 == spheres && mine(g) && paper.contains(&g.1));
+    let picked = (0..groups.len()).filter(|&k| mine(&groups[k]) && (paper.contains(&groups[k].1) || !has_paper(groups[k].0)));
+    (picked.collect(), case.map(str::to_string))
+}
+
 /// Writes `fig7_kinetics.png`.
 pub fn draw(root: &Path, groups: &[GroupData], analyses: &[GroupAnalysis]) -> anyhow::Result<Option<Figure>> {
-    // The block groups; the sphere groups (R17) of a folder that has no blocks.
-    let blocks: Vec<(&GroupData, &GroupAnalysis)> = groups.iter().zip(analyses).filter(|(g, _)| g.has_blocks()).collect();
-    let done = if blocks.is_empty() { groups.iter().zip(analyses).filter(|(g, _)| g.is_finished()).collect() } else { blocks };
-    let spheres = done.first().is_some_and(|(g, _)| !g.has_blocks());
-    let Some(case) = done.iter().map(|(g, _)| g.first.case.clone()).min_by_key(|c| style::case_rank(c)) else {
-        return Ok(None);
-    };
-    let paper = ["granular", "fine"];
-    let shown =
-        |p: &str| paper.contains(&p) || !done.iter().any(|(g, _)| g.first.case == case && paper.contains(&&*g.first.powder));
+    let done: Vec<(&GroupData, &GroupAnalysis)> = groups.iter().zip(analyses).filter(|(g, _)| g.is_finished()).collect();
+    let ids: Vec<Identity> =
+        done.iter().map(|(g, _)| (g.has_spheres(), g.first.powder.as_str(), g.first.case.as_str())).collect();
+    let (picked, case) = shown(&ids);
+    let both = picked.iter().any(|&k| ids[k].0) && picked.iter().any(|&k| !ids[k].0);
+    // A colour per powder and shape, in plan order.
+    let mut series: Vec<(bool, &str)> = Vec::new();
     let mut powders: Vec<String> = Vec::new();
     let mut curves = Vec::new();
-    for (g, a) in done.iter().filter(|(g, _)| g.first.case == case && shown(&g.first.powder)) {
-        if !powders.contains(&g.first.powder) {
-            powders.push(g.first.powder.clone());
+    for &k in &picked {
+        let ((g, a), (spheres, powder, _)) = (done[k], ids[k]);
+        if !series.contains(&(spheres, powder)) {
+            series.push((spheres, powder));
         }
-        let colour = SERIES[powders.iter().position(|p| *p == g.first.powder).unwrap_or(0) % SERIES.len()];
+        if !powders.iter().any(|p| p == powder) {
+            powders.push(powder.to_string());
+        }
+        let colour = SERIES[series.iter().position(|s| *s == (spheres, powder)).unwrap_or(0) % SERIES.len()];
         let rep = &g.replicas[0];
         let points: Vec<(f64, f64)> = rep
             .result
@@ -60,45 +81,66 @@ pub fn draw(root: &Path, groups: &[GroupData], analyses: &[GroupAnalysis]) -> an
         }
         let fit = a.fits[0].fits[0].map(|f| (100.0 * f.prefactor, f.gamma, f.t_min, f.t_max));
         let (gamma, r2) = (a.fits[0].gamma, a.fits[0].r_squared);
+        let shape = if !both {
+            ""
+        } else if spheres {
+            " spheres"
+        } else {
+            " blocks"
+        };
         let label = format!(
-            "{} {}: γ = {}, R² {}",
-            g.first.powder,
+            "{powder}{shape} {}: γ = {}, R² {}",
             g.first.pressure,
             pm(gamma.map(|s| s.mean), gamma.and_then(|s| s.sem), 1.0, 3),
             pm(r2.map(|s| s.mean), None, 1.0, 2)
         );
-        curves.push(Curve { label, colour, dashed: g.first.pressure != "std", points, fit });
+        curves.push(Curve { label, colour, dashed: g.first.pressure != "std", spheres, points, fit });
     }
     if curves.is_empty() {
         return Ok(None);
     }
+    let (blocks, spheres) = (curves.iter().any(|c| !c.spheres), curves.iter().any(|c| c.spheres));
+    let case = case.unwrap_or_default();
+    let what = match (blocks, spheres) {
+        (true, true) => format!("blocks of case {case} and spheres"),
+        (false, true) => "spheres".to_string(),
+        _ => format!("case {case}"),
+    };
     let file = "fig7_kinetics.png";
     let path = root.join(file);
-    let what = if spheres { "spheres".to_string() } else { format!("case {case}") };
     named(&path, plot(&path, &curves, &what))?;
+    let fillers = match (blocks, spheres) {
+        (true, true) => "blocks or spheres",
+        (false, true) => "spheres",
+        _ => "blocks",
+    };
     Ok(Some(Figure {
         file: file.into(),
         title: "Fig. 7: packing fraction against trials".into(),
         caption: format!(
-            "Nominal packing fraction φ (%) against insertion trials t, log-log, {what}: std solid, press dashed \
+            "Nominal packing fraction φ (%) against insertion trials t, log-log, {what}: std solid, press dashed{} \
              (first replica of each group; {}). Thin lines in a darker shade of each curve's colour (dashed for press): its power-law \
-             fit φ = c t^γ over the first class ({}), drawn over the fitted range and cut at the top of the plot; the legend's γ and R² \
-             are the means over replicas (± sem for γ; `kinetics_summary.csv`, axis `trials`). The paper's axis \
-             is its program's run time; the trial count stands for it: ours is deterministic, while our wall time \
+             fit φ = c t^γ over the first class (the large {fillers} of a bimodal powder, the first of the two equal \
+             classes, nearly all {fillers}, of a monomodal one), drawn over the fitted range and cut at the top of the plot; \
+             the legend's γ and R² are the means over replicas (± sem for γ; `kinetics_summary.csv`, axis `trials`). The \
+             paper's axis is its program's run time; the trial count stands for it: ours is deterministic, while our wall time \
              starts with the set-up before the first trial and, with the fast engine, has late trials \
              rejected in batches. The nominal φ is the fillers' volume over the domain's, below the \
              touched-voxel φ of the tables{}.",
+            if blocks && spheres { "; blocks with round markers, spheres with triangles, in colours of their own" } else { "" },
             powders.join(" and "),
-            if spheres {
-                "the large spheres of a bimodal powder, the first of the two equal classes, nearly all spheres, of a \
-                 monomodal one"
-            } else {
-                "the large blocks of a bimodal powder, the first of the two equal classes, nearly all blocks, of a \
-                 monomodal one"
-            },
-            if spheres { "" } else { " (fine I: about 26% against 34%)" }
+            if blocks { " (fine I: about 26% against 34%)" } else { "" }
         ),
     }))
+}
+
+/// A sample's marker at `at` (pixels from its anchor): a dot for blocks, a triangle for spheres.
+fn marker<DB: DrawingBackend>(at: (i32, i32), colour: RGBColor, spheres: bool) -> DynElement<'static, DB, (i32, i32)> {
+    if spheres {
+        TriangleMarker::new(at, 5, colour.filled()).into_dyn()
+    } else {
+        Circle::new(at, 3, colour.filled()).into_dyn()
+    }
 }
 
 fn plot(path: &Path, curves: &[Curve], what: &str) -> DrawResult<()> {
@@ -134,14 +176,16 @@ fn plot(path: &Path, curves: &[Curve], what: &str) -> DrawResult<()> {
         } else {
             chart.draw_series(LineSeries::new(c.points.iter().copied(), style))?
         };
-        let (colour, dashed) = (c.colour, c.dashed);
+        let (colour, dashed, spheres) = (c.colour, c.dashed, c.spheres);
         s.label(&c.label).legend(move |(x, y)| {
             let gap = if dashed { 6 } else { 0 };
             EmptyElement::at((x, y))
                 + PathElement::new(vec![(0, 0), (8, 0)], colour.stroke_width(2))
                 + PathElement::new(vec![(8 + gap, 0), (22, 0)], colour.stroke_width(2))
+                + marker((0, 0), colour, spheres)
+                + marker((22, 0), colour, spheres)
         });
-        chart.draw_series(c.points.iter().map(|&p| Circle::new(p, 3, c.colour.filled())))?;
+        chart.draw_series(c.points.iter().map(|&p| EmptyElement::at(p) + marker((0, 0), c.colour, c.spheres)))?;
     }
     let mut fit_label = false;
     for c in curves {
@@ -170,10 +214,40 @@ fn plot(path: &Path, curves: &[Curve], what: &str) -> DrawResult<()> {
     chart
         .configure_series_labels()
         .position(SeriesLabelPosition::LowerRight)
+        .legend_area_size(38)
         .background_style(WHITE.mix(0.9))
         .border_style(BLACK.mix(0.5))
         .label_font((FONT, style::LEGEND))
         .draw()?;
     root.present()?;
     Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::shown;
+
+    /// Both shapes are drawn: the blocks of case I and the spheres, of the paper's powders when
+    /// a shape has them, else all of its powders.
+    #[test]
+    fn fig7_shows_blocks_and_spheres() {
+        let (b, s) = (false, true);
+        let both = [
+            (b, "bimodal1", "I"),
+            (b, "bimodal1", "II"),
+            (s, "bimodal1", "-"),
+            (b, "fine", "II"),
+            (b, "fine", "I"),
+            (s, "fine", "-"),
+        ];
+        assert_eq!(shown(&both), (vec![4, 5], Some("I".into())));
+        let spheres = [(s, "bimodal1", "-"), (s, "granular", "-"), (s, "fine", "-")];
+        assert_eq!(shown(&spheres), (vec![1, 2], None));
+        // Fine's blocks of the first case; the spheres of other powders, all of them.
+        let mixed = [(b, "fine", "VI"), (b, "bimodal1", "VI"), (s, "bimodal1", "-"), (s, "bimodal2", "-"), (b, "fine", "tilt")];
+        assert_eq!(shown(&mixed), (vec![0, 2, 3], Some("VI".into())));
+        let custom = [(b, "tri", "II"), (b, "tri", "I")];
+        assert_eq!(shown(&custom), (vec![1], Some("I".into())));
+        assert_eq!(shown(&[]), (vec![], None));
+    }
 }

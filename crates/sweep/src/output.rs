@@ -225,6 +225,8 @@ pub fn write_sphere_realization(
         let Some(rdf) = Rdf::compute_in_until(&centres, &classes, &packing.domain(), shells, stop) else {
             return Ok(None);
         };
+        // Every class of the powder, spheres or none (the columns follow the powder).
+        let rdf = rdf.with_types(packing.spec.powder.classes.len());
         write_atomic(&dir.join("rdf.csv"), |w| Ok(export::write_rdf(&rdf, w)?))?;
     }
     if outputs.kinetics {

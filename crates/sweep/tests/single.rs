@@ -135,3 +135,30 @@ fn a_failed_rerun_leaves_no_result_json() {
     assert!(!out.join("result.json").exists(), "the first run's result.json must be gone");
     assert_ne!(std::fs::read(out.join("blocks.csv")).unwrap(), first, "the second run got as far as its blocks");
 }
+
+/// `rdf.csv` has a column for every pair of the powder's classes, also when a class placed no
+/// block or sphere (a review found the columns following the classes that placed one: a
+/// last class of blocks too large to fit gave a file of two classes); its cells are empty.
+#[test]
+fn rdf_columns_follow_the_powders_classes() {
+    let tmp = tempfile::tempdir().unwrap();
+    // (Spheres must stay below L/2 with d_min: 0.3 for them.)
+    for (shape, large) in [("blocks", "0.45,0.45,0.45"), ("spheres", "0.3,0.3,0.3")] {
+        let classes = ["--class", "0.03,0.03,0.03", "--class", "0.02,0.02,0.02", "--class", large];
+        let out = tmp.path().join(shape);
+        sweep()
+            .args(["single", "--shape", shape, "--powder", "tri", "--fail-limit", "300", "--seed", "1", "--out"])
+            .arg(&out)
+            .args(classes)
+            .assert()
+            .code(0);
+        let result: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(out.join("result.json")).unwrap()).unwrap();
+        assert_eq!(result["counts"][2], 0, "{shape}: the large class places nothing: {}", result["counts"]);
+        let rdf = std::fs::read_to_string(out.join("rdf.csv")).unwrap();
+        let mut lines = rdf.lines();
+        assert_eq!(lines.next(), Some("shell,r_lo,r_hi,r_mid,pairs,g,g_ll,g_ls,g_ss,g_0_2,g_1_2,g_2_2"), "{shape}");
+        for line in lines {
+            assert!(line.ends_with(",,,") && !line.ends_with(",,,,"), "{shape}: {line}");
+        }
+    }
+}

@@ -164,36 +164,31 @@ pub fn extra_partials(rdf: &Rdf) -> Vec<&PartialRdf> {
     rdf.partials.iter().filter(|p| p.b >= 2).collect()
 }
 
-/// A cell of a row written as a sequence: an integer, or a float that may be empty.
-#[derive(Serialize)]
-#[serde(untagged)]
-enum Cell {
-    Int(u64),
-    Float(Option<f64>),
-}
-
 /// Writes `rdf.csv`: the columns of [`RdfRow`], then for a powder of three or more classes
 /// one column per further pair of classes, `g_<a>_<b>` ([`extra_partials`], empty cells
-/// where a pair has no pairs at all), written as serde writes the others.
-pub fn write_rdf<W: io::Write>(rdf: &Rdf, out: W) -> Result<(), csv::Error> {
+/// where a pair has no pairs at all). Both parts are written by serde, line by line side by
+/// side (numbers only, so no field holds a line break), so the first columns are those of a
+/// two-class file, byte for byte.
+pub fn write_rdf<W: io::Write>(rdf: &Rdf, mut out: W) -> Result<(), csv::Error> {
     let extra = extra_partials(rdf);
     if extra.is_empty() {
         return write_rows(&rdf_rows(rdf), out);
     }
-    let mut w = csv::WriterBuilder::new().has_headers(false).from_writer(out);
-    let mut header: Vec<String> =
-        ["shell", "r_lo", "r_hi", "r_mid", "pairs", "g", "g_ll", "g_ls", "g_ss"].map(String::from).into();
-    header.extend(extra.iter().map(|p| partial_name(p.a, p.b)));
-    w.write_record(&header)?;
-    for (k, r) in rdf_rows(rdf).into_iter().enumerate() {
-        let mut cells = vec![Cell::Int(r.shell as u64)];
-        cells.extend([Some(r.r_lo), Some(r.r_hi), Some(r.r_mid)].map(Cell::Float));
-        cells.push(Cell::Int(r.pairs));
-        cells.extend([Some(r.g), r.g_ll, r.g_ls, r.g_ss].map(Cell::Float));
-        cells.extend(extra.iter().map(|p| Cell::Float(p.g.as_ref().map(|g| g[k]))));
-        w.serialize(cells)?;
+    let mut base = Vec::new();
+    write_rows(&rdf_rows(rdf), &mut base)?;
+    let mut more = csv::WriterBuilder::new().has_headers(false).from_writer(Vec::new());
+    more.write_record(extra.iter().map(|p| partial_name(p.a, p.b)))?;
+    for k in 0..rdf.shells.count() {
+        more.serialize(extra.iter().map(|p| p.g.as_ref().map(|g| g[k])).collect::<Vec<Option<f64>>>())?;
     }
-    w.flush()?;
+    let more = more.into_inner().map_err(|e| csv::Error::from(e.into_error()))?;
+    for (a, b) in base.split(|&c| c == b'\n').zip(more.split(|&c| c == b'\n')).filter(|(a, _)| !a.is_empty()) {
+        out.write_all(a)?;
+        out.write_all(b",")?;
+        out.write_all(b)?;
+        out.write_all(b"\n")?;
+    }
+    out.flush()?;
     Ok(())
 }
 
@@ -256,6 +251,14 @@ mod tests {
             }
             assert_eq!(cells[15], "", "g_3_3 has no pairs");
         }
+        // A class that placed nothing: its partials follow the powder's classes, empty.
+        let few: Vec<u32> = types.iter().map(|&t| t.min(1)).collect();
+        let padded = Rdf::compute(&centres, &few, &PeriodicBox::new(1.0), 5.0 / 256.0).with_types(3);
+        assert_eq!(padded.counts.len(), 3);
+        let text = written(&padded, false);
+        assert!(text.starts_with("shell,r_lo,r_hi,r_mid,pairs,g,g_ll,g_ls,g_ss,g_0_2,g_1_2,g_2_2\n"), "{text}");
+        assert!(text.lines().skip(1).all(|l| l.ends_with(",,,")), "{text}");
+        assert_eq!(padded.with_types(2).partials.len(), 6, "never fewer types");
         // Two classes: the columns of RdfRow alone.
         let two: Vec<u32> = types.iter().map(|&t| t % 2).collect();
         let rdf = Rdf::compute(&centres, &two, &PeriodicBox::new(1.0), 5.0 / 256.0);

@@ -132,6 +132,8 @@ impl PairFunctions {
         let orientations: Vec<Orientation> = packing.blocks.iter().map(|b| b.orientation).collect();
         let mut f = PairFunctions::compute_in_until(&centres, &types, &orientations, &packing.domain(), shells, width, stop)?;
         f.correlation.class = class;
+        // Every class of the powder is a type of R13, as in [`Rdf::of_in_until`].
+        f.rdf = f.rdf.with_types(packing.spec.powder.classes.len());
         Some(f)
     }
 }

@@ -125,9 +125,34 @@ impl Rdf {
     }
 
     /// [`Rdf::of_in`], or `None` once `stop` is set (looked at before each block's row).
+    /// Every class of the powder is a type ([`Rdf::with_types`]), blocks or none.
     pub fn of_in_until(packing: &Packing, shells: Shells, stop: &AtomicBool) -> Option<Rdf> {
         let (centres, types) = centres_and_classes(packing);
-        Rdf::compute_in_until(&centres, &types, &packing.domain(), shells, stop)
+        let rdf = Rdf::compute_in_until(&centres, &types, &packing.domain(), shells, stop)?;
+        Some(rdf.with_types(packing.spec.powder.classes.len()))
+    }
+
+    /// The same functions with at least `k` types: a type above the largest label (a class
+    /// that placed no block) gets its count 0 and its partials, without pairs and absent, so
+    /// that the partials follow the powder's classes, not those that placed blocks.
+    pub fn with_types(mut self, k: usize) -> Rdf {
+        if k <= self.counts.len() {
+            return self;
+        }
+        self.counts.resize(k, 0);
+        let bins = self.shells.count();
+        let mut partials = Vec::with_capacity(k * (k + 1) / 2);
+        for a in 0..k as u32 {
+            for b in a..k as u32 {
+                let known = self.partials.iter().position(|p| p.a == a && p.b == b);
+                partials.push(match known {
+                    Some(i) => self.partials[i].clone(),
+                    None => PartialRdf { a, b, pairs: vec![0; bins], g: None },
+                });
+            }
+        }
+        self.partials = partials;
+        self
     }
 
     /// The partial function `g_ab` (either order), if it has pairs.

@@ -269,6 +269,13 @@ fn report_of_a_folder_with_nothing_finished_is_bad_input() {
     assert_eq!(out.status.code(), Some(2), "{err}");
     assert!(err.contains("no finished realization to report on (4 pending") && err.lines().count() == 1, "{err}");
     assert!(!dir.join("report.md").exists());
+    // A failed realization among them keeps the exit code of failures, 1.
+    std::fs::write(dir.join("realizations/fine-I-std-r01/error.json"), b"{}").unwrap();
+    let out = sweep().arg("report").arg(&dir).output().unwrap();
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(1), "{err}");
+    assert!(err.contains("(3 pending, 0 stale, 1 failed;"), "{err}");
+    assert!(!dir.join("report.md").exists());
 }
 
 /// With `[analysis] r_max` the report works in the sweep's shells: `rdf_summary.csv` ends at

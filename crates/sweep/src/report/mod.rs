@@ -35,8 +35,9 @@ pub fn main(args: &ReportArgs) -> Result<(), Failure> {
     crate::output::check_writable(&args.dir, "RESULTS_DIR").map_err(error::input)?;
     let layout = Layout { root: args.dir.clone() };
     let (groups, counts) = data::groups(&layout, &plan).map_err(error::run)?;
-    // Nothing to report on is bad input (exit 2, nothing written), as for `aggregate`.
-    nothing_finished(&args.dir, &counts).map_err(error::input)?;
+    // Nothing to report on is bad input (exit 2, nothing written), as for `aggregate`; but
+    // failed realizations keep their exit 1.
+    nothing_finished(&args.dir, &counts).map_err(if counts.failed > 0 { error::run } else { error::input })?;
     run(&layout, &plan, &groups, &counts, args.reference.as_deref()).map_err(error::run)
 }
 

@@ -31,18 +31,22 @@ pub fn main(args: &AggregateArgs) -> Result<(), Failure> {
             plan.name
         )));
     }
-    if !args.allow_stale {
-        let statuses: Vec<_> = plan
-            .realizations
-            .iter()
-            .map(|r| {
-                let (status, done) = layout.status_and_done(r);
-                (r, status, done)
-            })
-            .collect();
+    // Every result stale (the file was edited, or the model changed): the summaries would
+    // hold nothing, so nothing is written (a user saw summary.csv replaced by n = 0 rows).
+    // Some stale among finished ones are left out with a warning, as `run` leaves those
+    // outside its `--only` or `--shard`.
+    let statuses: Vec<_> = plan
+        .realizations
+        .iter()
+        .map(|r| {
+            let (status, done) = layout.status_and_done(r);
+            (r, status, done)
+        })
+        .collect();
+    if !statuses.iter().any(|(_, s, _)| *s == Status::Done) {
         let next = format!(
-            "nothing was written (summary.csv would lose them): `sweep aggregate` the file they ran with, `sweep run {} \
-             --rerun-stale` to run them again, or give --allow-stale to summarise the others",
+            "nothing was written (summary.csv would hold none of them): `sweep aggregate` the file they ran with, or \
+             `sweep run {} --rerun-stale` to run them again",
             args.sweep.file.display()
         );
         crate::runner::refuse_stale(&args.sweep.file, &layout, &statuses, &next).map_err(error::input)?;

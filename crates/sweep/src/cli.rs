@@ -111,11 +111,6 @@ pub struct AggregateArgs {
     /// Folder of the paper's reference tables (default: the workspace's ../shared/reference).
     #[arg(long, value_name = "DIR")]
     pub reference: Option<PathBuf>,
-    /// Summarise the finished results that match the file even when others are stale (made
-    /// with other parameters or another model version), leaving those out; without it such
-    /// results refuse the aggregate, which would otherwise replace the summaries without them.
-    #[arg(long)]
-    pub allow_stale: bool,
 }
 
 /// `sweep report`.

@@ -117,12 +117,12 @@ pub fn main(args: &RunArgs) -> Result<(), Failure> {
     Ok(())
 }
 
-/// Refuses to run (or to aggregate, as `sweep aggregate` does without `--allow-stale`) when
-/// realizations it was asked to run have results made with other parameters (the sweep file
-/// or the model changed since): skipping them would rewrite `summary.csv` without them and
-/// the folder's copy of the sweep file with one they were not made with. Nothing is written;
-/// the message ends with `next`, what the user can do instead. (Stale results outside
-/// `--only` or `--shard` are left to the closing aggregate's warning.)
+/// Refuses to run when realizations it was asked to run have results made with other
+/// parameters (the sweep file or the model changed since): skipping them would rewrite
+/// `summary.csv` without them and the folder's copy of the sweep file with one they were not
+/// made with. (`sweep aggregate` refuses the same way when every result is stale.) Nothing
+/// is written; the message ends with `next`, what the user can do instead. (Stale results
+/// outside `--only` or `--shard` are left to the closing aggregate's warning.)
 pub(crate) fn refuse_stale(
     file: &Path,
     layout: &Layout,

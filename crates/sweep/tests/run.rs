@@ -254,22 +254,16 @@ fn a_changed_parameter_is_stale_and_reruns_only_when_asked() {
     assert_eq!(std::fs::read_to_string(&done).unwrap(), before, "not re-run silently");
     let now = ["s/summary.csv", "s/sweep.toml", "s/manifest.json"].map(|f| std::fs::read(results.join(f)).unwrap());
     assert_eq!(now, kept, "nothing rewritten");
-    // aggregate refuses as run does (a user found summary.csv replaced by n = 0 rows), and
-    // writes nothing; with --allow-stale it leaves the stale ones out and says so.
+    // With every result stale, aggregate refuses too (a user found summary.csv replaced by
+    // n = 0 rows) and writes nothing.
     let out = sweep().arg("aggregate").arg(&file).arg("--results").arg(&results).output().unwrap();
     let err = String::from_utf8(out.stderr).unwrap();
     assert_eq!(out.status.code(), Some(2), "{err}");
     let line = err.lines().last().unwrap_or_default();
     assert!(line.starts_with(&format!("error: {}: 4 result(s) in ", file.display())), "{err}");
-    assert!(line.contains("nothing was written") && line.contains("--allow-stale") && line.contains("--rerun-stale"), "{err}");
+    assert!(line.contains("nothing was written") && line.contains("--rerun-stale"), "{err}");
     let now = ["s/summary.csv", "s/sweep.toml", "s/manifest.json"].map(|f| std::fs::read(results.join(f)).unwrap());
     assert_eq!(now, kept, "nothing rewritten by aggregate");
-    let out = sweep().arg("aggregate").arg(&file).arg("--results").arg(&results).arg("--allow-stale").output().unwrap();
-    let err = String::from_utf8(out.stderr).unwrap();
-    assert_eq!(out.status.code(), Some(0), "{err}");
-    assert!(err.contains("warning: 4 result(s) made with other parameters (stale, e.g. fine-I-std-r01) are left out"), "{err}");
-    let summary = std::fs::read_to_string(results.join("s/summary.csv")).unwrap();
-    assert!(summary.contains("\nfine-I-std,blocks,fine,I,std,0,1,"), "stale results are not aggregated: {summary}");
     sweep().arg("run").arg(&file).arg("--results").arg(&results).arg("--rerun-stale").assert().code(0);
     assert!(status_line(&file, &results).contains("4 done, 0 pending, 0 stale"));
     assert_ne!(std::fs::read_to_string(&done).unwrap(), before);
@@ -304,6 +298,12 @@ fn stale_results_outside_the_selection_and_of_another_model() {
     let err = String::from_utf8_lossy(&out.stderr);
     assert_eq!(out.status.code(), Some(0), "{err}");
     assert!(err.contains("warning: 1 result(s) made with other parameters (stale, e.g. fine-I-std-r01) are left out"), "{err}");
+    // `aggregate` among finished results leaves the stale one out the same way (the final
+    // aggregate of a sharded `--only` run must not fail), and its closing line counts it.
+    let out = sweep().arg("aggregate").arg(&file).arg("--results").arg(&results).output().unwrap();
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(0), "{err}");
+    assert!(err.contains("aggregated 3 of 4 realization(s) (1 stale)") && err.contains("warning: 1 result(s)"), "{err}");
 }
 
 /// A run whose selection has no stale results goes on and replaces the folder's copy of the
@@ -739,4 +739,29 @@ fn folders_outside_the_plan_are_kept_with_a_warning() {
     let err = String::from_utf8_lossy(&assert.get_output().stderr).to_string();
     assert!(err.contains("warning: 4 realization folder(s)") && err.contains("fine-I-press-r02"), "{err}");
     assert!(results.join("w/realizations/fine-I-std-r02/result.json").is_file(), "kept");
+}
+
+/// `plan` warns of a voxel grid past 2 GiB per realization before anything runs (a user found
+/// `voxels = 4096` accepted in silence), and counts the voxel image; a paper-sized grid has
+/// no such warning.
+#[test]
+fn plan_warns_of_large_voxel_grids() {
+    let tmp = tempfile::tempdir().unwrap();
+    let warnings = |extra: &str| {
+        let text = format!("{}voxels = 4096\n{extra}", tiny("v", "\"fine\"", 1, 300));
+        let file = write_sweep(tmp.path(), "v.toml", &text);
+        let out = sweep().arg("plan").arg(&file).arg("--results").arg(tmp.path()).output().unwrap();
+        assert_eq!(out.status.code(), Some(0));
+        String::from_utf8(out.stderr).unwrap()
+    };
+    let err = warnings("");
+    assert!(
+        err.contains("voxels = 4096: the voxel grid takes 8.0 GiB per realization, one for each of `run`'s threads"),
+        "{err}"
+    );
+    let err = warnings("[analysis]\nvoxel_image = \"touched\"\n");
+    assert!(err.contains("8.0 GiB and the voxel image 64 GiB (72 GiB in all)"), "{err}");
+    let file = write_sweep(tmp.path(), "p.toml", &tiny("p", "\"fine\"", 1, 300));
+    let out = sweep().arg("plan").arg(&file).arg("--results").arg(tmp.path()).output().unwrap();
+    assert!(!String::from_utf8(out.stderr).unwrap().contains("GiB"));
 }

@@ -5,7 +5,8 @@
 //! - [`functions`]: RDF panels (Fig. 8, blocks and spheres) and orientational correlation
 //!   panels (Fig. 9);
 //! - [`slices`]: xy sections of the voxel grid coloured by class (Fig. 4);
-//! - [`view3d`]: an isometric rendering of one packing (Fig. 5).
+//! - [`view3d`]: an isometric rendering of one packing (Fig. 5);
+//! - [`legend`]: measured legends wrapped to the figure's width, outside the plots (Fig. 4).
 //!
 //! Text uses DejaVu Sans embedded in the binary (`assets/fonts`, Bitstream Vera licence),
 //! registered with plotters' `ab_glyph` feature: no system font, fontconfig or freetype is
@@ -15,6 +16,7 @@
 pub mod fraction;
 pub mod functions;
 pub mod kinetics;
+pub mod legend;
 pub mod slices;
 pub mod style;
 pub mod view3d;

@@ -4,8 +4,9 @@
 //! four cases (the paper's I, II, IV, VI first), of bimodal1 with pressure when the folder
 //! has it (the paper's choice), else of its first powder and pressure. The panels are square;
 //! the figure is wide enough for its title, and the legend below them takes as many rows as
-//! its entries need ([`legend_layout`]).
+//! its entries need ([`legend::Geometry::rows`]).
 
+use super::legend::{self, Geometry};
 use super::style::{self, class_colour, class_name, FONT};
 use super::{named, DrawResult, Figure};
 use crate::report::data::{GroupData, Replica};
@@ -110,56 +111,9 @@ fn legend_font() -> FontDesc<'static> {
     (FONT, style::LEGEND + 3).into_font()
 }
 
-/// Legend geometry (px): swatch side, swatch to label, between entries, row height, and the
-/// margin kept clear at each side of the figure.
-const SWATCH: i32 = 28;
-const SWATCH_GAP: i32 = 10;
-const ENTRY_GAP: i32 = 40;
-const ROW: i32 = 40;
-const SIDE: i32 = 20;
-
-/// The width (px) of a legend entry whose label is `label_width` wide: swatch, gap, label.
-fn entry_width(label_width: u32) -> i32 {
-    SWATCH + SWATCH_GAP + label_width as i32
-}
-
-/// Lays the legend's entries out in rows across a figure `width` px wide: entries in order, a
-/// new row whenever the next one would pass the margin at the right, each row centred. Returns
-/// each entry's left edge and row (an entry wider than the figure alone starts at the margin).
-fn legend_layout(label_widths: &[u32], width: u32) -> Vec<(i32, usize)> {
-    let room = width as i32 - 2 * SIDE;
-    let mut rows: Vec<Vec<usize>> = vec![Vec::new()];
-    let mut used = 0;
-    for (k, &w) in label_widths.iter().enumerate() {
-        let row = rows.last_mut().expect("a row");
-        let need = entry_width(w) + if row.is_empty() { 0 } else { ENTRY_GAP };
-        if !row.is_empty() && used + need > room {
-            rows.push(vec![k]);
-            used = entry_width(w);
-        } else {
-            row.push(k);
-            used += need;
-        }
-    }
-    let mut out = vec![(0, 0); label_widths.len()];
-    for (r, row) in rows.iter().enumerate() {
-        let total: i32 = row.iter().map(|&k| entry_width(label_widths[k])).sum::<i32>() + ENTRY_GAP * (row.len() as i32 - 1);
-        let mut x = SIDE + ((room - total) / 2).max(0);
-        for &k in row {
-            out[k] = (x, r);
-            x += entry_width(label_widths[k]) + ENTRY_GAP;
-        }
-    }
-    out
-}
-
-/// The widths (px) of the labels in the legend's font (a generous guess where the font does
-/// not measure).
-fn label_widths(labels: &[String]) -> Vec<u32> {
-    style::init();
-    let font = legend_font();
-    labels.iter().map(|l| font.box_size(l).map_or(12 * l.chars().count() as u32, |(w, _)| w)).collect()
-}
+/// Legend geometry (px): the swatch is a square of side `sample`, the row height leaves room
+/// between swatches of successive rows.
+const LEGEND: Geometry = Geometry { sample: 28, sample_gap: 10, entry_gap: 40, row: 40, side: 20 };
 
 fn plot(path: &Path, shown: &[&GroupData], n: usize, k: usize) -> DrawResult<()> {
     style::init();
@@ -169,15 +123,14 @@ fn plot(path: &Path, shown: &[&GroupData], n: usize, k: usize) -> DrawResult<()>
     let classes = g0.first.spec.powder.classes.len();
     let monomodal = g0.first.spec.powder.is_monomodal();
     let labels = legend_labels(classes, monomodal);
-    let widths = label_widths(&labels);
+    let widths = legend::label_widths(&labels, &legend_font());
     // Square panels side by side, centred in a figure wide enough for the title too; the
     // legend in as many rows as it needs below them.
     let panels = panel * shown.len() as u32;
     let title_width = (FONT, style::TITLE).into_font().box_size(&title).map_or(0, |(w, _)| w);
-    let width = panels.max(title_width + 2 * SIDE as u32);
-    let layout = legend_layout(&widths, width);
-    let rows = layout.iter().map(|&(_, r)| r + 1).max().unwrap_or(1) as u32;
-    let root = BitMapBackend::new(path, (width, panel + 150 + (rows - 1) * ROW as u32)).into_drawing_area();
+    let width = panels.max(title_width + 2 * LEGEND.side as u32);
+    let layout = LEGEND.rows(&widths, width);
+    let root = BitMapBackend::new(path, (width, panel + 150 + layout.extra_height(&LEGEND))).into_drawing_area();
     root.fill(&WHITE)?;
     let body = root.titled(&title, (FONT, style::TITLE))?;
     let (top, legend_area) = body.split_vertically(panel + 60);
@@ -238,15 +191,15 @@ fn plot(path: &Path, shown: &[&GroupData], n: usize, k: usize) -> DrawResult<()>
         chart.draw_series(rects)?;
     }
     // Legend: one swatch per class, then the matrix's (an outline).
-    for (c, (label, &(x, row))) in labels.iter().zip(&layout).enumerate() {
-        let y = 20 + ROW * row as i32;
-        let corners = [(x, y), (x + SWATCH, y + SWATCH)];
+    for (c, (label, &(x, row))) in labels.iter().zip(&layout.at).enumerate() {
+        let y = 20 + LEGEND.row * row as i32;
+        let corners = [(x, y), (x + LEGEND.sample, y + LEGEND.sample)];
         if c + 1 < labels.len() {
             legend_area.draw(&Rectangle::new(corners, class_colour(c).filled()))?;
         } else {
             legend_area.draw(&Rectangle::new(corners, BLACK.mix(0.5)))?;
         }
-        legend_area.draw(&Text::new(label.clone(), (x + SWATCH + SWATCH_GAP, y + 2), legend_font()))?;
+        legend_area.draw(&Text::new(label.clone(), (x + LEGEND.sample + LEGEND.sample_gap, y + 2), legend_font()))?;
     }
     root.present()?;
     Ok(())
@@ -254,7 +207,7 @@ fn plot(path: &Path, shown: &[&GroupData], n: usize, k: usize) -> DrawResult<()>
 
 #[cfg(test)]
 mod tests {
-    use super::{entry_width, label_widths, legend_labels, legend_layout, SIDE};
+    use super::{legend, legend_font, legend_labels, LEGEND};
 
     /// Every entry of the legend lies inside the figure and clear of its neighbours, for one to
     /// four panels of 560 px and powders of one to four classes (one case of bimodal1 ran its
@@ -263,20 +216,14 @@ mod tests {
     fn the_legend_fits_the_figure() {
         for (classes, monomodal) in [(1, true), (2, true), (2, false), (3, false), (4, false)] {
             let labels = legend_labels(classes, monomodal);
-            let widths = label_widths(&labels);
+            let widths = legend::label_widths(&labels, &legend_font());
             for panels in 1..=4 {
                 let width = 560 * panels;
-                let layout = legend_layout(&widths, width);
-                let what = format!("{classes} classes, {panels} panel(s): {layout:?}");
-                for (k, (&(x, row), &w)) in layout.iter().zip(&widths).enumerate() {
-                    assert!(x >= SIDE && x + entry_width(w) <= width as i32 - SIDE, "{what}: entry {k} outside");
-                    if k > 0 && layout[k - 1].1 == row {
-                        assert!(layout[k - 1].0 + entry_width(widths[k - 1]) < x, "{what}: entry {k} overlaps");
-                    }
-                }
+                let layout = LEGEND.rows(&widths, width);
+                legend::assert_fits(&LEGEND, &layout, &widths, width, &format!("{classes} classes, {panels} panel(s)"));
                 // One row whenever it fits: two panels hold every legend here.
                 if panels >= 2 {
-                    assert!(layout.iter().all(|&(_, r)| r == 0), "{what}");
+                    assert_eq!(layout.rows, 1, "{classes} classes, {panels} panel(s): {layout:?}");
                 }
             }
         }

@@ -1,0 +1,128 @@
+//! Legends drawn outside the plots, wrapped to the figure's width: each entry a sample (a
+//! swatch, a line) and its label, the labels measured in the embedded font, and laid out by
+//! [`Geometry::rows`] in centred rows. Positions are pixels from the legend area's left edge;
+//! rows count from 0.
+
+use super::style;
+use plotters::style::FontDesc;
+
+/// The sizes (px) of a legend: the sample's width, from sample to label, between entries of a
+/// row, from one row to the next, and the margin kept clear at each side of the figure.
+#[derive(Clone, Copy, Debug)]
+pub struct Geometry {
+    pub sample: i32,
+    pub sample_gap: i32,
+    pub entry_gap: i32,
+    pub row: i32,
+    pub side: i32,
+}
+
+/// Where each entry of a legend goes: its left edge and row, and the number of rows.
+#[derive(Debug)]
+pub struct Layout {
+    pub at: Vec<(i32, usize)>,
+    pub rows: usize,
+}
+
+impl Layout {
+    /// The height (px) of the rows after the first, `(rows − 1)` rows of `geometry`: what a
+    /// figure adds to its one-row height.
+    pub fn extra_height(&self, geometry: &Geometry) -> u32 {
+        (self.rows.saturating_sub(1) as i32 * geometry.row) as u32
+    }
+}
+
+impl Geometry {
+    /// The width (px) of an entry whose label is `label_width` wide: sample, gap, label.
+    pub fn entry_width(&self, label_width: u32) -> i32 {
+        self.sample + self.sample_gap + label_width as i32
+    }
+
+    /// Lays the entries out in rows across a figure `width` px wide: entries in order, a new
+    /// row whenever the next one would pass the margin at the right, each row centred (an
+    /// entry wider than the figure alone starts at the margin).
+    pub fn rows(&self, label_widths: &[u32], width: u32) -> Layout {
+        let room = width as i32 - 2 * self.side;
+        let mut rows: Vec<Vec<usize>> = vec![Vec::new()];
+        let mut used = 0;
+        for (k, &w) in label_widths.iter().enumerate() {
+            let row = rows.last_mut().expect("a row");
+            let need = self.entry_width(w) + if row.is_empty() { 0 } else { self.entry_gap };
+            if !row.is_empty() && used + need > room {
+                rows.push(vec![k]);
+                used = self.entry_width(w);
+            } else {
+                row.push(k);
+                used += need;
+            }
+        }
+        let mut at = vec![(0, 0); label_widths.len()];
+        for (r, row) in rows.iter().enumerate() {
+            let total: i32 =
+                row.iter().map(|&k| self.entry_width(label_widths[k])).sum::<i32>() + self.entry_gap * (row.len() as i32 - 1);
+            let mut x = self.side + ((room - total) / 2).max(0);
+            for &k in row {
+                at[k] = (x, r);
+                x += self.entry_width(label_widths[k]) + self.entry_gap;
+            }
+        }
+        Layout { at, rows: rows.len() }
+    }
+}
+
+/// The widths (px) of the labels in `font` (a generous guess where the font does not measure).
+pub fn label_widths(labels: &[String], font: &FontDesc) -> Vec<u32> {
+    style::init();
+    labels.iter().map(|l| font.box_size(l).map_or(12 * l.chars().count() as u32, |(w, _)| w)).collect()
+}
+
+/// Checks used by the figures' tests: every entry of `layout` lies inside a figure `width` px
+/// wide, clear of the margins, and clear of the entry before it in its row; `what` names the
+/// case in the message.
+#[cfg(test)]
+pub fn assert_fits(geometry: &Geometry, layout: &Layout, label_widths: &[u32], width: u32, what: &str) {
+    assert_eq!(layout.at.len(), label_widths.len(), "{what}");
+    assert_eq!(layout.rows, layout.at.iter().map(|&(_, r)| r + 1).max().unwrap_or(1), "{what}: {layout:?}");
+    for (k, (&(x, row), &w)) in layout.at.iter().zip(label_widths).enumerate() {
+        let right = x + geometry.entry_width(w);
+        assert!(x >= geometry.side && right <= width as i32 - geometry.side, "{what}: entry {k} outside: {layout:?}");
+        if k > 0 && layout.at[k - 1].1 == row {
+            assert!(layout.at[k - 1].0 + geometry.entry_width(label_widths[k - 1]) < x, "{what}: entry {k} overlaps: {layout:?}");
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::{assert_fits, Geometry};
+
+    const G: Geometry = Geometry { sample: 26, sample_gap: 8, entry_gap: 34, row: 28, side: 20 };
+
+    /// Every entry stays inside the figure for 1 to 12 entries of 40 to 300 px, at the figures'
+    /// widths, and the entries take one row when they fit in one.
+    #[test]
+    fn entries_stay_inside_the_figure() {
+        for n in 1..=12u32 {
+            let widths: Vec<u32> = (0..n).map(|k| 40 + (k * 97) % 261).collect();
+            for width in [460, 680, 1000, 1360, 1840] {
+                assert_fits(&G, &G.rows(&widths, width), &widths, width, &format!("{n} entries, {width} px"));
+                let one_row: i32 = widths.iter().map(|&w| G.entry_width(w) + G.entry_gap).sum::<i32>() - G.entry_gap;
+                if one_row <= width as i32 - 2 * G.side {
+                    assert_eq!(G.rows(&widths, width).rows, 1, "{n} entries, {width} px");
+                }
+            }
+        }
+    }
+
+    /// Rows are centred; the figure grows by a row's height for each row after the first.
+    #[test]
+    fn rows_are_centred() {
+        let rows = G.rows(&[100, 100, 100], 1000);
+        let total = 3 * G.entry_width(100) + 2 * G.entry_gap;
+        assert_eq!(rows.at[0], ((1000 - total) / 2, 0));
+        let wrapped = G.rows(&[300, 300, 300, 300], 1000);
+        assert_eq!(wrapped.at.iter().map(|a| a.1).collect::<Vec<_>>(), [0, 0, 1, 1]);
+        assert_eq!(wrapped.at[0].0, wrapped.at[2].0);
+        assert_eq!(wrapped.extra_height(&G), G.row as u32);
+    }
+}

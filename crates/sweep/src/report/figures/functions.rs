@@ -14,8 +14,10 @@
 //!   dashed line of the curve's colour is its mean over the shells (the paper's red line).
 //!   bimodal1 uses its large blocks only, as the paper does.
 //!
-//! Each figure's legend is one row below its title ([`key_strip`]), clear of every panel.
+//! Each figure's legend is below its title ([`KeyStrip`]), clear of every panel, in as many
+//! centred rows as its entries need; the figure grows by the rows after the first.
 
+use super::legend::{self, Geometry, Layout};
 use super::style::{self, case_colour, FONT, SERIES};
 use super::{named, DrawResult, Figure};
 use crate::report::analysis_summary::{Curve, GroupAnalysis};
@@ -56,35 +58,58 @@ struct Key {
     dashed: bool,
 }
 
-/// Height (px) of the legend strip below a figure's title.
+/// Height (px) of the legend strip below a figure's title with one row of entries.
 const KEY_STRIP: u32 = 36;
 
-/// Draws the figure's legend as one centred row in a strip at the top of `area` (below the
-/// title), clear of every panel, and returns the area below it for the panels.
-fn key_strip<DB: DrawingBackend>(area: &DrawingArea<DB, Shift>, keys: &[Key]) -> DrawResult<DrawingArea<DB, Shift>>
-where
-    DB::ErrorType: 'static,
-{
-    let (strip, rest) = area.split_vertically(KEY_STRIP);
-    let font = TextStyle::from((FONT, style::LEGEND).into_font()).pos(Pos::new(HPos::Left, VPos::Center));
-    let (sample, gap, spacing) = (26i32, 8i32, 34i32);
-    let widths: Vec<i32> =
-        keys.iter().map(|k| strip.estimate_text_size(&k.label, &font).map_or(100, |(w, _)| w as i32)).collect();
-    let total: i32 = widths.iter().map(|w| sample + gap + w).sum::<i32>() + spacing * (keys.len() as i32 - 1).max(0);
-    let mut x = (strip.dim_in_pixel().0 as i32 - total).max(0) / 2;
-    let y = KEY_STRIP as i32 / 2;
-    for (k, w) in keys.iter().zip(widths) {
-        let line = k.colour.stroke_width(3);
-        if k.dashed {
-            strip.draw(&PathElement::new(vec![(x, y), (x + 10, y)], line))?;
-            strip.draw(&PathElement::new(vec![(x + 16, y), (x + sample, y)], line))?;
-        } else {
-            strip.draw(&PathElement::new(vec![(x, y), (x + sample, y)], line))?;
-        }
-        strip.draw(&Text::new(k.label.clone(), (x + sample + gap, y), font.clone()))?;
-        x += sample + gap + w + spacing;
+/// Legend geometry (px): the line sample, sample to label, between entries, from one row to the
+/// next (each row after the first adds this to the strip), and the margin at each side.
+const KEYS: Geometry = Geometry { sample: 26, sample_gap: 8, entry_gap: 34, row: 28, side: 20 };
+
+/// The legend's text.
+fn key_font() -> FontDesc<'static> {
+    (FONT, style::LEGEND).into_font()
+}
+
+/// A figure's legend laid out for its width: the entries in centred rows ([`Geometry::rows`]),
+/// as many as they need.
+struct KeyStrip<'a> {
+    keys: &'a [Key],
+    layout: Layout,
+}
+
+impl<'a> KeyStrip<'a> {
+    /// The legend of `keys` for a figure `width` px wide.
+    fn new(keys: &'a [Key], width: u32) -> Self {
+        let labels: Vec<String> = keys.iter().map(|k| k.label.clone()).collect();
+        KeyStrip { keys, layout: KEYS.rows(&legend::label_widths(&labels, &key_font()), width) }
     }
-    Ok(rest)
+
+    /// The strip's height (px): one row's, and a row's pitch for each further row.
+    fn height(&self) -> u32 {
+        KEY_STRIP + self.layout.extra_height(&KEYS)
+    }
+
+    /// Draws the legend in a strip at the top of `area` (below the title), clear of every panel,
+    /// and returns the area below it for the panels.
+    fn draw<DB: DrawingBackend>(&self, area: &DrawingArea<DB, Shift>) -> DrawResult<DrawingArea<DB, Shift>>
+    where
+        DB::ErrorType: 'static,
+    {
+        let (strip, rest) = area.split_vertically(self.height());
+        let font = TextStyle::from(key_font()).pos(Pos::new(HPos::Left, VPos::Center));
+        for (k, &(x, row)) in self.keys.iter().zip(&self.layout.at) {
+            let y = KEY_STRIP as i32 / 2 + KEYS.row * row as i32;
+            let line = k.colour.stroke_width(3);
+            if k.dashed {
+                strip.draw(&PathElement::new(vec![(x, y), (x + 10, y)], line))?;
+                strip.draw(&PathElement::new(vec![(x + 16, y), (x + KEYS.sample, y)], line))?;
+            } else {
+                strip.draw(&PathElement::new(vec![(x, y), (x + KEYS.sample, y)], line))?;
+            }
+            strip.draw(&Text::new(k.label.clone(), (x + KEYS.sample + KEYS.sample_gap, y), font.clone()))?;
+        }
+        Ok(rest)
+    }
 }
 
 /// One panel: its y axis from 0 to `top`.
@@ -236,6 +261,38 @@ fn function_desc(name: &str, classes: usize) -> String {
     desc.to_string()
 }
 
+/// Fig. 8's legend: one entry per case (the spheres' one curve per panel: one entry).
+fn rdf_keys(cases: &[String], spheres: bool) -> Vec<Key> {
+    if spheres {
+        vec![Key { label: "spheres".into(), colour: SERIES[0], dashed: false }]
+    } else {
+        cases.iter().map(|c| Key { label: format!("case {c}"), colour: case_colour(c, cases), dashed: false }).collect()
+    }
+}
+
+/// Fig. 9's colour of the `pi`-th pressure `p`: std blue, press vermillion, other pressures the
+/// next colours.
+fn pressure_colour(pi: usize, p: &str) -> RGBColor {
+    SERIES[if p == "std" {
+        0
+    } else if p == "press" {
+        1
+    } else {
+        2 + pi % 5
+    }]
+}
+
+/// Fig. 9's legend: one entry per pressure, then the dashed mean.
+fn correlation_keys(pressures: &[String]) -> Vec<Key> {
+    let mut keys: Vec<Key> = pressures
+        .iter()
+        .enumerate()
+        .map(|(pi, p)| Key { label: p.clone(), colour: pressure_colour(pi, p), dashed: false })
+        .collect();
+    keys.push(Key { label: "dashed: its mean over the shells".into(), colour: RGBColor(110, 110, 110), dashed: true });
+    keys
+}
+
 /// Writes `fig8_rdf_<powder>.png` for every powder of the folder with blocks, and
 /// `fig8_spheres_rdf_<powder>.png` for every one with spheres.
 pub fn draw_rdf(root: &Path, groups: &[GroupData], analyses: &[GroupAnalysis]) -> anyhow::Result<Vec<Figure>> {
@@ -250,17 +307,15 @@ pub fn draw_rdf(root: &Path, groups: &[GroupData], analyses: &[GroupAnalysis]) -
         let (prefix, what) = if spheres { ("fig8_spheres_rdf", " spheres") } else { ("fig8_rdf", "") };
         let file = format!("{prefix}_{powder}.png");
         let path = root.join(&file);
-        let (w, h) = (680 * pressures.len() as u32, 420 * functions.len() as u32 + 50 + KEY_STRIP);
-        let keys: Vec<Key> = if spheres {
-            vec![Key { label: "spheres".into(), colour: SERIES[0], dashed: false }]
-        } else {
-            cases.iter().map(|c| Key { label: format!("case {c}"), colour: case_colour(c, &cases), dashed: false }).collect()
-        };
+        let keys = rdf_keys(&cases, spheres);
+        let w = 680 * pressures.len() as u32;
+        let strip = KeyStrip::new(&keys, w);
+        let h = 420 * functions.len() as u32 + 50 + strip.height();
         named(
             &path,
             (|| -> DrawResult<()> {
                 let area = titled_canvas(&path, (w, h), &format!("Radial distribution functions, {powder}{what}"))?;
-                let area = key_strip(&area, &keys)?;
+                let area = strip.draw(&area)?;
                 let cells = area.split_evenly((functions.len(), pressures.len()));
                 for (fi, f) in functions.iter().enumerate() {
                     let row: Vec<Vec<Line>> = pressures
@@ -320,26 +375,16 @@ pub fn draw_correlation(root: &Path, groups: &[GroupData], analyses: &[GroupAnal
         let class = mine[0].1.corr_class;
         let file = format!("fig9_correlation_{powder}.png");
         let path = root.join(&file);
-        let (w, h) = (4 * 460, 340 * cases.len() as u32 + 50 + KEY_STRIP);
-        // std blue, press vermillion, other pressures the next colours.
-        let colour = |pi: usize, p: &str| {
-            SERIES[if p == "std" {
-                0
-            } else if p == "press" {
-                1
-            } else {
-                2 + pi % 5
-            }]
-        };
-        let mut keys: Vec<Key> =
-            pressures.iter().enumerate().map(|(pi, p)| Key { label: p.clone(), colour: colour(pi, p), dashed: false }).collect();
-        keys.push(Key { label: "dashed: its mean over the shells".into(), colour: RGBColor(110, 110, 110), dashed: true });
+        let keys = correlation_keys(&pressures);
+        let w = 4 * 460;
+        let strip = KeyStrip::new(&keys, w);
+        let h = 340 * cases.len() as u32 + 50 + strip.height();
         named(
             &path,
             (|| -> DrawResult<()> {
                 let which = if class.is_some() { " (large blocks only)" } else { "" };
                 let area = titled_canvas(&path, (w, h), &format!("Orientational correlation functions, {powder}{which}"))?;
-                let area = key_strip(&area, &keys)?;
+                let area = strip.draw(&area)?;
                 let cells = area.split_evenly((cases.len(), SHOWN.len()));
                 for (ci, c) in cases.iter().enumerate() {
                     for (fi, (f, k)) in SHOWN.iter().enumerate() {
@@ -349,7 +394,7 @@ pub fn draw_correlation(root: &Path, groups: &[GroupData], analyses: &[GroupAnal
                             .filter_map(|(pi, p)| {
                                 let (_, a) = mine.iter().find(|(g, _)| &g.first.case == c && &g.first.pressure == p)?;
                                 let curve = a.corr.iter().find(|x| x.name == *f).filter(|x| x.present())?;
-                                Some(Line { colour: colour(pi, p), curve, mean: a.corr_means[*k].map(|s| s.mean) })
+                                Some(Line { colour: pressure_colour(pi, p), curve, mean: a.corr_means[*k].map(|s| s.mean) })
                             })
                             .collect();
                         panel(
@@ -386,7 +431,37 @@ pub fn draw_correlation(root: &Path, groups: &[GroupData], analyses: &[GroupAnal
 
 #[cfg(test)]
 mod tests {
-    use super::function_desc;
+    use super::{correlation_keys, function_desc, legend, rdf_keys, KeyStrip, KEYS, KEY_STRIP};
+
+    /// Every entry of Fig. 8's and Fig. 9's legends lies inside the figure, for 1 to 8 cases or
+    /// pressures with long custom names (one row ran past the right edge of Fig. 8, 680 px wide
+    /// with one pressure), and the strip grows by a row's pitch for each row after the first.
+    #[test]
+    fn the_key_strip_fits_the_figure() {
+        for n in 1..=8 {
+            let names: Vec<String> = (0..n).map(|k| format!("a_very_long_custom_case_name_{k}")).collect();
+            let paper: Vec<String> =
+                ["I", "II", "III", "IV", "V", "VI", "VII", "VIII"][..n].iter().map(|c| c.to_string()).collect();
+            let figures = [
+                ("Fig. 8, long names", rdf_keys(&names, false), 680),
+                ("Fig. 8, paper's cases", rdf_keys(&paper, false), 680),
+                ("Fig. 8, two pressures", rdf_keys(&names, false), 2 * 680),
+                ("Fig. 9", correlation_keys(&names), 4 * 460),
+            ];
+            for (what, keys, width) in figures {
+                let strip = KeyStrip::new(&keys, width);
+                let labels: Vec<String> = keys.iter().map(|k| k.label.clone()).collect();
+                let widths = legend::label_widths(&labels, &super::key_font());
+                legend::assert_fits(&KEYS, &strip.layout, &widths, width, &format!("{what}, {n} entries"));
+                assert_eq!(strip.height(), KEY_STRIP + (strip.layout.rows as u32 - 1) * KEYS.row as u32, "{what}");
+            }
+        }
+        // The paper's six cases on one pressure no longer fit one row of 680 px; four do.
+        let six: Vec<String> = ["I", "II", "III", "IV", "V", "VI"].iter().map(|c| c.to_string()).collect();
+        assert_eq!(KeyStrip::new(&rdf_keys(&six, false), 680).layout.rows, 2);
+        assert_eq!(KeyStrip::new(&rdf_keys(&six[..4], false), 680).layout.rows, 1);
+        assert_eq!(KeyStrip::new(&rdf_keys(&six, false), 1360).layout.rows, 1);
+    }
 
     /// The partials are named large and small for two classes, by class for three or more (as
     /// Table 4 names them).

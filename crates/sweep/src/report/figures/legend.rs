@@ -1,6 +1,6 @@
 //! Legends drawn outside the plots, wrapped to the figure's width: each entry a sample (a
 //! swatch, a line) and its label, the labels measured in the embedded font, and laid out by
-//! [`Geometry::rows`] in centred rows. Positions are pixels from the legend area's left edge;
+//! [`Geometry::rows`] in balanced, centred rows. Positions are pixels from the legend area's left edge;
 //! rows count from 0.
 
 use super::style;
@@ -38,22 +38,24 @@ impl Geometry {
         self.sample + self.sample_gap + label_width as i32
     }
 
-    /// Lays the entries out in rows across a figure `width` px wide: entries in order, a new
-    /// row whenever the next one would pass the margin at the right, each row centred (an
-    /// entry wider than the figure alone starts at the margin).
+    /// Lays the entries out in rows across a figure `width` px wide: entries in order, as few
+    /// rows as fit between the margins, each row centred. The rows are balanced: they break as
+    /// they would in the narrowest width that needs no more rows and puts no more entries in a
+    /// row than in the one above (six alike entries go 3 + 3, not 5 + 1; three go 2 + 1, not
+    /// 1 + 2). An entry wider than the figure alone starts at the margin.
     pub fn rows(&self, label_widths: &[u32], width: u32) -> Layout {
         let room = width as i32 - 2 * self.side;
-        let mut rows: Vec<Vec<usize>> = vec![Vec::new()];
-        let mut used = 0;
-        for (k, &w) in label_widths.iter().enumerate() {
-            let row = rows.last_mut().expect("a row");
-            let need = self.entry_width(w) + if row.is_empty() { 0 } else { self.entry_gap };
-            if !row.is_empty() && used + need > room {
-                rows.push(vec![k]);
-                used = self.entry_width(w);
-            } else {
-                row.push(k);
-                used += need;
+        let mut rows = self.break_rows(label_widths, room);
+        // A narrower width never needs fewer rows; a pixel at a time, down to where it needs more.
+        if rows.len() > 1 {
+            for narrower in (0..room).rev() {
+                let candidate = self.break_rows(label_widths, narrower);
+                if candidate.len() > rows.len() {
+                    break;
+                }
+                if candidate.windows(2).all(|pair| pair[0].len() >= pair[1].len()) {
+                    rows = candidate;
+                }
             }
         }
         let mut at = vec![(0, 0); label_widths.len()];
@@ -67,6 +69,25 @@ impl Geometry {
             }
         }
         Layout { at, rows: rows.len() }
+    }
+
+    /// The entries (indices) of each row when rows are `room` px wide: in order, a new row
+    /// whenever the next entry would pass the right (an entry wider than `room` has a row).
+    fn break_rows(&self, label_widths: &[u32], room: i32) -> Vec<Vec<usize>> {
+        let mut rows: Vec<Vec<usize>> = vec![Vec::new()];
+        let mut used = 0;
+        for (k, &w) in label_widths.iter().enumerate() {
+            let row = rows.last_mut().expect("a row");
+            let need = self.entry_width(w) + if row.is_empty() { 0 } else { self.entry_gap };
+            if !row.is_empty() && used + need > room {
+                rows.push(vec![k]);
+                used = self.entry_width(w);
+            } else {
+                row.push(k);
+                used += need;
+            }
+        }
+        rows
     }
 }
 
@@ -114,9 +135,10 @@ mod tests {
         }
     }
 
-    /// Rows are centred; the figure grows by a row's height for each row after the first.
+    /// Rows are centred and balanced; the figure grows by a row's height for each row after the
+    /// first.
     #[test]
-    fn rows_are_centred() {
+    fn rows_are_centred_and_balanced() {
         let rows = G.rows(&[100, 100, 100], 1000);
         let total = 3 * G.entry_width(100) + 2 * G.entry_gap;
         assert_eq!(rows.at[0], ((1000 - total) / 2, 0));
@@ -124,5 +146,13 @@ mod tests {
         assert_eq!(wrapped.at.iter().map(|a| a.1).collect::<Vec<_>>(), [0, 0, 1, 1]);
         assert_eq!(wrapped.at[0].0, wrapped.at[2].0);
         assert_eq!(wrapped.extra_height(&G), G.row as u32);
+        // Two of three fit a row: 2 + 1, though 1 + 2 would be narrower.
+        assert_eq!(G.rows(&[200, 200, 120], 640).at.iter().map(|a| a.1).collect::<Vec<_>>(), [0, 0, 1]);
+        // Six entries of which five fit a row: 3 + 3; seven: 4 + 3.
+        let rows_of = |n: usize| G.rows(&vec![120; n], 5 * 154 + 4 * 34 + 2 * 20).at.iter().map(|a| a.1).collect::<Vec<_>>();
+        assert_eq!(rows_of(5), [0; 5]);
+        assert_eq!(rows_of(6), [0, 0, 0, 1, 1, 1]);
+        assert_eq!(rows_of(7), [0, 0, 0, 0, 1, 1, 1]);
+        assert_eq!(rows_of(11), [0, 0, 0, 0, 1, 1, 1, 1, 2, 2, 2]);
     }
 }

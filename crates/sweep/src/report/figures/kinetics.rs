@@ -6,7 +6,9 @@
 //! drawn too, of the same powders by the same rule ([`shown`]): with blocks, each (powder,
 //! shape) has a colour of its own, samples of blocks are dots and of spheres triangles, and
 //! the legend names the shape. φ is the nominal fraction the kinetics record holds
-//! ([`packing_core::kinetics`]); the legend gives γ mean ± sem over replicas.
+//! ([`packing_core::kinetics`]); the legend gives γ mean ± sem over replicas. The legend is below
+//! the plot, clear of the data however many curves there are ([`key_layout`]): the curves in
+//! columns, the note on the fits in a row of its own; the figure grows by its rows.
 //!
 //! The paper's axis is its program's run time. Ours is the trial count: deterministic, and
 //! what a program with a constant cost per trial would show. Our wall time is not such a
@@ -14,12 +16,14 @@
 //! batches of trials at once late in a class, so `φ` against it bends in ways that say
 //! nothing of the packing (the `time` rows of `kinetics_summary.csv` keep it).
 
+use super::legend::{self, Geometry, Layout};
 use super::style::{self, FONT, SERIES};
 use super::{named, DrawResult, Figure};
 use crate::report::analysis_summary::GroupAnalysis;
 use crate::report::data::GroupData;
 use crate::report::tables::pm;
 use plotters::prelude::*;
+use plotters::style::text_anchor::{HPos, Pos, VPos};
 use std::path::Path;
 
 struct Curve {
@@ -143,17 +147,59 @@ fn marker<DB: DrawingBackend>(at: (i32, i32), colour: RGBColor, spheres: bool) -
     }
 }
 
+/// The figure's width and the plot's height (px); the legend adds its height below the plot.
+const WIDTH: u32 = 1000;
+const PLOT_HEIGHT: u32 = 720;
+
+/// Legend geometry (px): the sample (a line with a marker at each end), sample to label, between
+/// columns, from one row to the next, and the margin at each side.
+const KEYS: Geometry = Geometry { sample: 30, sample_gap: 8, entry_gap: 40, row: 26, side: 20 };
+
+/// Room (px) above the legend's first row and below its last.
+const KEYS_PAD: u32 = 6;
+
+/// The legend's entry for the fits.
+const FIT_LABEL: &str = "thin: power-law fits φ = c t^γ (first class), in a darker shade";
+
+/// The legend's text.
+fn key_font() -> FontDesc<'static> {
+    (FONT, style::LEGEND).into_font()
+}
+
+/// The legend's layout for curves labelled `labels`: the curves in a grid of columns
+/// ([`Geometry::columns`]; a std curve and its press beside it when a powder has both), then,
+/// when `fits`, the fits' entry centred in a row of its own (as long as two curves' entries, it
+/// would take a column of its own).
+fn key_layout(labels: &[String], fits: bool) -> Layout {
+    let mut layout = KEYS.columns(&legend::label_widths(labels, &key_font()), WIDTH);
+    if fits {
+        let (x, _) = KEYS.rows(&legend::label_widths(&[FIT_LABEL.to_string()], &key_font()), WIDTH).at[0];
+        layout.at.push((x, if labels.is_empty() { 0 } else { layout.rows }));
+        layout.rows += usize::from(!labels.is_empty());
+    }
+    layout
+}
+
+/// The legend's height (px) for `layout`.
+fn key_height(layout: &Layout) -> u32 {
+    2 * KEYS_PAD + layout.rows as u32 * KEYS.row as u32
+}
+
 fn plot(path: &Path, curves: &[Curve], what: &str) -> DrawResult<()> {
     style::init();
-    let root = BitMapBackend::new(path, (1000, 720)).into_drawing_area();
+    let labels: Vec<String> = curves.iter().map(|c| c.label.clone()).collect();
+    let fits = curves.iter().any(|c| c.fit.is_some());
+    let layout = key_layout(&labels, fits);
+    let root = BitMapBackend::new(path, (WIDTH, PLOT_HEIGHT + key_height(&layout))).into_drawing_area();
     root.fill(&WHITE)?;
+    let (plot_area, key_area) = root.split_vertically(PLOT_HEIGHT);
     let all = curves.iter().flat_map(|c| c.points.iter());
     let (mut t0, mut t1, mut y0, mut y1) = (f64::INFINITY, 0.0f64, f64::INFINITY, 0.0f64);
     for &(t, y) in all {
         (t0, t1, y0, y1) = (t0.min(t), t1.max(t), y0.min(y), y1.max(y));
     }
     let top = (y1 * 1.5).min(100.0);
-    let mut chart = ChartBuilder::on(&root)
+    let mut chart = ChartBuilder::on(&plot_area)
         .caption(format!("Packing fraction against trials ({what})"), (FONT, style::TITLE))
         .margin(20)
         .x_label_area_size(55)
@@ -171,23 +217,13 @@ fn plot(path: &Path, curves: &[Curve], what: &str) -> DrawResult<()> {
         .draw()?;
     for c in curves {
         let style = c.colour.stroke_width(2);
-        let s = if c.dashed {
-            chart.draw_series(DashedLineSeries::new(c.points.iter().copied(), 8, 5, style))?
+        if c.dashed {
+            chart.draw_series(DashedLineSeries::new(c.points.iter().copied(), 8, 5, style))?;
         } else {
-            chart.draw_series(LineSeries::new(c.points.iter().copied(), style))?
-        };
-        let (colour, dashed, spheres) = (c.colour, c.dashed, c.spheres);
-        s.label(&c.label).legend(move |(x, y)| {
-            let gap = if dashed { 6 } else { 0 };
-            EmptyElement::at((x, y))
-                + PathElement::new(vec![(0, 0), (8, 0)], colour.stroke_width(2))
-                + PathElement::new(vec![(8 + gap, 0), (22, 0)], colour.stroke_width(2))
-                + marker((0, 0), colour, spheres)
-                + marker((22, 0), colour, spheres)
-        });
+            chart.draw_series(LineSeries::new(c.points.iter().copied(), style))?;
+        }
         chart.draw_series(c.points.iter().map(|&p| EmptyElement::at(p) + marker((0, 0), c.colour, c.spheres)))?;
     }
-    let mut fit_label = false;
     for c in curves {
         if let Some((a, gamma, lo, hi)) = c.fit {
             // Up to the top of the plot, at most 100% (a poor fit may pass the data's range).
@@ -199,33 +235,69 @@ fn plot(path: &Path, curves: &[Curve], what: &str) -> DrawResult<()> {
             // The curve's colour, darker, thin; dashed as its curve is.
             let RGBColor(r, g, b) = c.colour;
             let dark = RGBColor((f64::from(r) * 0.55) as u8, (f64::from(g) * 0.55) as u8, (f64::from(b) * 0.55) as u8);
-            let s = if c.dashed {
-                chart.draw_series(DashedLineSeries::new(pts, 4, 4, dark.stroke_width(1)))?
+            if c.dashed {
+                chart.draw_series(DashedLineSeries::new(pts, 4, 4, dark.stroke_width(1)))?;
             } else {
-                chart.draw_series(LineSeries::new(pts, dark.stroke_width(1)))?
-            };
-            if !fit_label {
-                fit_label = true;
-                s.label("thin: power-law fits φ = c t^γ (first class), in a darker shade")
-                    .legend(|(x, y)| PathElement::new(vec![(x, y), (x + 22, y)], BLACK.mix(0.8).stroke_width(1)));
+                chart.draw_series(LineSeries::new(pts, dark.stroke_width(1)))?;
             }
         }
     }
-    chart
-        .configure_series_labels()
-        .position(SeriesLabelPosition::LowerRight)
-        .legend_area_size(38)
-        .background_style(WHITE.mix(0.9))
-        .border_style(BLACK.mix(0.5))
-        .label_font((FONT, style::LEGEND))
-        .draw()?;
+    // The legend below the plot: each curve's sample as it is drawn (solid or dashed, its
+    // markers at both ends), then the fits' thin line.
+    let font = TextStyle::from(key_font()).pos(Pos::new(HPos::Left, VPos::Center));
+    let entries = curves.iter().map(Some).chain(fits.then_some(None));
+    for (curve, &(x, row)) in entries.zip(&layout.at) {
+        let y = (KEYS_PAD + KEYS.row as u32 / 2) as i32 + KEYS.row * row as i32;
+        let (left, right) = (x + 4, x + KEYS.sample - 4);
+        let label = match curve {
+            Some(c) => {
+                let line = c.colour.stroke_width(2);
+                let gap = if c.dashed { 6 } else { 0 };
+                let middle = (left + right) / 2;
+                key_area.draw(&PathElement::new(vec![(left, y), (middle - gap / 2, y)], line))?;
+                key_area.draw(&PathElement::new(vec![(middle + gap / 2, y), (right, y)], line))?;
+                key_area.draw(&(EmptyElement::at((left, y)) + marker((0, 0), c.colour, c.spheres)))?;
+                key_area.draw(&(EmptyElement::at((right, y)) + marker((0, 0), c.colour, c.spheres)))?;
+                c.label.clone()
+            }
+            None => {
+                key_area.draw(&PathElement::new(vec![(left, y), (right, y)], BLACK.mix(0.8).stroke_width(1)))?;
+                FIT_LABEL.to_string()
+            }
+        };
+        key_area.draw(&Text::new(label, (x + KEYS.sample + KEYS.sample_gap, y), font.clone()))?;
+    }
     root.present()?;
     Ok(())
 }
 
 #[cfg(test)]
 mod tests {
-    use super::shown;
+    use super::{key_font, key_height, key_layout, legend, shown, FIT_LABEL, KEYS, WIDTH};
+
+    /// The legend, below the plot, keeps every entry inside the figure for 1 to 16 curves
+    /// (inside the plot, at its lower right, it covered the data of a sweep with two powders of
+    /// blocks and spheres): labels as long as the paper's powders give go two a row, longer
+    /// ones one a row; the fits' entry has a row of its own; the figure grows by the rows.
+    #[test]
+    fn the_legend_fits_below_the_plot() {
+        for (powder, columns) in [("bimodal1", 2), ("a_custom_powder_name", 1)] {
+            for n in 1..=16usize {
+                let labels: Vec<String> =
+                    (0..n).map(|k| format!("{powder} spheres press: γ = 0.58{k} ± 0.008, R² 0.91")).collect();
+                let layout = key_layout(&labels, true);
+                let mut all = labels.clone();
+                all.push(FIT_LABEL.to_string());
+                let widths = legend::label_widths(&all, &key_font());
+                let what = format!("{n} curves of {powder}");
+                legend::assert_fits(&KEYS, &layout, &widths, WIDTH, &what);
+                assert_eq!(layout.rows, n.div_ceil(columns) + 1, "{what}: {layout:?}");
+                assert_eq!(layout.at[n].1, layout.rows - 1, "{what}: the fits' entry last, alone");
+                assert_eq!(key_height(&layout), 2 * super::KEYS_PAD + layout.rows as u32 * KEYS.row as u32);
+            }
+        }
+        assert_eq!(key_layout(&["granular std".to_string()], false).rows, 1);
+    }
 
     /// Both shapes are drawn: the blocks of case I and the spheres, of the paper's powders when
     /// a shape has them, else all of its powders.

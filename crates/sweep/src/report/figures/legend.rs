@@ -1,7 +1,8 @@
 //! Legends drawn outside the plots, wrapped to the figure's width: each entry a sample (a
-//! swatch, a line) and its label, the labels measured in the embedded font, and laid out by
-//! [`Geometry::rows`] in balanced, centred rows. Positions are pixels from the legend area's left edge;
-//! rows count from 0.
+//! swatch, a line) and its label, the labels measured in the embedded font. Two layouts:
+//! [`Geometry::rows`], entries in order in balanced, centred rows (Figs. 4, 8, 9), and
+//! [`Geometry::columns`], a grid of equal columns (Fig. 7, whose entries are long and alike).
+//! Positions are pixels from the legend area's left edge; rows count from 0.
 
 use super::style;
 use plotters::style::FontDesc;
@@ -71,6 +72,21 @@ impl Geometry {
         Layout { at, rows: rows.len() }
     }
 
+    /// Lays the entries out in a grid across a figure `width` px wide: as many columns as fit
+    /// between the margins, each as wide as the widest entry, filled row by row, the grid
+    /// centred (one column at the margin when even that is wider than the figure).
+    pub fn columns(&self, label_widths: &[u32], width: u32) -> Layout {
+        let room = width as i32 - 2 * self.side;
+        let column = label_widths.iter().map(|&w| self.entry_width(w)).max().unwrap_or(0);
+        let most = label_widths.len().max(1) as i32;
+        let columns = ((room + self.entry_gap) / (column + self.entry_gap)).clamp(1, most) as usize;
+        let total = column * columns as i32 + self.entry_gap * (columns as i32 - 1);
+        let left = self.side + ((room - total) / 2).max(0);
+        let at =
+            (0..label_widths.len()).map(|k| (left + (k % columns) as i32 * (column + self.entry_gap), k / columns)).collect();
+        Layout { at, rows: label_widths.len().div_ceil(columns).max(1) }
+    }
+
     /// The entries (indices) of each row when rows are `room` px wide: in order, a new row
     /// whenever the next entry would pass the right (an entry wider than `room` has a row).
     fn break_rows(&self, label_widths: &[u32], room: i32) -> Vec<Vec<usize>> {
@@ -119,14 +135,16 @@ mod tests {
 
     const G: Geometry = Geometry { sample: 26, sample_gap: 8, entry_gap: 34, row: 28, side: 20 };
 
-    /// Every entry stays inside the figure for 1 to 12 entries of 40 to 300 px, at the figures'
-    /// widths, and the entries take one row when they fit in one.
+    /// Both layouts keep every entry inside the figure for 1 to 12 entries of 40 to 300 px, at
+    /// the figures' widths; the rows are one when the entries fit in one.
     #[test]
     fn entries_stay_inside_the_figure() {
         for n in 1..=12u32 {
             let widths: Vec<u32> = (0..n).map(|k| 40 + (k * 97) % 261).collect();
             for width in [460, 680, 1000, 1360, 1840] {
-                assert_fits(&G, &G.rows(&widths, width), &widths, width, &format!("{n} entries, {width} px"));
+                for (name, layout) in [("rows", G.rows(&widths, width)), ("columns", G.columns(&widths, width))] {
+                    assert_fits(&G, &layout, &widths, width, &format!("{name}, {n} entries, {width} px"));
+                }
                 let one_row: i32 = widths.iter().map(|&w| G.entry_width(w) + G.entry_gap).sum::<i32>() - G.entry_gap;
                 if one_row <= width as i32 - 2 * G.side {
                     assert_eq!(G.rows(&widths, width).rows, 1, "{n} entries, {width} px");
@@ -154,5 +172,21 @@ mod tests {
         assert_eq!(rows_of(6), [0, 0, 0, 1, 1, 1]);
         assert_eq!(rows_of(7), [0, 0, 0, 0, 1, 1, 1]);
         assert_eq!(rows_of(11), [0, 0, 0, 0, 1, 1, 1, 1, 2, 2, 2]);
+    }
+
+    /// Columns start at the same x in every row, as far apart as the widest entry needs.
+    #[test]
+    fn columns_are_aligned() {
+        let grid = G.columns(&[300, 200, 250, 100, 300], 1000);
+        assert_eq!(grid.rows, 3);
+        assert_eq!(grid.at.iter().map(|a| a.1).collect::<Vec<_>>(), [0, 0, 1, 1, 2]);
+        assert!(grid.at.iter().step_by(2).all(|&(x, _)| x == grid.at[0].0), "{grid:?}");
+        assert_eq!(grid.at[3].0, grid.at[1].0);
+        assert_eq!(grid.at[1].0 - grid.at[0].0, G.entry_width(300) + G.entry_gap);
+        // Centred: as much room at the left as at the right.
+        let right = 1000 - (grid.at[1].0 + G.entry_width(300));
+        assert!((grid.at[0].0 - right).abs() <= 1, "{grid:?}");
+        // An entry wider than the figure: one column, at the margin.
+        assert_eq!(G.columns(&[2000, 10], 1000).at, [(G.side, 0), (G.side, 1)]);
     }
 }

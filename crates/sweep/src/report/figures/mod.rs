@@ -6,7 +6,8 @@
 //!   panels (Fig. 9);
 //! - [`slices`]: xy sections of the voxel grid coloured by class (Fig. 4);
 //! - [`view3d`]: an isometric rendering of one packing (Fig. 5);
-//! - [`legend`]: measured legends wrapped to the figure's width, outside the plots (Fig. 4).
+//! - [`legend`]: the legends of Figs. 4, 7, 8 and 9, measured and wrapped to the figure's
+//!   width, outside the plots.
 //!
 //! Text uses DejaVu Sans embedded in the binary (`assets/fonts`, Bitstream Vera licence),
 //! registered with plotters' `ab_glyph` feature: no system font, fontconfig or freetype is

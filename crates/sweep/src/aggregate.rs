@@ -109,9 +109,16 @@ pub fn main_for(layout: &Layout, plan: &Plan, reference: Option<&Path>, drop_sta
         plan.realizations.len(),
         layout.root.join("summary.csv").display()
     );
-    if let Some(first) = stale.first() {
+    if let Some((first, _)) = stale.first() {
+        // Which changed: the parameters (the file they ran with is kept) or the model.
+        let other_model = stale.iter().filter(|(_, m)| *m).count();
+        let made = match other_model {
+            0 => "made with other parameters".to_string(),
+            n if n == stale.len() => "made by another model version".to_string(),
+            n => format!("made with other parameters or, {n} of them, by another model version"),
+        };
         eprintln!(
-            "warning: {} result(s) made with other parameters (stale, e.g. {first}) are left out of the summaries; \
+            "warning: {} result(s) {made} (stale, e.g. {first}) are left out of the summaries; \
              `sweep run --rerun-stale` runs them again (or `sweep aggregate` the file they ran with: the folder keeps \
              earlier ones as sweep-<hash>.toml)",
             stale.len()
@@ -120,9 +127,12 @@ pub fn main_for(layout: &Layout, plan: &Plan, reference: Option<&Path>, drop_sta
     Ok(())
 }
 
-/// The groups in plan order, with the finished results read from disk, the ids of the stale
+/// The ids of stale realizations, each with whether another model version made it.
+type Stale<'a> = Vec<(&'a str, bool)>;
+
+/// The groups in plan order, with the finished results read from disk, the stale
 /// realizations (left out), and the numbers pending and failed.
-fn collect<'a>(layout: &Layout, plan: &'a Plan) -> anyhow::Result<(Vec<Group<'a>>, Vec<&'a str>, [usize; 2])> {
+fn collect<'a>(layout: &Layout, plan: &'a Plan) -> anyhow::Result<(Vec<Group<'a>>, Stale<'a>, [usize; 2])> {
     let mut groups: Vec<Group> = Vec::new();
     let mut stale = Vec::new();
     let mut unfinished = [0usize; 2];
@@ -139,7 +149,7 @@ fn collect<'a>(layout: &Layout, plan: &'a Plan) -> anyhow::Result<(Vec<Group<'a>
                 g.results.push(result);
                 g.analysis_s.push(done.and_then(|d| d.analysis_s));
             }
-            (Status::Stale, _) => stale.push(r.id.as_str()),
+            (Status::Stale, done) => stale.push((r.id.as_str(), done.is_some_and(|d| d.version != r.model_version()))),
             (Status::Pending, _) => unfinished[0] += 1,
             (Status::Failed, _) => unfinished[1] += 1,
         }

@@ -297,7 +297,10 @@ fn stale_results_outside_the_selection_and_of_another_model() {
     let out = sweep().arg("run").arg(&file).arg("--results").arg(&results).args(["--only", "case=II"]).output().unwrap();
     let err = String::from_utf8_lossy(&out.stderr);
     assert_eq!(out.status.code(), Some(0), "{err}");
-    assert!(err.contains("warning: 1 result(s) made with other parameters (stale, e.g. fine-I-std-r01) are left out"), "{err}");
+    assert!(
+        err.contains("warning: 1 result(s) made by another model version (stale, e.g. fine-I-std-r01) are left out"),
+        "{err}"
+    );
     // `aggregate` among finished results leaves the stale one out the same way (the final
     // aggregate of a sharded `--only` run must not fail), and its closing line counts it.
     let out = sweep().arg("aggregate").arg(&file).arg("--results").arg(&results).output().unwrap();
@@ -319,7 +322,10 @@ fn earlier_copies_of_the_sweep_file_are_kept() {
     sweep().arg("run").arg(&file).arg("--results").arg(&results).assert().code(0);
     let v2 = tiny("k", "\"fine\"", 1, 400);
     write_sweep(tmp.path(), "k.toml", &v2);
-    sweep().arg("run").arg(&file).arg("--results").arg(&results).arg("--only").arg("case=II").assert().code(0);
+    let run = sweep().arg("run").arg(&file).arg("--results").arg(&results).arg("--only").arg("case=II").output().unwrap();
+    let err = String::from_utf8_lossy(&run.stderr);
+    assert_eq!(run.status.code(), Some(0), "{err}");
+    assert!(err.contains("warning: 2 result(s) made with other parameters (stale, e.g. fine-I-std-r01)"), "{err}");
     let root = results.join("k");
     assert_eq!(std::fs::read_to_string(root.join("sweep.toml")).unwrap(), v2);
     let kept = || -> Vec<std::path::PathBuf> {

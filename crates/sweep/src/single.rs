@@ -36,10 +36,7 @@ pub fn main(args: &SingleArgs) -> Result<(), Failure> {
         .map_err(|m| error::input(anyhow!("{}", m.replace("correlation_class", "--correlation-class"))))?;
     analysis.check_image(&spec.powder).map_err(|m| error::input(anyhow!("{}", m.replace("voxel_image", "--voxel-image"))))?;
     let outputs = analysis.resolve(&spec.powder);
-    if let Some(w) = crate::spec::voxel_memory_warning(spec.params.voxels, analysis.voxel_image.is_some(), "for this realization")
-    {
-        eprintln!("warning: {w}");
-    }
+    warn_of_voxel_memory(&spec.params, &analysis);
     prepare_dir(&args.out, &args.out).map_err(error::input)?;
 
     let stop = stop_on_ctrl_c(STOPPING);
@@ -94,6 +91,13 @@ fn default_voxels(params: &ModelParams, args: &SingleArgs) -> Option<String> {
     crate::spec::default_voxels_warning(params, "--voxels ").filter(|_| args.model.voxels.is_none())
 }
 
+/// The voxel memory warning ([`crate::spec::voxel_memory_warning`]) of one realization.
+fn warn_of_voxel_memory(params: &ModelParams, analysis: &AnalysisSettings) {
+    if let Some(w) = crate::spec::voxel_memory_warning(params.voxels, analysis.voxel_image.is_some(), "for this realization") {
+        eprintln!("warning: {w}");
+    }
+}
+
 /// The model's rule for `--diameter`.
 fn diameter_rule(d: DiameterArg) -> DiameterRule {
     match d {
@@ -119,10 +123,7 @@ fn spheres(args: &SingleArgs) -> Result<(), Failure> {
     let analysis = analysis_settings(&args.analysis).map_err(error::input)?;
     analysis.validate(spec.params.domain).map_err(|(_, m)| error::input(anyhow!(m)))?;
     analysis.check_image(&spec.powder).map_err(|m| error::input(anyhow!("{}", m.replace("voxel_image", "--voxel-image"))))?;
-    if let Some(w) = crate::spec::voxel_memory_warning(spec.params.voxels, analysis.voxel_image.is_some(), "for this realization")
-    {
-        eprintln!("warning: {w}");
-    }
+    warn_of_voxel_memory(&spec.params, &analysis);
     prepare_dir(&args.out, &args.out).map_err(error::input)?;
 
     let pressure = if spec.params.pressure.is_some() { "press" } else { "std" };

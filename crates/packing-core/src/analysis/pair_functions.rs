@@ -168,6 +168,131 @@ impl PairSums {
     }
 }
 
+/// Counts the pairs of one run of a row into the four lanes (`lanes`, `stride` each): pair
+/// `t` into lane `t % 4` at `own + second[t]` (the offsets of the types) plus its shell
+/// `bin(r2[t])`, which is also written to `shells[t]` (room for the run's shells). Which lane
+/// a pair goes to does not change the totals; the lanes keep increments of one shell from
+/// waiting on each other.
+///
+/// Not inlined: in the pass's closure the compiler ran out of registers for this loop and
+/// kept reloading the table and the lanes from the stack. On its own it runs more than twice
+/// as fast (`time_pass`, fine I: 12.6 against 28 ms for the whole pass).
+#[inline(never)]
+fn count(r2: &[f64], second: &[usize], lanes: &mut [u64], own: usize, bin: impl Fn(f64) -> u32, shells: &mut [u32]) {
+    let shells = &mut shells[..r2.len()];
+    for (s, &r) in shells.iter_mut().zip(r2) {
+        *s = bin(r);
+    }
+    count_shells(shells, second, lanes, own);
+}
+
+/// Keeps the pairs of a run that lie within `r_max` (shell below `beyond`) after the `m`
+/// kept before, pair `t` of the run (in shell `shells[t]`) as index `start + t` in `js` and
+/// its shell in `ks` (a branch-free compaction): how many are kept then.
+#[inline(never)]
+fn keep(shells: &[u32], start: usize, beyond: u32, js: &mut [u32], ks: &mut [u32], mut m: usize) -> usize {
+    for (t, &s) in shells.iter().enumerate() {
+        js[m] = (start + t) as u32;
+        ks[m] = s;
+        m += usize::from(s < beyond);
+    }
+    m
+}
+
+/// Counts pair `t` of a run, in shell `shells[t]`, into lane `t % 4` of `lanes` at
+/// `own + second[t]`, as [`count`].
+#[inline(always)]
+fn count_shells(shells: &[u32], second: &[usize], lanes: &mut [u64], own: usize) {
+    let stride = lanes.len() / LANES;
+    let (l01, l23) = lanes.split_at_mut(2 * stride);
+    let (l0, l1) = l01.split_at_mut(stride);
+    let (l2, l3) = l23.split_at_mut(stride);
+    let mut quads = shells.chunks_exact(LANES).zip(second.chunks_exact(LANES));
+    for (s4, o4) in &mut quads {
+        l0[own + o4[0] + s4[0] as usize] += 1;
+        l1[own + o4[1] + s4[1] as usize] += 1;
+        l2[own + o4[2] + s4[2] as usize] += 1;
+        l3[own + o4[3] + s4[3] as usize] += 1;
+    }
+    let rest = shells.len() / LANES * LANES;
+    for (lane, (&s, &o)) in [l0, l1, l2, l3].into_iter().zip(shells[rest..].iter().zip(&second[rest..])) {
+        lane[own + o + s as usize] += 1;
+    }
+}
+
+/// The buffers of the R15 weights of one row's kept pairs.
+struct Weighing {
+    /// The partners' `θz, θx, θy` and the components of `u`.
+    gathered: [Vec<f64>; 6],
+    /// The fractions of their `u` weights (numerator, denominator) and squared chords.
+    fractions: [Vec<f64>; 3],
+    /// Their four weights side by side (so that the scatter adds them as one block).
+    w4: Vec<[f64; 4]>,
+}
+
+impl Weighing {
+    fn new(cap: usize) -> Self {
+        Weighing {
+            gathered: std::array::from_fn(|_| vec![0.0; cap]),
+            fractions: std::array::from_fn(|_| vec![0.0; cap]),
+            w4: vec![[0.0f64; 4]; cap],
+        }
+    }
+
+    /// Adds the four weights of the pairs of the row's point (`θz, θx, θy, u` in `own`) with
+    /// the partners `js` (rows of `table`) to `sums` (four lanes of shells), pair `q` in
+    /// shell `ks[q]` of lane `q % 4`. (Not inlined, as [`count`]; with this and [`count`]
+    /// apart, the pass for fine VI takes 37 ms against 60, `time_pass`.)
+    #[inline(never)]
+    #[allow(clippy::too_many_arguments)]
+    fn weigh(
+        &mut self,
+        own: (f64, f64, f64, [f64; 3]),
+        js: &[u32],
+        ks: &[u32],
+        table: &[[f64; 8]],
+        sums: &mut [[f64; 4]],
+        h2: f64,
+        shared: bool,
+    ) {
+        let m = js.len();
+        let row_len = sums.len() / LANES;
+        {
+            let [gz, gx, gy, g0, g1, g2] = &mut self.gathered;
+            let outputs =
+                gz[..m].iter_mut().zip(&mut gx[..m]).zip(&mut gy[..m]).zip(&mut g0[..m]).zip(&mut g1[..m]).zip(&mut g2[..m]);
+            for ((((((oz, ox), oy), o0), o1), o2), &j) in outputs.zip(js) {
+                let v = &table[j as usize];
+                (*oz, *ox, *oy, *o0, *o1, *o2) = (v[0], v[1], v[2], v[3], v[4], v[5]);
+            }
+        }
+        let [gz, gx, gy, g0, g1, g2] = &self.gathered;
+        let (az, ax, ay, ui) = own;
+        // Two stages (the u fraction, then the four weights): shorter dependency chains keep
+        // more pairs in flight. The u fraction from the chord (no root, no division), then
+        // again from the cross and dot products for the pairs whose angle is beyond the chord
+        // form's range (above 77°, few in the paper's cases).
+        let [hq, eu, d2] = &mut self.fractions;
+        let chords = hq[..m].iter_mut().zip(&mut eu[..m]).zip(&mut d2[..m]).zip(&g0[..m]).zip(&g1[..m]).zip(&g2[..m]);
+        for (((((o, e), c), v0), v1), v2) in chords {
+            (*o, *e, *c) = u_weight_fraction_chord(ui, [*v0, *v1, *v2], h2);
+        }
+        for (q, &c) in d2[..m].iter().enumerate() {
+            if c > CHORD_LIMIT {
+                (hq[q], eu[q]) = u_weight_fraction(ui, [g0[q], g1[q], g2[q]], h2);
+            }
+        }
+        let inputs = gz[..m].iter().zip(&gx[..m]).zip(&gy[..m]).zip(&hq[..m]).zip(&eu[..m]);
+        for (((((bz, bx), by), &hq), &eu), o) in inputs.zip(&mut self.w4[..m]) {
+            *o = pair_weights(az - bz, ax - bx, ay - by, hq, eu, h2, shared);
+        }
+        for (q, (&s, w)) in ks.iter().zip(&self.w4[..m]).enumerate() {
+            let acc = &mut sums[(q % LANES) * row_len + s as usize];
+            *acc = [acc[0] + w[0], acc[1] + w[1], acc[2] + w[2], acc[3] + w[3]];
+        }
+    }
+}
+
 /// The pass: pair counts by type and shell, and with `orientations` the weight sums of
 /// R15 with Lorentzian width `width`; `None` once `stop` is set.
 pub(crate) fn pair_sums(
@@ -191,14 +316,17 @@ pub(crate) fn pair_sums(
     let columns = Columns::new(centres, domain, shells.r_max);
     let types: Vec<u32> = columns.order.iter().map(|&i| types[i as usize]).collect();
     let orientations: Option<Vec<Orientation>> = orientations.map(|o| columns.order.iter().map(|&i| o[i as usize]).collect());
-    // lanes[lane * stride + (a * k + b) * row_len + shell] with a <= b, shell `bins`
-    // collecting the pairs beyond r_max.
+    // lanes[lane * stride + (ti * k + tj) * row_len + shell]: the pairs (i, j), i before j
+    // in column order, by the ordered pair of their types (folded into a <= b at the end),
+    // shell `bins` collecting the pairs beyond r_max.
     let row_len = bins + 1;
     let stride = k * k * row_len;
-    // offset[ti * k + tj]: the start of the histogram of the types (min, max).
-    let offset: Vec<usize> = (0..k * k).map(|c| ((c / k).min(c % k) * k + (c / k).max(c % k)) * row_len).collect();
+    // The offset of each point's type as the second of a pair, and as the first.
+    let second: Vec<usize> = types.iter().map(|&t| t as usize * row_len).collect();
+    let first = |i: usize| types[i] as usize * k * row_len;
     let mut lanes = vec![0u64; LANES * stride];
     let index = SquaredShellIndex::new(shells);
+    let single = index.single();
     let h2 = 0.25 * width * width;
 
     // Structure of arrays: θz, θx, θy, then the components of u (R4).
@@ -230,96 +358,60 @@ pub(crate) fn pair_sums(
     // scatter adds them as one block).
     let cap = if weighted { n } else { 0 };
     let (mut js, mut ks) = (vec![0u32; cap], vec![0u32; cap]);
-    let mut gathered: [Vec<f64>; 6] = std::array::from_fn(|_| vec![0.0; cap]);
-    let mut fractions: [Vec<f64>; 3] = std::array::from_fn(|_| vec![0.0; cap]);
-    let mut w4 = vec![[0.0f64; 4]; cap];
+    let mut shell_buf = vec![0u32; n];
+    let mut scratch = Weighing::new(cap);
     let beyond = bins as u32;
 
     let finished = columns.for_each_row_until(stop, |i, runs, r2| {
-        let off = &offset[types[i] as usize * k..][..k];
+        let own = first(i);
         if !weighted {
-            // (Counts: which lane a pair goes to does not change the totals.)
             let mut at = 0;
             for run in runs {
-                let (r2, tj) = (&r2[at..at + run.len()], &types[run.clone()]);
+                let (r2, tj) = (&r2[at..at + run.len()], &second[run.clone()]);
                 at += run.len();
-                let mut quads = r2.chunks_exact(LANES).zip(tj.chunks_exact(LANES));
-                let (l01, l23) = lanes.split_at_mut(2 * stride);
-                let (l0, l1) = l01.split_at_mut(stride);
-                let (l2, l3) = l23.split_at_mut(stride);
-                for (r4, t4) in &mut quads {
-                    l0[off[t4[0] as usize] + index.bin(r4[0]) as usize] += 1;
-                    l1[off[t4[1] as usize] + index.bin(r4[1]) as usize] += 1;
-                    l2[off[t4[2] as usize] + index.bin(r4[2]) as usize] += 1;
-                    l3[off[t4[3] as usize] + index.bin(r4[3]) as usize] += 1;
-                }
-                let rest = r2.len() / LANES * LANES;
-                for (lane, (&r, &t)) in r2[rest..].iter().zip(&tj[rest..]).enumerate() {
-                    lanes[lane * stride + off[t as usize] + index.bin(r) as usize] += 1;
+                match single {
+                    Some(table) => count(r2, tj, &mut lanes[..LANES * stride], own, move |r| table.bin(r), &mut shell_buf),
+                    None => count(r2, tj, &mut lanes[..LANES * stride], own, |r| index.bin(r), &mut shell_buf),
                 }
             }
             return;
         }
-        // Count, and keep the pairs within r_max (branch-free compaction).
+        // Count, and keep the pairs within r_max.
         let mut m = 0;
         let mut at = 0;
         for run in runs {
-            let (r2, tj) = (&r2[at..at + run.len()], &types[run.clone()]);
-            for (t, (&r, &ty)) in r2.iter().zip(tj).enumerate() {
-                let s = index.bin(r);
-                lanes[((at + t) % LANES) * stride + off[ty as usize] + s as usize] += 1;
-                js[m] = (run.start + t) as u32;
-                ks[m] = s;
-                m += usize::from(s < beyond);
-            }
+            let (r2, tj) = (&r2[at..at + run.len()], &second[run.clone()]);
             at += run.len();
-        }
-        let (js, ks) = (&js[..m], &ks[..m]);
-        {
-            let [gz, gx, gy, g0, g1, g2] = &mut gathered;
-            let outputs =
-                gz[..m].iter_mut().zip(&mut gx[..m]).zip(&mut gy[..m]).zip(&mut g0[..m]).zip(&mut g1[..m]).zip(&mut g2[..m]);
-            for ((((((oz, ox), oy), o0), o1), o2), &j) in outputs.zip(js) {
-                let v = &table[j as usize];
-                (*oz, *ox, *oy, *o0, *o1, *o2) = (v[0], v[1], v[2], v[3], v[4], v[5]);
+            match single {
+                Some(table) => count(r2, tj, &mut lanes[..LANES * stride], own, move |r| table.bin(r), &mut shell_buf),
+                None => count(r2, tj, &mut lanes[..LANES * stride], own, |r| index.bin(r), &mut shell_buf),
             }
+            m = keep(&shell_buf[..r2.len()], run.start, beyond, &mut js, &mut ks, m);
         }
-        let [gz, gx, gy, g0, g1, g2] = &gathered;
-        let (az, ax, ay) = (values[0][i], values[1][i], values[2][i]);
-        let ui = [values[3][i], values[4][i], values[5][i]];
-        // Two stages (the u fraction, then the four weights): shorter dependency chains keep
-        // more pairs in flight. The u fraction from the chord (no root, no division), then
-        // again from the cross and dot products for the pairs whose angle is beyond the chord
-        // form's range (above 77°, few in the paper's cases).
-        let [hq, eu, d2] = &mut fractions;
-        let chords = hq[..m].iter_mut().zip(&mut eu[..m]).zip(&mut d2[..m]).zip(&g0[..m]).zip(&g1[..m]).zip(&g2[..m]);
-        for (((((o, e), c), v0), v1), v2) in chords {
-            (*o, *e, *c) = u_weight_fraction_chord(ui, [*v0, *v1, *v2], h2);
-        }
-        for (q, &c) in d2[..m].iter().enumerate() {
-            if c > CHORD_LIMIT {
-                (hq[q], eu[q]) = u_weight_fraction(ui, [g0[q], g1[q], g2[q]], h2);
-            }
-        }
-        let inputs = gz[..m].iter().zip(&gx[..m]).zip(&gy[..m]).zip(&hq[..m]).zip(&eu[..m]);
-        for (((((bz, bx), by), &hq), &eu), o) in inputs.zip(&mut w4[..m]) {
-            *o = pair_weights(az - bz, ax - bx, ay - by, hq, eu, h2, shared);
-        }
-        let sums = &mut sums[..LANES * row_len];
-        for (q, (&s, w)) in ks.iter().zip(&w4[..m]).enumerate() {
-            let acc = &mut sums[(q % LANES) * row_len + s as usize];
-            *acc = [acc[0] + w[0], acc[1] + w[1], acc[2] + w[2], acc[3] + w[3]];
-        }
+        let own = (values[0][i], values[1][i], values[2][i], [values[3][i], values[4][i], values[5][i]]);
+        scratch.weigh(own, &js[..m], &ks[..m], &table, &mut sums[..LANES * row_len], h2, shared);
     });
     if !finished {
         return None;
     }
 
-    let mut hist = vec![0u64; stride];
+    let mut ordered = vec![0u64; stride];
     // (No points: no types, no histograms, and `stride` is 0.)
     for lane in lanes.chunks_exact(stride.max(1)) {
-        for (h, &c) in hist.iter_mut().zip(lane) {
+        for (h, &c) in ordered.iter_mut().zip(lane) {
             *h += c;
+        }
+    }
+    // Fold (b, a) onto (a, b) for a < b: unordered pairs of types.
+    let mut hist = vec![0u64; stride];
+    for a in 0..k {
+        for b in 0..k {
+            let (lo, hi) = (a.min(b), a.max(b));
+            let to = (lo * k + hi) * row_len;
+            let from = &ordered[(a * k + b) * row_len..][..row_len];
+            for (h, &c) in hist[to..to + row_len].iter_mut().zip(from) {
+                *h += c;
+            }
         }
     }
     // Drop the beyond-r_max shell of each pair of types.

@@ -120,10 +120,9 @@ impl ShellIndex {
 pub struct SquaredShellIndex {
     /// `thresholds[k]` for `k = 1..=count` (bits), `thresholds[0] = 0`, then `u64::MAX`.
     thresholds: Vec<u64>,
-    /// The shell of the smallest `r²` of each table cell.
-    first: Vec<u32>,
-    /// The threshold after it, `thresholds[first[c] + 1]` (bits).
-    next: Vec<u64>,
+    /// Each table cell `c`: `[next, first]`, the shell `first` of its smallest `r²` and the
+    /// threshold after it, `thresholds[first + 1]` (bits), side by side (one load).
+    cells: Vec<[u64; 2]>,
     shift: u32,
     base: u64,
     /// Every cell holds at most one threshold.
@@ -153,22 +152,28 @@ impl SquaredShellIndex {
             thresholds.push(lo);
         }
         thresholds.push(u64::MAX);
+        // The table reaches past r_max² to 12 r_max², beyond every squared distance that the
+        // passes give (3 r_max² at L/2, about 6 r_max² from the columns), so that the clamp
+        // to its last cell is a branch never taken: as a branch taken for the 48% of the
+        // pairs beyond L/2, in random order, it cost three quarters of the pass's time.
+        let top = (12.0 * shells.r_max * shells.r_max).to_bits();
         let build = |mantissa_bits: u32| {
             let shift = 52 - mantissa_bits;
             let base = thresholds[1] >> shift;
-            let len = ((thresholds[count as usize] >> shift) - base + 2) as usize;
-            let mut first = Vec::with_capacity(len);
+            let end = (thresholds[count as usize] >> shift).max(top >> shift);
+            let len = (end - base + 2) as usize;
+            let mut cells = Vec::with_capacity(len);
             let mut single = true;
             for c in 0..len as u64 {
                 let lo = if c == 0 { 0 } else { (base + c) << shift };
                 let hi = if c + 1 == len as u64 { inf } else { ((base + c + 1) << shift) - 1 };
-                first.push(shell(lo));
-                single &= shell(hi) <= shell(lo) + 1;
+                let first = shell(lo);
+                cells.push([thresholds[first as usize + 1], u64::from(first)]);
+                single &= shell(hi) <= first + 1;
             }
-            let next = first.iter().map(|&k| thresholds[k as usize + 1]).collect();
-            SquaredShellIndex { thresholds: thresholds.clone(), first, next, shift, base, single }
+            SquaredShellIndex { thresholds: thresholds.clone(), cells, shift, base, single }
         };
-        (3..=12).map(build).find(|t| t.single && t.first.len() <= 1 << 16).unwrap_or_else(|| build(12))
+        (3..=12).map(build).find(|t| t.single && t.cells.len() <= 1 << 16).unwrap_or_else(|| build(12))
     }
 
     /// The smallest `r²` with `√r² >= r_max`: `r² < cutoff()` exactly when the distance is in
@@ -181,14 +186,57 @@ impl SquaredShellIndex {
     #[inline(always)]
     pub fn bin(&self, r2: f64) -> u32 {
         let bits = r2.to_bits();
-        let c = ((bits >> self.shift).saturating_sub(self.base) as usize).min(self.first.len() - 1);
-        let mut k = self.first[c] + u32::from(bits >= self.next[c]);
+        let mut k = self.guess(bits);
         if !self.single {
             while bits >= self.thresholds[k as usize + 1] {
                 k += 1;
             }
         }
         k
+    }
+
+    /// The table's answer for the bits of `r²`: the shell when every cell holds at most one
+    /// threshold.
+    #[inline(always)]
+    fn guess(&self, bits: u64) -> u32 {
+        self.lean_table().guess(bits)
+    }
+
+    #[inline(always)]
+    fn lean_table(&self) -> SingleShellIndex<'_> {
+        SingleShellIndex { cells: &self.cells, shift: self.shift, base: self.base }
+    }
+
+    /// The index as a small copyable value for tight loops, when every table cell holds at
+    /// most one threshold (as for the paper's shells): then [`SingleShellIndex::bin`] is
+    /// [`SquaredShellIndex::bin`] without the correction loop.
+    pub fn single(&self) -> Option<SingleShellIndex<'_>> {
+        self.single.then(|| self.lean_table())
+    }
+}
+
+/// [`SquaredShellIndex`] whose cells hold at most one threshold each: a shift, a subtraction,
+/// one table load and one comparison per squared distance. A copy of its fields (a slice and
+/// two integers), so that a loop keeps them in registers.
+#[derive(Debug, Clone, Copy)]
+pub struct SingleShellIndex<'a> {
+    cells: &'a [[u64; 2]],
+    shift: u32,
+    base: u64,
+}
+
+impl SingleShellIndex<'_> {
+    /// [`SquaredShellIndex::bin`].
+    #[inline(always)]
+    pub fn bin(self, r2: f64) -> u32 {
+        self.guess(r2.to_bits())
+    }
+
+    #[inline(always)]
+    fn guess(self, bits: u64) -> u32 {
+        let c = ((bits >> self.shift).saturating_sub(self.base) as usize).min(self.cells.len() - 1);
+        let [next, first] = self.cells[c];
+        first as u32 + u32::from(bits >= next)
     }
 }
 
@@ -235,10 +283,13 @@ mod tests {
             }
             for r2 in probes {
                 assert_eq!(t.bin(r2), def(r2), "dr {dr}, side {side}, r2 {r2:e}");
+                if let Some(single) = t.single() {
+                    assert_eq!(single.bin(r2), def(r2), "dr {dr}, side {side}, r2 {r2:e}");
+                }
                 assert_eq!(r2 < t.cutoff(), def(r2) < count, "dr {dr}, side {side}, r2 {r2:e}");
             }
             if dr == PAPER_SHELL_WIDTH {
-                assert!(t.single && t.first.len() < 1000, "{} cells", t.first.len());
+                assert!(t.single().is_some() && t.cells.len() < 1000, "{} cells", t.cells.len());
             }
         }
     }

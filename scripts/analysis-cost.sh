@@ -8,6 +8,9 @@
 #
 #   scripts/analysis-cost.sh            # S = 3; builds the release binary first
 #   S=5 BIN=path/to/sweep scripts/analysis-cost.sh
+# Without BIN the binary is target/release/sweep, after a build; this script does not follow
+# CARGO_TARGET_DIR (slurm-sweep.sh and parallel-sweep.sh do): with it set, the build lands
+# elsewhere and the script finds no binary, so give BIN=$CARGO_TARGET_DIR/release/sweep.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 if [[ -z ${BIN:-} ]]; then

@@ -7,6 +7,9 @@
 #   RUNS=9 scripts/bench.sh        # more seeds
 #   BIN=path/to/sweep scripts/bench.sh
 #   ONLY="bimodal3 VI press" scripts/bench.sh   # one preset (or a comma-separated list)
+# Without BIN the binary is target/release/sweep, after a build; this script does not follow
+# CARGO_TARGET_DIR (slurm-sweep.sh and parallel-sweep.sh do): with it set, the build lands
+# elsewhere and the script finds no binary, so give BIN=$CARGO_TARGET_DIR/release/sweep.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 if [[ -z ${BIN:-} ]]; then

@@ -6,6 +6,9 @@
 #
 #   scripts/domains.sh               # builds the release binary first
 #   BIN=path/to/sweep scripts/domains.sh
+# Without BIN the binary is target/release/sweep, after a build; this script does not follow
+# CARGO_TARGET_DIR (slurm-sweep.sh and parallel-sweep.sh do): with it set, the build lands
+# elsewhere and the script finds no binary, so give BIN=$CARGO_TARGET_DIR/release/sweep.
 set -euo pipefail
 # A failed run inside $(...) must stop the script, not leave a stale row.
 shopt -s inherit_errexit

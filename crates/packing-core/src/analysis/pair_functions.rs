@@ -325,7 +325,7 @@ pub(crate) fn pair_sums(
     let second: Vec<usize> = types.iter().map(|&t| t as usize * row_len).collect();
     let first = |i: usize| types[i] as usize * k * row_len;
     let mut lanes = vec![0u64; LANES * stride];
-    let index = SquaredShellIndex::new(shells);
+    let index = SquaredShellIndex::new(shells, domain.side());
     let single = index.single();
     let h2 = 0.25 * width * width;
 

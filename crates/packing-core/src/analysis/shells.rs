@@ -130,8 +130,8 @@ pub struct SquaredShellIndex {
 }
 
 impl SquaredShellIndex {
-    /// The table for `shells`.
-    pub fn new(shells: &Shells) -> Self {
+    /// The table for `shells` in a periodic box of side `side`.
+    pub fn new(shells: &Shells, side: f64) -> Self {
         let index = shells.indexer();
         let count = shells.count() as u32;
         // The definition: the shell of `√r²`, `count` outside.
@@ -152,11 +152,11 @@ impl SquaredShellIndex {
             thresholds.push(lo);
         }
         thresholds.push(u64::MAX);
-        // The table reaches past r_max² to 12 r_max², beyond every squared distance that the
-        // passes give (3 r_max² at L/2, about 6 r_max² from the columns), so that the clamp
-        // to its last cell is a branch never taken: as a branch taken for the 48% of the
-        // pairs beyond L/2, in random order, it cost three quarters of the pass's time.
-        let top = (12.0 * shells.r_max * shells.r_max).to_bits();
+        // The table reaches past r_max² to the largest squared minimum-image distance 3L²/4
+        // (3 r_max² at L/2; at most 64 r_max², to keep it small), so that the clamp to its
+        // last cell is a branch never taken: taken for the 48% of the pairs beyond L/2, in
+        // random order, it cost more than half of the pass's time.
+        let top = (0.75 * side * side).min(64.0 * shells.r_max * shells.r_max).to_bits();
         let build = |mantissa_bits: u32| {
             let shift = 52 - mantissa_bits;
             let base = thresholds[1] >> shift;
@@ -268,7 +268,7 @@ mod tests {
         let mut rng = stream(11);
         for (dr, side) in [(PAPER_SHELL_WIDTH, 1.0), (0.1, 1.0), (0.013, 2.7), (1e-4, 1.0), (0.7, 1.0), (0.01, 0.3)] {
             let shells = Shells::new(dr, side);
-            let t = SquaredShellIndex::new(&shells);
+            let t = SquaredShellIndex::new(&shells, side);
             let count = shells.count() as u32;
             let def = |r2: f64| shells.index(r2.sqrt()).map_or(count, |k| k as u32);
             let mut probes = vec![0.0, f64::MIN_POSITIVE, 1e-300, 3.0 * side * side, f64::INFINITY];
@@ -291,6 +291,21 @@ mod tests {
             if dr == PAPER_SHELL_WIDTH {
                 assert!(t.single().is_some() && t.cells.len() < 1000, "{} cells", t.cells.len());
             }
+        }
+    }
+
+    /// The table reaches the largest squared minimum-image distance `3L²/4` without
+    /// clamping to its last cell (whose clamp is then a branch never taken), for cutoffs down
+    /// to `L/8`.
+    #[test]
+    fn the_table_covers_every_squared_distance_in_the_box() {
+        let cases =
+            [(PAPER_SHELL_WIDTH, 1.0, 0.5), (PAPER_SHELL_WIDTH, 2.0, 1.0), (0.1, 1.0, 0.5), (PAPER_SHELL_WIDTH, 1.0, 0.125)];
+        for (dr, side, r_max) in cases {
+            let t = SquaredShellIndex::new(&Shells::up_to(dr, r_max), side);
+            let far = (0.75 * side * side).to_bits();
+            let cell = (far >> t.shift) - t.base;
+            assert!((cell as usize) < t.cells.len() - 1, "dr {dr}, L {side}, r_max {r_max}: cell {cell} of {}", t.cells.len());
         }
     }
 }

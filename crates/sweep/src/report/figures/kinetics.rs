@@ -204,7 +204,7 @@ fn plot(path: &Path, curves: &[Curve], what: &str) -> DrawResult<()> {
         .margin(20)
         .x_label_area_size(55)
         .y_label_area_size(75)
-        .build_cartesian_2d((t0 / 1.5..t1 * 1.5).log_scale(), (y0 / 1.5..top).log_scale())?;
+        .build_cartesian_2d((t0 / 1.5..t1 * 1.5).log_scale(), style::LogAxis::new(y0 / 1.5, top))?;
     chart
         .configure_mesh()
         .x_desc("insertion trials t")

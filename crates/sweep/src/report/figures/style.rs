@@ -1,6 +1,9 @@
 //! Shared look of the figures: the embedded font, sizes and colours.
 
+use plotters::coord::combinators::{IntoLogRange, LogCoord};
+use plotters::coord::ranged1d::{DefaultFormatting, KeyPointHint, Ranged};
 use plotters::style::{FontStyle, RGBColor};
+use std::ops::Range;
 use std::sync::Once;
 
 /// The font family name figures ask for.
@@ -53,6 +56,59 @@ pub fn log_tick(v: f64) -> String {
 /// span many decades.
 pub fn exp_tick(v: f64) -> String {
     format!("{:e}", significant(v))
+}
+
+/// The labelled values of a log axis over `lo..hi` (`0 < lo < hi`) when plotters' own choice
+/// is poor, else `None`. Plotters labels the powers of ten only, and under about 2.5 decades
+/// adds `2, 3, …, 9` times the powers only above the first one: 1.7 to 50 got 10–50 and
+/// nothing below 10, a span under 2 decades one or two labels. With fewer than three powers of
+/// ten inside, the labels are `1, 2, 5` times the powers, else `1, 2, …, 9` times them, the
+/// first of the two with at least three inside (the finer one whatever it gives).
+pub fn log_labels(lo: f64, hi: f64) -> Option<Vec<f64>> {
+    let inside = |mantissas: &[f64]| -> Vec<f64> {
+        let (first, last) = (lo.log10().floor() as i32, hi.log10().ceil() as i32);
+        let values = (first..=last).flat_map(|e| mantissas.iter().map(move |m| significant(m * 10f64.powi(e))));
+        values.filter(|v| (lo..=hi).contains(v)).collect()
+    };
+    if inside(&[1.0]).len() >= 3 {
+        return None;
+    }
+    let fine = [1.0, 2.0, 3.0, 4.0, 5.0, 6.0, 7.0, 8.0, 9.0];
+    Some([inside(&[1.0, 2.0, 5.0]), inside(&fine)].into_iter().find(|v| v.len() >= 3).unwrap_or_else(|| inside(&fine)))
+}
+
+/// A log axis whose labelled (bold) values are [`log_labels`]' when it gives some, plotters'
+/// otherwise; the light grid lines are plotters' in both cases.
+pub struct LogAxis {
+    inner: LogCoord<f64>,
+    labels: Option<Vec<f64>>,
+}
+
+impl LogAxis {
+    /// The axis over `lo..hi`.
+    pub fn new(lo: f64, hi: f64) -> Self {
+        Self { inner: (lo..hi).log_scale().into(), labels: log_labels(lo, hi) }
+    }
+}
+
+impl Ranged for LogAxis {
+    type FormatOption = DefaultFormatting;
+    type ValueType = f64;
+
+    fn map(&self, value: &f64, limit: (i32, i32)) -> i32 {
+        self.inner.map(value, limit)
+    }
+
+    fn key_points<Hint: KeyPointHint>(&self, hint: Hint) -> Vec<f64> {
+        match &self.labels {
+            Some(labels) if !hint.weight().allow_light_points() => labels.clone(),
+            _ => self.inner.key_points(hint),
+        }
+    }
+
+    fn range(&self) -> Range<f64> {
+        self.inner.range()
+    }
 }
 
 /// Colour-blind-safe qualitative colours (Okabe–Ito), for series.
@@ -110,7 +166,41 @@ pub fn volume_ratio(powder: &str) -> Option<f64> {
 
 #[cfg(test)]
 mod tests {
-    use super::{exp_tick, log_tick};
+    use super::{exp_tick, log_labels, log_tick, LogAxis};
+    use plotters::coord::combinators::{IntoLogRange, LogCoord};
+    use plotters::coord::ranged1d::{BoldPoints, LightPoints, Ranged};
+
+    /// A log axis under 2.5 decades gets at least three labels spread over it (plotters gave
+    /// 1.7–50 the labels 10–50 only, 0.5–50 just 1 and 10); wider ones keep plotters' choice.
+    #[test]
+    fn narrow_log_axes_get_three_labels() {
+        assert_eq!(log_labels(1.7, 50.0), Some(vec![2.0, 5.0, 10.0, 20.0, 50.0]));
+        assert_eq!(log_labels(0.5, 50.0), Some(vec![0.5, 1.0, 2.0, 5.0, 10.0, 20.0, 50.0]));
+        assert_eq!(log_labels(20.0, 45.0), Some(vec![20.0, 30.0, 40.0]));
+        assert_eq!(log_labels(0.2, 0.7).map(|v| v.len()), Some(6));
+        for k in 0..40 {
+            let lo = 0.013 * 1.37f64.powi(k);
+            let hi = lo * 10f64.powf(1.5);
+            let labels = log_labels(lo, hi).unwrap_or_else(|| panic!("{lo}..{hi}: plotters' labels"));
+            assert!(labels.len() >= 3, "{lo}..{hi}: {labels:?}");
+            assert!(labels.iter().all(|v| (lo..=hi).contains(v)), "{lo}..{hi}: {labels:?}");
+            // Spread: some label in the lower and the upper third of the span (in log).
+            let third = |v: &f64| ((v / lo).log10() / (hi / lo).log10() * 3.0) as usize;
+            assert!(labels.iter().any(|v| third(v) == 0) && labels.iter().any(|v| third(v) >= 2), "{lo}..{hi}: {labels:?}");
+        }
+        // The paper's sweeps: 4 decades and more, plotters' powers of ten.
+        assert_eq!(log_labels(0.004, 75.0), None);
+        assert_eq!(log_labels(0.006, 36.0), None);
+        // The axis labels those values; its light lines, and all of a wide axis, are plotters'.
+        let plotters = |lo: f64, hi: f64| -> LogCoord<f64> { (lo..hi).log_scale().into() };
+        let (narrow, wide) = (LogAxis::new(1.7, 50.0), LogAxis::new(0.004, 75.0));
+        assert_eq!(narrow.key_points(BoldPoints(10)), [2.0, 5.0, 10.0, 20.0, 50.0]);
+        assert_eq!(plotters(1.7, 50.0).key_points(BoldPoints(10)), [10.0, 20.0, 30.0, 40.0, 50.0]);
+        let light = || LightPoints::new(10, 100);
+        assert_eq!(narrow.key_points(light()), plotters(1.7, 50.0).key_points(light()));
+        assert_eq!(wide.key_points(BoldPoints(10)), plotters(0.004, 75.0).key_points(BoldPoints(10)));
+        assert_eq!(wide.key_points(light()), plotters(0.004, 75.0).key_points(light()));
+    }
 
     /// Log-axis ticks show their value (a fixed number of decimals made 0.001 "0.00").
     #[test]

@@ -123,6 +123,29 @@ pub const SERIES: [RGBColor; 8] = [
     RGBColor(0, 0, 0),       // black
 ];
 
+/// Eight more colours, for series past [`SERIES`] (Fig. 7's ninth (powder, shape), the custom
+/// cases past the second): dark or muted tones, each unlike its neighbours and the eight above.
+pub const MORE_SERIES: [RGBColor; 8] = [
+    RGBColor(51, 34, 136),   // indigo
+    RGBColor(136, 34, 85),   // wine
+    RGBColor(153, 153, 51),  // olive
+    RGBColor(17, 119, 51),   // dark green
+    RGBColor(204, 102, 119), // rose
+    RGBColor(153, 85, 34),   // brown
+    RGBColor(140, 200, 60),  // lime
+    RGBColor(0, 96, 100),    // petrol
+];
+
+/// The colour of the `k`-th series: [`SERIES`], then [`MORE_SERIES`]; 16 distinct, then again.
+pub fn series_colour(k: usize) -> RGBColor {
+    let k = k % (SERIES.len() + MORE_SERIES.len());
+    if k < SERIES.len() {
+        SERIES[k]
+    } else {
+        MORE_SERIES[k - SERIES.len()]
+    }
+}
+
 /// Colour of a size class (0: large, 1: small, …).
 pub fn class_colour(class: usize) -> RGBColor {
     [RGBColor(31, 88, 160), RGBColor(230, 140, 20), RGBColor(40, 150, 90), RGBColor(170, 60, 140)][class % 4]
@@ -143,13 +166,16 @@ pub fn case_rank(case: &str) -> usize {
     ["I", "II", "III", "IV", "V", "VI"].iter().position(|c| *c == case).unwrap_or(99)
 }
 
-/// A stable colour per case name (I–VI in the paper's order, others after).
-pub fn case_colour(case: &str, others: &[String]) -> RGBColor {
+/// A stable colour per case name: I–VI the first six of [`SERIES`] in the paper's order, the
+/// others of `cases` (the figure's cases) the next colours of [`series_colour`] in their order
+/// there (grey, black, then [`MORE_SERIES`]; the third custom case was grey again).
+pub fn case_colour(case: &str, cases: &[String]) -> RGBColor {
     let k = case_rank(case);
     if k < 6 {
         SERIES[k]
     } else {
-        SERIES[6 + others.iter().position(|c| c == case).unwrap_or(0) % 2]
+        let custom = cases.iter().filter(|c| case_rank(c) >= 6);
+        series_colour(6 + custom.take_while(|c| *c != case).count())
     }
 }
 
@@ -166,9 +192,10 @@ pub fn volume_ratio(powder: &str) -> Option<f64> {
 
 #[cfg(test)]
 mod tests {
-    use super::{exp_tick, log_labels, log_tick, LogAxis};
+    use super::{case_colour, exp_tick, log_labels, log_tick, series_colour, LogAxis};
     use plotters::coord::combinators::{IntoLogRange, LogCoord};
     use plotters::coord::ranged1d::{BoldPoints, LightPoints, Ranged};
+    use std::collections::HashSet;
 
     /// A log axis under 2.5 decades gets at least three labels spread over it (plotters gave
     /// 1.7–50 the labels 10–50 only, 0.5–50 just 1 and 10); wider ones keep plotters' choice.
@@ -200,6 +227,21 @@ mod tests {
         assert_eq!(narrow.key_points(light()), plotters(1.7, 50.0).key_points(light()));
         assert_eq!(wide.key_points(BoldPoints(10)), plotters(0.004, 75.0).key_points(BoldPoints(10)));
         assert_eq!(wide.key_points(light()), plotters(0.004, 75.0).key_points(light()));
+    }
+
+    /// 16 series get 16 colours; the paper's six cases keep theirs and custom cases after
+    /// them each get one of their own (the third was grey again, the fourth black).
+    #[test]
+    fn series_and_cases_get_distinct_colours() {
+        let colours: HashSet<_> = (0..16).map(|k| (series_colour(k).0, series_colour(k).1, series_colour(k).2)).collect();
+        assert_eq!(colours.len(), 16);
+        let mut cases: Vec<String> = ["I", "II", "III", "IV", "V", "VI"].iter().map(|c| c.to_string()).collect();
+        cases.extend((0..10).map(|k| format!("tilt{k}")));
+        let colours: HashSet<_> = cases.iter().map(|c| case_colour(c, &cases)).map(|c| (c.0, c.1, c.2)).collect();
+        assert_eq!(colours.len(), cases.len());
+        let custom = ["I".to_string(), "tiltA".into(), "tiltB".into(), "tiltC".into()];
+        let colours: Vec<_> = custom.iter().map(|c| case_colour(c, &custom)).map(|c| (c.0, c.1, c.2)).collect();
+        assert_eq!(colours, [(0, 114, 178), (120, 120, 120), (0, 0, 0), (51, 34, 136)]);
     }
 
     /// Log-axis ticks show their value (a fixed number of decimals made 0.001 "0.00").

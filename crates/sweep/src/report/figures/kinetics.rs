@@ -1,10 +1,11 @@
 //! Fig. 7: packing fraction against insertion trials, log-log, with the power-law fit
 //! `φ = c t^γ` (SPEC R16) of each group's first finished replica over the first class. One
-//! curve per powder and pressure (std solid, press dashed), for the aligned case I and the
-//! granular and fine powders, as in the paper (the folder's first case when it has no case
-//! I, and all its powders when it has neither of the two). The sphere groups (SPEC R17) are
-//! drawn too, of the same powders by the same rule ([`shown`]): with blocks, each (powder,
-//! shape) has a colour of its own, samples of blocks are dots and of spheres triangles, and
+//! curve per powder and pressure (std solid, press dashed, others dotted, long-dashed,
+//! sparsely dashed: [`dash`]), for the aligned case I and the granular and fine powders, as
+//! in the paper (the folder's first case when it has no case I, and all its powders when it
+//! has neither of the two). The sphere groups (SPEC R17) are drawn too, of the same powders
+//! by the same rule ([`shown`]): each (powder, shape) has a colour of its own (16 distinct:
+//! [`curve_styles`]), samples of blocks are dots and of spheres triangles, and
 //! the legend names the shape. φ is the nominal fraction the kinetics record holds
 //! ([`packing_core::kinetics`]); the legend gives γ mean ± sem over replicas. The legend is below
 //! the plot, clear of the data however many curves there are ([`key_layout`]): the curves in
@@ -17,7 +18,7 @@
 //! nothing of the packing (the `time` rows of `kinetics_summary.csv` keep it).
 
 use super::legend::{self, Geometry, Layout};
-use super::style::{self, FONT, SERIES};
+use super::style::{self, FONT};
 use super::{named, DrawResult, Figure};
 use crate::report::analysis_summary::GroupAnalysis;
 use crate::report::data::GroupData;
@@ -29,10 +30,64 @@ use std::path::Path;
 struct Curve {
     label: String,
     colour: RGBColor,
-    dashed: bool,
+    dash: Dash,
     spheres: bool,
     points: Vec<(f64, f64)>,
     fit: Option<(f64, f64, f64, f64)>, // c, γ, t_min, t_max
+}
+
+/// How the curves of a pressure are drawn: solid (`on` 0) or in dashes of `on` px and gaps of
+/// `off` px, their fits in dashes of `fit` px; `name` says it in the caption.
+#[derive(Clone, Copy, Debug, PartialEq)]
+struct Dash {
+    on: u32,
+    off: u32,
+    fit: (u32, u32),
+    name: &'static str,
+}
+
+/// std's curves.
+const SOLID: Dash = Dash { on: 0, off: 0, fit: (0, 0), name: "solid" };
+
+/// press's curves.
+const PRESS: Dash = Dash { on: 8, off: 5, fit: (4, 4), name: "dashed" };
+
+/// The curves of the other pressures, in turn (every one was dashed as press).
+const OTHER_DASHES: [Dash; 3] = [
+    Dash { on: 2, off: 4, fit: (2, 3), name: "dotted" },
+    Dash { on: 16, off: 6, fit: (8, 4), name: "long-dashed" },
+    Dash { on: 4, off: 11, fit: (3, 9), name: "sparsely dashed" },
+];
+
+/// The dashes of `pressure`'s curves: std solid, press dashed, the others of `pressures`
+/// ([`OTHER_DASHES`]) in their order there, distinct for three of them.
+fn dash(pressure: &str, pressures: &[&str]) -> Dash {
+    match pressure {
+        "std" => SOLID,
+        "press" => PRESS,
+        _ => {
+            let others = pressures.iter().filter(|p| !["std", "press"].contains(p));
+            OTHER_DASHES[others.take_while(|p| **p != pressure).count() % OTHER_DASHES.len()]
+        }
+    }
+}
+
+/// The style of each curve of `curves` (blocks or spheres, powder, pressure; plan order): a
+/// colour per (shape, powder) in order of first appearance ([`style::series_colour`]: 16
+/// distinct), dashes per pressure ([`dash`]).
+fn curve_styles(curves: &[(bool, &str, &str)]) -> Vec<(RGBColor, Dash)> {
+    let mut series: Vec<(bool, &str)> = Vec::new();
+    let mut pressures: Vec<&str> = Vec::new();
+    for &(spheres, powder, pressure) in curves {
+        if !series.contains(&(spheres, powder)) {
+            series.push((spheres, powder));
+        }
+        if !pressures.contains(&pressure) {
+            pressures.push(pressure);
+        }
+    }
+    let colour = |s: (bool, &str)| style::series_colour(series.iter().position(|x| *x == s).unwrap_or(0));
+    curves.iter().map(|&(spheres, powder, pressure)| (colour((spheres, powder)), dash(pressure, &pressures))).collect()
 }
 
 /// A group as the choice of curves sees it: whether it holds spheres (R17), its powder and its
@@ -59,30 +114,22 @@ pub fn draw(root: &Path, groups: &[GroupData], analyses: &[GroupAnalysis]) -> an
         done.iter().map(|(g, _)| (g.has_spheres(), g.first.powder.as_str(), g.first.case.as_str())).collect();
     let (picked, case) = shown(&ids);
     let both = picked.iter().any(|&k| ids[k].0) && picked.iter().any(|&k| !ids[k].0);
-    // A colour per powder and shape, in plan order.
-    let mut series: Vec<(bool, &str)> = Vec::new();
+    // A colour per powder and shape, dashes per pressure, in plan order.
+    let drawn: Vec<usize> = picked.iter().copied().filter(|&k| samples(done[k].0).len() >= 2).collect();
+    let keys: Vec<(bool, &str, &str)> = drawn.iter().map(|&k| (ids[k].0, ids[k].1, done[k].0.first.pressure.as_str())).collect();
+    let styles = curve_styles(&keys);
     let mut powders: Vec<String> = Vec::new();
+    let mut pressures: Vec<(&str, Dash)> = Vec::new();
     let mut curves = Vec::new();
-    for &k in &picked {
+    for (&k, (colour, dash)) in drawn.iter().zip(styles) {
         let ((g, a), (spheres, powder, _)) = (done[k], ids[k]);
-        if !series.contains(&(spheres, powder)) {
-            series.push((spheres, powder));
-        }
         if !powders.iter().any(|p| p == powder) {
             powders.push(powder.to_string());
         }
-        let colour = SERIES[series.iter().position(|s| *s == (spheres, powder)).unwrap_or(0) % SERIES.len()];
-        let rep = &g.replicas[0];
-        let points: Vec<(f64, f64)> = rep
-            .result
-            .kinetics
-            .iter()
-            .filter(|p| p.trials > 0 && p.phi_nominal > 0.0)
-            .map(|p| (p.trials as f64, 100.0 * p.phi_nominal))
-            .collect();
-        if points.len() < 2 {
-            continue;
+        if !pressures.iter().any(|p| p.0 == g.first.pressure) {
+            pressures.push((g.first.pressure.as_str(), dash));
         }
+        let points = samples(g);
         let fit = a.fits[0].fits[0].map(|f| (100.0 * f.prefactor, f.gamma, f.t_min, f.t_max));
         let (gamma, r2) = (a.fits[0].gamma, a.fits[0].r_squared);
         let shape = if !both {
@@ -98,7 +145,7 @@ pub fn draw(root: &Path, groups: &[GroupData], analyses: &[GroupAnalysis]) -> an
             pm(gamma.map(|s| s.mean), gamma.and_then(|s| s.sem), 1.0, 3),
             pm(r2.map(|s| s.mean), None, 1.0, 2)
         );
-        curves.push(Curve { label, colour, dashed: g.first.pressure != "std", spheres, points, fit });
+        curves.push(Curve { label, colour, dash, spheres, points, fit });
     }
     if curves.is_empty() {
         return Ok(None);
@@ -110,6 +157,8 @@ pub fn draw(root: &Path, groups: &[GroupData], analyses: &[GroupAnalysis]) -> an
         (false, true) => "spheres".to_string(),
         _ => format!("case {case}"),
     };
+    let custom = pressures.iter().any(|p| !["std", "press"].contains(&p.0));
+    let dashes: Vec<String> = pressures.iter().map(|(p, d)| format!("{p} {}", d.name)).collect();
     let file = "fig7_kinetics.png";
     let path = root.join(file);
     named(&path, plot(&path, &curves, &what))?;
@@ -122,8 +171,8 @@ pub fn draw(root: &Path, groups: &[GroupData], analyses: &[GroupAnalysis]) -> an
         file: file.into(),
         title: "Fig. 7: packing fraction against trials".into(),
         caption: format!(
-            "Nominal packing fraction φ (%) against insertion trials t, log-log, {what}: std solid, press dashed{} \
-             (first replica of each group; {}). Thin lines in a darker shade of each curve's colour (dashed for press): its power-law \
+            "Nominal packing fraction φ (%) against insertion trials t, log-log, {what}: {}{} \
+             (first replica of each group; {}). Thin lines in a darker shade of each curve's colour ({}): its power-law \
              fit φ = c t^γ over the first class (the large {fillers} of a bimodal powder, the first of the two equal \
              classes, nearly all {fillers}, of a monomodal one), drawn over the fitted range and cut at the top of the plot; \
              the legend's γ and R² are the means over replicas (± sem for γ; `kinetics_summary.csv`, axis `trials`). The \
@@ -131,11 +180,19 @@ pub fn draw(root: &Path, groups: &[GroupData], analyses: &[GroupAnalysis]) -> an
              starts with the set-up before the first trial and, with the fast engine, has late trials \
              rejected in batches. The nominal φ is the fillers' volume over the domain's, below the \
              touched-voxel φ of the tables{}.",
+            dashes.join(", "),
             if blocks && spheres { "; blocks with round markers, spheres with triangles, in colours of their own" } else { "" },
             powders.join(" and "),
+            if custom { "in its curve's dashes, finer" } else { "dashed for press" },
             if blocks { " (fine I: about 26% against 34%)" } else { "" }
         ),
     }))
+}
+
+/// The samples of a group's first replica: (trials, φ in %) with both above 0.
+fn samples(g: &GroupData) -> Vec<(f64, f64)> {
+    let kinetics = g.replicas[0].result.kinetics.iter();
+    kinetics.filter(|p| p.trials > 0 && p.phi_nominal > 0.0).map(|p| (p.trials as f64, 100.0 * p.phi_nominal)).collect()
 }
 
 /// A sample's marker at `at` (pixels from its anchor): a dot for blocks, a triangle for spheres.
@@ -155,6 +212,40 @@ const PLOT_HEIGHT: u32 = 720;
 /// columns, from one row to the next, and the margin at each side.
 const KEYS: Geometry = Geometry { sample: 30, sample_gap: 8, entry_gap: 40, row: 26, side: 20 };
 
+/// The same with a longer sample, for curves of pressures other than std and press, so that
+/// the sample shows their dashes (two of its 22 px made long dashes look like press's).
+const LONG_KEYS: Geometry = Geometry { sample: 54, ..KEYS };
+
+/// The legend's geometry for `curves`.
+fn keys(curves: &[Curve]) -> Geometry {
+    if curves.iter().any(|c| c.dash != SOLID && c.dash != PRESS) {
+        LONG_KEYS
+    } else {
+        KEYS
+    }
+}
+
+/// The dashes of a legend's sample from `left` to `right` (px) as `(from, to)`: one piece when
+/// solid, else a gap of `off + 1` px (the press sample's 8, 6, 8 of earlier reports) centred,
+/// then dashes and gaps outwards, cut at both ends.
+fn key_dashes(left: i32, right: i32, dash: Dash) -> Vec<(i32, i32)> {
+    if dash.on == 0 {
+        return vec![(left, right)];
+    }
+    let (on, gap) = (dash.on as i32, dash.off as i32 + 1);
+    let middle = (left + right) / 2;
+    let (mut pieces, mut end, mut start) = (Vec::new(), middle - gap / 2, middle - gap / 2 + gap);
+    while end > left {
+        pieces.insert(0, ((end - on).max(left), end));
+        end -= on + gap;
+    }
+    while start < right {
+        pieces.push((start, (start + on).min(right)));
+        start += on + gap;
+    }
+    pieces
+}
+
 /// Room (px) above the legend's first row and below its last.
 const KEYS_PAD: u32 = 6;
 
@@ -170,10 +261,10 @@ fn key_font() -> FontDesc<'static> {
 /// ([`Geometry::columns`]; a std curve and its press beside it when a powder has both), then,
 /// when `fits`, the fits' entry centred in a row of its own (as long as two curves' entries, it
 /// would take a column of its own).
-fn key_layout(labels: &[String], fits: bool) -> Layout {
-    let mut layout = KEYS.columns(&legend::label_widths(labels, &key_font()), WIDTH);
+fn key_layout(keys: &Geometry, labels: &[String], fits: bool) -> Layout {
+    let mut layout = keys.columns(&legend::label_widths(labels, &key_font()), WIDTH);
     if fits {
-        let (x, _) = KEYS.rows(&legend::label_widths(&[FIT_LABEL.to_string()], &key_font()), WIDTH).at[0];
+        let (x, _) = keys.rows(&legend::label_widths(&[FIT_LABEL.to_string()], &key_font()), WIDTH).at[0];
         layout.at.push((x, if labels.is_empty() { 0 } else { layout.rows }));
         layout.rows += usize::from(!labels.is_empty());
     }
@@ -189,7 +280,8 @@ fn plot(path: &Path, curves: &[Curve], what: &str) -> DrawResult<()> {
     style::init();
     let labels: Vec<String> = curves.iter().map(|c| c.label.clone()).collect();
     let fits = curves.iter().any(|c| c.fit.is_some());
-    let layout = key_layout(&labels, fits);
+    let keys = keys(curves);
+    let layout = key_layout(&keys, &labels, fits);
     let root = BitMapBackend::new(path, (WIDTH, PLOT_HEIGHT + key_height(&layout))).into_drawing_area();
     root.fill(&WHITE)?;
     let (plot_area, key_area) = root.split_vertically(PLOT_HEIGHT);
@@ -217,8 +309,8 @@ fn plot(path: &Path, curves: &[Curve], what: &str) -> DrawResult<()> {
         .draw()?;
     for c in curves {
         let style = c.colour.stroke_width(2);
-        if c.dashed {
-            chart.draw_series(DashedLineSeries::new(c.points.iter().copied(), 8, 5, style))?;
+        if c.dash.on > 0 {
+            chart.draw_series(DashedLineSeries::new(c.points.iter().copied(), c.dash.on, c.dash.off, style))?;
         } else {
             chart.draw_series(LineSeries::new(c.points.iter().copied(), style))?;
         }
@@ -232,11 +324,11 @@ fn plot(path: &Path, curves: &[Curve], what: &str) -> DrawResult<()> {
                 .map(|t| (t, a * t.powf(gamma)))
                 .take_while(|&(_, y)| y <= top)
                 .collect();
-            // The curve's colour, darker, thin; dashed as its curve is.
+            // The curve's colour, darker, thin; dashed as its curve is, finer.
             let RGBColor(r, g, b) = c.colour;
             let dark = RGBColor((f64::from(r) * 0.55) as u8, (f64::from(g) * 0.55) as u8, (f64::from(b) * 0.55) as u8);
-            if c.dashed {
-                chart.draw_series(DashedLineSeries::new(pts, 4, 4, dark.stroke_width(1)))?;
+            if c.dash.on > 0 {
+                chart.draw_series(DashedLineSeries::new(pts, c.dash.fit.0, c.dash.fit.1, dark.stroke_width(1)))?;
             } else {
                 chart.draw_series(LineSeries::new(pts, dark.stroke_width(1)))?;
             }
@@ -247,15 +339,14 @@ fn plot(path: &Path, curves: &[Curve], what: &str) -> DrawResult<()> {
     let font = TextStyle::from(key_font()).pos(Pos::new(HPos::Left, VPos::Center));
     let entries = curves.iter().map(Some).chain(fits.then_some(None));
     for (curve, &(x, row)) in entries.zip(&layout.at) {
-        let y = (KEYS_PAD + KEYS.row as u32 / 2) as i32 + KEYS.row * row as i32;
-        let (left, right) = (x + 4, x + KEYS.sample - 4);
+        let y = (KEYS_PAD + keys.row as u32 / 2) as i32 + keys.row * row as i32;
+        let (left, right) = (x + 4, x + keys.sample - 4);
         let label = match curve {
             Some(c) => {
                 let line = c.colour.stroke_width(2);
-                let gap = if c.dashed { 6 } else { 0 };
-                let middle = (left + right) / 2;
-                key_area.draw(&PathElement::new(vec![(left, y), (middle - gap / 2, y)], line))?;
-                key_area.draw(&PathElement::new(vec![(middle + gap / 2, y), (right, y)], line))?;
+                for (from, to) in key_dashes(left, right, c.dash) {
+                    key_area.draw(&PathElement::new(vec![(from, y), (to, y)], line))?;
+                }
                 key_area.draw(&(EmptyElement::at((left, y)) + marker((0, 0), c.colour, c.spheres)))?;
                 key_area.draw(&(EmptyElement::at((right, y)) + marker((0, 0), c.colour, c.spheres)))?;
                 c.label.clone()
@@ -265,7 +356,7 @@ fn plot(path: &Path, curves: &[Curve], what: &str) -> DrawResult<()> {
                 FIT_LABEL.to_string()
             }
         };
-        key_area.draw(&Text::new(label, (x + KEYS.sample + KEYS.sample_gap, y), font.clone()))?;
+        key_area.draw(&Text::new(label, (x + keys.sample + keys.sample_gap, y), font.clone()))?;
     }
     root.present()?;
     Ok(())
@@ -273,7 +364,57 @@ fn plot(path: &Path, curves: &[Curve], what: &str) -> DrawResult<()> {
 
 #[cfg(test)]
 mod tests {
-    use super::{key_font, key_height, key_layout, legend, shown, FIT_LABEL, KEYS, WIDTH};
+    use super::{curve_styles, key_dashes, key_font, key_height, key_layout, legend, shown, FIT_LABEL, KEYS, WIDTH};
+    use super::{LONG_KEYS, OTHER_DASHES, PRESS, SOLID};
+    use std::collections::HashSet;
+
+    /// Every curve of 8 powders of blocks and spheres under std, press and three other
+    /// pressures has a style of its own: a colour per (shape, powder), 16 of them (they came
+    /// round again after 8, only the markers told blocks from spheres), and dashes per pressure
+    /// (every pressure but std was dashed as press).
+    #[test]
+    fn curves_get_distinct_styles() {
+        let powders: Vec<String> = (0..8).map(|k| format!("powder{k}")).collect();
+        let pressures = ["std", "weak", "press", "strong", "medium"];
+        let mut curves = Vec::new();
+        for p in &powders {
+            for spheres in [false, true] {
+                curves.extend(pressures.iter().map(|&q| (spheres, p.as_str(), q)));
+            }
+        }
+        let styles = curve_styles(&curves);
+        let rgb = |c: plotters::style::RGBColor| (c.0, c.1, c.2);
+        let colours: HashSet<_> = styles.iter().map(|s| rgb(s.0)).collect();
+        assert_eq!(colours.len(), 16);
+        let dashes: Vec<_> = styles[..5].iter().map(|s| s.1).collect();
+        assert_eq!(dashes, [SOLID, OTHER_DASHES[0], PRESS, OTHER_DASHES[1], OTHER_DASHES[2]]);
+        assert!(styles.chunks(5).all(|c| c.iter().map(|s| s.1).eq(dashes.iter().copied())), "dashes per pressure");
+        // The paper's std and press: blue and vermillion for granular and fine, as before.
+        let paper = curve_styles(&[(false, "granular", "std"), (false, "granular", "press"), (false, "fine", "std")]);
+        assert_eq!(
+            paper.iter().map(|s| (rgb(s.0), s.1)).collect::<Vec<_>>(),
+            [((0, 114, 178), SOLID), ((0, 114, 178), PRESS), ((213, 94, 0), SOLID)]
+        );
+    }
+
+    /// The legend's samples show the dashes: press's as before (8, a gap of 6, 8), the other
+    /// pressures' distinct from it and from each other on the longer sample.
+    #[test]
+    fn key_samples_show_the_dashes() {
+        assert_eq!(key_dashes(4, 26, PRESS), [(4, 12), (18, 26)]);
+        assert_eq!(key_dashes(4, 26, SOLID), [(4, 26)]);
+        let (left, right) = (4, LONG_KEYS.sample - 4);
+        let mut all = vec![key_dashes(left, right, PRESS)];
+        all.extend(OTHER_DASHES.iter().map(|&d| key_dashes(left, right, d)));
+        for (k, pieces) in all.iter().enumerate() {
+            assert!(pieces.len() >= 2, "{k}: {pieces:?}");
+            assert!(pieces.iter().all(|&(a, b)| left <= a && a < b && b <= right), "{k}: {pieces:?}");
+            assert!(pieces.windows(2).all(|w| w[0].1 < w[1].0), "{k}: {pieces:?}");
+        }
+        assert_eq!(all.iter().collect::<HashSet<_>>().len(), all.len());
+        // The long dashes show at least one whole dash, longer than press's.
+        assert!(key_dashes(left, right, OTHER_DASHES[1]).iter().any(|&(a, b)| b - a == 16));
+    }
 
     /// The legend, below the plot, keeps every entry inside the figure for 1 to 16 curves
     /// (inside the plot, at its lower right, it covered the data of a sweep with two powders of
@@ -281,22 +422,23 @@ mod tests {
     /// ones one a row; the fits' entry has a row of its own; the figure grows by the rows.
     #[test]
     fn the_legend_fits_below_the_plot() {
-        for (powder, columns) in [("bimodal1", 2), ("a_custom_powder_name", 1)] {
+        for (keys, powder, columns) in [(KEYS, "bimodal1", 2), (KEYS, "a_custom_powder_name", 1), (LONG_KEYS, "bimodal1", 2)] {
             for n in 1..=16usize {
                 let labels: Vec<String> =
                     (0..n).map(|k| format!("{powder} spheres press: γ = 0.58{k} ± 0.008, R² 0.91")).collect();
-                let layout = key_layout(&labels, true);
+                let layout = key_layout(&keys, &labels, true);
                 let mut all = labels.clone();
                 all.push(FIT_LABEL.to_string());
                 let widths = legend::label_widths(&all, &key_font());
                 let what = format!("{n} curves of {powder}");
-                legend::assert_fits(&KEYS, &layout, &widths, WIDTH, &what);
+                legend::assert_fits(&keys, &layout, &widths, WIDTH, &what);
                 assert_eq!(layout.rows, n.div_ceil(columns) + 1, "{what}: {layout:?}");
                 assert_eq!(layout.at[n].1, layout.rows - 1, "{what}: the fits' entry last, alone");
                 assert_eq!(key_height(&layout), 2 * super::KEYS_PAD + layout.rows as u32 * KEYS.row as u32);
             }
         }
-        assert_eq!(key_layout(&["granular std".to_string()], false).rows, 1);
+        assert_eq!(key_layout(&KEYS, &["granular std".to_string()], false).rows, 1);
+        assert_eq!(key_layout(&LONG_KEYS, &["granular std".to_string()], false).rows, 1);
     }
 
     /// Both shapes are drawn: the blocks of case I and the spheres, of the paper's powders when

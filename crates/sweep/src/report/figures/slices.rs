@@ -97,6 +97,44 @@ pub fn draw(root: &Path, groups: &[GroupData]) -> anyhow::Result<Option<Figure>>
     }))
 }
 
+/// A panel's caption, as lines of text and their font sizes (px): `case I (aligned), packing φ
+/// = 60.4%` on one line when every panel's fits its `width` (px), the paper's cases among
+/// them; else, for every panel, the case on a line (a smaller font down to
+/// [`style::TICK`] - 2, then cut with `…`, until it fits) and φ on a second (long custom names
+/// ran into the next panel's caption). A custom case's name is not repeated in parentheses.
+fn captions(cases: &[(&str, f64)], width: u32) -> Vec<Vec<(String, u32)>> {
+    let size = style::CAPTION - 2;
+    let wide = |text: &str, size: u32| (FONT, size).into_font().box_size(text).map_or(0, |(w, _)| w) > width;
+    let head = |case: &str| match case_title(case) {
+        title if title == case => format!("case {case}"),
+        title => format!("case {case} ({title})"),
+    };
+    let phi = |phi: f64| format!("packing φ = {:.1}%", 100.0 * phi);
+    let one: Vec<String> = cases.iter().map(|&(c, p)| format!("{}, {}", head(c), phi(p))).collect();
+    if !one.iter().any(|line| wide(line, size)) {
+        return one.into_iter().map(|line| vec![(line, size)]).collect();
+    }
+    let fitted = |text: String| -> (String, u32) {
+        let smallest = style::TICK - 2;
+        let size = (smallest..=size).rev().find(|&s| !wide(&text, s)).unwrap_or(smallest);
+        let mut chars: Vec<char> = text.chars().collect();
+        let mut text = text;
+        while wide(&text, size) && !chars.is_empty() {
+            chars.pop();
+            text = chars.iter().collect::<String>() + "…";
+        }
+        (text, size)
+    };
+    cases.iter().map(|&(c, p)| vec![fitted(head(c)), (phi(p), size)]).collect()
+}
+
+/// The height (px) `titled` takes for a line of `size` px (the text's, and up to 5 px above and
+/// below it).
+fn line_height(size: u32) -> u32 {
+    let h = (FONT, size).into_font().box_size("Cgφ").map_or(size, |(_, h)| h);
+    h + 2 * (h / 2).min(5)
+}
+
 /// The legend's entries: one per class (one for a monomodal powder, whose classes share a
 /// colour), then the matrix.
 fn legend_labels(classes: usize, monomodal: bool) -> Vec<String> {
@@ -115,6 +153,9 @@ fn legend_font() -> FontDesc<'static> {
 /// between swatches of successive rows.
 const LEGEND: Geometry = Geometry { sample: 28, sample_gap: 10, entry_gap: 40, row: 40, side: 20 };
 
+/// Room (px) a panel's caption leaves to the panel's edges, both sides together.
+const CAPTION_SIDE: u32 = 16;
+
 fn plot(path: &Path, shown: &[&GroupData], n: usize, k: usize) -> DrawResult<()> {
     style::init();
     let panel = 560u32;
@@ -130,27 +171,30 @@ fn plot(path: &Path, shown: &[&GroupData], n: usize, k: usize) -> DrawResult<()>
     let title_width = (FONT, style::TITLE).into_font().box_size(&title).map_or(0, |(w, _)| w);
     let width = panels.max(title_width + 2 * LEGEND.side as u32);
     let layout = LEGEND.rows(&widths, width);
-    let root = BitMapBackend::new(path, (width, panel + 150 + layout.extra_height(&LEGEND))).into_drawing_area();
+    // Captions on two lines take a second line's height more.
+    let cases: Vec<(&str, f64)> = shown.iter().map(|g| (g.first.case.as_str(), g.replicas[0].result.phi_touched)).collect();
+    let captions = captions(&cases, panel - CAPTION_SIDE);
+    let extra: u32 = captions.iter().map(|c| c.iter().skip(1).map(|l| line_height(l.1)).sum()).max().unwrap_or(0);
+    let root = BitMapBackend::new(path, (width, panel + 150 + extra + layout.extra_height(&LEGEND))).into_drawing_area();
     root.fill(&WHITE)?;
     let body = root.titled(&title, (FONT, style::TITLE))?;
-    let (top, legend_area) = body.split_vertically(panel + 60);
+    let (top, legend_area) = body.split_vertically(panel + 60 + extra);
     let pad = (width - panels) / 2;
     let top = top.margin(0, 0, pad, width - panels - pad);
     let cells = top.split_evenly((1, shown.len()));
-    for (g, cell) in shown.iter().zip(&cells) {
+    for ((g, cell), caption) in shown.iter().zip(&cells).zip(&captions) {
         let rep = &g.replicas[0];
         let side = rep.result.domain;
         let voxels = slice(rep, n, k);
-        let mut chart = ChartBuilder::on(cell)
-            .caption(
-                format!(
-                    "case {} ({}), packing φ = {:.1}%",
-                    g.first.case,
-                    case_title(&g.first.case),
-                    100.0 * rep.result.phi_touched
-                ),
-                (FONT, style::CAPTION - 2),
-            )
+        // All lines but the last above the chart, the last as its caption (the one line of the
+        // paper's cases).
+        let mut area = cell.clone();
+        for (line, size) in &caption[..caption.len() - 1] {
+            area = area.titled(line, (FONT, *size))?;
+        }
+        let (last, size) = &caption[caption.len() - 1];
+        let mut chart = ChartBuilder::on(&area)
+            .caption(last, (FONT, *size))
             .margin(10)
             // Room at the right for the half of the last x tick's label past the axis.
             .margin_right(24)
@@ -207,7 +251,40 @@ fn plot(path: &Path, shown: &[&GroupData], n: usize, k: usize) -> DrawResult<()>
 
 #[cfg(test)]
 mod tests {
-    use super::{legend, legend_font, legend_labels, LEGEND};
+    use super::{captions, legend, legend_font, legend_labels, style, CAPTION_SIDE, FONT, LEGEND};
+    use plotters::style::IntoFont;
+
+    /// Panel captions fit their panel: the paper's on one line as before, long custom names on
+    /// two lines, the case's in a smaller font or cut when need be (they ran into each other).
+    #[test]
+    fn captions_fit_their_panels() {
+        style::init();
+        let width = 560 - CAPTION_SIDE;
+        let wide = |(text, size): &(String, u32)| (FONT, *size).into_font().box_size(text).unwrap().0 > width;
+        let paper = [("I", 0.604), ("II", 0.554), ("IV", 1.0), ("VI", 0.529)];
+        let lines = captions(&paper, width);
+        assert_eq!(lines[3], [("case VI (misaligned, tilted xy), packing φ = 52.9%".to_string(), style::CAPTION - 2)]);
+        assert!(lines.iter().all(|c| c.len() == 1));
+        for name in ["tilt10", "slightly_tilted_about_x_axis", "misaligned_about_z_and_tilted_and_a_good_deal_more_besides"] {
+            let cases = [("I", 0.6), (name, 0.55)];
+            let lines = captions(&cases, width);
+            for c in &lines {
+                assert!(!c.iter().any(wide), "{name}: {c:?}");
+            }
+            if name.len() > 30 {
+                assert_eq!(lines[1].len(), 2, "{name}: {lines:?}");
+                assert_eq!(
+                    lines[0],
+                    [("case I (aligned)".into(), style::CAPTION - 2), ("packing φ = 60.0%".into(), style::CAPTION - 2)]
+                );
+                assert!(lines[1][0].0.starts_with(&format!("case {}", &name[..30])), "{lines:?}");
+            } else {
+                // Without the name again in parentheses, it fits one line.
+                let one = format!("case {name}, packing φ = 55.0%");
+                assert_eq!(lines[1], [(one, style::CAPTION - 2)]);
+            }
+        }
+    }
 
     /// Every entry of the legend lies inside the figure and clear of its neighbours, for one to
     /// four panels of 560 px and powders of one to four classes (one case of bimodal1 ran its

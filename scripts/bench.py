@@ -13,7 +13,8 @@ a fixed seed, so the interval is a function of the times alone).
 """
 import json, os, random, re, statistics as st, subprocess, sys, tempfile, time
 
-BIN = os.environ.get("BIN", "target/release/sweep")
+# bench.sh sets BIN; run directly, the binary is where cargo puts it.
+BIN = os.environ.get("BIN") or os.path.join(os.environ.get("CARGO_TARGET_DIR") or "target", "release", "sweep")
 RUNS = int(os.environ.get("RUNS", "5"))
 PRESETS = [("fine", "I", False), ("bimodal1", "I", False), ("bimodal1", "II", True), ("bimodal3", "VI", True)]
 # ONLY="bimodal3 VI press" (or a comma-separated list of such names) times those presets alone.

@@ -7,13 +7,20 @@
 #   RUNS=9 scripts/bench.sh        # more seeds
 #   BIN=path/to/sweep scripts/bench.sh
 #   ONLY="bimodal3 VI press" scripts/bench.sh   # one preset (or a comma-separated list)
-# Without BIN the binary is target/release/sweep, after a build; this script does not follow
-# CARGO_TARGET_DIR (slurm-sweep.sh and parallel-sweep.sh do): with it set, the build lands
-# elsewhere and the script finds no binary, so give BIN=$CARGO_TARGET_DIR/release/sweep.
+# Without BIN the script builds the release binary and runs $CARGO_TARGET_DIR/release/sweep
+# (target/release/sweep when CARGO_TARGET_DIR is unset), as parallel-sweep.sh and
+# slurm-sweep.sh do; a relative BIN or CARGO_TARGET_DIR is taken from the repository root.
+# With no executable there the script stops with a one-line error and exit status 127.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 if [[ -z ${BIN:-} ]]; then
   cargo build --release -p sweep >&2
+  BIN=${CARGO_TARGET_DIR:-target}/release/sweep
 fi
+if [[ ! -x $BIN ]]; then
+  echo "bench.sh: no sweep binary at $BIN (run \`cargo build --release -p sweep\` or set BIN)" >&2
+  exit 127
+fi
+export BIN
 [[ -x /usr/bin/time ]] || { echo "bench.sh needs GNU time at /usr/bin/time (apt-get install time)" >&2; exit 2; }
 exec python3 scripts/bench.py

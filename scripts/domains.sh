@@ -6,16 +6,21 @@
 #
 #   scripts/domains.sh               # builds the release binary first
 #   BIN=path/to/sweep scripts/domains.sh
-# Without BIN the binary is target/release/sweep, after a build; this script does not follow
-# CARGO_TARGET_DIR (slurm-sweep.sh and parallel-sweep.sh do): with it set, the build lands
-# elsewhere and the script finds no binary, so give BIN=$CARGO_TARGET_DIR/release/sweep.
+# Without BIN the script builds the release binary and runs $CARGO_TARGET_DIR/release/sweep
+# (target/release/sweep when CARGO_TARGET_DIR is unset), as parallel-sweep.sh and
+# slurm-sweep.sh do; a relative BIN or CARGO_TARGET_DIR is taken from the repository root.
+# With no executable there the script stops with a one-line error and exit status 127.
 set -euo pipefail
 # A failed run inside $(...) must stop the script, not leave a stale row.
 shopt -s inherit_errexit
 cd "$(dirname "$0")/.."
 if [[ -z ${BIN:-} ]]; then
   cargo build --release -p sweep >&2
-  BIN=target/release/sweep
+  BIN=${CARGO_TARGET_DIR:-target}/release/sweep
+fi
+if [[ ! -x $BIN ]]; then
+  echo "domains.sh: no sweep binary at $BIN (run \`cargo build --release -p sweep\` or set BIN)" >&2
+  exit 127
 fi
 [[ -x /usr/bin/time ]] || { echo "domains.sh needs GNU time at /usr/bin/time (apt-get install time)" >&2; exit 2; }
 out=$(mktemp -d)

@@ -401,3 +401,30 @@ fn counts_are_compared_with_the_paper_only_on_its_domain() {
     }
     assert!(md.contains("are compared by density only"), "{md}");
 }
+
+/// The text of report.md from the heading that starts with `heading` to the next `## `.
+fn md_section<'a>(md: &'a str, heading: &str) -> &'a str {
+    let start = md.find(heading).unwrap_or_else(|| panic!("no section {heading}"));
+    let rest = &md[start + heading.len()..];
+    &md[start..start + heading.len() + rest.find("\n## ").unwrap_or(rest.len())]
+}
+
+/// Without the paper's tables (`--reference` to an empty folder) and without spheres, Table 6
+/// has neither our rows nor the paper's: no "for reference" followed by a table with no rows
+/// (an audit found one), but a sentence saying so beside the notes on the missing files.
+#[test]
+fn table6_without_spheres_or_the_papers_values_has_no_empty_table() {
+    let tmp = tempfile::tempdir().unwrap();
+    let file = common::write_sweep(tmp.path(), "t.toml", &common::tiny("t", "\"fine\"", 1, 300));
+    let results = tmp.path().join("results");
+    sweep().arg("run").arg(&file).arg("--results").arg(&results).assert().code(0);
+    let empty = tmp.path().join("empty");
+    std::fs::create_dir(&empty).unwrap();
+    let dir = results.join("t");
+    sweep().arg("report").arg(&dir).arg("--reference").arg(&empty).assert().code(0);
+    let md = std::fs::read_to_string(dir.join("report.md")).unwrap();
+    assert!(md.contains("Note: the paper's paper_table6_spheres.csv is not available"), "{md}");
+    let t6 = md_section(&md, "## Table 6");
+    assert!(!t6.contains("for reference") && !t6.lines().any(|l| l.starts_with('|')), "{t6}");
+    assert!(t6.contains("no results with spherical fillers") && t6.contains("Table 6 is not available"), "{t6}");
+}

@@ -199,6 +199,13 @@ pub fn build(
     if spheres.is_empty() && !groups.iter().filter(|g| g.is_finished()).any(|g| papers_powder(&g)) {
         let _ =
             writeln!(w, "This folder has no results with spherical fillers (`sweeps/paper-table6.toml` makes the paper's).\n");
+    } else if spheres.is_empty() && paper.table6_order.is_empty() {
+        // Nor the paper's Table 6 to show in their place (its file is missing: a note above).
+        let _ = writeln!(
+            w,
+            "This folder has no results with spherical fillers (`sweeps/paper-table6.toml` makes the paper's), \
+             and the paper's Table 6 is not available.\n"
+        );
     } else {
         if spheres.is_empty() {
             let _ = writeln!(w, "This folder has no results with spherical fillers; the paper's values for reference:\n");

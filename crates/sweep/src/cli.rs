@@ -94,7 +94,8 @@ pub struct RunArgs {
     /// Worker threads (default: all cores).
     #[arg(long, value_name = "N")]
     pub threads: Option<usize>,
-    /// Re-run realizations whose result was made with other parameters.
+    /// Re-run stale realizations: those whose result was made with other parameters or by
+    /// another model version.
     #[arg(long)]
     pub rerun_stale: bool,
     /// Folder of the paper's reference tables (for paper_comparison.csv).

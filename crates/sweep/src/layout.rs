@@ -28,7 +28,8 @@ pub enum Status {
     Done,
     /// Not run yet (or interrupted).
     Pending,
-    /// Finished with other parameters: re-run only with `--rerun-stale`.
+    /// Finished with other parameters or by another model version: re-run only with
+    /// `--rerun-stale`.
     Stale,
     /// The last attempt failed (see its error.json).
     Failed,

@@ -309,6 +309,18 @@ fn stale_results_outside_the_selection_and_of_another_model() {
     assert!(err.contains("aggregated 3 of 4 realization(s) (1 stale)") && err.contains("warning: 1 result(s)"), "{err}");
 }
 
+/// `run --help` says what `--rerun-stale` re-runs: results of other parameters and of another
+/// model version (it said the first only).
+#[test]
+fn rerun_stale_help_names_both_kinds_of_stale_results() {
+    let out = sweep().args(["run", "--help"]).output().unwrap();
+    assert_eq!(out.status.code(), Some(0));
+    let help = String::from_utf8_lossy(&out.stdout).split_whitespace().collect::<Vec<_>>().join(" ");
+    let at = help.find("--rerun-stale").unwrap_or_else(|| panic!("{help}"));
+    let entry = &help[at..help[at..].find(" --").map_or(help.len(), |i| at + i)];
+    assert!(entry.contains("other parameters") && entry.contains("another model version"), "{entry}");
+}
+
 /// A run whose selection has no stale results goes on and replaces the folder's copy of the
 /// sweep file, but keeps the earlier copy, the record of what the stale results ran with, as
 /// `sweep-<hash>.toml` (a review found it overwritten), and the refusal points there.

@@ -159,6 +159,8 @@ fn report_of_the_smoke_sweep_holds_the_summaries_numbers() {
 
     // The analysis summaries: present, every group, fixed order, the same bytes on a re-run.
     let files = ["rdf_summary.csv", "correlation_summary.csv", "orientation_summary.csv", "kinetics_summary.csv"];
+    // All four hold data for blocks, so the Files section notes no summary of headers alone.
+    assert!(!md.contains("header line"), "{md}");
     let before: Vec<Vec<u8>> = files.iter().map(|f| std::fs::read(dir.join(f)).unwrap()).collect();
     let rdf = csv_rows(&dir.join("rdf_summary.csv"));
     for g in summary.iter().map(|r| &r["group"]) {

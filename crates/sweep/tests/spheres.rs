@@ -251,8 +251,16 @@ fn a_report_of_spheres_alone() {
             assert!(rows.iter().any(|r| num(r, "mean") > 1.2), "{group} {f}: a first peak");
         }
     }
+    // R14 and R15 are the blocks': their summaries are written with the header line only (the
+    // same files in every report folder), and report.md's Files section says so.
     assert_eq!(csv_rows(&dir.join("correlation_summary.csv")).len(), 0);
     assert_eq!(csv_rows(&dir.join("orientation_summary.csv")).len(), 0);
+    let files = &md[md.find("## Files").expect("a Files section")..];
+    assert!(
+        files.contains("Here `correlation_summary.csv` and `orientation_summary.csv` hold their header lines only: ")
+            && files.contains("spheres have no orientation"),
+        "{files}"
+    );
     let figures: Vec<String> = names(&dir).into_iter().filter(|f| f.ends_with(".png")).collect();
     assert_eq!(figures, ["fig7_kinetics.png", "fig8_spheres_rdf_bimodal1.png", "fig8_spheres_rdf_fine.png"]);
     assert!(md.contains("(fig7_kinetics.png)") && md.contains("log-log, spheres"), "{md}");

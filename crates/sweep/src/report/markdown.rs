@@ -271,7 +271,31 @@ pub fn build(
         w,
         "## Files\n\n`summary.csv` (φ, counts, densities, trials per group), `paper_comparison.csv`, `timing.csv` \
          (from `sweep aggregate`); `rdf_summary.csv`, `correlation_summary.csv`, `orientation_summary.csv`, \
-         `kinetics_summary.csv` (from this report: per shell, angle or fit axis, over replicas)."
+         `kinetics_summary.csv` (from this report: per shell, angle or fit axis, over replicas).{}",
+        header_only_note(dir, &orientation, blocks)?
     );
     Ok(out)
+}
+
+/// For the Files section: which of the blocks' analysis summaries (R14, R15) hold their
+/// header line alone, as they do for a folder of spheres only. They are written all the same,
+/// so that every report folder has the same files.
+fn header_only_note(dir: &Path, orientation: &tables::Rows, blocks: bool) -> anyhow::Result<String> {
+    let correlation = tables::read_rows(&dir.join("correlation_summary.csv"))?;
+    let empty: Vec<&str> =
+        [("correlation_summary.csv", correlation.is_empty()), ("orientation_summary.csv", orientation.is_empty())]
+            .into_iter()
+            .filter_map(|(f, e)| e.then_some(f))
+            .collect();
+    if empty.is_empty() {
+        return Ok(String::new());
+    }
+    let files = empty.iter().map(|f| format!("`{f}`")).collect::<Vec<_>>().join(" and ");
+    let holds = if empty.len() == 1 { "holds its header line" } else { "hold their header lines" };
+    let why = if blocks {
+        "no finished block group has these analyses"
+    } else {
+        "this folder has no finished results with block fillers, and spheres have no orientation (R14, R15)"
+    };
+    Ok(format!(" Here {files} {holds} only: {why}."))
 }

@@ -8,6 +8,10 @@
 //! fig8_rdf_<powder>.png  fig8_spheres_rdf_<powder>.png  fig9_correlation_<powder>.png
 //! ```
 //!
+//! All four summaries are written for every folder: for spheres alone the two of the blocks'
+//! orientations (R14, R15), `correlation_summary.csv` and `orientation_summary.csv`, hold
+//! their header lines only, and report.md's Files section says so.
+//!
 //! The pipeline: read the plan from the folder's `sweep.toml` and the finished replicas
 //! ([`data`]); aggregate them afresh into `summary.csv`, `timing.csv` and
 //! `paper_comparison.csv` ([`crate::aggregate`], so the tables always hold the realizations

@@ -88,6 +88,10 @@ fn report_of_the_smoke_sweep_holds_the_summaries_numbers() {
         let (w, h) = png_size(&dir.join(f));
         assert!(w >= 600 && h >= 400, "{f}: {w}x{h}");
     }
+    // The captions name what is drawn: Fig. 6 the powders with a volume ratio (bimodal1 alone;
+    // fine has none), Fig. 4 the rotated cases among those shown (II; I is aligned).
+    assert!(md.contains("(bimodal1 33.3; log scale)") && !md.contains("bimodal2 8"), "{md}");
+    assert!(md.contains("Rotated blocks (case II) show") && !md.contains("cases II, VI"), "{md}");
     // No spheres, but the paper's powders: the paper's Table 6 for reference, ten rows.
     assert_eq!(md_table(&md, "## Table 6").iter().filter(|r| r[0].ends_with("(paper only)")).count(), 10, "{md}");
 

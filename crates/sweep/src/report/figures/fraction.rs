@@ -66,11 +66,17 @@ pub fn draw(root: &Path, summary: &Rows, spheres: &[String]) -> anyhow::Result<O
     let file = "fig6_phi_vs_volume_ratio.png";
     let path = root.join(file);
     named(&path, plot(&path, &series, &inset, &cases, main_pressure))?;
+    // The powders plotted, with their ratios, in the order of the ratios.
+    let plotted: Vec<String> = ["bimodal1", "bimodal2", "bimodal3", "granular"]
+        .into_iter()
+        .filter_map(|p| volume_ratio(p).filter(|x| by.values().flatten().any(|q| q.x == *x)).map(|x| format!("{p} {x}")))
+        .collect();
     let mut caption = format!(
         "Packing fraction φ (touched voxels, %) against the volume ratio of the large to the small blocks \
-         (bimodal1 33.3, bimodal2 8, bimodal3 3.1, granular 1; log scale), {}, one series per case \
+         ({}; log scale), {}, one series per case \
          (the paper's × aligned I, + misaligned II, ∗ misaligned and tilted xy VI; each case a little apart \
          along x so that its bars show), mean ± sem over replicas.",
+        plotted.join(", "),
         if main_pressure == "press" { "with pressure" } else { "without pressure (the folder has no press groups)" }
     );
     if inset.is_empty() {

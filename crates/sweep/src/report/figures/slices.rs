@@ -14,6 +14,14 @@ use packing_core::{Convention, VoxelGrid};
 use plotters::prelude::*;
 use std::path::Path;
 
+/// `II (misaligned)` for the paper's cases, a custom case's name alone.
+fn case_label(case: &str) -> String {
+    match case_title(case) {
+        title if title != case => format!("{case} ({title})"),
+        _ => case.to_string(),
+    }
+}
+
 /// The case names of the paper's cases.
 pub fn case_title(case: &str) -> &str {
     match case {
@@ -82,15 +90,30 @@ pub fn draw(root: &Path, groups: &[GroupData]) -> anyhow::Result<Option<Figure>>
     let n = first.replicas[0].result.voxels as usize;
     let k = n / 2;
     named(&path, plot(&path, &shown, n, k))?;
-    let cases: Vec<String> = shown.iter().map(|g| format!("{} ({})", g.first.case, case_title(&g.first.case))).collect();
+    let cases: Vec<String> = shown.iter().map(|g| case_label(&g.first.case)).collect();
+    // The cases shown whose first replica (the one drawn) has a rotated block.
+    let rotated: Vec<&str> = shown
+        .iter()
+        .filter(|g| g.replicas[0].blocks.iter().any(|b| b.theta_x != 0.0 || b.theta_y != 0.0 || b.theta_z != 0.0))
+        .map(|g| g.first.case.as_str())
+        .collect();
+    let rotation = match rotated.as_slice() {
+        [] => String::new(),
+        [one] => {
+            format!(" Rotated blocks (case {one}) show stepped, diagonal boundaries, as their cubes are axis-aligned (SPEC R5).")
+        }
+        more => format!(
+            " Rotated blocks (cases {}) show stepped, diagonal boundaries, as their cubes are axis-aligned (SPEC R5).",
+            more.join(", ")
+        ),
+    };
     Ok(Some(Figure {
         file: file.into(),
         title: "Fig. 4: sections of packings".into(),
         caption: format!(
             "xy sections of the voxel grid ({n}³ voxels, touched convention) at z = {:.3} L (voxel layer {k}) for {powder}, \
              {pressure}, cases {}; first replica of each group; above each panel the φ of the whole packing (touched voxels), not of the \
-             section. Colour: the class that fills the voxel; white: matrix. \
-             Rotated blocks (cases II, VI) show stepped, diagonal boundaries, as their cubes are axis-aligned (SPEC R5).",
+             section. Colour: the class that fills the voxel; white: matrix.{rotation}",
             (k as f64 + 0.5) / n as f64,
             cases.join(", ")
         ),

@@ -492,6 +492,76 @@ mod tests {
         assert_eq!(Rdf::of_in_until(&p, shells, &stop), None);
     }
 
+    /// The weight sums bit for bit as the module's doc orders them (the pass's optimised
+    /// loops must not change a bit): the pairs of each row within `r_max` in the columns'
+    /// order, the `q`-th kept pair of a row into lane `q % 4`, the lanes added in turn at the
+    /// end; each pair's weights as the pass computes them. Up to `L/2` and to shorter cutoffs
+    /// (several runs per row), and in shells so fine that the shell table needs its loop. The
+    /// other tests compare the sums to 1e-12 only, which a change of order passes.
+    #[test]
+    fn weight_sums_are_added_in_the_documented_order() {
+        let domain = PeriodicBox::new(1.0);
+        let (c, t, o) = blocks(8, 700);
+        let fine = Shells::new(3e-5, 1.0);
+        assert!(SquaredShellIndex::new(&fine, 1.0).single().is_none(), "the table's loop is exercised");
+        for shells in [Shells::new(PAPER_SHELL_WIDTH, 1.0), Shells::up_to(PAPER_SHELL_WIDTH, 0.2), fine] {
+            let bins = shells.count();
+            let columns = Columns::new(&c, &domain, shells.r_max);
+            let ord: Vec<Orientation> = columns.order.iter().map(|&i| o[i as usize]).collect();
+            let h2 = 0.25 * PAPER_LORENTZ_WIDTH * PAPER_LORENTZ_WIDTH;
+            let angles: [Vec<f64>; 3] = [
+                ord.iter().map(|o| o.theta_z).collect(),
+                ord.iter().map(|o| o.theta_x).collect(),
+                ord.iter().map(|o| o.theta_y).collect(),
+            ];
+            let shared = shared_reciprocal_is_safe(h2, &[&angles[0], &angles[1], &angles[2]]);
+            let weights = |i: usize, j: usize| {
+                let (a, b) = (ord[i], ord[j]);
+                let (ua, ub) = (a.axis_u(), b.axis_u());
+                let (mut hq, mut eu, d2) = u_weight_fraction_chord(ua, ub, h2);
+                if d2 > CHORD_LIMIT {
+                    (hq, eu) = u_weight_fraction(ua, ub, h2);
+                }
+                pair_weights(a.theta_z - b.theta_z, a.theta_x - b.theta_x, a.theta_y - b.theta_y, hq, eu, h2, shared)
+            };
+            let mut lanes = vec![[0.0f64; 4]; LANES * bins];
+            columns.for_each_row(|i, runs, r2| {
+                let (mut q, mut at) = (0, 0);
+                for run in runs {
+                    for (t, j) in run.clone().enumerate() {
+                        if let Some(s) = shells.index(r2[at + t].sqrt()) {
+                            let (acc, w) = (&mut lanes[(q % LANES) * bins + s], weights(i, j));
+                            for ch in 0..4 {
+                                acc[ch] += w[ch];
+                            }
+                            q += 1;
+                        }
+                    }
+                    at += run.len();
+                }
+            });
+            let expected: Vec<[f64; 4]> = (0..bins)
+                .map(|s| {
+                    let mut acc = [0.0f64; 4];
+                    for lane in 0..LANES {
+                        for ch in 0..4 {
+                            acc[ch] += lanes[lane * bins + s][ch];
+                        }
+                    }
+                    acc
+                })
+                .collect();
+            let got = pair_sums(&c, &t, Some(&o), &domain, &shells, PAPER_LORENTZ_WIDTH, &NEVER).unwrap().weights.unwrap();
+            let bits = |v: &[[f64; 4]]| v.iter().map(|w| w.map(f64::to_bits)).collect::<Vec<_>>();
+            assert!(
+                bits(&got) == bits(&expected),
+                "r_max {}, dr {}: the weight sums differ in some bit",
+                shells.r_max,
+                shells.dr
+            );
+        }
+    }
+
     /// The weight sums against the definition (every pair within `r_max`, the direct
     /// Lorentzian of each angle, shells by `Shells::index` of the box's distance), relatively
     /// within a few ulp plus the rounding of summing in another order: up to `L/2` (all

@@ -261,14 +261,17 @@ mod tests {
     }
 
     /// The table's shell of `r²` is the shell of `√r²`, around every threshold and at random,
-    /// for the paper's shells and for others (fine shells force the loop).
+    /// for the paper's shells and for others (the finest force the loop).
     #[test]
     fn squared_index_matches_the_shell_of_the_root() {
         use crate::random::{stream, unit};
         let mut rng = stream(11);
-        for (dr, side) in [(PAPER_SHELL_WIDTH, 1.0), (0.1, 1.0), (0.013, 2.7), (1e-4, 1.0), (0.7, 1.0), (0.01, 0.3)] {
+        let mut looped = false;
+        for (dr, side) in [(PAPER_SHELL_WIDTH, 1.0), (0.1, 1.0), (0.013, 2.7), (1e-4, 1.0), (2e-5, 1.0), (0.7, 1.0), (0.01, 0.3)]
+        {
             let shells = Shells::new(dr, side);
             let t = SquaredShellIndex::new(&shells, side);
+            looped |= t.single().is_none();
             let count = shells.count() as u32;
             let def = |r2: f64| shells.index(r2.sqrt()).map_or(count, |k| k as u32);
             let mut probes = vec![0.0, f64::MIN_POSITIVE, 1e-300, 3.0 * side * side, f64::INFINITY];
@@ -292,6 +295,8 @@ mod tests {
                 assert!(t.single().is_some() && t.cells.len() < 1000, "{} cells", t.cells.len());
             }
         }
+        // (1e-4 no longer needs the loop since the table reaches 3L²/4: 2e-5 does.)
+        assert!(looped, "no case needs the correction loop");
     }
 
     /// The table reaches the largest squared minimum-image distance `3L²/4` without

@@ -9,7 +9,8 @@
 # Without BIN the script builds the release binary and runs $CARGO_TARGET_DIR/release/sweep
 # (target/release/sweep when CARGO_TARGET_DIR is unset), as parallel-sweep.sh and
 # slurm-sweep.sh do; a relative BIN or CARGO_TARGET_DIR is taken from the repository root.
-# With no executable there the script stops with a one-line error and exit status 127.
+# A BIN without a slash is looked up on PATH. With no executable there the script stops with a
+# one-line error and exit status 127.
 set -euo pipefail
 # A failed run inside $(...) must stop the script, not leave a stale row.
 shopt -s inherit_errexit
@@ -18,7 +19,7 @@ if [[ -z ${BIN:-} ]]; then
   cargo build --release -p sweep >&2
   BIN=${CARGO_TARGET_DIR:-target}/release/sweep
 fi
-if [[ ! -x $BIN ]]; then
+if ! command -v -- "$BIN" >/dev/null; then
   echo "domains.sh: no sweep binary at $BIN (run \`cargo build --release -p sweep\` or set BIN)" >&2
   exit 127
 fi

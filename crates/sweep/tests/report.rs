@@ -434,3 +434,21 @@ fn table6_without_spheres_or_the_papers_values_has_no_empty_table() {
     assert!(!t6.contains("for reference") && !t6.lines().any(|l| l.starts_with('|')), "{t6}");
     assert!(t6.contains("no results with spherical fillers") && t6.contains("Table 6 is not available"), "{t6}");
 }
+
+/// Fig. 6's caption names the powders it draws: with press groups the main panel shows press,
+/// so a powder that has std results only (bimodal2 here, its press results removed) is
+/// neither drawn nor named (a review found it named).
+#[test]
+fn fig6_names_only_the_powders_it_draws() {
+    let tmp = tempfile::tempdir().unwrap();
+    let text = "name = \"six\"\nseed = 3\nreplicas = 1\npowders = [\"bimodal1\", \"bimodal2\"]\ncases = [\"I\"]\n\
+                pressures = [\"std\", \"press\"]\n[defaults]\nfail_limit = 300\n";
+    let file = common::write_sweep(tmp.path(), "six.toml", text);
+    let results = tmp.path().join("results");
+    sweep().arg("run").arg(&file).arg("--results").arg(&results).assert().code(0);
+    let dir = results.join("six");
+    std::fs::remove_dir_all(dir.join("realizations/bimodal2-I-press-r01")).unwrap();
+    sweep().arg("report").arg(&dir).assert().code(0);
+    let md = std::fs::read_to_string(dir.join("report.md")).unwrap();
+    assert!(md.contains("(bimodal1 33.3; log scale), with pressure"), "{md}");
+}

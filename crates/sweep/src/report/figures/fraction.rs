@@ -66,10 +66,11 @@ pub fn draw(root: &Path, summary: &Rows, spheres: &[String]) -> anyhow::Result<O
     let file = "fig6_phi_vs_volume_ratio.png";
     let path = root.join(file);
     named(&path, plot(&path, &series, &inset, &cases, main_pressure))?;
-    // The powders plotted, with their ratios, in the order of the ratios.
+    // The powders drawn (in the main panel or the inset), with their ratios, in their order.
+    let drawn = |x: f64| series.iter().chain(&inset).flat_map(|s| &s.1).any(|q| q.x == x);
     let plotted: Vec<String> = ["bimodal1", "bimodal2", "bimodal3", "granular"]
         .into_iter()
-        .filter_map(|p| volume_ratio(p).filter(|x| by.values().flatten().any(|q| q.x == *x)).map(|x| format!("{p} {x}")))
+        .filter_map(|p| volume_ratio(p).filter(|&x| drawn(x)).map(|x| format!("{p} {x}")))
         .collect();
     let mut caption = format!(
         "Packing fraction φ (touched voxels, %) against the volume ratio of the large to the small blocks \

@@ -195,10 +195,10 @@ fn plot(
 ) -> DrawResult<()> {
     style::init();
     let width = if inset.is_empty() { 1000 } else { 1500 };
-    let root = BitMapBackend::new(path, (width, 760)).into_drawing_area();
+    let root = BitMapBackend::new(path, (width, 760 + style::TITLE_MARGIN)).into_drawing_area();
     root.fill(&WHITE)?;
     let title = format!("Packing fraction against volume ratio ({pressure})");
-    let body = root.titled(&title, (FONT, style::TITLE))?;
+    let body = style::titled(&root, &title)?;
     // The paper's inset as a side panel, so that it never hides a point.
     let (main, side) = body.split_horizontally(1000);
     panel(&main, series, cases, "packing fraction φ (%)", true, true)?;

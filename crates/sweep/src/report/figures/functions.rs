@@ -211,7 +211,7 @@ fn titled_canvas<'a>(
     style::init();
     let area = BitMapBackend::new(path, size).into_drawing_area();
     area.fill(&WHITE)?;
-    Ok(area.titled(title, (FONT, style::TITLE))?)
+    style::titled(&area, title)
 }
 
 fn ordered<T: Clone + PartialEq>(items: impl Iterator<Item = T>) -> Vec<T> {
@@ -310,7 +310,7 @@ pub fn draw_rdf(root: &Path, groups: &[GroupData], analyses: &[GroupAnalysis]) -
         let keys = rdf_keys(&cases, spheres);
         let w = 680 * pressures.len() as u32;
         let strip = KeyStrip::new(&keys, w);
-        let h = 420 * functions.len() as u32 + 50 + strip.height();
+        let h = 420 * functions.len() as u32 + 50 + strip.height() + style::TITLE_MARGIN;
         named(
             &path,
             (|| -> DrawResult<()> {
@@ -378,7 +378,7 @@ pub fn draw_correlation(root: &Path, groups: &[GroupData], analyses: &[GroupAnal
         let keys = correlation_keys(&pressures);
         let w = 4 * 460;
         let strip = KeyStrip::new(&keys, w);
-        let h = 340 * cases.len() as u32 + 50 + strip.height();
+        let h = 340 * cases.len() as u32 + 50 + strip.height() + style::TITLE_MARGIN;
         named(
             &path,
             (|| -> DrawResult<()> {

@@ -198,9 +198,10 @@ fn plot(path: &Path, shown: &[&GroupData], n: usize, k: usize) -> DrawResult<()>
     let cases: Vec<(&str, f64)> = shown.iter().map(|g| (g.first.case.as_str(), g.replicas[0].result.phi_touched)).collect();
     let captions = captions(&cases, panel - CAPTION_SIDE);
     let extra: u32 = captions.iter().map(|c| c.iter().skip(1).map(|l| line_height(l.1)).sum()).max().unwrap_or(0);
-    let root = BitMapBackend::new(path, (width, panel + 150 + extra + layout.extra_height(&LEGEND))).into_drawing_area();
+    let height = panel + 150 + extra + layout.extra_height(&LEGEND) + style::TITLE_MARGIN;
+    let root = BitMapBackend::new(path, (width, height)).into_drawing_area();
     root.fill(&WHITE)?;
-    let body = root.titled(&title, (FONT, style::TITLE))?;
+    let body = style::titled(&root, &title)?;
     let (top, legend_area) = body.split_vertically(panel + 60 + extra);
     let pad = (width - panels) / 2;
     let top = top.margin(0, 0, pad, width - panels - pad);

@@ -26,6 +26,21 @@ pub fn init() {
 
 /// Title size (px).
 pub const TITLE: u32 = 26;
+
+/// Room (px) above a figure's title: plotters' `titled` sets the text against the top edge.
+pub const TITLE_MARGIN: u32 = 8;
+
+/// `area` with `title` above the rest, [`TITLE_MARGIN`] below the top edge: the area below.
+/// A figure that uses it is [`TITLE_MARGIN`] taller.
+pub fn titled<DB: plotters::prelude::DrawingBackend>(
+    area: &plotters::prelude::DrawingArea<DB, plotters::coord::Shift>,
+    title: &str,
+) -> super::DrawResult<plotters::prelude::DrawingArea<DB, plotters::coord::Shift>>
+where
+    DB::ErrorType: 'static,
+{
+    Ok(area.margin(TITLE_MARGIN, 0, 0, 0).titled(title, (FONT, TITLE))?)
+}
 /// Panel caption size (px).
 pub const CAPTION: u32 = 22;
 /// Axis description size (px).

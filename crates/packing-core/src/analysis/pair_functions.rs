@@ -353,9 +353,9 @@ pub(crate) fn pair_sums(
     let shared = shared_reciprocal_is_safe(h2, &[&values[0], &values[1], &values[2]]);
     let weighted = orientations.is_some() && varies.iter().any(|&v| v);
     let mut sums = vec![[0.0f64; 4]; if weighted { LANES * row_len } else { 0 }];
-    // The partners within r_max of the current row (indices), their shells, their values,
-    // the fractions of their u weights, and their four weights side by side (so that the
-    // scatter adds them as one block).
+    // The partners within r_max of the current row (indices) and their shells, the buffers
+    // of their weights, and the shells of the pairs of a run. (The two branches below repeat
+    // the count: merged into one loop, the pass for fine VI took 41.5 against 36.5 ms.)
     let cap = if weighted { n } else { 0 };
     let (mut js, mut ks) = (vec![0u32; cap], vec![0u32; cap]);
     let mut shell_buf = vec![0u32; n];

@@ -9,20 +9,10 @@
 #   scripts/analysis-cost.sh            # S = 3; builds the release binary first
 #   S=5 BIN=path/to/sweep scripts/analysis-cost.sh
 # Without BIN the script builds the release binary and runs $CARGO_TARGET_DIR/release/sweep
-# (target/release/sweep when CARGO_TARGET_DIR is unset), as parallel-sweep.sh and
-# slurm-sweep.sh do; a relative BIN or CARGO_TARGET_DIR is taken from the repository root.
-# A BIN without a slash is looked up on PATH. With no executable there the script stops with a
-# one-line error and exit status 127.
+# (target/release/sweep when CARGO_TARGET_DIR is unset); see scripts/sweep-bin.sh.
 set -euo pipefail
 cd "$(dirname "$0")/.."
-if [[ -z ${BIN:-} ]]; then
-  cargo build --release -p sweep >&2
-  BIN=${CARGO_TARGET_DIR:-target}/release/sweep
-fi
-if ! command -v -- "$BIN" >/dev/null; then
-  echo "analysis-cost.sh: no sweep binary at $BIN (run \`cargo build --release -p sweep\` or set BIN)" >&2
-  exit 127
-fi
+source scripts/sweep-bin.sh analysis-cost.sh
 S=${S:-3}
 out=$(mktemp -d)
 trap 'rm -rf "$out"' EXIT

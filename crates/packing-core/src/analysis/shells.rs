@@ -155,7 +155,7 @@ impl SquaredShellIndex {
         // The table reaches past r_max² to the largest squared minimum-image distance 3L²/4
         // (3 r_max² at L/2; at most 64 r_max², to keep it small), so that the clamp to its
         // last cell is a branch never taken: taken for the 48% of the pairs beyond L/2, in
-        // random order, it cost more than half of the pass's time.
+        // random order, it cost 12 of the 22 ms of counting the fine powder's pairs.
         let top = (0.75 * side * side).min(64.0 * shells.r_max * shells.r_max).to_bits();
         let build = |mantissa_bits: u32| {
             let shift = 52 - mantissa_bits;

@@ -115,13 +115,15 @@ pub fn draw(root: &Path, groups: &[GroupData], analyses: &[GroupAnalysis]) -> an
     let (picked, case) = shown(&ids);
     let both = picked.iter().any(|&k| ids[k].0) && picked.iter().any(|&k| !ids[k].0);
     // A colour per powder and shape, dashes per pressure, in plan order.
-    let drawn: Vec<usize> = picked.iter().copied().filter(|&k| samples(done[k].0).len() >= 2).collect();
-    let keys: Vec<(bool, &str, &str)> = drawn.iter().map(|&k| (ids[k].0, ids[k].1, done[k].0.first.pressure.as_str())).collect();
+    let drawn: Vec<(usize, Vec<(f64, f64)>)> =
+        picked.iter().map(|&k| (k, samples(done[k].0))).filter(|(_, points)| points.len() >= 2).collect();
+    let keys: Vec<(bool, &str, &str)> =
+        drawn.iter().map(|&(k, _)| (ids[k].0, ids[k].1, done[k].0.first.pressure.as_str())).collect();
     let styles = curve_styles(&keys);
     let mut powders: Vec<String> = Vec::new();
     let mut pressures: Vec<(&str, Dash)> = Vec::new();
     let mut curves = Vec::new();
-    for (&k, (colour, dash)) in drawn.iter().zip(styles) {
+    for ((k, points), (colour, dash)) in drawn.into_iter().zip(styles) {
         let ((g, a), (spheres, powder, _)) = (done[k], ids[k]);
         if !powders.iter().any(|p| p == powder) {
             powders.push(powder.to_string());
@@ -129,7 +131,6 @@ pub fn draw(root: &Path, groups: &[GroupData], analyses: &[GroupAnalysis]) -> an
         if !pressures.iter().any(|p| p.0 == g.first.pressure) {
             pressures.push((g.first.pressure.as_str(), dash));
         }
-        let points = samples(g);
         let fit = a.fits[0].fits[0].map(|f| (100.0 * f.prefactor, f.gamma, f.t_min, f.t_max));
         let (gamma, r2) = (a.fits[0].gamma, a.fits[0].r_squared);
         let shape = if !both {

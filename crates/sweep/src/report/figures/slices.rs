@@ -97,14 +97,12 @@ pub fn draw(root: &Path, groups: &[GroupData]) -> anyhow::Result<Option<Figure>>
         .filter(|g| g.replicas[0].blocks.iter().any(|b| b.theta_x != 0.0 || b.theta_y != 0.0 || b.theta_z != 0.0))
         .map(|g| g.first.case.as_str())
         .collect();
-    let rotation = match rotated.as_slice() {
-        [] => String::new(),
-        [one] => {
-            format!(" Rotated blocks (case {one}) show stepped, diagonal boundaries, as their cubes are axis-aligned (SPEC R5).")
-        }
-        more => format!(
-            " Rotated blocks (cases {}) show stepped, diagonal boundaries, as their cubes are axis-aligned (SPEC R5).",
-            more.join(", ")
+    let rotation = match rotated.len() {
+        0 => String::new(),
+        n => format!(
+            " Rotated blocks ({} {}) show stepped, diagonal boundaries, as their cubes are axis-aligned (SPEC R5).",
+            if n == 1 { "case" } else { "cases" },
+            rotated.join(", ")
         ),
     };
     Ok(Some(Figure {
@@ -128,10 +126,7 @@ pub fn draw(root: &Path, groups: &[GroupData]) -> anyhow::Result<Option<Figure>>
 fn captions(cases: &[(&str, f64)], width: u32) -> Vec<Vec<(String, u32)>> {
     let size = style::CAPTION - 2;
     let wide = |text: &str, size: u32| (FONT, size).into_font().box_size(text).map_or(0, |(w, _)| w) > width;
-    let head = |case: &str| match case_title(case) {
-        title if title == case => format!("case {case}"),
-        title => format!("case {case} ({title})"),
-    };
+    let head = |case: &str| format!("case {}", case_label(case));
     let phi = |phi: f64| format!("packing φ = {:.1}%", 100.0 * phi);
     let one: Vec<String> = cases.iter().map(|&(c, p)| format!("{}, {}", head(c), phi(p))).collect();
     if !one.iter().any(|line| wide(line, size)) {

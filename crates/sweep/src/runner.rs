@@ -72,7 +72,12 @@ pub fn main(args: &RunArgs) -> Result<(), Failure> {
     let mut already = 0;
     for (r, status, _) in &statuses {
         match status {
-            Status::Done if read_result(&layout.dir(&r.id).join("result.json"), &r.case).is_ok() => already += 1,
+            Status::Done if read_result(&layout.dir(&r.id).join("result.json"), &r.case).is_ok() => {
+                already += 1;
+                if let Err(e) = remove_leftovers(&layout.dir(&r.id), false) {
+                    eprintln!("warning: {e:#}");
+                }
+            }
             _ => todo.push(*r),
         }
     }
@@ -380,6 +385,15 @@ const LEFTOVER_AGE: std::time::Duration = std::time::Duration::from_secs(600);
 /// Removes what an earlier attempt left: its markers and its temporary files (those older
 /// than [`LEFTOVER_AGE`]; a younger one is left for the process writing it).
 fn clear_previous(dir: &Path) -> anyhow::Result<()> {
+    remove_leftovers(dir, true)
+}
+
+/// Removes the temporary files older than [`LEFTOVER_AGE`] from a realization's folder, and
+/// with `markers` its `done.json` and `error.json`. A finished realization's folder gets the
+/// first on every later run: a run killed while writing a file and resumed within
+/// [`LEFTOVER_AGE`] leaves that young file when it finishes the realization, which no run
+/// would look at again.
+fn remove_leftovers(dir: &Path, markers: bool) -> anyhow::Result<()> {
     for entry in std::fs::read_dir(dir).with_context(|| format!("cannot read {}", dir.display()))? {
         let entry = entry?;
         let name = entry.file_name();
@@ -389,7 +403,7 @@ fn clear_previous(dir: &Path) -> anyhow::Result<()> {
             // (A time in the future, a clock skew between hosts, counts as young.)
             modified.is_ok_and(|t| t.elapsed().is_ok_and(|age| age > LEFTOVER_AGE))
         };
-        if name == "done.json" || name == "error.json" || (name.starts_with(".tmp-") && leftover()) {
+        if (markers && (name == "done.json" || name == "error.json")) || (name.starts_with(".tmp-") && leftover()) {
             match std::fs::remove_file(entry.path()) {
                 // (Another process may have removed it first.)
                 Err(e) if e.kind() != std::io::ErrorKind::NotFound => {
@@ -442,5 +456,20 @@ mod tests {
         clear_previous(dir.path()).unwrap();
         let left: Vec<bool> = names.iter().map(|n| dir.path().join(n).exists()).collect();
         assert_eq!(left, [false, false, false, true, true, true], "{names:?}");
+    }
+
+    /// A finished realization keeps its markers and results; only its old temporary files go.
+    #[test]
+    fn a_finished_realization_loses_only_old_temporary_files() {
+        let dir = tempfile::tempdir().unwrap();
+        let names = ["done.json", "error.json", ".tmp-old", ".tmp-young", "result.json", "blocks.csv"];
+        for name in names {
+            std::fs::write(dir.path().join(name), b"x").unwrap();
+        }
+        let old = SystemTime::now() - LEFTOVER_AGE - Duration::from_secs(60);
+        std::fs::File::options().write(true).open(dir.path().join(".tmp-old")).unwrap().set_modified(old).unwrap();
+        remove_leftovers(dir.path(), false).unwrap();
+        let left: Vec<bool> = names.iter().map(|n| dir.path().join(n).exists()).collect();
+        assert_eq!(left, [true, true, false, true, true, true], "{names:?}");
     }
 }

@@ -442,34 +442,34 @@ mod tests {
     use super::*;
     use std::time::{Duration, SystemTime};
 
-    /// The markers and the old temporary files go; a young temporary file (perhaps another
-    /// process's, about to be renamed into place) and the results stay.
-    #[test]
-    fn clearing_keeps_young_temporary_files() {
+    /// A realization's folder after a killed run: markers, temporary files and results.
+    const NAMES: [&str; 6] = ["done.json", "error.json", ".tmp-old", ".tmp-young", "result.json", "blocks.csv"];
+
+    /// Which of [`NAMES`] are left in a folder that held them all (`.tmp-old` older than
+    /// [`LEFTOVER_AGE`]) after `clear` ran on it.
+    fn left_after(clear: impl FnOnce(&Path)) -> Vec<bool> {
         let dir = tempfile::tempdir().unwrap();
-        let names = ["done.json", "error.json", ".tmp-old", ".tmp-young", "result.json", "blocks.csv"];
-        for name in names {
+        for name in NAMES {
             std::fs::write(dir.path().join(name), b"x").unwrap();
         }
         let old = SystemTime::now() - LEFTOVER_AGE - Duration::from_secs(60);
         std::fs::File::options().write(true).open(dir.path().join(".tmp-old")).unwrap().set_modified(old).unwrap();
-        clear_previous(dir.path()).unwrap();
-        let left: Vec<bool> = names.iter().map(|n| dir.path().join(n).exists()).collect();
-        assert_eq!(left, [false, false, false, true, true, true], "{names:?}");
+        clear(dir.path());
+        NAMES.iter().map(|n| dir.path().join(n).exists()).collect()
+    }
+
+    /// The markers and the old temporary files go; a young temporary file (perhaps another
+    /// process's, about to be renamed into place) and the results stay.
+    #[test]
+    fn clearing_keeps_young_temporary_files() {
+        let left = left_after(|d| clear_previous(d).unwrap());
+        assert_eq!(left, [false, false, false, true, true, true], "{NAMES:?}");
     }
 
     /// A finished realization keeps its markers and results; only its old temporary files go.
     #[test]
     fn a_finished_realization_loses_only_old_temporary_files() {
-        let dir = tempfile::tempdir().unwrap();
-        let names = ["done.json", "error.json", ".tmp-old", ".tmp-young", "result.json", "blocks.csv"];
-        for name in names {
-            std::fs::write(dir.path().join(name), b"x").unwrap();
-        }
-        let old = SystemTime::now() - LEFTOVER_AGE - Duration::from_secs(60);
-        std::fs::File::options().write(true).open(dir.path().join(".tmp-old")).unwrap().set_modified(old).unwrap();
-        remove_leftovers(dir.path(), false).unwrap();
-        let left: Vec<bool> = names.iter().map(|n| dir.path().join(n).exists()).collect();
-        assert_eq!(left, [true, true, false, true, true, true], "{names:?}");
+        let left = left_after(|d| remove_leftovers(d, false).unwrap());
+        assert_eq!(left, [true, true, false, true, true, true], "{NAMES:?}");
     }
 }

@@ -1,0 +1,71 @@
+"""Compares two results folders file by file, up to the wall-clock fields (same-bytes.sh).
+
+`python3 scripts/same_bytes.py A B`: every file under A against the file of the same path
+under B, and the files only one of them has. JSON files compare equal when they are equal
+without their keys ending in `_s`; CSV files when every column but the wall-clock ones (a name
+ending in `_s`, holding `_s_`, or `analysis_per_generation`) holds the same text in every
+row; other files byte for byte. Exit status 0 when all agree, 1 otherwise.
+"""
+
+import csv
+import json
+import os
+import sys
+
+
+def without_clock(value):
+    if isinstance(value, dict):
+        return {k: without_clock(v) for k, v in value.items() if not k.endswith("_s")}
+    if isinstance(value, list):
+        return [without_clock(v) for v in value]
+    return value
+
+
+def clock_column(name):
+    return name.endswith("_s") or "_s_" in name or name == "analysis_per_generation"
+
+
+def agree(name, x, y):
+    if x == y:
+        return True
+    try:
+        if name.endswith(".json"):
+            return without_clock(json.loads(x)) == without_clock(json.loads(y))
+        if name.endswith(".csv"):
+            rx = list(csv.reader(x.decode().splitlines()))
+            ry = list(csv.reader(y.decode().splitlines()))
+            if len(rx) != len(ry) or not rx or rx[0] != ry[0]:
+                return False
+            keep = [i for i, c in enumerate(rx[0]) if not clock_column(c)]
+            return all(len(p) == len(q) and [p[i] for i in keep] == [q[i] for i in keep] for p, q in zip(rx, ry))
+    except (ValueError, UnicodeDecodeError):
+        return False
+    return False
+
+
+def files(root):
+    return {os.path.relpath(os.path.join(d, f), root) for d, _, fs in os.walk(root) for f in fs}
+
+
+def main():
+    a, b = sys.argv[1], sys.argv[2]
+    fa, fb = files(a), files(b)
+    both = fa & fb
+
+    def read(root, f):
+        with open(os.path.join(root, f), "rb") as h:
+            return h.read()
+
+    differ = sorted(f for f in both if not agree(f, read(a, f), read(b, f)))
+    only = sorted(fa ^ fb)
+    same = len(both) - len(differ)
+    print(f"{len(both)} files in both: {same} the same up to wall-clock fields, {len(differ)} differ; {len(only)} in one only")
+    for f in differ:
+        print(f"  differs: {f}")
+    for f in only:
+        print(f"  only in {'A' if f in fa else 'B'}: {f}")
+    sys.exit(1 if differ or only else 0)
+
+
+if __name__ == "__main__":
+    main()

@@ -5,11 +5,16 @@
 //! in the paper (the folder's first case when it has no case I, and all its powders when it
 //! has neither of the two). The sphere groups (SPEC R17) are drawn too, of the same powders
 //! by the same rule ([`shown`]): each (powder, shape) has a colour of its own (16 distinct:
-//! [`curve_styles`]), samples of blocks are dots and of spheres triangles, and
-//! the legend names the shape. φ is the nominal fraction the kinetics record holds
-//! ([`packing_core::kinetics`]); the legend gives γ mean ± sem over replicas. The legend is below
-//! the plot, clear of the data however many curves there are ([`key_layout`]): the curves in
-//! columns, the note on the fits in a row of its own; the figure grows by its rows.
+//! [`curve_styles`]; one powder with more pressures than dashes, a colour per pressure),
+//! samples of blocks are dots and of spheres triangles, and the legend names the shape. Past
+//! 16 curves of both shapes, blocks and spheres get a panel each, one above the other on the
+//! same axes, a powder in one colour in both ([`by_shape`]). Curves that still look alike
+//! (past 16 colours or 5 dashes) are named in the caption ([`look_alike`]). φ is the nominal
+//! fraction the kinetics record holds ([`packing_core::kinetics`]); the legend gives γ mean ±
+//! sem over replicas. Each panel's legend is below it, clear of the data however many curves
+//! there are ([`key_layout`]): a row per powder and a column per pressure (the figure widens
+//! for three or more, up to [`MAX_WIDTH`]), the note on the fits in a row of its own; the
+//! figure grows by its rows.
 //!
 //! The paper's axis is its program's run time. Ours is the trial count: deterministic, and
 //! what a program with a constant cost per trial would show. Our wall time is not such a
@@ -29,11 +34,23 @@ use std::path::Path;
 
 struct Curve {
     label: String,
+    /// The curve's name in the caption (`fine blocks std`).
+    name: String,
     colour: RGBColor,
     dash: Dash,
     spheres: bool,
+    /// Its legend cell: its series' row in its panel, its pressure's column.
+    cell: (usize, usize),
     points: Vec<(f64, f64)>,
     fit: Option<(f64, f64, f64, f64)>, // c, γ, t_min, t_max
+}
+
+/// One plot of Fig. 7 with its legend below it: what it shows (in its title) and its curves.
+struct Panel<'a> {
+    what: String,
+    /// The (shape, powder) of its legend's rows, in order.
+    series: Vec<Series<'a>>,
+    curves: Vec<Curve>,
 }
 
 /// How the curves of a pressure are drawn: solid (`on` 0) or in dashes of `on` px and gaps of
@@ -72,22 +89,75 @@ fn dash(pressure: &str, pressures: &[&str]) -> Dash {
     }
 }
 
-/// The style of each curve of `curves` (blocks or spheres, powder, pressure; plan order): a
-/// colour per (shape, powder) in order of first appearance ([`style::series_colour`]: 16
-/// distinct), dashes per pressure ([`dash`]).
-fn curve_styles(curves: &[(bool, &str, &str)]) -> Vec<(RGBColor, Dash)> {
-    let mut series: Vec<(bool, &str)> = Vec::new();
-    let mut pressures: Vec<&str> = Vec::new();
-    for &(spheres, powder, pressure) in curves {
-        if !series.contains(&(spheres, powder)) {
-            series.push((spheres, powder));
+/// The series a curve belongs to: a powder, with its shape (`true` for spheres) when one panel
+/// holds both shapes (blocks and spheres in panels of their own share a powder's colour).
+type Series<'a> = (bool, &'a str);
+
+/// The style of each curve of `curves` (series, pressure; plan order): a colour per series in
+/// order of first appearance ([`style::series_colour`]: 16 distinct), dashes per pressure
+/// ([`dash`]: std, press and 3 others distinct). With one series only and dashes that repeat
+/// (more than 3 other pressures), a colour per pressure instead (as well as its dashes), so
+/// that up to 16 pressures of one powder are told apart (`per_pressure`, also returned). Past
+/// these, styles repeat: [`look_alike`] finds the curves that share one.
+fn curve_styles(curves: &[(Series, &str)]) -> (Vec<(RGBColor, Dash)>, bool) {
+    let series = ordered(curves.iter().map(|c| c.0));
+    let pressures = ordered(curves.iter().map(|c| c.1));
+    let others = pressures.iter().filter(|p| !["std", "press"].contains(p)).count();
+    let per_pressure = series.len() == 1 && others > OTHER_DASHES.len();
+    let index = |all: &[&str], p: &str| all.iter().position(|x| *x == p).unwrap_or(0);
+    let colour = |c: &(Series, &str)| {
+        if per_pressure {
+            style::series_colour(index(&pressures, c.1))
+        } else {
+            style::series_colour(series.iter().position(|x| *x == c.0).unwrap_or(0))
         }
-        if !pressures.contains(&pressure) {
-            pressures.push(pressure);
+    };
+    (curves.iter().map(|c| (colour(c), dash(c.1, &pressures))).collect(), per_pressure)
+}
+
+/// The distinct items in order of first appearance.
+fn ordered<T: PartialEq>(items: impl Iterator<Item = T>) -> Vec<T> {
+    let mut v: Vec<T> = Vec::new();
+    for x in items {
+        if !v.contains(&x) {
+            v.push(x);
         }
     }
-    let colour = |s: (bool, &str)| style::series_colour(series.iter().position(|x| *x == s).unwrap_or(0));
-    curves.iter().map(|&(spheres, powder, pressure)| (colour((spheres, powder)), dash(pressure, &pressures))).collect()
+    v
+}
+
+/// `a`, `a and b`, `a, b and c`.
+fn and_list(items: &[String]) -> String {
+    match items {
+        [] => String::new(),
+        [one] => one.clone(),
+        [rest @ .., last] => format!("{} and {last}", rest.join(", ")),
+    }
+}
+
+/// The curves of one panel that look alike, drawn with the same colour, dashes and marker
+/// (`spheres`): groups of two or more indices into `looks`, in order.
+fn look_alike(looks: &[(RGBColor, Dash, bool)]) -> Vec<Vec<usize>> {
+    let same = |a: &(RGBColor, Dash, bool), b: &(RGBColor, Dash, bool)| a.0 == b.0 && a.1 == b.1 && a.2 == b.2;
+    let mut groups: Vec<Vec<usize>> = Vec::new();
+    for (k, look) in looks.iter().enumerate() {
+        match groups.iter_mut().find(|g| same(&looks[g[0]], look)) {
+            Some(g) => g.push(k),
+            None => groups.push(vec![k]),
+        }
+    }
+    groups.retain(|g| g.len() > 1);
+    groups
+}
+
+/// Most curves Fig. 7 draws in one panel when it has both shapes; past it, blocks and spheres
+/// get a panel each, one above the other on the same axes ([`by_shape`]).
+const ONE_PANEL_MOST: usize = 16;
+
+/// Whether Fig. 7 puts the curves of blocks and of spheres (`spheres` of each curve) in panels
+/// of their own: when it has both and more than [`ONE_PANEL_MOST`] curves.
+fn by_shape(spheres: &[bool]) -> bool {
+    spheres.iter().any(|&s| s) && spheres.iter().any(|&s| !s) && spheres.len() > ONE_PANEL_MOST
 }
 
 /// A group as the choice of curves sees it: whether it holds spheres (R17), its powder and its
@@ -114,15 +184,27 @@ pub fn draw(root: &Path, groups: &[GroupData], analyses: &[GroupAnalysis]) -> an
         done.iter().map(|(g, _)| (g.has_spheres(), g.first.powder.as_str(), g.first.case.as_str())).collect();
     let (picked, case) = shown(&ids);
     let both = picked.iter().any(|&k| ids[k].0) && picked.iter().any(|&k| !ids[k].0);
-    // A colour per powder and shape, dashes per pressure, in plan order.
     let drawn: Vec<(usize, Vec<(f64, f64)>)> =
         picked.iter().map(|&k| (k, samples(done[k].0))).filter(|(_, points)| points.len() >= 2).collect();
-    let keys: Vec<(bool, &str, &str)> =
-        drawn.iter().map(|&(k, _)| (ids[k].0, ids[k].1, done[k].0.first.pressure.as_str())).collect();
-    let styles = curve_styles(&keys);
+    let shapes: Vec<bool> = drawn.iter().map(|&(k, _)| ids[k].0).collect();
+    let drawn_shapes = |spheres: bool| shapes.contains(&spheres);
+    let split = by_shape(&shapes);
+    // A colour per powder and shape (per powder when the shapes have panels of their own),
+    // dashes per pressure, in plan order.
+    let keys: Vec<(Series, &str)> =
+        drawn.iter().map(|&(k, _)| ((ids[k].0 && !split, ids[k].1), done[k].0.first.pressure.as_str())).collect();
+    let (styles, per_pressure) = curve_styles(&keys);
+    let all_pressures = ordered(keys.iter().map(|k| k.1));
     let mut powders: Vec<String> = Vec::new();
     let mut pressures: Vec<(&str, Dash)> = Vec::new();
-    let mut curves = Vec::new();
+    let mut panels: Vec<Panel> = Vec::new();
+    let case = case.unwrap_or_default();
+    let (blocks, spheres) = (drawn_shapes(false), drawn_shapes(true));
+    let figure_what = match (blocks, spheres) {
+        (true, true) => format!("blocks of case {case} and spheres"),
+        (false, true) => "spheres".to_string(),
+        _ => format!("case {case}"),
+    };
     for ((k, points), (colour, dash)) in drawn.into_iter().zip(styles) {
         let ((g, a), (spheres, powder, _)) = (done[k], ids[k]);
         if !powders.iter().any(|p| p == powder) {
@@ -133,46 +215,80 @@ pub fn draw(root: &Path, groups: &[GroupData], analyses: &[GroupAnalysis]) -> an
         }
         let fit = a.fits[0].fits[0].map(|f| (100.0 * f.prefactor, f.gamma, f.t_min, f.t_max));
         let (gamma, r2) = (a.fits[0].gamma, a.fits[0].r_squared);
-        let shape = if !both {
-            ""
-        } else if spheres {
-            " spheres"
-        } else {
-            " blocks"
+        let shape = match (both, spheres) {
+            (false, _) => "",
+            (true, true) => " spheres",
+            (true, false) => " blocks",
         };
+        let name = format!("{powder}{shape} {}", g.first.pressure);
         let label = format!(
-            "{powder}{shape} {}: γ = {}, R² {}",
-            g.first.pressure,
+            "{}: γ = {}, R² {}",
+            if split { format!("{powder} {}", g.first.pressure) } else { name.clone() },
             pm(gamma.map(|s| s.mean), gamma.and_then(|s| s.sem), 1.0, 3),
             pm(r2.map(|s| s.mean), None, 1.0, 2)
         );
-        curves.push(Curve { label, colour, dash, spheres, points, fit });
+        let what = match (split, spheres) {
+            (false, _) => figure_what.clone(),
+            (true, true) => "spheres".to_string(),
+            (true, false) => format!("blocks of case {case}"),
+        };
+        if !panels.iter().any(|p| p.what == what) {
+            panels.push(Panel { what: what.clone(), series: Vec::new(), curves: Vec::new() });
+        }
+        let panel = panels.iter_mut().find(|p| p.what == what).expect("the panel");
+        if !panel.series.contains(&(spheres, powder)) {
+            panel.series.push((spheres, powder));
+        }
+        let row = panel.series.iter().position(|s| *s == (spheres, powder)).unwrap_or(0);
+        let cell = (row, all_pressures.iter().position(|p| *p == g.first.pressure).unwrap_or(0));
+        panel.curves.push(Curve { label, name, colour, dash, spheres, cell, points, fit });
     }
-    if curves.is_empty() {
+    if panels.is_empty() {
         return Ok(None);
     }
-    let (blocks, spheres) = (curves.iter().any(|c| !c.spheres), curves.iter().any(|c| c.spheres));
-    let case = case.unwrap_or_default();
-    let what = match (blocks, spheres) {
-        (true, true) => format!("blocks of case {case} and spheres"),
-        (false, true) => "spheres".to_string(),
-        _ => format!("case {case}"),
-    };
+    let what = figure_what;
     let custom = pressures.iter().any(|p| !["std", "press"].contains(&p.0));
     let dashes: Vec<String> = pressures.iter().map(|(p, d)| format!("{p} {}", d.name)).collect();
+    // Curves that look alike, said in the caption (past 16 colours or 5 dashes).
+    let mut alike: Vec<String> = Vec::new();
+    for panel in &panels {
+        let looks: Vec<(RGBColor, Dash, bool)> = panel.curves.iter().map(|c| (c.colour, c.dash, c.spheres)).collect();
+        for group in look_alike(&looks) {
+            let names: Vec<&str> = group.iter().map(|&k| panel.curves[k].name.as_str()).collect();
+            alike.push(names.join(" and "));
+        }
+    }
     let file = "fig7_kinetics.png";
     let path = root.join(file);
-    named(&path, plot(&path, &curves, &what))?;
+    named(&path, plot(&path, &panels))?;
     let fillers = match (blocks, spheres) {
         (true, true) => "blocks or spheres",
         (false, true) => "spheres",
         _ => "blocks",
     };
+    let shapes = if split {
+        "; blocks (round markers) in the upper panel, spheres (triangles) in the lower, on the same axes, each powder in \
+         one colour in both"
+    } else if blocks && spheres {
+        "; blocks with round markers, spheres with triangles, in colours of their own"
+    } else {
+        ""
+    };
+    let colours = if per_pressure { "; one powder, so each pressure has a colour of its own too" } else { "" };
+    let repeats = if alike.is_empty() {
+        String::new()
+    } else {
+        format!(
+            " Past 16 colours and 5 dashes the styles repeat: these curves look alike (the legend's order tells them \
+             apart): {}.",
+            alike.join("; ")
+        )
+    };
     Ok(Some(Figure {
         file: file.into(),
         title: "Fig. 7: packing fraction against trials".into(),
         caption: format!(
-            "Nominal packing fraction φ (%) against insertion trials t, log-log, {what}: {}{} \
+            "Nominal packing fraction φ (%) against insertion trials t, log-log, {what}: {}{shapes}{colours} \
              (first replica of each group; {}). Thin lines in a darker shade of each curve's colour ({}): its power-law \
              fit φ = c t^γ over the first class (the large {fillers} of a bimodal powder, the first of the two equal \
              classes, nearly all {fillers}, of a monomodal one), drawn over the fitted range and cut at the top of the plot; \
@@ -180,10 +296,9 @@ pub fn draw(root: &Path, groups: &[GroupData], analyses: &[GroupAnalysis]) -> an
              paper's axis is its program's run time; the trial count stands for it: ours is deterministic, while our wall time \
              starts with the set-up before the first trial and, with the fast engine, has late trials \
              rejected in batches. The nominal φ is the fillers' volume over the domain's, below the \
-             touched-voxel φ of the tables{}.",
+             touched-voxel φ of the tables{}.{repeats}",
             dashes.join(", "),
-            if blocks && spheres { "; blocks with round markers, spheres with triangles, in colours of their own" } else { "" },
-            powders.join(" and "),
+            and_list(&powders),
             if custom { "in its curve's dashes, finer" } else { "dashed for press" },
             if blocks { " (fine I: about 26% against 34%)" } else { "" }
         ),
@@ -207,6 +322,18 @@ fn marker<DB: DrawingBackend>(at: (i32, i32), colour: RGBColor, spheres: bool) -
 
 /// The figure's width and the plot's height (px); the legend adds its height below the plot.
 const WIDTH: u32 = 1000;
+
+/// The widest Fig. 7 gets (px) so that its legend has a column per pressure ([`width`]).
+const MAX_WIDTH: u32 = 1600;
+
+/// The figure's width (px) for legend labels at most `widest` px wide and `members` pressures:
+/// [`WIDTH`], or wider, up to [`MAX_WIDTH`], as much as a column per pressure needs (three
+/// pressures' columns of labels as long as the paper's powders give need about 1250 px).
+fn width(keys: &Geometry, widest: u32, members: usize) -> u32 {
+    let columns = members.max(1) as i32;
+    let needed = 2 * keys.side + columns * keys.entry_width(widest) + (columns - 1) * keys.entry_gap;
+    (needed.max(0) as u32).clamp(WIDTH, MAX_WIDTH)
+}
 const PLOT_HEIGHT: u32 = 720;
 
 /// Legend geometry (px): the sample (a line with a marker at each end), sample to label, between
@@ -218,7 +345,7 @@ const KEYS: Geometry = Geometry { sample: 30, sample_gap: 8, entry_gap: 40, row:
 const LONG_KEYS: Geometry = Geometry { sample: 54, ..KEYS };
 
 /// The legend's geometry for `curves`.
-fn keys(curves: &[Curve]) -> Geometry {
+fn keys(curves: &[&Curve]) -> Geometry {
     if curves.iter().any(|c| c.dash != SOLID && c.dash != PRESS) {
         LONG_KEYS
     } else {
@@ -258,14 +385,28 @@ fn key_font() -> FontDesc<'static> {
     (FONT, style::LEGEND).into_font()
 }
 
-/// The legend's layout for curves labelled `labels`: the curves in a grid of columns
-/// ([`Geometry::columns`]; a std curve and its press beside it when a powder has both), then,
-/// when `fits`, the fits' entry centred in a row of its own (as long as two curves' entries, it
-/// would take a column of its own).
-fn key_layout(keys: &Geometry, labels: &[String], fits: bool) -> Layout {
-    let mut layout = keys.columns(&legend::label_widths(labels, &key_font()), WIDTH);
+/// The legend's layout for curves labelled `labels`, each in its `cells` (its series' row in
+/// the panel, its pressure's index among the figure's `members`): with one pressure, the curves
+/// in a grid of columns ([`Geometry::columns`]); with more, a row per series and a column per
+/// pressure, as many as fit, a series taking more rows when they do not ([`Geometry::table`]:
+/// a plain grid put the third pressure of a powder under its first and the next powder's std
+/// under its press). Columns are at least `widest` px of label wide, so that those of two
+/// panels line up, across a figure `width` px wide. Then, when `fits`, the fits' entry centred
+/// in a row of its own (as long as two curves' entries, it would take a column of its own).
+#[allow(clippy::too_many_arguments)]
+fn key_layout(
+    keys: &Geometry,
+    labels: &[String],
+    cells: &[(usize, usize)],
+    members: usize,
+    fits: bool,
+    widest: u32,
+    width: u32,
+) -> Layout {
+    let widths: Vec<u32> = legend::label_widths(labels, &key_font()).into_iter().map(|w| w.max(widest)).collect();
+    let mut layout = if members <= 1 { keys.columns(&widths, width) } else { keys.table(&widths, cells, members, width) };
     if fits {
-        let (x, _) = keys.rows(&legend::label_widths(&[FIT_LABEL.to_string()], &key_font()), WIDTH).at[0];
+        let (x, _) = keys.rows(&legend::label_widths(&[FIT_LABEL.to_string()], &key_font()), width).at[0];
         layout.at.push((x, if labels.is_empty() { 0 } else { layout.rows }));
         layout.rows += usize::from(!labels.is_empty());
     }
@@ -277,68 +418,99 @@ fn key_height(layout: &Layout) -> u32 {
     2 * KEYS_PAD + layout.rows as u32 * KEYS.row as u32
 }
 
-fn plot(path: &Path, curves: &[Curve], what: &str) -> DrawResult<()> {
+/// Draws the panels one above the other, each a plot and its legend, on the same axes.
+fn plot(path: &Path, panels: &[Panel]) -> DrawResult<()> {
     style::init();
+    let curves: Vec<&Curve> = panels.iter().flat_map(|p| p.curves.iter()).collect();
+    let keys = keys(&curves);
+    let members = 1 + curves.iter().map(|c| c.cell.1).max().unwrap_or(0);
     let labels: Vec<String> = curves.iter().map(|c| c.label.clone()).collect();
-    let fits = curves.iter().any(|c| c.fit.is_some());
-    let keys = keys(curves);
-    let layout = key_layout(&keys, &labels, fits);
-    let root = BitMapBackend::new(path, (WIDTH, PLOT_HEIGHT + key_height(&layout))).into_drawing_area();
+    let widest = legend::label_widths(&labels, &key_font()).into_iter().max().unwrap_or(0);
+    let width = if members > 1 { width(&keys, widest, members) } else { WIDTH };
+    let layouts: Vec<Layout> = panels
+        .iter()
+        .map(|p| {
+            let labels: Vec<String> = p.curves.iter().map(|c| c.label.clone()).collect();
+            let cells: Vec<(usize, usize)> = p.curves.iter().map(|c| c.cell).collect();
+            key_layout(&keys, &labels, &cells, members, p.curves.iter().any(|c| c.fit.is_some()), widest, width)
+        })
+        .collect();
+    let heights: Vec<u32> = layouts.iter().map(|l| PLOT_HEIGHT + key_height(l)).collect();
+    let root = BitMapBackend::new(path, (width, heights.iter().sum())).into_drawing_area();
     root.fill(&WHITE)?;
-    let (plot_area, key_area) = root.split_vertically(PLOT_HEIGHT);
-    let all = curves.iter().flat_map(|c| c.points.iter());
     let (mut t0, mut t1, mut y0, mut y1) = (f64::INFINITY, 0.0f64, f64::INFINITY, 0.0f64);
-    for &(t, y) in all {
+    for &(t, y) in curves.iter().flat_map(|c| c.points.iter()) {
         (t0, t1, y0, y1) = (t0.min(t), t1.max(t), y0.min(y), y1.max(y));
     }
     let top = (y1 * 1.5).min(100.0);
-    let mut chart = ChartBuilder::on(&plot_area)
-        .caption(format!("Packing fraction against trials ({what})"), (FONT, style::TITLE))
-        .margin(20)
-        .x_label_area_size(55)
-        .y_label_area_size(75)
-        .build_cartesian_2d((t0 / 1.5..t1 * 1.5).log_scale(), style::LogAxis::new(y0 / 1.5, top))?;
-    chart
-        .configure_mesh()
-        .x_desc("insertion trials t")
-        .y_desc("nominal packing fraction φ (%)")
-        .label_style((FONT, style::TICK))
-        .axis_desc_style((FONT, style::LABEL))
-        .x_label_formatter(&|x| style::exp_tick(*x))
-        .y_label_formatter(&|y| style::log_tick(*y))
-        .light_line_style(BLACK.mix(0.05))
-        .draw()?;
-    for c in curves {
-        let style = c.colour.stroke_width(2);
-        if c.dash.on > 0 {
-            chart.draw_series(DashedLineSeries::new(c.points.iter().copied(), c.dash.on, c.dash.off, style))?;
-        } else {
-            chart.draw_series(LineSeries::new(c.points.iter().copied(), style))?;
-        }
-        chart.draw_series(c.points.iter().map(|&p| EmptyElement::at(p) + marker((0, 0), c.colour, c.spheres)))?;
-    }
-    for c in curves {
-        if let Some((a, gamma, lo, hi)) = c.fit {
-            // Up to the top of the plot, at most 100% (a poor fit may pass the data's range).
-            let pts: Vec<(f64, f64)> = (0..=40)
-                .map(|k| lo * (hi / lo).powf(k as f64 / 40.0))
-                .map(|t| (t, a * t.powf(gamma)))
-                .take_while(|&(_, y)| y <= top)
-                .collect();
-            // The curve's colour, darker, thin; dashed as its curve is, finer.
-            let RGBColor(r, g, b) = c.colour;
-            let dark = RGBColor((f64::from(r) * 0.55) as u8, (f64::from(g) * 0.55) as u8, (f64::from(b) * 0.55) as u8);
+    let mut rest = root.clone();
+    for ((panel, layout), height) in panels.iter().zip(&layouts).zip(heights) {
+        let (area, below) = rest.split_vertically(height);
+        rest = below;
+        let (plot_area, key_area) = area.split_vertically(PLOT_HEIGHT);
+        let mut chart = ChartBuilder::on(&plot_area)
+            .caption(format!("Packing fraction against trials ({})", panel.what), (FONT, style::TITLE))
+            .margin(20)
+            .x_label_area_size(55)
+            .y_label_area_size(75)
+            .build_cartesian_2d((t0 / 1.5..t1 * 1.5).log_scale(), style::LogAxis::new(y0 / 1.5, top))?;
+        chart
+            .configure_mesh()
+            .x_desc("insertion trials t")
+            .y_desc("nominal packing fraction φ (%)")
+            .label_style((FONT, style::TICK))
+            .axis_desc_style((FONT, style::LABEL))
+            .x_label_formatter(&|x| style::exp_tick(*x))
+            .y_label_formatter(&|y| style::log_tick(*y))
+            .light_line_style(BLACK.mix(0.05))
+            .draw()?;
+        for c in &panel.curves {
+            let style = c.colour.stroke_width(2);
             if c.dash.on > 0 {
-                chart.draw_series(DashedLineSeries::new(pts, c.dash.fit.0, c.dash.fit.1, dark.stroke_width(1)))?;
+                chart.draw_series(DashedLineSeries::new(c.points.iter().copied(), c.dash.on, c.dash.off, style))?;
             } else {
-                chart.draw_series(LineSeries::new(pts, dark.stroke_width(1)))?;
+                chart.draw_series(LineSeries::new(c.points.iter().copied(), style))?;
+            }
+            chart.draw_series(c.points.iter().map(|&p| EmptyElement::at(p) + marker((0, 0), c.colour, c.spheres)))?;
+        }
+        for c in &panel.curves {
+            if let Some((a, gamma, lo, hi)) = c.fit {
+                // Up to the top of the plot, at most 100% (a poor fit may pass the data's range).
+                let pts: Vec<(f64, f64)> = (0..=40)
+                    .map(|k| lo * (hi / lo).powf(k as f64 / 40.0))
+                    .map(|t| (t, a * t.powf(gamma)))
+                    .take_while(|&(_, y)| y <= top)
+                    .collect();
+                // The curve's colour, darker, thin; dashed as its curve is, finer.
+                let RGBColor(r, g, b) = c.colour;
+                let dark = RGBColor((f64::from(r) * 0.55) as u8, (f64::from(g) * 0.55) as u8, (f64::from(b) * 0.55) as u8);
+                if c.dash.on > 0 {
+                    chart.draw_series(DashedLineSeries::new(pts, c.dash.fit.0, c.dash.fit.1, dark.stroke_width(1)))?;
+                } else {
+                    chart.draw_series(LineSeries::new(pts, dark.stroke_width(1)))?;
+                }
             }
         }
+        draw_keys(&key_area, &keys, layout, &panel.curves)?;
     }
-    // The legend below the plot: each curve's sample as it is drawn (solid or dashed, its
-    // markers at both ends), then the fits' thin line.
+    root.present()?;
+    Ok(())
+}
+
+/// Draws the legend of `curves` laid out as `layout` in `area`: each curve's sample as it is
+/// drawn (solid or dashed, its markers at both ends), then the fits' thin line when `layout`
+/// has its entry.
+fn draw_keys<DB: DrawingBackend>(
+    area: &DrawingArea<DB, plotters::coord::Shift>,
+    keys: &Geometry,
+    layout: &Layout,
+    curves: &[Curve],
+) -> DrawResult<()>
+where
+    DB::ErrorType: 'static,
+{
     let font = TextStyle::from(key_font()).pos(Pos::new(HPos::Left, VPos::Center));
-    let entries = curves.iter().map(Some).chain(fits.then_some(None));
+    let entries = curves.iter().map(Some).chain(std::iter::once(None));
     for (curve, &(x, row)) in entries.zip(&layout.at) {
         let y = (KEYS_PAD + keys.row as u32 / 2) as i32 + keys.row * row as i32;
         let (left, right) = (x + 4, x + keys.sample - 4);
@@ -346,27 +518,26 @@ fn plot(path: &Path, curves: &[Curve], what: &str) -> DrawResult<()> {
             Some(c) => {
                 let line = c.colour.stroke_width(2);
                 for (from, to) in key_dashes(left, right, c.dash) {
-                    key_area.draw(&PathElement::new(vec![(from, y), (to, y)], line))?;
+                    area.draw(&PathElement::new(vec![(from, y), (to, y)], line))?;
                 }
-                key_area.draw(&(EmptyElement::at((left, y)) + marker((0, 0), c.colour, c.spheres)))?;
-                key_area.draw(&(EmptyElement::at((right, y)) + marker((0, 0), c.colour, c.spheres)))?;
+                area.draw(&(EmptyElement::at((left, y)) + marker((0, 0), c.colour, c.spheres)))?;
+                area.draw(&(EmptyElement::at((right, y)) + marker((0, 0), c.colour, c.spheres)))?;
                 c.label.clone()
             }
             None => {
-                key_area.draw(&PathElement::new(vec![(left, y), (right, y)], BLACK.mix(0.8).stroke_width(1)))?;
+                area.draw(&PathElement::new(vec![(left, y), (right, y)], BLACK.mix(0.8).stroke_width(1)))?;
                 FIT_LABEL.to_string()
             }
         };
-        key_area.draw(&Text::new(label, (x + keys.sample + keys.sample_gap, y), font.clone()))?;
+        area.draw(&Text::new(label, (x + keys.sample + keys.sample_gap, y), font.clone()))?;
     }
-    root.present()?;
     Ok(())
 }
 
 #[cfg(test)]
 mod tests {
-    use super::{curve_styles, key_dashes, key_font, key_height, key_layout, legend, shown, FIT_LABEL, KEYS, WIDTH};
-    use super::{LONG_KEYS, OTHER_DASHES, PRESS, SOLID};
+    use super::{and_list, by_shape, curve_styles, key_dashes, key_font, key_height, key_layout, legend, look_alike, shown};
+    use super::{width, FIT_LABEL, KEYS, LONG_KEYS, MAX_WIDTH, OTHER_DASHES, PRESS, SOLID, WIDTH};
     use std::collections::HashSet;
 
     /// Every curve of 8 powders of blocks and spheres under std, press and three other
@@ -380,10 +551,11 @@ mod tests {
         let mut curves = Vec::new();
         for p in &powders {
             for spheres in [false, true] {
-                curves.extend(pressures.iter().map(|&q| (spheres, p.as_str(), q)));
+                curves.extend(pressures.iter().map(|&q| ((spheres, p.as_str()), q)));
             }
         }
-        let styles = curve_styles(&curves);
+        let (styles, per_pressure) = curve_styles(&curves);
+        assert!(!per_pressure);
         let rgb = |c: plotters::style::RGBColor| (c.0, c.1, c.2);
         let colours: HashSet<_> = styles.iter().map(|s| rgb(s.0)).collect();
         assert_eq!(colours.len(), 16);
@@ -391,7 +563,7 @@ mod tests {
         assert_eq!(dashes, [SOLID, OTHER_DASHES[0], PRESS, OTHER_DASHES[1], OTHER_DASHES[2]]);
         assert!(styles.chunks(5).all(|c| c.iter().map(|s| s.1).eq(dashes.iter().copied())), "dashes per pressure");
         // The paper's std and press: blue and vermillion for granular and fine, as before.
-        let paper = curve_styles(&[(false, "granular", "std"), (false, "granular", "press"), (false, "fine", "std")]);
+        let (paper, _) = curve_styles(&[((false, "granular"), "std"), ((false, "granular"), "press"), ((false, "fine"), "std")]);
         assert_eq!(
             paper.iter().map(|s| (rgb(s.0), s.1)).collect::<Vec<_>>(),
             [((0, 114, 178), SOLID), ((0, 114, 178), PRESS), ((213, 94, 0), SOLID)]
@@ -427,7 +599,8 @@ mod tests {
             for n in 1..=16usize {
                 let labels: Vec<String> =
                     (0..n).map(|k| format!("{powder} spheres press: γ = 0.58{k} ± 0.008, R² 0.91")).collect();
-                let layout = key_layout(&keys, &labels, true);
+                let cells: Vec<(usize, usize)> = (0..n).map(|k| (k / 2, k % 2)).collect();
+                let layout = key_layout(&keys, &labels, &cells, 2, true, 0, WIDTH);
                 let mut all = labels.clone();
                 all.push(FIT_LABEL.to_string());
                 let widths = legend::label_widths(&all, &key_font());
@@ -438,8 +611,105 @@ mod tests {
                 assert_eq!(key_height(&layout), 2 * super::KEYS_PAD + layout.rows as u32 * KEYS.row as u32);
             }
         }
-        assert_eq!(key_layout(&KEYS, &["granular std".to_string()], false).rows, 1);
-        assert_eq!(key_layout(&LONG_KEYS, &["granular std".to_string()], false).rows, 1);
+        assert_eq!(key_layout(&KEYS, &["granular std".to_string()], &[(0, 0)], 1, false, 0, WIDTH).rows, 1);
+        assert_eq!(key_layout(&LONG_KEYS, &["granular std".to_string()], &[(0, 0)], 1, false, 0, WIDTH).rows, 1);
+    }
+
+    /// With three pressures, each powder's legend entries are a row and each pressure a column
+    /// (a grid of two columns put the third pressure under the first and the next powder's std
+    /// under press, every other row starting with another pressure): the figure widens to
+    /// fit three columns of labels as long as the paper's powders give, at most to
+    /// `MAX_WIDTH`; two pressures keep the 1000 px and the layout of earlier reports.
+    #[test]
+    fn pressures_line_up_in_columns() {
+        let pressures = ["std", "press", "half"];
+        let powders = ["granular spheres", "bimodal1 blocks", "fine spheres", "a_custom_powder"];
+        let mut labels = Vec::new();
+        let mut cells = Vec::new();
+        for (g, powder) in powders.iter().enumerate() {
+            for (m, p) in pressures.iter().enumerate() {
+                labels.push(format!("{powder} {p}: γ = 0.58{m} ± 0.008, R² 0.91"));
+                cells.push((g, m));
+            }
+        }
+        let widths = legend::label_widths(&labels, &key_font());
+        let widest = *widths.iter().max().unwrap();
+        let figure = width(&LONG_KEYS, widest, 3);
+        assert!(WIDTH < figure && figure <= MAX_WIDTH, "{figure}");
+        let layout = key_layout(&LONG_KEYS, &labels, &cells, 3, true, widest, figure);
+        let mut all = widths.clone();
+        all.extend(legend::label_widths(&[FIT_LABEL.to_string()], &key_font()));
+        legend::assert_fits(&LONG_KEYS, &layout, &all, figure, "3 pressures");
+        for (k, &(g, m)) in cells.iter().enumerate() {
+            assert_eq!(layout.at[k].1, g, "a row per powder: {layout:?}");
+            assert_eq!(layout.at[k].0, layout.at[m].0, "a column per pressure: {layout:?}");
+        }
+        assert_eq!(layout.rows, powders.len() + 1);
+        // Two pressures: as wide as ever, std and press side by side.
+        assert_eq!(width(&KEYS, widest, 2), WIDTH);
+        // Many pressures: at most MAX_WIDTH, a powder's pressures on rows of their own.
+        let nine: Vec<(usize, usize)> = (0..18).map(|k| (k / 9, k % 9)).collect();
+        let many = key_layout(&LONG_KEYS, &vec![labels[0].clone(); 18], &nine, 9, false, widest, width(&LONG_KEYS, widest, 9));
+        assert_eq!(width(&LONG_KEYS, widest, 9), MAX_WIDTH);
+        assert!(many.at[..9].iter().all(|a| a.1 < many.at[9].1), "{many:?}");
+        assert!((0..18).all(|k| many.at[k].0 == many.at[k % 9 % 3].0), "{many:?}");
+        // Panels line up: a panel of short labels takes the columns of the widest.
+        let short =
+            key_layout(&LONG_KEYS, &["fine std".to_string(), "fine press".into()], &[(0, 0), (0, 1)], 3, false, widest, figure);
+        assert_eq!(short.at[..2], layout.at[..2]);
+    }
+
+    /// Past 16 (shape, powder) series or 5 pressures styles repeat, and the figure finds the
+    /// curves that look alike for its caption (they were silently the same); one powder with
+    /// more than three other pressures gets a colour per pressure, 16 of them distinct.
+    #[test]
+    fn look_alike_curves_are_found() {
+        let powders: Vec<String> = (0..17).map(|k| format!("pw{k}")).collect();
+        let curves: Vec<((bool, &str), &str)> = powders.iter().map(|p| ((false, p.as_str()), "std")).collect();
+        let (styles, _) = curve_styles(&curves);
+        let looks: Vec<_> = styles.iter().map(|s| (s.0, s.1, false)).collect();
+        assert_eq!(look_alike(&looks), [vec![0, 16]]);
+        assert_eq!(look_alike(&looks[..16]), Vec::<Vec<usize>>::new());
+        // The marker tells blocks from spheres.
+        let mixed = [(looks[0].0, looks[0].1, false), (looks[0].0, looks[0].1, true)];
+        assert!(look_alike(&mixed).is_empty());
+        // One powder under std, press and seven others: nine styles.
+        let names: Vec<String> = (0..7).map(|k| format!("q{k}")).collect();
+        let mut pressures = vec!["std", "press"];
+        pressures.extend(names.iter().map(String::as_str));
+        let one: Vec<((bool, &str), &str)> = pressures.iter().map(|&p| ((false, "fine"), p)).collect();
+        let (styles, per_pressure) = curve_styles(&one);
+        assert!(per_pressure);
+        assert!(look_alike(&styles.iter().map(|s| (s.0, s.1, false)).collect::<Vec<_>>()).is_empty());
+        // Three others: the dashes tell them apart; the powder keeps one colour.
+        let (styles, per_pressure) = curve_styles(&one[..5]);
+        assert!(!per_pressure && styles.iter().all(|s| s.0 == styles[0].0));
+        // Two powders under seven others: dashes repeat, and so do the looks.
+        let two: Vec<((bool, &str), &str)> =
+            ["a", "b"].iter().flat_map(|&w| pressures.iter().map(move |&p| ((false, w), p))).collect();
+        let (styles, _) = curve_styles(&two);
+        assert_eq!(look_alike(&styles.iter().map(|s| (s.0, s.1, false)).collect::<Vec<_>>()).len(), 2 * 3);
+    }
+
+    /// Blocks and spheres get a panel each past 16 curves; fewer, or one shape, one panel.
+    #[test]
+    fn shapes_get_panels_past_sixteen_curves() {
+        let both = |n: usize| (0..n).map(|k| k % 2 == 1).collect::<Vec<bool>>();
+        assert!(!by_shape(&both(16)));
+        assert!(by_shape(&both(17)));
+        assert!(by_shape(&both(30)));
+        assert!(!by_shape(&[false; 30]));
+        assert!(!by_shape(&[true; 30]));
+    }
+
+    /// The caption lists the powders as prose.
+    #[test]
+    fn lists_read_as_prose() {
+        let list = |items: &[&str]| and_list(&items.iter().map(|s| s.to_string()).collect::<Vec<_>>());
+        assert_eq!(list(&[]), "");
+        assert_eq!(list(&["fine"]), "fine");
+        assert_eq!(list(&["granular", "fine"]), "granular and fine");
+        assert_eq!(list(&["pw0", "pw1", "pw2"]), "pw0, pw1 and pw2");
     }
 
     /// Both shapes are drawn: the blocks of case I and the spheres, of the paper's powders when

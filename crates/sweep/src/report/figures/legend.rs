@@ -1,7 +1,9 @@
 //! Legends drawn outside the plots, wrapped to the figure's width: each entry a sample (a
 //! swatch, a line) and its label, the labels measured in the embedded font. Two layouts:
 //! [`Geometry::rows`], entries in order in balanced, centred rows (Figs. 4, 8, 9), and
-//! [`Geometry::columns`], a grid of equal columns (Fig. 7, whose entries are long and alike).
+//! [`Geometry::columns`], a grid of equal columns, or [`Geometry::table`], the same grid with
+//! each entry in the column its place in a group names (Fig. 7, whose entries are long and
+//! alike: a row per powder, a column per pressure).
 //! Positions are pixels from the legend area's left edge; rows count from 0.
 
 use super::style;
@@ -76,15 +78,30 @@ impl Geometry {
     /// between the margins, each as wide as the widest entry, filled row by row, the grid
     /// centred (one column at the margin when even that is wider than the figure).
     pub fn columns(&self, label_widths: &[u32], width: u32) -> Layout {
+        let cells: Vec<(usize, usize)> = (0..label_widths.len()).map(|k| (0, k)).collect();
+        self.table(label_widths, &cells, label_widths.len(), width)
+    }
+
+    /// Lays the entries out in a grid as [`Geometry::columns`] does, each in the cell its
+    /// `(group, member)` names: every group starts a row, its `member`-th entry in column
+    /// `member` (of `members` a group can have), so that the same member is in the same column
+    /// in every group; a group whose members do not fit one row takes as many rows as they need,
+    /// the columns then holding `member` modulo the columns that fit. A missing member leaves its
+    /// cell empty. (Fig. 7: a group is a powder, a member a pressure.)
+    pub fn table(&self, label_widths: &[u32], cells: &[(usize, usize)], members: usize, width: u32) -> Layout {
         let room = width as i32 - 2 * self.side;
         let column = label_widths.iter().map(|&w| self.entry_width(w)).max().unwrap_or(0);
-        let most = label_widths.len().max(1) as i32;
+        let most = members.max(1) as i32;
         let columns = ((room + self.entry_gap) / (column + self.entry_gap)).clamp(1, most) as usize;
         let total = column * columns as i32 + self.entry_gap * (columns as i32 - 1);
         let left = self.side + ((room - total) / 2).max(0);
-        let at =
-            (0..label_widths.len()).map(|k| (left + (k % columns) as i32 * (column + self.entry_gap), k / columns)).collect();
-        Layout { at, rows: label_widths.len().div_ceil(columns).max(1) }
+        let rows_per_group = members.div_ceil(columns).max(1);
+        let at: Vec<(i32, usize)> = cells
+            .iter()
+            .map(|&(g, m)| (left + (m % columns) as i32 * (column + self.entry_gap), g * rows_per_group + m / columns))
+            .collect();
+        let rows = at.iter().map(|&(_, r)| r + 1).max().unwrap_or(1);
+        Layout { at, rows }
     }
 
     /// The entries (indices) of each row when rows are `room` px wide: in order, a new row
@@ -188,5 +205,32 @@ mod tests {
         assert!((grid.at[0].0 - right).abs() <= 1, "{grid:?}");
         // An entry wider than the figure: one column, at the margin.
         assert_eq!(G.columns(&[2000, 10], 1000).at, [(G.side, 0), (G.side, 1)]);
+    }
+
+    /// A table puts the same member of every group in the same column, each group from a row
+    /// of its own: three members of which two fit a row take two rows per group (a plain grid
+    /// put the first group's third member under its first and the second group's first under
+    /// its second). All members in a row are as a grid of as many entries would place them.
+    #[test]
+    fn tables_align_members_in_columns() {
+        let cells: Vec<(usize, usize)> = (0..3).flat_map(|g| (0..3).map(move |m| (g, m))).collect();
+        let widths = vec![300; cells.len()];
+        let table = G.table(&widths, &cells, 3, 1000);
+        assert_fits(&G, &table, &widths, 1000, "3 × 3 in 2 columns");
+        assert_eq!(table.at.iter().map(|a| a.1).collect::<Vec<_>>(), [0, 0, 1, 2, 2, 3, 4, 4, 5]);
+        let x = |k: usize| table.at[k].0;
+        assert!((0..9).all(|k| x(k) == x(k % 3 % 2)), "{table:?}");
+        assert_ne!(x(0), x(1));
+        assert_eq!(table.rows, 6);
+        // Three fit a row: a group a row, member m in column m, a missing member a gap.
+        let some = [(0, 0), (0, 1), (0, 2), (1, 0), (1, 2)];
+        let wide = G.table(&[100; 5], &some, 3, 1000);
+        assert_fits(&G, &wide, &[100; 5], 1000, "3 in a row");
+        assert_eq!(wide.at.iter().map(|a| a.1).collect::<Vec<_>>(), [0, 0, 0, 1, 1]);
+        assert_eq!((wide.at[3].0, wide.at[4].0), (wide.at[0].0, wide.at[2].0));
+        assert_eq!(wide.at[..3], G.columns(&[100; 3], 1000).at[..]);
+        // Two members that fit a row: as the plain grid of the same entries.
+        let pairs: Vec<(usize, usize)> = (0..4).map(|k| (k / 2, k % 2)).collect();
+        assert_eq!(G.table(&[300; 4], &pairs, 2, 1000).at, G.columns(&[300; 4], 1000).at);
     }
 }

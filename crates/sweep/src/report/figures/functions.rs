@@ -270,25 +270,60 @@ fn rdf_keys(cases: &[String], spheres: bool) -> Vec<Key> {
     }
 }
 
-/// Fig. 9's colour of the `pi`-th pressure `p`: std blue, press vermillion, other pressures the
-/// next colours.
-fn pressure_colour(pi: usize, p: &str) -> RGBColor {
-    SERIES[if p == "std" {
-        0
-    } else if p == "press" {
-        1
+/// Fig. 9's colour of pressure `p` of the figure's `pressures`: std blue, press vermillion, the
+/// others in their order there [`OTHER_PRESSURES`]' colours (14 distinct: the sixth other
+/// pressure was the first's colour again, and with std or press after a custom one, sooner);
+/// past those, colours repeat ([`repeated_pressures`], said in the caption).
+fn pressure_colour(p: &str, pressures: &[String]) -> RGBColor {
+    match p {
+        "std" => SERIES[0],
+        "press" => SERIES[1],
+        _ => style::series_colour(OTHER_PRESSURES[other_rank(p, pressures) % OTHER_PRESSURE_COLOURS]),
+    }
+}
+
+/// The colours ([`style::series_colour`]) of the pressures other than std and press, in turn:
+/// the first five as earlier reports gave them after std and press, then the rest.
+const OTHER_PRESSURES: [usize; 14] = [4, 5, 6, 2, 3, 7, 8, 9, 10, 11, 12, 13, 14, 15];
+
+/// How many colours Fig. 9 has for pressures other than std and press.
+const OTHER_PRESSURE_COLOURS: usize = OTHER_PRESSURES.len();
+
+/// The place of `p` among the pressures of `pressures` other than std and press.
+fn other_rank(p: &str, pressures: &[String]) -> usize {
+    pressures.iter().filter(|q| !["std", "press"].contains(&q.as_str())).take_while(|q| *q != p).count()
+}
+
+/// The pressures of `pressures` whose colour repeats an earlier one's in Fig. 9, with it:
+/// `(earlier, later)`, for the caption.
+fn repeated_pressures(pressures: &[String]) -> Vec<(String, String)> {
+    let others: Vec<&String> = pressures.iter().filter(|q| !["std", "press"].contains(&q.as_str())).collect();
+    others
+        .iter()
+        .enumerate()
+        .skip(OTHER_PRESSURE_COLOURS)
+        .map(|(k, p)| (others[k % OTHER_PRESSURE_COLOURS].to_string(), p.to_string()))
+        .collect()
+}
+
+/// The caption's sentence on the pressures that share a colour in Fig. 9 (empty when none do).
+fn repeats_text(pressures: &[String]) -> String {
+    let pairs: Vec<String> = repeated_pressures(pressures).iter().map(|(a, b)| format!("{b} as {a}")).collect();
+    if pairs.is_empty() {
+        String::new()
     } else {
-        2 + pi % 5
-    }]
+        format!(
+            " Past {} pressures besides std and press the colours repeat, in the legend's order: {}.",
+            OTHER_PRESSURE_COLOURS,
+            pairs.join(", ")
+        )
+    }
 }
 
 /// Fig. 9's legend: one entry per pressure, then the dashed mean.
 fn correlation_keys(pressures: &[String]) -> Vec<Key> {
-    let mut keys: Vec<Key> = pressures
-        .iter()
-        .enumerate()
-        .map(|(pi, p)| Key { label: p.clone(), colour: pressure_colour(pi, p), dashed: false })
-        .collect();
+    let mut keys: Vec<Key> =
+        pressures.iter().map(|p| Key { label: p.clone(), colour: pressure_colour(p, pressures), dashed: false }).collect();
     keys.push(Key { label: "dashed: its mean over the shells".into(), colour: RGBColor(110, 110, 110), dashed: true });
     keys
 }
@@ -390,11 +425,14 @@ pub fn draw_correlation(root: &Path, groups: &[GroupData], analyses: &[GroupAnal
                     for (fi, (f, k)) in SHOWN.iter().enumerate() {
                         let lines: Vec<Line> = pressures
                             .iter()
-                            .enumerate()
-                            .filter_map(|(pi, p)| {
+                            .filter_map(|p| {
                                 let (_, a) = mine.iter().find(|(g, _)| &g.first.case == c && &g.first.pressure == p)?;
                                 let curve = a.corr.iter().find(|x| x.name == *f).filter(|x| x.present())?;
-                                Some(Line { colour: pressure_colour(pi, p), curve, mean: a.corr_means[*k].map(|s| s.mean) })
+                                Some(Line {
+                                    colour: pressure_colour(p, &pressures),
+                                    curve,
+                                    mean: a.corr_means[*k].map(|s| s.mean),
+                                })
                             })
                             .collect();
                         panel(
@@ -418,11 +456,12 @@ pub fn draw_correlation(root: &Path, groups: &[GroupData], analyses: &[GroupAnal
                 "g_x, g_y, g_z, g_u (SPEC R15, Lorentzian Γ = {:e}, {}) for {powder}{}: one row per case, \
                  one curve per pressure ({}), mean over replicas with a ± sem band; the dashed line of the same colour \
                  is the mean over the shells (the paper's red line; `orientation_summary.csv`, `corr_mean_*`). \
-                 Aligned angles give the Lorentzian's maximum, so there g_k equals g; random angles give g_k near 0.",
+                 Aligned angles give the Lorentzian's maximum, so there g_k equals g; random angles give g_k near 0.{}",
                 mine[0].0.first.analysis.params.lorentz_width,
                 shells_text(mine[0].0),
                 if class.is_some() { ", large blocks only (as in the paper)" } else { "" },
-                pressures.join(", ")
+                pressures.join(", "),
+                repeats_text(&pressures)
             ),
         });
     }
@@ -431,7 +470,34 @@ pub fn draw_correlation(root: &Path, groups: &[GroupData], analyses: &[GroupAnal
 
 #[cfg(test)]
 mod tests {
-    use super::{correlation_keys, function_desc, legend, rdf_keys, KeyStrip, KEYS, KEY_STRIP};
+    use super::{correlation_keys, function_desc, legend, rdf_keys, repeated_pressures, repeats_text, KeyStrip, KEYS, KEY_STRIP};
+    use std::collections::HashSet;
+
+    /// Fig. 9's pressures get distinct colours: std and press theirs, and 14 others, wherever
+    /// std and press stand among them (the sixth other was the first's colour again, and with
+    /// std between two others the fifth); past 14 the caption names the repeats.
+    #[test]
+    fn pressures_get_distinct_colours() {
+        let names = |n: usize| (0..n).map(|k| format!("q{k}")).collect::<Vec<String>>();
+        let rgb = |k: &super::Key| (k.colour.0, k.colour.1, k.colour.2);
+        for n in 0..=14 {
+            let mut pressures = names(n);
+            pressures.insert(n / 2, "std".into());
+            pressures.insert(n.min(1), "press".into());
+            let keys = correlation_keys(&pressures);
+            let colours: HashSet<_> = keys[..pressures.len()].iter().map(rgb).collect();
+            assert_eq!(colours.len(), pressures.len(), "{pressures:?}");
+            assert!(repeated_pressures(&pressures).is_empty() && repeats_text(&pressures).is_empty());
+            let std = pressures.iter().position(|p| p == "std").unwrap();
+            assert_eq!(rgb(&keys[std]), (0, 114, 178));
+        }
+        // The colours of std, press and one other are those of earlier reports.
+        let three = correlation_keys(&["std".into(), "press".into(), "half".into()]);
+        assert_eq!(three[..3].iter().map(rgb).collect::<Vec<_>>(), [(0, 114, 178), (213, 94, 0), (230, 159, 0)]);
+        let sixteen = names(16);
+        assert_eq!(repeated_pressures(&sixteen), [("q0".into(), "q14".into()), ("q1".into(), "q15".into())]);
+        assert!(repeats_text(&sixteen).contains("q14 as q0, q15 as q1"), "{}", repeats_text(&sixteen));
+    }
 
     /// Every entry of Fig. 8's and Fig. 9's legends lies inside the figure, for 1 to 8 cases or
     /// pressures with long custom names (one row ran past the right edge of Fig. 8, 680 px wide

@@ -195,12 +195,17 @@ impl ModelParams {
             return bad("initial_step", show(self.initial_step), "must be in (0, 1] (a fraction of L)");
         }
         if self.conflict_distance() >= 0.5 * self.domain {
-            // Name the value the user set: an explicit d_min, else the radius.
+            // Name the value the user set (a sweep file's message points at its key): an
+            // explicit d_min; else, with d_min = 2 L / N, the voxels when that alone is at
+            // least 2 r (so coarse a grid that no domain takes it), the radius if it is not
+            // the paper's, and otherwise the domain, too small for the paper's radius.
             let (name, value) = match self.d_min {
-                Some(d) => ("d_min", d),
-                None => ("radius", self.radius),
+                Some(d) => ("d_min", show(d)),
+                None if self.d_min() >= 2.0 * self.radius => ("voxels", self.voxels.to_string()),
+                None if self.radius != ModelParams::default().radius => ("radius", show(self.radius)),
+                None => ("domain", show(self.domain)),
             };
-            return bad(name, show(value), "2 r + d_min must be below half the domain side");
+            return bad(name, value, "2 r + d_min must be below half the domain side");
         }
         if powder.classes.is_empty() {
             return Err(ParamError::EmptyPowder(powder.name.clone()));
@@ -347,6 +352,22 @@ mod tests {
         let class = crate::SizeClass { mean_sides: [MAX_SIDE_IN_RADII * 0.02 * 0.99; 3] };
         let t = crate::sizes::SizeTable::new(&class, 0.02, MAX_SIGMA2, SmallDraw::Clamp);
         assert!(t.probabilities(0).len() < u16::MAX as usize, "{}", t.probabilities(0).len());
+    }
+
+    /// A conflict distance `2 r + d_min` of half the domain or more names the parameter the
+    /// user set (a review found `voxels = 4` and `[sweep] domain = [1.0, 0.05]` blamed on the
+    /// radius, which the sweep file did not set, so its message had no line).
+    #[test]
+    fn a_too_large_conflict_distance_names_what_was_set() {
+        let named = |p: ModelParams| ok(&p).unwrap_err().to_string();
+        let e = named(ModelParams { voxels: 4, ..Default::default() });
+        assert_eq!(e, "invalid voxels = 4: 2 r + d_min must be below half the domain side");
+        let e = named(ModelParams { domain: 0.05, ..Default::default() });
+        assert_eq!(e, "invalid domain = 0.05: 2 r + d_min must be below half the domain side");
+        let e = named(ModelParams { radius: 0.3, ..Default::default() });
+        assert_eq!(e, "invalid radius = 0.3: 2 r + d_min must be below half the domain side");
+        let e = named(ModelParams { d_min: Some(0.5), voxels: 4, ..Default::default() });
+        assert_eq!(e, "invalid d_min = 0.5: 2 r + d_min must be below half the domain side");
     }
 
     /// A mean side below `2 r` is named (the built-in powders have none).

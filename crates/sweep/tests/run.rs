@@ -108,13 +108,15 @@ fn bad_flags_are_exit_code_2() {
     let tmp = tempfile::tempdir().unwrap();
     let file = write_sweep(tmp.path(), "a.toml", &tiny("a", "\"fine\"", 1, 500));
     let res = tmp.path().join("res");
-    let bad: [(&[&str], &str); 9] = [
+    let bad: [(&[&str], &str); 10] = [
         (&["--shard", "3/2"], "--shard"),
         // An empty filter would take every realization.
         (&["--only", ""], "invalid --only = '': no term"),
         (&["--only", " , "], "no term"),
         (&["--shard", "x"], "--shard"),
         (&["--threads", "0"], "--threads"),
+        // A value taken for a flag: the hint names the flag given, not another command's.
+        (&["--threads", "-1"], "goes after '=', e.g. --threads=-1)"),
         (&["--only", "colour=red"], "unknown field 'colour'"),
         // Filters that pick nothing from the whole plan: typos, named with the values there are.
         (&["--only", "powder=nope"], "powder=nope matches no realization of sweep 'a' (its powder values: fine)"),

@@ -45,7 +45,7 @@ fn blocks_csv_header_and_result_fields() {
 
 #[test]
 fn bad_input_exits_2_naming_the_parameter_and_writes_nothing() {
-    let cases: [(&[&str], &str); 19] = [
+    let cases: [(&[&str], &str); 20] = [
         (&["--radius", "-0.02"], "radius = -0.02"),
         (&["--radius", "0"], "radius = 0"),
         (&["--fail-limit", "0"], "fail_limit = 0"),
@@ -56,6 +56,7 @@ fn bad_input_exits_2_naming_the_parameter_and_writes_nothing() {
         // A value that starts with a minus sign is taken for a flag (so a forgotten value
         // never swallows the next flag); `--class=-0.1,...` reaches the model's check.
         (&["--class", "-0.1,0.1,0.1"], "unexpected argument '-0'"),
+        (&["--class", "-0.1,0.1,0.1"], "goes after '=', e.g. --class=-0.1,0.1,0.1)"),
         (&["--pressure", "-0.1,1,1"], "unexpected argument '-0' found (a value that starts with '-' goes after '='"),
         (&["--class=-0.1,0.1,0.1"], "lx = -0.1"),
         (&["--angles=-0.1,0,0"], "theta_x = -0.1"),

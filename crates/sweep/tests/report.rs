@@ -284,6 +284,41 @@ fn report_of_a_folder_with_nothing_finished_is_bad_input() {
     assert!(!dir.join("report.md").exists());
 }
 
+/// The figures are replaced by a rename, as every file of a results folder is (a review
+/// found each PNG written in place by plotters, so a report stopped while drawing left a
+/// truncated figure): a hard link to an earlier figure keeps that figure's bytes, and no
+/// temporary file is left behind.
+#[test]
+fn figures_are_replaced_not_rewritten_in_place() {
+    let tmp = tempfile::tempdir().unwrap();
+    let file = common::write_sweep(tmp.path(), "fig.toml", &common::tiny("fig", "\"fine\"", 1, 300));
+    let results = tmp.path().join("results");
+    sweep().arg("run").arg(&file).arg("--results").arg(&results).assert().code(0);
+    let dir = results.join("fig");
+    sweep().arg("report").arg(&dir).assert().code(0);
+    let names = |dir: &Path| -> Vec<String> {
+        let mut v: Vec<String> =
+            std::fs::read_dir(dir).unwrap().map(|e| e.unwrap().file_name().to_string_lossy().into_owned()).collect();
+        v.sort();
+        v
+    };
+    let figures: Vec<String> = names(&dir).into_iter().filter(|n| n.ends_with(".png")).collect();
+    assert!(figures.len() >= 5, "{figures:?}");
+    let earlier = b"an earlier figure";
+    for f in &figures {
+        let kept = tmp.path().join(format!("kept-{f}"));
+        std::fs::hard_link(dir.join(f), &kept).unwrap();
+        std::fs::write(&kept, earlier).unwrap();
+    }
+    sweep().arg("report").arg(&dir).assert().code(0);
+    for f in &figures {
+        assert_eq!(std::fs::read(tmp.path().join(format!("kept-{f}"))).unwrap(), earlier, "{f} was rewritten in place");
+        assert_eq!(&std::fs::read(dir.join(f)).unwrap()[..8], b"\x89PNG\r\n\x1a\n", "{f}: not a PNG");
+    }
+    let left: Vec<String> = names(&dir).into_iter().filter(|n| n.starts_with(".tmp-")).collect();
+    assert!(left.is_empty(), "temporary files left: {left:?}");
+}
+
 /// With `[analysis] r_max` the report works in the sweep's shells: `rdf_summary.csv` ends at
 /// `r_max`, and each of its means is the mean over replicas of the realizations' own
 /// `rdf.csv` (the same pass, the same shells).

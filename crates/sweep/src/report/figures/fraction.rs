@@ -8,7 +8,7 @@
 //! `√(sem_press² + sem_std²)`. Values from `summary.csv`.
 
 use super::style::{self, case_colour, volume_ratio, FONT};
-use super::{named, DrawResult, Figure};
+use super::{atomic_png, DrawResult, Figure};
 use crate::report::tables::Rows;
 use plotters::coord::Shift;
 use plotters::prelude::*;
@@ -65,7 +65,7 @@ pub fn draw(root: &Path, summary: &Rows, spheres: &[String]) -> anyhow::Result<O
         .collect();
     let file = "fig6_phi_vs_volume_ratio.png";
     let path = root.join(file);
-    named(&path, plot(&path, &series, &inset, &cases, main_pressure))?;
+    atomic_png(&path, |p| plot(p, &series, &inset, &cases, main_pressure))?;
     // The powders drawn (in the main panel or the inset), with their ratios, in their order.
     let drawn = |x: f64| series.iter().chain(&inset).flat_map(|s| &s.1).any(|q| q.x == x);
     let plotted: Vec<String> = ["bimodal1", "bimodal2", "bimodal3", "granular"]

@@ -19,7 +19,7 @@
 
 use super::legend::{self, Geometry, Layout};
 use super::style::{self, case_colour, FONT, SERIES};
-use super::{named, DrawResult, Figure};
+use super::{atomic_png, DrawResult, Figure};
 use crate::report::analysis_summary::{Curve, GroupAnalysis};
 use crate::report::data::GroupData;
 use plotters::coord::Shift;
@@ -346,39 +346,36 @@ pub fn draw_rdf(root: &Path, groups: &[GroupData], analyses: &[GroupAnalysis]) -
         let w = 680 * pressures.len() as u32;
         let strip = KeyStrip::new(&keys, w);
         let h = 420 * functions.len() as u32 + 50 + strip.height() + style::TITLE_MARGIN;
-        named(
-            &path,
-            (|| -> DrawResult<()> {
-                let area = titled_canvas(&path, (w, h), &format!("Radial distribution functions, {powder}{what}"))?;
-                let area = strip.draw(&area)?;
-                let cells = area.split_evenly((functions.len(), pressures.len()));
-                for (fi, f) in functions.iter().enumerate() {
-                    let row: Vec<Vec<Line>> = pressures
-                        .iter()
-                        .map(|p| {
-                            cases
-                                .iter()
-                                .filter_map(|c| {
-                                    let (_, a) = mine.iter().find(|(g, _)| &g.first.case == c && &g.first.pressure == p)?;
-                                    let curve = a.rdf.iter().find(|x| x.name == *f).filter(|x| x.present())?;
-                                    let colour = if spheres { SERIES[0] } else { case_colour(c, &cases) };
-                                    Some(Line { colour, curve, mean: None })
-                                })
-                                .collect()
-                        })
-                        .collect();
-                    // One scale per row, so that std and press compare at a glance.
-                    let top = y_top(row.iter().map(|l| highest(l, true)).fold(0.0, f64::max));
-                    for (pi, (p, lines)) in pressures.iter().zip(&row).enumerate() {
-                        let desc = function_desc(f, mine[0].0.first.spec.powder.classes.len());
-                        let cap = format!("{}, {p}", if spheres { desc.replace("blocks", "spheres") } else { desc });
-                        panel(&cells[fi * pressures.len() + pi], &cap, &format!("{f}(r)"), lines, top, true)?;
-                    }
+        atomic_png(&path, |p| -> DrawResult<()> {
+            let area = titled_canvas(p, (w, h), &format!("Radial distribution functions, {powder}{what}"))?;
+            let area = strip.draw(&area)?;
+            let cells = area.split_evenly((functions.len(), pressures.len()));
+            for (fi, f) in functions.iter().enumerate() {
+                let row: Vec<Vec<Line>> = pressures
+                    .iter()
+                    .map(|p| {
+                        cases
+                            .iter()
+                            .filter_map(|c| {
+                                let (_, a) = mine.iter().find(|(g, _)| &g.first.case == c && &g.first.pressure == p)?;
+                                let curve = a.rdf.iter().find(|x| x.name == *f).filter(|x| x.present())?;
+                                let colour = if spheres { SERIES[0] } else { case_colour(c, &cases) };
+                                Some(Line { colour, curve, mean: None })
+                            })
+                            .collect()
+                    })
+                    .collect();
+                // One scale per row, so that std and press compare at a glance.
+                let top = y_top(row.iter().map(|l| highest(l, true)).fold(0.0, f64::max));
+                for (pi, (p, lines)) in pressures.iter().zip(&row).enumerate() {
+                    let desc = function_desc(f, mine[0].0.first.spec.powder.classes.len());
+                    let cap = format!("{}, {p}", if spheres { desc.replace("blocks", "spheres") } else { desc });
+                    panel(&cells[fi * pressures.len() + pi], &cap, &format!("{f}(r)"), lines, top, true)?;
                 }
-                area.present()?;
-                Ok(())
-            })(),
-        )?;
+            }
+            area.present()?;
+            Ok(())
+        })?;
         figs.push(Figure {
             file,
             title: format!("Fig. 8: radial distribution functions, {powder}{what}"),
@@ -414,41 +411,34 @@ pub fn draw_correlation(root: &Path, groups: &[GroupData], analyses: &[GroupAnal
         let w = 4 * 460;
         let strip = KeyStrip::new(&keys, w);
         let h = 340 * cases.len() as u32 + 50 + strip.height() + style::TITLE_MARGIN;
-        named(
-            &path,
-            (|| -> DrawResult<()> {
-                let which = if class.is_some() { " (large blocks only)" } else { "" };
-                let area = titled_canvas(&path, (w, h), &format!("Orientational correlation functions, {powder}{which}"))?;
-                let area = strip.draw(&area)?;
-                let cells = area.split_evenly((cases.len(), SHOWN.len()));
-                for (ci, c) in cases.iter().enumerate() {
-                    for (fi, (f, k)) in SHOWN.iter().enumerate() {
-                        let lines: Vec<Line> = pressures
-                            .iter()
-                            .filter_map(|p| {
-                                let (_, a) = mine.iter().find(|(g, _)| &g.first.case == c && &g.first.pressure == p)?;
-                                let curve = a.corr.iter().find(|x| x.name == *f).filter(|x| x.present())?;
-                                Some(Line {
-                                    colour: pressure_colour(p, &pressures),
-                                    curve,
-                                    mean: a.corr_means[*k].map(|s| s.mean),
-                                })
-                            })
-                            .collect();
-                        panel(
-                            &cells[ci * SHOWN.len() + fi],
-                            &format!("{}, case {c}", function_desc(f, 0)),
-                            &format!("{f}(r)"),
-                            &lines,
-                            y_top(highest(&lines, false)),
-                            false,
-                        )?;
-                    }
+        atomic_png(&path, |p| -> DrawResult<()> {
+            let which = if class.is_some() { " (large blocks only)" } else { "" };
+            let area = titled_canvas(p, (w, h), &format!("Orientational correlation functions, {powder}{which}"))?;
+            let area = strip.draw(&area)?;
+            let cells = area.split_evenly((cases.len(), SHOWN.len()));
+            for (ci, c) in cases.iter().enumerate() {
+                for (fi, (f, k)) in SHOWN.iter().enumerate() {
+                    let lines: Vec<Line> = pressures
+                        .iter()
+                        .filter_map(|p| {
+                            let (_, a) = mine.iter().find(|(g, _)| &g.first.case == c && &g.first.pressure == p)?;
+                            let curve = a.corr.iter().find(|x| x.name == *f).filter(|x| x.present())?;
+                            Some(Line { colour: pressure_colour(p, &pressures), curve, mean: a.corr_means[*k].map(|s| s.mean) })
+                        })
+                        .collect();
+                    panel(
+                        &cells[ci * SHOWN.len() + fi],
+                        &format!("{}, case {c}", function_desc(f, 0)),
+                        &format!("{f}(r)"),
+                        &lines,
+                        y_top(highest(&lines, false)),
+                        false,
+                    )?;
                 }
-                area.present()?;
-                Ok(())
-            })(),
-        )?;
+            }
+            area.present()?;
+            Ok(())
+        })?;
         figs.push(Figure {
             file,
             title: format!("Fig. 9: orientational correlation functions, {powder}"),

@@ -24,7 +24,7 @@
 
 use super::legend::{self, Geometry, Layout};
 use super::style::{self, FONT};
-use super::{named, DrawResult, Figure};
+use super::{atomic_png, DrawResult, Figure};
 use crate::report::analysis_summary::GroupAnalysis;
 use crate::report::data::GroupData;
 use crate::report::tables::pm;
@@ -260,7 +260,7 @@ pub fn draw(root: &Path, groups: &[GroupData], analyses: &[GroupAnalysis]) -> an
     }
     let file = "fig7_kinetics.png";
     let path = root.join(file);
-    named(&path, plot(&path, &panels))?;
+    atomic_png(&path, |p| plot(p, &panels))?;
     let fillers = match (blocks, spheres) {
         (true, true) => "blocks or spheres",
         (false, true) => "spheres",

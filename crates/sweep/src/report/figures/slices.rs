@@ -8,7 +8,7 @@
 
 use super::legend::{self, Geometry};
 use super::style::{self, class_colour, class_name, FONT};
-use super::{named, DrawResult, Figure};
+use super::{atomic_png, DrawResult, Figure};
 use crate::report::data::{GroupData, Replica};
 use packing_core::{Convention, VoxelGrid};
 use plotters::prelude::*;
@@ -89,7 +89,7 @@ pub fn draw(root: &Path, groups: &[GroupData]) -> anyhow::Result<Option<Figure>>
     let path = root.join(file);
     let n = first.replicas[0].result.voxels as usize;
     let k = n / 2;
-    named(&path, plot(&path, &shown, n, k))?;
+    atomic_png(&path, |p| plot(p, &shown, n, k))?;
     let cases: Vec<String> = shown.iter().map(|g| case_label(&g.first.case)).collect();
     // The cases shown whose first replica (the one drawn) has a rotated block.
     let rotated: Vec<&str> = shown

@@ -11,7 +11,7 @@
 //! else the first group with case I and pressure, else the first group; first replica.
 
 use super::style::{self, class_colour, class_name, FONT};
-use super::{named, DrawResult, Figure};
+use super::{atomic_png, DrawResult, Figure};
 use crate::report::data::{GroupData, Replica};
 use packing_core::PeriodicBox;
 use plotters::prelude::*;
@@ -163,7 +163,7 @@ pub fn draw(root: &Path, groups: &[GroupData]) -> anyhow::Result<Option<Figure>>
     let rep = &g.replicas[0];
     let file = "fig5_3d.png";
     let path = root.join(file);
-    named(&path, plot(&path, g, rep))?;
+    atomic_png(&path, |p| plot(p, g, rep))?;
     Ok(Some(Figure {
         file: file.into(),
         title: "Fig. 5: 3D view of one packing".into(),

@@ -14,9 +14,24 @@ use std::time::Instant;
 
 /// Writes `path` atomically with what `fill` writes.
 pub fn write_atomic(path: &Path, fill: impl FnOnce(&mut dyn Write) -> anyhow::Result<()>) -> anyhow::Result<()> {
+    replace_atomically(path, "", |tmp| {
+        let mut buf = std::io::BufWriter::new(tmp.as_file_mut());
+        fill(&mut buf).with_context(|| format!("{}: write failed", path.display()))?;
+        buf.flush().with_context(|| format!("{}: write failed", path.display()))
+    })
+}
+
+/// Replaces `path` atomically: `write` fills a new temporary file `.tmp-…{suffix}` in the
+/// folder of `path` (through its handle, or by its path as a plotting backend does), which is
+/// then synced and renamed to `path`. Errors name `path`, or the folder for the temporary file.
+pub fn replace_atomically(
+    path: &Path,
+    suffix: &str,
+    write: impl FnOnce(&mut tempfile::NamedTempFile) -> anyhow::Result<()>,
+) -> anyhow::Result<()> {
     let dir = path.parent().filter(|p| !p.as_os_str().is_empty()).unwrap_or(Path::new("."));
     let mut builder = tempfile::Builder::new();
-    builder.prefix(".tmp-");
+    builder.prefix(".tmp-").suffix(suffix);
     // Results are for reading by others: rw-r--r-- (less the umask), not a temporary
     // file's private 0600.
     #[cfg(unix)]
@@ -25,11 +40,8 @@ pub fn write_atomic(path: &Path, fill: impl FnOnce(&mut dyn Write) -> anyhow::Re
         builder.permissions(std::fs::Permissions::from_mode(0o644));
     }
     let mut tmp = builder.tempfile_in(dir).with_context(|| format!("{}: cannot create a temporary file", dir.display()))?;
-    {
-        let mut buf = std::io::BufWriter::new(tmp.as_file_mut());
-        fill(&mut buf).with_context(|| format!("{}: write failed", path.display()))?;
-        buf.flush().with_context(|| format!("{}: write failed", path.display()))?;
-    }
+    write(&mut tmp)?;
+    // (Written through this handle, or through one of the writer's own: the same file.)
     tmp.as_file().sync_all().with_context(|| format!("{}: fsync failed", path.display()))?;
     tmp.persist(path).map_err(|e| e.error).with_context(|| format!("{}: rename failed", path.display()))?;
     Ok(())

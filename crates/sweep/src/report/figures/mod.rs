@@ -58,27 +58,12 @@ pub fn is_report_figure(name: &str) -> bool {
 }
 
 /// Writes the PNG figure `path` atomically, as every file of a results folder is written
-/// ([`crate::output::write_atomic`]): `draw` renders it into a temporary `.png` in the same
-/// folder (plotters' bitmap backend writes the file it is given, in place), which is then
-/// synced and renamed to `path`. A report stopped while drawing leaves the earlier figure or
-/// the new one, never a truncated PNG. Errors name `path`.
+/// ([`crate::output::replace_atomically`]): `draw` renders it into a temporary `.png` in the
+/// same folder (plotters' bitmap backend writes the file it is given, in place; the suffix
+/// tells it the format), which is then synced and renamed to `path`. A report stopped while
+/// drawing leaves the earlier figure or the new one, never a truncated PNG. Errors name `path`.
 pub fn atomic_png(path: &std::path::Path, draw: impl FnOnce(&std::path::Path) -> DrawResult<()>) -> anyhow::Result<()> {
-    use anyhow::Context;
-    let dir = path.parent().filter(|p| !p.as_os_str().is_empty()).unwrap_or(std::path::Path::new("."));
-    let mut builder = tempfile::Builder::new();
-    // (The suffix tells plotters the format; the mode is that of the other results files.)
-    builder.prefix(".tmp-").suffix(".png");
-    #[cfg(unix)]
-    {
-        use std::os::unix::fs::PermissionsExt;
-        builder.permissions(std::fs::Permissions::from_mode(0o644));
-    }
-    let tmp = builder.tempfile_in(dir).with_context(|| format!("{}: cannot create a temporary file", dir.display()))?;
-    named(path, draw(tmp.path()))?;
-    // (The backend wrote through a handle of its own; this one is of the same file.)
-    tmp.as_file().sync_all().with_context(|| format!("{}: fsync failed", path.display()))?;
-    tmp.persist(path).map_err(|e| e.error).with_context(|| format!("{}: rename failed", path.display()))?;
-    Ok(())
+    crate::output::replace_atomically(path, ".png", |tmp| named(path, draw(tmp.path())))
 }
 
 /// The error type of the drawing code (plotters' errors are generic over the backend).

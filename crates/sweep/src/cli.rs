@@ -185,9 +185,10 @@ pub struct AnalysisArgs {
     /// R13 and R15 up to this distance (domain units, at most L/2; default: the paper's L/2).
     #[arg(long, value_name = "R")]
     pub r_max: Option<f64>,
-    /// The blocks of R15: "paper" (class 0 for bimodal1, else all), "all", or a class index.
-    #[arg(long, value_name = "paper|all|K", default_value = "paper")]
-    pub correlation_class: String,
+    /// The blocks of R15: "paper" (class 0 for bimodal1, else all; the default), "all", or a
+    /// class index. Not with --shape spheres (they have no orientations).
+    #[arg(long, value_name = "paper|all|K")]
+    pub correlation_class: Option<String>,
     /// Also write voxels.npy, the label of every voxel (0 matrix, c + 1 class c), under this
     /// convention of SPEC R11 (N³ bytes: 16 MiB at N = 256).
     #[arg(long, value_enum, value_name = "CONVENTION")]

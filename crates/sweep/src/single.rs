@@ -112,6 +112,11 @@ fn spheres(args: &SingleArgs) -> Result<(), Failure> {
     if args.case.is_some() || args.angles.is_some() {
         return Err(error::input(anyhow!("invalid --case/--angles with --shape spheres: cases do not apply to spheres")));
     }
+    if let Some(class) = &args.analysis.correlation_class {
+        return Err(error::input(anyhow!(
+            "invalid --correlation-class = {class} with --shape spheres: spheres have no orientations, so no R15"
+        )));
+    }
     let spec = resolve(args).map_err(error::input)?;
     let fail_limit = args.model.fail_limit.unwrap_or(SPHERE_FAIL_LIMIT);
     let diameter = args.diameter.map_or(DiameterRule::Floor, diameter_rule);
@@ -196,8 +201,8 @@ pub fn resolve(args: &SingleArgs) -> anyhow::Result<RunSpec> {
 
 /// The analysis settings the flags describe (the paper's widths).
 pub fn analysis_settings(a: &AnalysisArgs) -> anyhow::Result<AnalysisSettings> {
-    let correlation_class = CorrelationClass::parse(&a.correlation_class)
-        .map_err(|e| anyhow!("invalid --correlation-class = {}: {e}", a.correlation_class))?;
+    let class = a.correlation_class.as_deref().unwrap_or("paper");
+    let correlation_class = CorrelationClass::parse(class).map_err(|e| anyhow!("invalid --correlation-class = {class}: {e}"))?;
     Ok(AnalysisSettings {
         rdf: !a.no_rdf,
         correlation: !a.no_correlation,

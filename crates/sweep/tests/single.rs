@@ -45,7 +45,7 @@ fn blocks_csv_header_and_result_fields() {
 
 #[test]
 fn bad_input_exits_2_naming_the_parameter_and_writes_nothing() {
-    let cases: [(&[&str], &str); 20] = [
+    let cases: [(&[&str], &str); 21] = [
         (&["--radius", "-0.02"], "radius = -0.02"),
         (&["--radius", "0"], "radius = 0"),
         (&["--fail-limit", "0"], "fail_limit = 0"),
@@ -66,6 +66,7 @@ fn bad_input_exits_2_naming_the_parameter_and_writes_nothing() {
         (&["--case", "I", "--angles", "0.1,0,0"], "--case = I with --angles"),
         (&["--powder", "fine", "--correlation-class", "7"], "--correlation-class = 7: powder 'fine' has 2 class(es)"),
         (&["--diameter", "round"], "--diameter round without --shape spheres"),
+        (&["--shape", "spheres", "--correlation-class", "all"], "--correlation-class = all with --shape spheres"),
         // Clap's own errors, on one line too.
         (&["--shape", "spheres", "--diameter", "rond"], "invalid value 'rond' for '--diameter <RULE>'"),
         (&["--bogus"], "unexpected argument '--bogus'"),

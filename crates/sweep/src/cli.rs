@@ -98,7 +98,8 @@ pub struct RunArgs {
     /// another model version.
     #[arg(long)]
     pub rerun_stale: bool,
-    /// Folder of the paper's reference tables (for paper_comparison.csv).
+    /// Folder of the paper's reference tables, for paper_comparison.csv (default: the workspace's
+    /// ../shared/reference).
     #[arg(long, value_name = "DIR")]
     pub reference: Option<PathBuf>,
 }

@@ -4,10 +4,12 @@
 under B, and the files only one of them has. JSON files compare equal when they are equal
 without their keys ending in `_s`; CSV files when every column but the wall-clock ones (a name
 ending in `_s`, holding `_s_`, or `analysis_per_generation`) holds the same text in every
-row; other files byte for byte. Exit status 0 when all agree, 1 otherwise.
+row; other files byte for byte. Exit status 0 when all agree, 1 otherwise, 2 on bad usage (not
+two folders) or a file that cannot be read.
 """
 
 import csv
+import io
 import json
 import os
 import sys
@@ -32,13 +34,15 @@ def agree(name, x, y):
         if name.endswith(".json"):
             return without_clock(json.loads(x)) == without_clock(json.loads(y))
         if name.endswith(".csv"):
-            rx = list(csv.reader(x.decode().splitlines()))
-            ry = list(csv.reader(y.decode().splitlines()))
+            # (newline="": a line break inside a quoted field is part of the field.)
+            rx = list(csv.reader(io.StringIO(x.decode(), newline="")))
+            ry = list(csv.reader(io.StringIO(y.decode(), newline="")))
             if len(rx) != len(ry) or not rx or rx[0] != ry[0]:
                 return False
-            keep = [i for i, c in enumerate(rx[0]) if not clock_column(c)]
-            return all(len(p) == len(q) and [p[i] for i in keep] == [q[i] for i in keep] for p, q in zip(rx, ry))
-    except (ValueError, UnicodeDecodeError):
+            clock = {i for i, c in enumerate(rx[0]) if clock_column(c)}
+            # (Rows shorter or longer than the header: the cells they have, past it as text.)
+            return all(len(p) == len(q) and all(i in clock or u == v for i, (u, v) in enumerate(zip(p, q))) for p, q in zip(rx, ry))
+    except (ValueError, UnicodeDecodeError, csv.Error):
         return False
     return False
 
@@ -48,13 +52,20 @@ def files(root):
 
 
 def main():
+    if len(sys.argv) != 3 or not all(os.path.isdir(d) for d in sys.argv[1:]):
+        print("usage: python3 scripts/same_bytes.py FOLDER_A FOLDER_B (two existing folders)", file=sys.stderr)
+        sys.exit(2)
     a, b = sys.argv[1], sys.argv[2]
     fa, fb = files(a), files(b)
     both = fa & fb
 
     def read(root, f):
-        with open(os.path.join(root, f), "rb") as h:
-            return h.read()
+        try:
+            with open(os.path.join(root, f), "rb") as h:
+                return h.read()
+        except OSError as e:
+            print(f"same_bytes.py: cannot read {os.path.join(root, f)}: {e.strerror}", file=sys.stderr)
+            sys.exit(2)
 
     differ = sorted(f for f in both if not agree(f, read(a, f), read(b, f)))
     only = sorted(fa ^ fb)

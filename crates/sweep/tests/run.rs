@@ -785,3 +785,27 @@ fn plan_warns_of_large_voxel_grids() {
     let out = sweep().arg("plan").arg(&file).arg("--results").arg(tmp.path()).output().unwrap();
     assert!(!String::from_utf8(out.stderr).unwrap().contains("GiB"));
 }
+
+/// A later run removes from a finished realization's folder the temporary files older than 10
+/// minutes (a run killed while writing one and resumed within the 10 minutes left it there), and
+/// keeps the younger ones, the markers and the results.
+#[test]
+fn a_later_run_removes_old_leftovers_of_finished_realizations() {
+    let tmp = tempfile::tempdir().unwrap();
+    let file = write_sweep(tmp.path(), "a.toml", &tiny("a", "\"fine\"", 1, 300));
+    let results = tmp.path().join("res");
+    sweep().arg("run").arg(&file).arg("--results").arg(&results).args(["--only", "case=I"]).assert().code(0);
+    let dir = results.join("a/realizations/fine-I-std-r01");
+    for name in [".tmp-old", ".tmp-young"] {
+        std::fs::write(dir.join(name), b"x").unwrap();
+    }
+    let old = std::time::SystemTime::now() - std::time::Duration::from_secs(11 * 60);
+    std::fs::File::options().write(true).open(dir.join(".tmp-old")).unwrap().set_modified(old).unwrap();
+    let out = sweep().arg("run").arg(&file).arg("--results").arg(&results).args(["--only", "case=I"]).output().unwrap();
+    assert_eq!(out.status.code(), Some(0));
+    assert!(String::from_utf8_lossy(&out.stderr).contains("0 realization(s) run"), "nothing reruns");
+    assert!(!dir.join(".tmp-old").exists());
+    for f in [".tmp-young", "done.json", "result.json", "blocks.csv"] {
+        assert!(dir.join(f).is_file(), "{f}");
+    }
+}

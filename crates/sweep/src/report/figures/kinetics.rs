@@ -39,17 +39,16 @@ struct Curve {
     colour: RGBColor,
     dash: Dash,
     spheres: bool,
-    /// Its legend cell: its series' row in its panel, its pressure's column.
+    /// Its legend cell: its row in its panel (a row per shape, powder and `[sweep]` values), its
+    /// pressure's column ([`places`]).
     cell: (usize, usize),
     points: Vec<(f64, f64)>,
     fit: Option<(f64, f64, f64, f64)>, // c, γ, t_min, t_max
 }
 
 /// One plot of Fig. 7 with its legend below it: what it shows (in its title) and its curves.
-struct Panel<'a> {
+struct Panel {
     what: String,
-    /// The (shape, powder) of its legend's rows, in order.
-    series: Vec<Series<'a>>,
     curves: Vec<Curve>,
 }
 
@@ -150,6 +149,25 @@ fn look_alike(looks: &[(RGBColor, Dash, bool)]) -> Vec<Vec<usize>> {
     groups
 }
 
+/// A curve of Fig. 7 as its place in the figure sees it: whether it is of spheres, its powder,
+/// its group's `[sweep]` values and its pressure.
+type Place<'a> = (bool, &'a str, &'a [String], &'a str);
+
+/// Where each of `curves` (plan order) goes: its panel, 0, or with `split` 1 for spheres (blocks
+/// in the upper panel, as the caption says, even when the sweep file lists spheres first), and
+/// its legend cell: a row per (shape, powder, `[sweep]` values) of its panel in order of first
+/// appearance, a column per pressure of the figure. Two curves share a cell only when all four
+/// are the same (groups of a `[sweep]` once shared one, their labels drawn over each other).
+fn places(curves: &[Place], split: bool) -> Vec<(usize, (usize, usize))> {
+    let pressures = ordered(curves.iter().map(|c| c.3));
+    let panel = |c: &Place| usize::from(split && c.0);
+    let rows: Vec<Vec<(bool, &str, &[String])>> =
+        (0..2).map(|k| ordered(curves.iter().filter(|c| panel(c) == k).map(|c| (c.0, c.1, c.2)))).collect();
+    let at = |all: &[(bool, &str, &[String])], c: &Place| all.iter().position(|x| *x == (c.0, c.1, c.2)).unwrap_or(0);
+    let column = |c: &Place| pressures.iter().position(|p| *p == c.3).unwrap_or(0);
+    curves.iter().map(|c| (panel(c), (at(&rows[panel(c)], c), column(c)))).collect()
+}
+
 /// Most curves Fig. 7 draws in one panel when it has both shapes; past it, blocks and spheres
 /// get a panel each, one above the other on the same axes ([`by_shape`]).
 const ONE_PANEL_MOST: usize = 16;
@@ -194,10 +212,13 @@ pub fn draw(root: &Path, groups: &[GroupData], analyses: &[GroupAnalysis]) -> an
     let keys: Vec<(Series, &str)> =
         drawn.iter().map(|&(k, _)| ((ids[k].0 && !split, ids[k].1), done[k].0.first.pressure.as_str())).collect();
     let (styles, per_pressure) = curve_styles(&keys);
-    let all_pressures = ordered(keys.iter().map(|k| k.1));
+    let place: Vec<Place> = drawn
+        .iter()
+        .map(|&(k, _)| (ids[k].0, ids[k].1, done[k].0.first.axes.as_slice(), done[k].0.first.pressure.as_str()))
+        .collect();
+    let places = places(&place, split);
     let mut powders: Vec<String> = Vec::new();
     let mut pressures: Vec<(&str, Dash)> = Vec::new();
-    let mut panels: Vec<Panel> = Vec::new();
     let case = case.unwrap_or_default();
     let (blocks, spheres) = (drawn_shapes(false), drawn_shapes(true));
     let figure_what = match (blocks, spheres) {
@@ -205,7 +226,12 @@ pub fn draw(root: &Path, groups: &[GroupData], analyses: &[GroupAnalysis]) -> an
         (false, true) => "spheres".to_string(),
         _ => format!("case {case}"),
     };
-    for ((k, points), (colour, dash)) in drawn.into_iter().zip(styles) {
+    let mut panels: Vec<Panel> = if split {
+        [format!("blocks of case {case}"), "spheres".to_string()].map(|what| Panel { what, curves: Vec::new() }).into()
+    } else {
+        vec![Panel { what: figure_what.clone(), curves: Vec::new() }]
+    };
+    for (((k, points), (colour, dash)), (panel, cell)) in drawn.into_iter().zip(styles).zip(places) {
         let ((g, a), (spheres, powder, _)) = (done[k], ids[k]);
         if !powders.iter().any(|p| p == powder) {
             powders.push(powder.to_string());
@@ -220,30 +246,18 @@ pub fn draw(root: &Path, groups: &[GroupData], analyses: &[GroupAnalysis]) -> an
             (true, true) => " spheres",
             (true, false) => " blocks",
         };
-        let name = format!("{powder}{shape} {}", g.first.pressure);
+        // (The `[sweep]` values tell apart the groups of one powder and pressure.)
+        let values = if g.first.axes.is_empty() { String::new() } else { format!(" ({})", g.first.axes.join(", ")) };
+        let name = format!("{powder}{shape} {}{values}", g.first.pressure);
         let label = format!(
             "{}: γ = {}, R² {}",
-            if split { format!("{powder} {}", g.first.pressure) } else { name.clone() },
+            if split { format!("{powder} {}{values}", g.first.pressure) } else { name.clone() },
             pm(gamma.map(|s| s.mean), gamma.and_then(|s| s.sem), 1.0, 3),
             pm(r2.map(|s| s.mean), None, 1.0, 2)
         );
-        let what = match (split, spheres) {
-            (false, _) => figure_what.clone(),
-            (true, true) => "spheres".to_string(),
-            (true, false) => format!("blocks of case {case}"),
-        };
-        if !panels.iter().any(|p| p.what == what) {
-            panels.push(Panel { what: what.clone(), series: Vec::new(), curves: Vec::new() });
-        }
-        let panel = panels.iter_mut().find(|p| p.what == what).expect("the panel");
-        if !panel.series.contains(&(spheres, powder)) {
-            panel.series.push((spheres, powder));
-        }
-        let row = panel.series.iter().position(|s| *s == (spheres, powder)).unwrap_or(0);
-        let cell = (row, all_pressures.iter().position(|p| *p == g.first.pressure).unwrap_or(0));
-        panel.curves.push(Curve { label, name, colour, dash, spheres, cell, points, fit });
+        panels[panel].curves.push(Curve { label, name, colour, dash, spheres, cell, points, fit });
     }
-    if panels.is_empty() {
+    if panels[0].curves.is_empty() {
         return Ok(None);
     }
     let what = figure_what;
@@ -279,8 +293,8 @@ pub fn draw(root: &Path, groups: &[GroupData], analyses: &[GroupAnalysis]) -> an
         String::new()
     } else {
         format!(
-            " Past 16 colours and 5 dashes the styles repeat: these curves look alike (the legend's order tells them \
-             apart): {}.",
+            " Past 16 colours and 5 dashes the styles repeat, and the groups of a `[sweep]` that differ only in its \
+             values share theirs: these curves look alike (the legend's order tells them apart): {}.",
             alike.join("; ")
         )
     };
@@ -536,7 +550,8 @@ where
 
 #[cfg(test)]
 mod tests {
-    use super::{and_list, by_shape, curve_styles, key_dashes, key_font, key_height, key_layout, legend, look_alike, shown};
+    use super::{and_list, by_shape, curve_styles, key_dashes, key_font, key_height, key_layout, legend, look_alike, places};
+    use super::{shown, Place};
     use super::{width, FIT_LABEL, KEYS, LONG_KEYS, MAX_WIDTH, OTHER_DASHES, PRESS, SOLID, WIDTH};
     use std::collections::HashSet;
 
@@ -689,6 +704,36 @@ mod tests {
             ["a", "b"].iter().flat_map(|&w| pressures.iter().map(move |&p| ((false, w), p))).collect();
         let (styles, _) = curve_styles(&two);
         assert_eq!(look_alike(&styles.iter().map(|s| (s.0, s.1, false)).collect::<Vec<_>>()).len(), 2 * 3);
+    }
+
+    /// Blocks go to the upper panel and spheres to the lower, whichever comes first in the plan
+    /// (`shape = ["spheres", "blocks"]` put the spheres above, under a caption that says
+    /// otherwise); the groups of a `[sweep]` get legend cells of their own (they shared one, their
+    /// labels drawn over each other); a row per (shape, powder, values), a column per pressure.
+    #[test]
+    fn curves_get_their_panels_and_cells() {
+        let (none, per_trial, per_block) = (Vec::new(), vec!["\"per_trial\"".to_string()], vec!["\"per_block\"".to_string()]);
+        let spheres_first: Vec<Place> = vec![
+            (true, "a", &none, "std"),
+            (true, "a", &none, "press"),
+            (false, "a", &none, "std"),
+            (false, "a", &none, "press"),
+            (true, "b", &none, "press"),
+            (false, "b", &none, "std"),
+        ];
+        let split = places(&spheres_first, true);
+        assert_eq!(split, [(1, (0, 0)), (1, (0, 1)), (0, (0, 0)), (0, (0, 1)), (1, (1, 1)), (0, (1, 0))]);
+        // One panel: a row per shape and powder.
+        let one = places(&spheres_first, false);
+        assert_eq!(one.iter().map(|p| p.1).collect::<Vec<_>>(), [(0, 0), (0, 1), (1, 0), (1, 1), (2, 1), (3, 0)]);
+        let swept: Vec<Place> = vec![
+            (false, "a", &per_trial, "std"),
+            (false, "a", &per_trial, "press"),
+            (false, "a", &per_block, "std"),
+            (false, "a", &per_block, "press"),
+        ];
+        let cells: Vec<_> = places(&swept, false);
+        assert_eq!(cells, [(0, (0, 0)), (0, (0, 1)), (0, (1, 0)), (0, (1, 1))]);
     }
 
     /// Blocks and spheres get a panel each past 16 curves; fewer, or one shape, one panel.

@@ -394,8 +394,10 @@ const KEYS_PAD: u32 = 6;
 /// The legend's entry for the fits.
 const FIT_LABEL: &str = "thin: power-law fits φ = c t^γ (first class), in a darker shade";
 
-/// The legend's text.
+/// The legend's text, in the embedded font (registered first: a font described before it is
+/// measures nothing, and the labels get [`legend::label_widths`]' guess).
 fn key_font() -> FontDesc<'static> {
+    style::init();
     (FONT, style::LEGEND).into_font()
 }
 

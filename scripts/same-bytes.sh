@@ -1,9 +1,10 @@
 #!/usr/bin/env bash
 # Whether two sweep binaries give the same results: runs each on the same sweep files into a
-# temporary folder of its own and compares every file the runs write, byte for byte up to the
-# wall-clock fields (JSON keys ending in `_s`; CSV columns whose name ends in `_s`, holds
-# `_s_`, or is `analysis_per_generation`). For a change that should not move any result, or a
-# build with other flags, e.g. for this machine's processor:
+# temporary folder of its own and compares every file the runs write, up to the wall-clock
+# fields: JSON files as parsed values without their keys ending in `_s`, CSV files cell by cell
+# without the columns whose name ends in `_s`, holds `_s_` or is `analysis_per_generation`,
+# other files byte for byte (scripts/same_bytes.py). For a change that should not move any
+# result, or a build with other flags, e.g. for this machine's processor:
 #
 #   CARGO_TARGET_DIR=target-native RUSTFLAGS="-C target-cpu=native" cargo build --release -p sweep
 #   scripts/same-bytes.sh target/release/sweep target-native/release/sweep

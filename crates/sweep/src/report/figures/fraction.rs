@@ -204,7 +204,7 @@ fn plot(
     panel(&main, series, cases, "packing fraction φ (%)", true, true)?;
     if !inset.is_empty() {
         let side = side.margin(60, 120, 10, 10);
-        side.draw(&Text::new("Δφ = φ_press − φ_std", (70, 0), (FONT, style::CAPTION).into_font()))?;
+        side.draw(&Text::new("Δφ = φ_press − φ_std", (70, 0), style::font(style::CAPTION)))?;
         panel(&side.margin(30, 0, 0, 0), inset, cases, "Δφ (points)", false, false)?;
     }
     root.present()?;

@@ -67,7 +67,7 @@ const KEYS: Geometry = Geometry { sample: 26, sample_gap: 8, entry_gap: 34, row:
 
 /// The legend's text.
 fn key_font() -> FontDesc<'static> {
-    (FONT, style::LEGEND).into_font()
+    style::font(style::LEGEND)
 }
 
 /// A figure's legend laid out for its width: the entries in centred rows ([`Geometry::rows`]),

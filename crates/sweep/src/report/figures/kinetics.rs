@@ -13,8 +13,8 @@
 //! fraction the kinetics record holds ([`packing_core::kinetics`]); the legend gives γ mean ±
 //! sem over replicas. Each panel's legend is below it, clear of the data however many curves
 //! there are ([`key_layout`]): a row per powder and a column per pressure (the figure widens
-//! for three or more, up to [`MAX_WIDTH`]), the note on the fits in a row of its own; the
-//! figure grows by its rows.
+//! as far as the columns need, up to [`MAX_WIDTH`]), the note on the fits in a row of its own;
+//! the figure grows by its rows.
 //!
 //! The paper's axis is its program's run time. Ours is the trial count: deterministic, and
 //! what a program with a constant cost per trial would show. Our wall time is not such a
@@ -394,11 +394,10 @@ const KEYS_PAD: u32 = 6;
 /// The legend's entry for the fits.
 const FIT_LABEL: &str = "thin: power-law fits φ = c t^γ (first class), in a darker shade";
 
-/// The legend's text, in the embedded font (registered first: a font described before it is
-/// measures nothing, and the labels get [`legend::label_widths`]' guess).
+/// The legend's text, in the embedded font ([`style::font`]: registered first, or the labels
+/// would get [`legend::label_widths`]' guess).
 fn key_font() -> FontDesc<'static> {
-    style::init();
-    (FONT, style::LEGEND).into_font()
+    style::font(style::LEGEND)
 }
 
 /// The legend's layout for curves labelled `labels`, each in its `cells` (its series' row in

@@ -125,7 +125,7 @@ pub fn draw(root: &Path, groups: &[GroupData]) -> anyhow::Result<Option<Figure>>
 /// ran into the next panel's caption). A custom case's name is not repeated in parentheses.
 fn captions(cases: &[(&str, f64)], width: u32) -> Vec<Vec<(String, u32)>> {
     let size = style::CAPTION - 2;
-    let wide = |text: &str, size: u32| (FONT, size).into_font().box_size(text).map_or(0, |(w, _)| w) > width;
+    let wide = |text: &str, size: u32| style::font(size).box_size(text).map_or(0, |(w, _)| w) > width;
     let head = |case: &str| format!("case {}", case_label(case));
     let phi = |phi: f64| format!("packing φ = {:.1}%", 100.0 * phi);
     let one: Vec<String> = cases.iter().map(|&(c, p)| format!("{}, {}", head(c), phi(p))).collect();
@@ -149,7 +149,7 @@ fn captions(cases: &[(&str, f64)], width: u32) -> Vec<Vec<(String, u32)>> {
 /// The height (px) `titled` takes for a line of `size` px (the text's, and up to 5 px above and
 /// below it).
 fn line_height(size: u32) -> u32 {
-    let h = (FONT, size).into_font().box_size("Cgφ").map_or(size, |(_, h)| h);
+    let h = style::font(size).box_size("Cgφ").map_or(size, |(_, h)| h);
     h + 2 * (h / 2).min(5)
 }
 
@@ -164,7 +164,7 @@ fn legend_labels(classes: usize, monomodal: bool) -> Vec<String> {
 
 /// The legend's text.
 fn legend_font() -> FontDesc<'static> {
-    (FONT, style::LEGEND + 3).into_font()
+    style::font(style::LEGEND + 3)
 }
 
 /// Legend geometry (px): the swatch is a square of side `sample`, the row height leaves room
@@ -186,7 +186,7 @@ fn plot(path: &Path, shown: &[&GroupData], n: usize, k: usize) -> DrawResult<()>
     // Square panels side by side, centred in a figure wide enough for the title too; the
     // legend in as many rows as it needs below them.
     let panels = panel * shown.len() as u32;
-    let title_width = (FONT, style::TITLE).into_font().box_size(&title).map_or(0, |(w, _)| w);
+    let title_width = style::font(style::TITLE).box_size(&title).map_or(0, |(w, _)| w);
     let width = panels.max(title_width + 2 * LEGEND.side as u32);
     let layout = LEGEND.rows(&widths, width);
     // Captions on two lines take a second line's height more.
@@ -270,8 +270,7 @@ fn plot(path: &Path, shown: &[&GroupData], n: usize, k: usize) -> DrawResult<()>
 
 #[cfg(test)]
 mod tests {
-    use super::{captions, legend, legend_font, legend_labels, style, CAPTION_SIDE, FONT, LEGEND};
-    use plotters::style::IntoFont;
+    use super::{captions, legend, legend_font, legend_labels, style, CAPTION_SIDE, LEGEND};
 
     /// Panel captions fit their panel: the paper's on one line as before, long custom names on
     /// two lines, the case's in a smaller font or cut when need be (they ran into each other).
@@ -279,7 +278,7 @@ mod tests {
     fn captions_fit_their_panels() {
         style::init();
         let width = 560 - CAPTION_SIDE;
-        let wide = |(text, size): &(String, u32)| (FONT, *size).into_font().box_size(text).unwrap().0 > width;
+        let wide = |(text, size): &(String, u32)| style::font(*size).box_size(text).unwrap().0 > width;
         let paper = [("I", 0.604), ("II", 0.554), ("IV", 1.0), ("VI", 0.529)];
         let lines = captions(&paper, width);
         assert_eq!(lines[3], [("case VI (misaligned, tilted xy), packing φ = 52.9%".to_string(), style::CAPTION - 2)]);

@@ -2,7 +2,7 @@
 
 use plotters::coord::combinators::{IntoLogRange, LogCoord};
 use plotters::coord::ranged1d::{DefaultFormatting, KeyPointHint, Ranged};
-use plotters::style::{FontStyle, RGBColor};
+use plotters::style::{FontDesc, FontStyle, IntoFont, RGBColor};
 use std::ops::Range;
 use std::sync::Once;
 
@@ -22,6 +22,13 @@ pub fn init() {
             }
         }
     });
+}
+
+/// The embedded font at `size` px, registered first ([`init`]): a font described before the
+/// registration measures nothing (a test of Fig. 7's legend failed when it ran first).
+pub fn font(size: u32) -> FontDesc<'static> {
+    init();
+    (FONT, size).into_font()
 }
 
 /// Title size (px).

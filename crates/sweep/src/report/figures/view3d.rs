@@ -10,7 +10,7 @@
 //! The packing shown is the paper's choice (bimodal2, case I, press) when the folder has it,
 //! else the first group with case I and pressure, else the first group; first replica.
 
-use super::style::{self, class_colour, class_name, FONT};
+use super::style::{self, class_colour, class_name};
 use super::{atomic_png, DrawResult, Figure};
 use crate::report::data::{GroupData, Replica};
 use packing_core::PeriodicBox;
@@ -210,7 +210,7 @@ fn plot(path: &Path, g: &GroupData, rep: &Replica) -> DrawResult<()> {
     ] {
         area.draw(&PathElement::new(vec![px(corner(a)), px(corner(b))], BLACK.mix(0.6).stroke_width(1)))?;
     }
-    let font = (FONT, style::LABEL + 2).into_font();
+    let font = style::font(style::LABEL + 2);
     for (label, at, off) in [("x", [1, 0, 0], (-28, 4)), ("y", [0, 1, 0], (16, 4)), ("z", [0, 0, 1], (-6, -34))] {
         let (x, y) = px(corner(at));
         area.draw(&Text::new(label, (x + off.0, y + off.1), font.clone()))?;
@@ -223,14 +223,14 @@ fn plot(path: &Path, g: &GroupData, rep: &Replica) -> DrawResult<()> {
         g.first.case,
         100.0 * rep.result.phi_touched
     );
-    area.draw(&Text::new(title, (20, 15), (FONT, style::TITLE).into_font()))?;
+    area.draw(&Text::new(title, (20, 15), style::font(style::TITLE)))?;
     let classes = g.first.spec.powder.classes.len();
     let monomodal = g.first.spec.powder.is_monomodal();
     let mut x = 30;
     for c in 0..if monomodal { 1 } else { classes } {
         area.draw(&Rectangle::new([(x, H as i32 + 10), (x + 28, H as i32 + 38)], class_colour(c).filled()))?;
         let label = class_name(c, classes, monomodal);
-        area.draw(&Text::new(label.clone(), (x + 38, H as i32 + 12), (FONT, style::LEGEND + 3).into_font()))?;
+        area.draw(&Text::new(label.clone(), (x + 38, H as i32 + 12), style::font(style::LEGEND + 3)))?;
         x += 60 + 12 * label.len() as i32;
     }
     area.present()?;

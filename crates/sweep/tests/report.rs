@@ -11,6 +11,15 @@ use std::path::Path;
 
 type Row = BTreeMap<String, String>;
 
+/// Runs the sweep file `text` of sweep `name` (written as `name.toml` in `dir`) into
+/// `dir/results`: its results folder.
+fn run_tiny(dir: &Path, name: &str, text: &str) -> std::path::PathBuf {
+    let file = common::write_sweep(dir, &format!("{name}.toml"), text);
+    let results = dir.join("results");
+    sweep().arg("run").arg(&file).arg("--results").arg(&results).assert().code(0);
+    results.join(name)
+}
+
 fn csv_rows(path: &Path) -> Vec<Row> {
     let mut r = csv::Reader::from_path(path).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
     let header: Vec<String> = r.headers().unwrap().iter().map(String::from).collect();
@@ -263,10 +272,7 @@ fn report_of_a_folder_that_is_no_sweep_is_bad_input() {
 #[test]
 fn report_of_a_folder_with_nothing_finished_is_bad_input() {
     let tmp = tempfile::tempdir().unwrap();
-    let file = common::write_sweep(tmp.path(), "none.toml", &common::tiny("none", "\"fine\"", 1, 300));
-    let results = tmp.path().join("results");
-    sweep().arg("run").arg(&file).arg("--results").arg(&results).assert().code(0);
-    let dir = results.join("none");
+    let dir = run_tiny(tmp.path(), "none", &common::tiny("none", "\"fine\"", 1, 300));
     for entry in std::fs::read_dir(dir.join("realizations")).unwrap() {
         std::fs::remove_file(entry.unwrap().path().join("done.json")).unwrap();
     }
@@ -291,10 +297,7 @@ fn report_of_a_folder_with_nothing_finished_is_bad_input() {
 #[test]
 fn figures_are_replaced_not_rewritten_in_place() {
     let tmp = tempfile::tempdir().unwrap();
-    let file = common::write_sweep(tmp.path(), "fig.toml", &common::tiny("fig", "\"fine\"", 1, 300));
-    let results = tmp.path().join("results");
-    sweep().arg("run").arg(&file).arg("--results").arg(&results).assert().code(0);
-    let dir = results.join("fig");
+    let dir = run_tiny(tmp.path(), "fig", &common::tiny("fig", "\"fine\"", 1, 300));
     sweep().arg("report").arg(&dir).assert().code(0);
     let names = |dir: &Path| -> Vec<String> {
         let mut v: Vec<String> =
@@ -326,10 +329,7 @@ fn figures_are_replaced_not_rewritten_in_place() {
 fn report_follows_the_sweeps_cutoff() {
     let tmp = tempfile::tempdir().unwrap();
     let text = format!("{}\n[analysis]\nr_max = 0.15\n", common::tiny("cut", "\"fine\"", 2, 1500));
-    let file = common::write_sweep(tmp.path(), "cut.toml", &text);
-    let results = tmp.path().join("results");
-    sweep().arg("run").arg(&file).arg("--results").arg(&results).assert().code(0);
-    let dir = results.join("cut");
+    let dir = run_tiny(tmp.path(), "cut", &text);
     sweep().arg("report").arg(&dir).assert().code(0);
     let summary = csv_rows(&dir.join("rdf_summary.csv"));
     let g: Vec<&Row> = summary.iter().filter(|r| r["group"] == "fine-I-std" && r["function"] == "g").collect();
@@ -456,12 +456,9 @@ fn md_section<'a>(md: &'a str, heading: &str) -> &'a str {
 #[test]
 fn table6_without_spheres_or_the_papers_values_has_no_empty_table() {
     let tmp = tempfile::tempdir().unwrap();
-    let file = common::write_sweep(tmp.path(), "t.toml", &common::tiny("t", "\"fine\"", 1, 300));
-    let results = tmp.path().join("results");
-    sweep().arg("run").arg(&file).arg("--results").arg(&results).assert().code(0);
+    let dir = run_tiny(tmp.path(), "t", &common::tiny("t", "\"fine\"", 1, 300));
     let empty = tmp.path().join("empty");
     std::fs::create_dir(&empty).unwrap();
-    let dir = results.join("t");
     sweep().arg("report").arg(&dir).arg("--reference").arg(&empty).assert().code(0);
     let md = std::fs::read_to_string(dir.join("report.md")).unwrap();
     assert!(md.contains("Note: the paper's paper_table6_spheres.csv is not available"), "{md}");

@@ -71,10 +71,11 @@ pub fn main(args: &RunArgs) -> Result<(), Failure> {
     let mut todo = Vec::new();
     let mut already = 0;
     for (r, status, _) in &statuses {
+        let dir = layout.dir(&r.id);
         match status {
-            Status::Done if read_result(&layout.dir(&r.id).join("result.json"), &r.case).is_ok() => {
+            Status::Done if read_result(&dir.join("result.json"), &r.case).is_ok() => {
                 already += 1;
-                if let Err(e) = remove_leftovers(&layout.dir(&r.id), false) {
+                if let Err(e) = remove_leftovers(&dir, false) {
                     eprintln!("warning: {e:#}");
                 }
             }

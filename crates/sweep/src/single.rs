@@ -201,8 +201,10 @@ pub fn resolve(args: &SingleArgs) -> anyhow::Result<RunSpec> {
 
 /// The analysis settings the flags describe (the paper's widths).
 pub fn analysis_settings(a: &AnalysisArgs) -> anyhow::Result<AnalysisSettings> {
-    let class = a.correlation_class.as_deref().unwrap_or("paper");
-    let correlation_class = CorrelationClass::parse(class).map_err(|e| anyhow!("invalid --correlation-class = {class}: {e}"))?;
+    let correlation_class = match a.correlation_class.as_deref() {
+        None => CorrelationClass::default(),
+        Some(class) => CorrelationClass::parse(class).map_err(|e| anyhow!("invalid --correlation-class = {class}: {e}"))?,
+    };
     Ok(AnalysisSettings {
         rdf: !a.no_rdf,
         correlation: !a.no_correlation,

@@ -19,7 +19,7 @@
 
 use super::legend::{self, Geometry, Layout};
 use super::style::{self, case_colour, FONT, SERIES};
-use super::{atomic_png, DrawResult, Figure};
+use super::{atomic_png, ordered, DrawResult, Figure};
 use crate::report::analysis_summary::{Curve, GroupAnalysis};
 use crate::report::data::GroupData;
 use plotters::coord::Shift;
@@ -214,16 +214,6 @@ fn titled_canvas<'a>(
     style::titled(&area, title)
 }
 
-fn ordered<T: Clone + PartialEq>(items: impl Iterator<Item = T>) -> Vec<T> {
-    let mut v: Vec<T> = Vec::new();
-    for x in items {
-        if !v.contains(&x) {
-            v.push(x);
-        }
-    }
-    v
-}
-
 /// The analysis settings of a powder's groups for a caption: `Δr = 5/256` or the sweep's
 /// width, and the cutoff when it is not `L/2`.
 fn shells_text(group: &GroupData) -> String {
@@ -278,7 +268,7 @@ fn pressure_colour(p: &str, pressures: &[String]) -> RGBColor {
     match p {
         "std" => SERIES[0],
         "press" => SERIES[1],
-        _ => style::series_colour(OTHER_PRESSURES[other_rank(p, pressures) % OTHER_PRESSURE_COLOURS]),
+        _ => style::series_colour(OTHER_PRESSURES[style::custom_rank(p, pressures) % OTHER_PRESSURE_COLOURS]),
     }
 }
 
@@ -289,15 +279,10 @@ const OTHER_PRESSURES: [usize; 14] = [4, 5, 6, 2, 3, 7, 8, 9, 10, 11, 12, 13, 14
 /// How many colours Fig. 9 has for pressures other than std and press.
 const OTHER_PRESSURE_COLOURS: usize = OTHER_PRESSURES.len();
 
-/// The place of `p` among the pressures of `pressures` other than std and press.
-fn other_rank(p: &str, pressures: &[String]) -> usize {
-    pressures.iter().filter(|q| !["std", "press"].contains(&q.as_str())).take_while(|q| *q != p).count()
-}
-
 /// The pressures of `pressures` whose colour repeats an earlier one's in Fig. 9, with it:
 /// `(earlier, later)`, for the caption.
 fn repeated_pressures(pressures: &[String]) -> Vec<(String, String)> {
-    let others: Vec<&String> = pressures.iter().filter(|q| !["std", "press"].contains(&q.as_str())).collect();
+    let others: Vec<&String> = pressures.iter().filter(|q| style::custom_pressure(q)).collect();
     others
         .iter()
         .enumerate()

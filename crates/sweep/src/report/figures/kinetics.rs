@@ -24,7 +24,7 @@
 
 use super::legend::{self, Geometry, Layout};
 use super::style::{self, FONT};
-use super::{atomic_png, DrawResult, Figure};
+use super::{atomic_png, ordered, DrawResult, Figure};
 use crate::report::analysis_summary::GroupAnalysis;
 use crate::report::data::GroupData;
 use crate::report::tables::pm;
@@ -81,10 +81,7 @@ fn dash(pressure: &str, pressures: &[&str]) -> Dash {
     match pressure {
         "std" => SOLID,
         "press" => PRESS,
-        _ => {
-            let others = pressures.iter().filter(|p| !["std", "press"].contains(p));
-            OTHER_DASHES[others.take_while(|p| **p != pressure).count() % OTHER_DASHES.len()]
-        }
+        _ => OTHER_DASHES[style::custom_rank(pressure, pressures) % OTHER_DASHES.len()],
     }
 }
 
@@ -101,7 +98,7 @@ type Series<'a> = (bool, &'a str);
 fn curve_styles(curves: &[(Series, &str)]) -> (Vec<(RGBColor, Dash)>, bool) {
     let series = ordered(curves.iter().map(|c| c.0));
     let pressures = ordered(curves.iter().map(|c| c.1));
-    let others = pressures.iter().filter(|p| !["std", "press"].contains(p)).count();
+    let others = pressures.iter().filter(|p| style::custom_pressure(p)).count();
     let per_pressure = series.len() == 1 && others > OTHER_DASHES.len();
     let index = |all: &[&str], p: &str| all.iter().position(|x| *x == p).unwrap_or(0);
     let colour = |c: &(Series, &str)| {
@@ -112,17 +109,6 @@ fn curve_styles(curves: &[(Series, &str)]) -> (Vec<(RGBColor, Dash)>, bool) {
         }
     };
     (curves.iter().map(|c| (colour(c), dash(c.1, &pressures))).collect(), per_pressure)
-}
-
-/// The distinct items in order of first appearance.
-fn ordered<T: PartialEq>(items: impl Iterator<Item = T>) -> Vec<T> {
-    let mut v: Vec<T> = Vec::new();
-    for x in items {
-        if !v.contains(&x) {
-            v.push(x);
-        }
-    }
-    v
 }
 
 /// `a`, `a and b`, `a, b and c`.
@@ -137,10 +123,9 @@ fn and_list(items: &[String]) -> String {
 /// The curves of one panel that look alike, drawn with the same colour, dashes and marker
 /// (`spheres`): groups of two or more indices into `looks`, in order.
 fn look_alike(looks: &[(RGBColor, Dash, bool)]) -> Vec<Vec<usize>> {
-    let same = |a: &(RGBColor, Dash, bool), b: &(RGBColor, Dash, bool)| a.0 == b.0 && a.1 == b.1 && a.2 == b.2;
     let mut groups: Vec<Vec<usize>> = Vec::new();
     for (k, look) in looks.iter().enumerate() {
-        match groups.iter_mut().find(|g| same(&looks[g[0]], look)) {
+        match groups.iter_mut().find(|g| looks[g[0]] == *look) {
             Some(g) => g.push(k),
             None => groups.push(vec![k]),
         }
@@ -261,7 +246,7 @@ pub fn draw(root: &Path, groups: &[GroupData], analyses: &[GroupAnalysis]) -> an
         return Ok(None);
     }
     let what = figure_what;
-    let custom = pressures.iter().any(|p| !["std", "press"].contains(&p.0));
+    let custom = pressures.iter().any(|p| style::custom_pressure(p.0));
     let dashes: Vec<String> = pressures.iter().map(|(p, d)| format!("{p} {}", d.name)).collect();
     // Curves that look alike, said in the caption (past 16 colours or 5 dashes).
     let mut alike: Vec<String> = Vec::new();

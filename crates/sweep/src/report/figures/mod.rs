@@ -66,6 +66,17 @@ pub fn atomic_png(path: &std::path::Path, draw: impl FnOnce(&std::path::Path) ->
     crate::output::replace_atomically(path, ".png", |tmp| named(path, draw(tmp.path())))
 }
 
+/// The distinct items in order of first appearance.
+pub fn ordered<T: PartialEq>(items: impl Iterator<Item = T>) -> Vec<T> {
+    let mut v: Vec<T> = Vec::new();
+    for x in items {
+        if !v.contains(&x) {
+            v.push(x);
+        }
+    }
+    v
+}
+
 /// The error type of the drawing code (plotters' errors are generic over the backend).
 pub type DrawResult<T> = Result<T, Box<dyn std::error::Error>>;
 

@@ -276,7 +276,6 @@ mod tests {
     /// two lines, the case's in a smaller font or cut when need be (they ran into each other).
     #[test]
     fn captions_fit_their_panels() {
-        style::init();
         let width = 560 - CAPTION_SIDE;
         let wide = |(text, size): &(String, u32)| style::font(*size).box_size(text).unwrap().0 > width;
         let paper = [("I", 0.604), ("II", 0.554), ("IV", 1.0), ("VI", 0.529)];

@@ -31,6 +31,17 @@ pub fn font(size: u32) -> FontDesc<'static> {
     (FONT, size).into_font()
 }
 
+/// Whether `pressure` is one of a sweep file's own, not the paper's std or press.
+pub fn custom_pressure(pressure: &str) -> bool {
+    !["std", "press"].contains(&pressure)
+}
+
+/// The place of `pressure` among the custom pressures ([`custom_pressure`]) of `pressures`, in
+/// their order there (how Figs. 7 and 9 pick its dashes and colour).
+pub fn custom_rank<S: AsRef<str>>(pressure: &str, pressures: &[S]) -> usize {
+    pressures.iter().map(AsRef::as_ref).filter(|q| custom_pressure(q)).take_while(|q| *q != pressure).count()
+}
+
 /// Title size (px).
 pub const TITLE: u32 = 26;
 

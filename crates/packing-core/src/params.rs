@@ -143,6 +143,26 @@ impl ModelParams {
         out
     }
 
+    /// A warning for pressure runs whose first moves are under a tenth of `d_min` (the run is
+    /// valid). R9 halves a step only on a refused move, so a block drifts `initial_step · L`
+    /// per sweep until it meets another; the run's time grows about as `1 / initial_step`
+    /// (measured, fine VI press: 0.2 s at 1e-3, 1.3 s at 1e-4, 16 s at 1e-5). Below about
+    /// `1e-16` a move changes no coordinate, never conflicts, and no block ever freezes.
+    pub fn short_step(&self) -> Option<String> {
+        let first = self.initial_step * self.domain;
+        let d_min = self.d_min();
+        (self.pressure.is_some() && first < 0.1 * d_min).then(|| {
+            format!(
+                "initial_step = {}: first moves of initial_step · L = {} are under a tenth of d_min = {} (R9: a step is \
+                 halved only when a move is refused), so blocks crawl until they meet: the run's time grows \
+                 about as 1 / initial_step",
+                show(self.initial_step),
+                show(first),
+                show(d_min)
+            )
+        })
+    }
+
     /// The voxels' side `L / N` in units of the paper's, `1 / 256` (R11): 1 at the paper's
     /// settings, 2 for `L = 2` with the default `N = 256` (and `d_min = 2 L / N` doubles with
     /// it unless it is set).
@@ -382,6 +402,21 @@ mod tests {
         assert_eq!(w.len(), 1);
         assert!(w[0].contains("class 0: mean side lz = 0.01 is below the smallest block side 2 r = 0.04"), "{}", w[0]);
         assert!(ModelParams { radius: 0.004, ..p }.thin_sides(&flake).is_empty());
+    }
+
+    /// Short first steps are named for pressure runs only, from a tenth of `d_min` down.
+    #[test]
+    fn short_steps_are_named() {
+        let press = ModelParams { pressure: Some([1.0; 3]), ..Default::default() };
+        assert_eq!(press.short_step(), None, "the paper's 0.5");
+        // d_min = 2/256 = 0.0078125: a tenth is 0.00078125.
+        assert_eq!(ModelParams { initial_step: 0.00079, ..press }.short_step(), None);
+        let w = ModelParams { initial_step: 0.00078, ..press }.short_step().expect("under a tenth of d_min");
+        assert!(w.starts_with("initial_step = 0.00078: first moves of initial_step · L = 0.00078 are under"), "{w}");
+        assert!(w.contains("d_min = 0.0078125"), "{w}");
+        let bigger = ModelParams { domain: 2.0, voxels: 512, initial_step: 0.0003, ..press };
+        assert!(bigger.short_step().unwrap().contains("initial_step · L = 0.0006 "), "{:?}", bigger.short_step());
+        assert_eq!(ModelParams { initial_step: 1e-300, ..Default::default() }.short_step(), None, "no pressure");
     }
 
     #[test]

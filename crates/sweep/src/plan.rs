@@ -348,6 +348,7 @@ pub fn warn(spec: &SweepSpec, plan: &Plan) {
         let mut ws = if r.shape == Shape::Blocks { params.thin_sides(&r.spec.powder) } else { Vec::new() };
         let voxels = crate::spec::default_voxels_warning(params, "voxels = ").filter(|_| !voxels_set);
         ws.extend(voxels.map(|w| w + swept));
+        ws.extend(params.short_step());
         let per = "per realization, one for each of `run`'s threads (--threads)";
         ws.extend(crate::spec::voxel_memory_warning(params.voxels, r.analysis.voxel_image.is_some(), per));
         for w in ws {

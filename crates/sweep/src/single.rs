@@ -26,7 +26,8 @@ pub fn main(args: &SingleArgs) -> Result<(), Failure> {
     }
     let spec = resolve(args).map_err(error::input)?;
     spec.params.validate(&spec.powder, &spec.case).map_err(error::input)?;
-    for w in spec.params.thin_sides(&spec.powder).into_iter().chain(default_voxels(&spec.params, args)) {
+    let thin = spec.params.thin_sides(&spec.powder);
+    for w in thin.into_iter().chain(default_voxels(&spec.params, args)).chain(spec.params.short_step()) {
         eprintln!("warning: {w}");
     }
     let analysis = analysis_settings(&args.analysis).map_err(error::input)?;
@@ -122,7 +123,7 @@ fn spheres(args: &SingleArgs) -> Result<(), Failure> {
     let diameter = args.diameter.map_or(DiameterRule::Floor, diameter_rule);
     let spec = SphereSpec { params: ModelParams { fail_limit, ..spec.params }, powder: spec.powder, fail_limit, diameter };
     spec.validate().map_err(error::input)?;
-    if let Some(w) = default_voxels(&spec.params, args) {
+    for w in default_voxels(&spec.params, args).into_iter().chain(spec.params.short_step()) {
         eprintln!("warning: {w}");
     }
     let analysis = analysis_settings(&args.analysis).map_err(error::input)?;

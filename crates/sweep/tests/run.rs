@@ -642,6 +642,33 @@ fn entries_with_the_same_values_are_warned_of() {
     }
 }
 
+/// A first step under a tenth of `d_min` is warned of by `plan` once, for the pressures that
+/// move blocks (R9), and by `single` with a pressure; never without one.
+#[test]
+fn short_first_steps_are_warned_of() {
+    let tmp = tempfile::tempdir().unwrap();
+    let warning = "initial_step = 0.0001: first moves of initial_step · L = 0.0001 are under a tenth of d_min";
+    let base = "name = \"s\"\nseed = 1\nreplicas = 2\npowders = [\"fine\"]\ncases = [\"I\", \"II\"]\n";
+    for (k, (pressures, warns)) in [("[\"std\", \"press\"]", true), ("[\"std\"]", false)].into_iter().enumerate() {
+        let text = format!("{base}pressures = {pressures}\n[defaults]\ninitial_step = 0.0001\n");
+        let file = write_sweep(tmp.path(), &format!("s{k}.toml"), &text);
+        let out = sweep().arg("plan").arg(&file).arg("--results").arg(tmp.path().join("res")).output().unwrap();
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert_eq!(out.status.code(), Some(0), "{err}");
+        assert_eq!(err.matches(warning).count(), usize::from(warns), "{pressures}: {err}");
+    }
+    for (pressure, warns) in [(Some("--pressure"), true), (None, false)] {
+        let out_dir = tmp.path().join(format!("single-{warns}"));
+        let mut cmd = sweep();
+        cmd.args(["single", "--powder", "fine", "--case", "I", "--fail-limit", "50", "--initial-step", "0.0001"]);
+        cmd.args(pressure).arg("--out").arg(&out_dir);
+        let out = cmd.output().unwrap();
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert_eq!(out.status.code(), Some(0), "{err}");
+        assert_eq!(err.matches(warning).count(), usize::from(warns), "{pressure:?}: {err}");
+    }
+}
+
 /// A domain other than the paper's with `voxels` left at its default 256 is warned of, once,
 /// by `plan` and `single` (coarser voxels and a larger `d_min`, which a review found lowering
 /// φ by 6 points at L = 2 without a word); not when `voxels` is given, in `[defaults]`,

@@ -161,16 +161,23 @@ fn spheres(args: &SingleArgs) -> Result<(), Failure> {
     Ok(())
 }
 
+/// `" (did you mean 'fine'?)"` when `name` is one of `names` but for its case, else nothing.
+fn same_but_case<'a>(name: &str, mut names: impl Iterator<Item = &'a str>) -> String {
+    names.find(|b| b.eq_ignore_ascii_case(name)).map_or(String::new(), |b| format!(" (did you mean '{b}'?)"))
+}
+
 /// The run the flags describe (not yet validated against the model's ranges).
 pub fn resolve(args: &SingleArgs) -> anyhow::Result<RunSpec> {
     let powder = if args.classes.is_empty() {
         let name = args.powder.as_deref().unwrap_or("bimodal1");
         Powder::builtin(name).ok_or_else(|| {
-            anyhow!("invalid --powder = {name}: not a built-in powder (bimodal1, bimodal2, bimodal3, granular, fine); give --class for custom classes")
+            let hint = same_but_case(name, Powder::builtins().iter().map(|p| p.name.as_str()));
+            anyhow!("invalid --powder = {name}: not a built-in powder (bimodal1, bimodal2, bimodal3, granular, fine){hint}; give --class for custom classes")
         })?
     } else {
         let name = args.powder.as_deref().unwrap_or("custom");
-        if Powder::builtin(name).is_some() {
+        // As in a sweep file, where the name is a folder's: case-insensitive.
+        if Powder::builtins().iter().any(|p| p.name.eq_ignore_ascii_case(name)) {
             bail!("invalid --powder = {name} with --class: that is a built-in powder's name; name the custom classes otherwise (e.g. --powder mine), or drop --class");
         }
         let classes = args
@@ -190,7 +197,10 @@ pub fn resolve(args: &SingleArgs) -> anyhow::Result<RunSpec> {
         }
         None => {
             let name = args.case.as_deref().unwrap_or("I");
-            Case::builtin(name).ok_or_else(|| anyhow!("invalid --case = {name}: not one of I, II, III, IV, V, VI"))?
+            Case::builtin(name).ok_or_else(|| {
+                let hint = same_but_case(name, Case::builtins().iter().map(|c| c.name.as_str()));
+                anyhow!("invalid --case = {name}: not one of I, II, III, IV, V, VI{hint}")
+            })?
         }
     };
     let mut params = apply(ModelParams::default(), &args.model);

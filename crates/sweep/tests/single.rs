@@ -45,12 +45,20 @@ fn blocks_csv_header_and_result_fields() {
 
 #[test]
 fn bad_input_exits_2_naming_the_parameter_and_writes_nothing() {
-    let cases: [(&[&str], &str); 21] = [
+    let cases: [(&[&str], &str); 24] = [
         (&["--radius", "-0.02"], "radius = -0.02"),
         (&["--radius", "0"], "radius = 0"),
         (&["--fail-limit", "0"], "fail_limit = 0"),
         (&["--powder", "bimodal4"], "--powder = bimodal4"),
         (&["--case", "VII"], "--case = VII"),
+        // Built-in names are lower-case powders and upper-case cases; a custom powder may not
+        // take a built-in name in another case (as in a sweep file, where it names a folder).
+        (
+            &["--powder", "Fine"],
+            "--powder = Fine: not a built-in powder (bimodal1, bimodal2, bimodal3, granular, fine) (did you mean 'fine'?)",
+        ),
+        (&["--case", "vi"], "--case = vi: not one of I, II, III, IV, V, VI (did you mean 'VI'?)"),
+        (&["--powder", "Fine", "--class", "0.1,0.1,0.1"], "--powder = Fine with --class: that is a built-in powder's name"),
         (&["--angles", "inf,0,0"], "theta_x = inf"),
         (&["--class", "1.2,0.1,0.1"], "lx = 1.2"),
         // A value that starts with a minus sign is taken for a flag (so a forgotten value

@@ -9,6 +9,7 @@ use crate::output::{discard, prepare_dir, write_realization, write_sphere_realiz
 use crate::progress::SingleProgress;
 use crate::runner::stop_on_ctrl_c;
 use anyhow::{anyhow, bail, Context};
+use packing_core::powder::{CASE_NAMES, POWDER_NAMES};
 use packing_core::spheres::{run_spheres, DiameterRule, SphereSpec, SPHERE_FAIL_LIMIT};
 use packing_core::{
     run, AngleRanges, Case, Convention, EngineKind, ModelParams, Powder, RedrawRule, RunError, RunSpec, SizeClass, SmallDraw,
@@ -161,17 +162,12 @@ fn spheres(args: &SingleArgs) -> Result<(), Failure> {
     Ok(())
 }
 
-/// `" (did you mean 'fine'?)"` when `name` is one of `names` but for its case, else nothing.
-fn same_but_case<'a>(name: &str, mut names: impl Iterator<Item = &'a str>) -> String {
-    names.find(|b| b.eq_ignore_ascii_case(name)).map_or(String::new(), |b| format!(" (did you mean '{b}'?)"))
-}
-
 /// The run the flags describe (not yet validated against the model's ranges).
 pub fn resolve(args: &SingleArgs) -> anyhow::Result<RunSpec> {
     let powder = if args.classes.is_empty() {
         let name = args.powder.as_deref().unwrap_or("bimodal1");
         Powder::builtin(name).ok_or_else(|| {
-            let hint = same_but_case(name, Powder::builtins().iter().map(|p| p.name.as_str()));
+            let hint = crate::spec::same_but_case(name, POWDER_NAMES.iter().copied());
             anyhow!("invalid --powder = {name}: not a built-in powder (bimodal1, bimodal2, bimodal3, granular, fine){hint}; give --class for custom classes")
         })?
     } else {
@@ -198,7 +194,7 @@ pub fn resolve(args: &SingleArgs) -> anyhow::Result<RunSpec> {
         None => {
             let name = args.case.as_deref().unwrap_or("I");
             Case::builtin(name).ok_or_else(|| {
-                let hint = same_but_case(name, Case::builtins().iter().map(|c| c.name.as_str()));
+                let hint = crate::spec::same_but_case(name, CASE_NAMES.iter().copied());
                 anyhow!("invalid --case = {name}: not one of I, II, III, IV, V, VI{hint}")
             })?
         }

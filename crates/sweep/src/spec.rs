@@ -319,7 +319,7 @@ pub fn parse(file: &Path, text: String) -> Result<SweepSpec, SpecError> {
         |e| match e {
             Entry::Name(n) => Powder::builtin(n).ok_or_else(|| {
                 (
-                    format!("unknown powder '{n}'"),
+                    format!("unknown powder '{n}'{}", same_but_case(n, POWDER_NAMES.iter().copied())),
                     format!(
                         "built-in powders are {}; or write {{ name = \"...\", classes = [[lx, ly, lz], ...] }}",
                         POWDER_NAMES.join(", ")
@@ -408,7 +408,7 @@ pub fn parse(file: &Path, text: String) -> Result<SweepSpec, SpecError> {
             |e| {
                 match e {
         Entry::Name(n) => Case::builtin(n).ok_or_else(|| {
-            (format!("unknown case '{n}'"), format!("built-in cases are {}; or write {{ name = \"...\", theta_x = ..., theta_y = ..., theta_z = ... }} (radians)", CASE_NAMES.join(", ")))
+            (format!("unknown case '{n}'{}", same_but_case(n, CASE_NAMES.iter().copied())), format!("built-in cases are {}; or write {{ name = \"...\", theta_x = ..., theta_y = ..., theta_z = ... }} (radians)", CASE_NAMES.join(", ")))
         }),
         Entry::Custom(c) => Ok(Case {
             name: c.name.clone(),
@@ -437,7 +437,7 @@ pub fn parse(file: &Path, text: String) -> Result<SweepSpec, SpecError> {
         |e| match e {
             Entry::Name(n) => builtin_pressure(n).ok_or_else(|| {
                 (
-                    format!("unknown pressure '{n}'"),
+                    format!("unknown pressure '{n}'{}", same_but_case(n, ["std", "press"].into_iter())),
                     "built-in pressures are std (off) and press (p = 1, 1, 1); or write { name = \"...\", p = [px, py, pz] }"
                         .to_string(),
                 )
@@ -680,6 +680,11 @@ impl SweepSpec {
             .is_some_and(|t| t.get("defaults").and_then(toml::Value::as_table).is_some_and(|d| d.contains_key(key)));
         in_defaults || self.axes.iter().any(|a| a.key == key)
     }
+}
+
+/// `" (did you mean 'fine'?)"` when `name` is one of `names` but for its case, else nothing.
+pub(crate) fn same_but_case<'a>(name: &str, mut names: impl Iterator<Item = &'a str>) -> String {
+    names.find(|b| b.eq_ignore_ascii_case(name)).map_or(String::new(), |b| format!(" (did you mean '{b}'?)"))
 }
 
 /// A warning for parameters whose voxels are not the paper's size when the user left `N` at

@@ -492,6 +492,18 @@ pub fn parse(file: &Path, text: String) -> Result<SweepSpec, SpecError> {
         }
         axes.push(Axis { key: key.clone(), values: values.get_ref().clone() });
     }
+    // SPEC R17: spheres end a class after their own F; the blocks' F would do nothing here.
+    if !blocks {
+        let hint = "set the spheres' F as [spheres] fail_limit instead (the paper's is 2000000)";
+        if let Some(values) = raw.sweep.get("fail_limit") {
+            let message = "[sweep] fail_limit is the blocks' F, and this sweep has only spheres".into();
+            return Err(ctx.at(values.span().start, message, hint));
+        }
+        if defaults_set(&text, "fail_limit") {
+            let message = "fail_limit in [defaults] is the blocks' F, and this sweep has only spheres".into();
+            return Err(ctx.key("defaults", "fail_limit", None, message, hint));
+        }
+    }
 
     Ok(SweepSpec {
         file: file.to_path_buf(),
@@ -673,18 +685,20 @@ impl SweepSpec {
 
     /// Whether the file sets the model parameter `key` itself, in `[defaults]` or `[sweep]`.
     pub fn sets(&self, key: &str) -> bool {
-        let in_defaults = self
-            .text
-            .parse::<toml::Table>()
-            .ok()
-            .is_some_and(|t| t.get("defaults").and_then(toml::Value::as_table).is_some_and(|d| d.contains_key(key)));
-        in_defaults || self.axes.iter().any(|a| a.key == key)
+        defaults_set(&self.text, key) || self.axes.iter().any(|a| a.key == key)
     }
 }
 
 /// `" (did you mean 'fine'?)"` when `name` is one of `names` but for its case, else nothing.
 pub(crate) fn same_but_case<'a>(name: &str, mut names: impl Iterator<Item = &'a str>) -> String {
     names.find(|b| b.eq_ignore_ascii_case(name)).map_or(String::new(), |b| format!(" (did you mean '{b}'?)"))
+}
+
+/// Whether a sweep file's text sets the model parameter `key` in `[defaults]`.
+fn defaults_set(text: &str, key: &str) -> bool {
+    text.parse::<toml::Table>()
+        .ok()
+        .is_some_and(|t| t.get("defaults").and_then(toml::Value::as_table).is_some_and(|d| d.contains_key(key)))
 }
 
 /// A warning for parameters whose voxels are not the paper's size when the user left `N` at

@@ -330,6 +330,34 @@ mod tests {
         }
     }
 
+    /// R4 for the tilted cases without a turn about z (III and IV): `θz = 0` does not make a
+    /// block aligned, its lattice axes are still the columns of `r R`, and a tilt about x
+    /// alone moves the `j` axis out of the xy plane by `r sin θx`. (A mutant taking every
+    /// block with `θz = 0` as aligned passed every other test: their draws all had `θz != 0`.)
+    #[test]
+    fn lattices_tilted_without_a_z_turn_are_rotated() {
+        let r = 0.02;
+        let tilt = std::f64::consts::PI / 36.0;
+        let mut rng = random::stream(8);
+        for ranges in
+            [AngleRanges { theta_x: tilt, ..Default::default() }, AngleRanges { theta_x: tilt, theta_y: tilt, theta_z: 0.0 }]
+        {
+            for _ in 0..50 {
+                let o = Orientation::draw(&mut rng, &ranges);
+                assert!(o.theta_z == 0.0 && o.theta_x != 0.0, "{o:?}");
+                let m = o.matrix() * r;
+                let axes = LatticeAxes::new(&o, r);
+                for k in 0..3 {
+                    let c = [m[(0, k)], m[(1, k)], m[(2, k)]];
+                    assert!(close(axes.0[k], c), "{o:?} column {k}: {:?} vs {c:?}", axes.0[k]);
+                }
+            }
+        }
+        let o = Orientation { theta_x: tilt, ..Default::default() };
+        let j = LatticeAxes::new(&o, r).0[1];
+        assert!(close(j, [0.0, r * tilt.cos(), r * tilt.sin()]), "the j axis tilted about x: {j:?}");
+    }
+
     #[test]
     fn lattice_counts_and_extents() {
         let domain = PeriodicBox::new(1.0);

@@ -243,6 +243,32 @@ mod tests {
         }
     }
 
+    /// R3 draws each axis on its own: in both draws the sizes of two axes are uncorrelated.
+    /// Over 40,000 draws of each of two classes, every pair of axes has a sample correlation
+    /// within 4.5 standard errors (`1/√n`, 0.0225) of 0. (A mutant taking all three axes of
+    /// the packed draw from the same leading bits kept every marginal frequency right.)
+    #[test]
+    fn axes_are_drawn_independently() {
+        for sides in [[0.2, 0.2, 0.12], [0.06, 0.06, 0.04]] {
+            let t = SizeTable::new(&SizeClass { mean_sides: sides }, 0.02, 0.3, SmallDraw::Clamp);
+            let mut rng = random::stream(31);
+            let n = 40_000;
+            for (name, packed) in [("draw", false), ("draw_packed", true)] {
+                let draws: Vec<[f64; 3]> = (0..n)
+                    .map(|_| if packed { t.draw_packed(&mut rng) } else { t.draw(&mut rng) })
+                    .map(|s| s.n.map(f64::from))
+                    .collect();
+                let mean = |a: usize| draws.iter().map(|d| d[a]).sum::<f64>() / n as f64;
+                let m = [mean(0), mean(1), mean(2)];
+                let cov = |a: usize, b: usize| draws.iter().map(|d| (d[a] - m[a]) * (d[b] - m[b])).sum::<f64>() / n as f64;
+                for (a, b) in [(0, 1), (0, 2), (1, 2)] {
+                    let corr = cov(a, b) / (cov(a, a) * cov(b, b)).sqrt();
+                    assert!(corr.abs() < 4.5 / (n as f64).sqrt(), "{sides:?} {name}: axes {a} and {b} correlate, {corr}");
+                }
+            }
+        }
+    }
+
     #[test]
     fn clamp_puts_the_lost_mass_on_one() {
         // mu = 1: half of the draws are below 1.

@@ -261,6 +261,62 @@ mod tests {
         assert!((up - 0.009).abs() < 1e-12, "moved {up} in all");
     }
 
+    /// R9's toward-the-centre sense is `-1` only for a coordinate *above* `L/2`: a first
+    /// sphere exactly at `L/2` is moved up (`+1`), on whichever axis is drawn (twelve seeds,
+    /// one move each, every axis among them).
+    #[test]
+    fn a_first_sphere_exactly_at_half_the_side_moves_up() {
+        let spec = spec([1.0; 3], 0.001);
+        let mut axes_seen = [false; 3];
+        for seed in 0..12 {
+            let mut sim = Simulation::new(&spec, seed);
+            sim.insert_unchecked(cube([0.5; 3]));
+            sim.sweep();
+            assert_eq!(sim.stats.moves, 1, "seed {seed}: a lone block moves freely");
+            let o = sim.blocks[0].origin;
+            let axis = (0..3).find(|&a| o[a] != 0.5).expect("one coordinate moved");
+            assert_eq!(o[axis], 0.5 + 0.001, "seed {seed}: axis {axis} moved down from L/2: {o:?}");
+            axes_seen[axis] = true;
+        }
+        assert_eq!(axes_seen, [true; 3], "every axis was drawn");
+    }
+
+    /// R9: a refused move halves the step of the axis it was tried on, `s_a`, and no other.
+    /// A block blocked toward the centre along x only (its y and z moves are free) keeps
+    /// its y and z steps while its x step halves at each refused x move, and freezes at
+    /// the third refusal (`4 d_min` to `d_min / 2`), never having moved along x. (The
+    /// blocker is a wall one sphere thick, `D + 0.001` away in x, wide enough in y and z to
+    /// stay in reach wherever those free moves take the block.)
+    #[test]
+    fn a_refused_move_halves_only_its_own_axis() {
+        let d_min = ModelParams::default().d_min();
+        let s0 = 4.0 * d_min;
+        let spec = spec([1.0; 3], s0);
+        let d = spec.params.conflict_distance();
+        let mut sim = Simulation::new(&spec, 9);
+        sim.insert_unchecked(cube(JAMMED));
+        let wall = [JAMMED[0] - d - 0.001, 0.4, 0.4];
+        sim.insert_unchecked(Block {
+            class: 0,
+            shape: BlockShape { n: [1, 25, 25] },
+            orientation: Orientation::default(),
+            origin: wall,
+        });
+        sim.active = vec![0];
+        for _ in 0..300 {
+            sim.sweep();
+            if sim.active.is_empty() {
+                break;
+            }
+            let refused = sim.stats.move_attempts - sim.stats.moves;
+            assert_eq!(sim.steps[0], [s0 * 0.5f64.powi(refused as i32), s0, s0], "after {refused} refused x moves");
+        }
+        assert!(sim.active.is_empty(), "the block must freeze from its x refusals");
+        assert_eq!(sim.stats.move_attempts - sim.stats.moves, 3, "frozen at the third refusal");
+        assert!(sim.stats.moves > 0, "y and z moves were free");
+        assert_eq!(sim.blocks[0].origin[0], JAMMED[0], "never moved along x");
+    }
+
     #[test]
     fn outward_pressure_drifts_away() {
         let spec = spec([0.0; 3], 0.01);

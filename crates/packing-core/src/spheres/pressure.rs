@@ -148,6 +148,36 @@ mod tests {
         assert_eq!(sim.stats.move_attempts, attempts, "a frozen sphere is never moved again");
     }
 
+    /// R9 for spheres: a refused move halves the step of its own axis only. A sphere whose
+    /// x moves toward the centre all run into a wall of spheres (one layer, `d + d_min + 0.001`
+    /// away in x, spanning y and z wherever its free moves take it) keeps its y and z steps,
+    /// and freezes at the third refused x move (`4 d_min` to `d_min / 2`).
+    #[test]
+    fn a_refused_move_halves_only_its_own_axis() {
+        let d_min = ModelParams::default().d_min();
+        let s0 = 4.0 * d_min;
+        let spec = spec([1.0; 3], s0);
+        let mut sim = SphereSim::new(&spec, 9);
+        sim.place(Sphere { class: 0, diameter: 0.06, centre: JAMMED });
+        for (j, k) in (0..196).map(|t| (t % 14, t / 14)) {
+            let centre = [JAMMED[0] - 0.06 - d_min - 0.001, 0.4 + 0.03 * f64::from(j), 0.4 + 0.03 * f64::from(k)];
+            sim.place(Sphere { class: 0, diameter: 0.06, centre });
+        }
+        sim.active = vec![0];
+        for _ in 0..300 {
+            sim.sweep();
+            if sim.active.is_empty() {
+                break;
+            }
+            let refused = sim.stats.move_attempts - sim.stats.moves;
+            assert_eq!(sim.steps[0], [s0 * 0.5f64.powi(refused as i32), s0, s0], "after {refused} refused x moves");
+        }
+        assert!(sim.active.is_empty(), "the sphere must freeze from its x refusals");
+        assert_eq!(sim.stats.move_attempts - sim.stats.moves, 3, "frozen at the third refusal");
+        assert!(sim.stats.moves > 0, "y and z moves were free");
+        assert_eq!(sim.spheres[0].centre[0], JAMMED[0], "never moved along x");
+    }
+
     /// As for blocks, a step of exactly `d_min` is still tried (the freeze is at `< d_min`):
     /// the jammed sphere above, starting at `4 d_min`, is active while a step equals `d_min`
     /// and freezes after 3 to 7 attempts. (An audit's mutant `<= d_min` passed every test but

@@ -97,6 +97,13 @@ fn conflict_is_inclusive_at_distance_d() {
     assert!(grid.conflicts([0.75, 0.5, 0.5], NO_BLOCK), "exactly D across the face conflicts");
     assert!(!grid.conflicts([0.74, 0.5, 0.5], NO_BLOCK));
     assert!(!grid.conflicts([0.75, 0.5, 0.5], 0), "a block never conflicts with itself");
+    // The oracle too: every other index is judged against it, so it must be inclusive itself.
+    let mut brute = BruteForce::new(domain, 0.25);
+    brute.insert(0, &[[0.0, 0.5, 0.5]]);
+    assert!(brute.conflicts([0.75, 0.5, 0.5], NO_BLOCK), "brute force: exactly D across the face conflicts");
+    assert!(brute.conflicts([0.25, 0.75, 0.25], NO_BLOCK), "brute force: exactly D on every axis conflicts");
+    assert!(!brute.conflicts([0.74, 0.5, 0.5], NO_BLOCK));
+    assert!(!brute.conflicts([0.75, 0.5, 0.5], 0), "brute force: a block never conflicts with itself");
 }
 
 #[test]

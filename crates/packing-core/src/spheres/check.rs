@@ -18,3 +18,24 @@ pub fn find_overlap(spheres: &[Sphere], d_min: f64, domain: &PeriodicBox) -> Opt
     }
     None
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// R17 is inclusive: two spheres whose centre distance is exactly `(d_i + d_j)/2 + d_min`
+    /// overlap (binary-exact values: diameters 0.25 and 0.5, `d_min = 0.125`, distance 0.5,
+    /// across a periodic face), and a sixteenth more does not.
+    #[test]
+    fn an_overlap_at_exactly_the_reach_is_found() {
+        let domain = PeriodicBox::new(2.0);
+        let at = |x: f64| {
+            vec![
+                Sphere { class: 0, diameter: 0.25, centre: [1.75, 1.0, 1.0] },
+                Sphere { class: 1, diameter: 0.5, centre: [x, 1.0, 1.0] },
+            ]
+        };
+        assert_eq!(find_overlap(&at(0.25), 0.125, &domain), Some((0, 1)), "exactly the reach across the face");
+        assert_eq!(find_overlap(&at(0.3125), 0.125, &domain), None, "a sixteenth beyond");
+    }
+}

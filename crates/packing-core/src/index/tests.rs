@@ -97,6 +97,24 @@ fn conflict_is_inclusive_at_distance_d() {
     assert!(grid.conflicts([0.75, 0.5, 0.5], NO_BLOCK), "exactly D across the face conflicts");
     assert!(!grid.conflicts([0.74, 0.5, 0.5], NO_BLOCK));
     assert!(!grid.conflicts([0.75, 0.5, 0.5], 0), "a block never conflicts with itself");
+    // On every axis, across the face and within it, for the plain and the shifted query
+    // (three cells per side: the shifted one adds the period to the difference) and for a
+    // batch of eight spheres whose first one is the probe.
+    let mut scratch = BatchScratch::default();
+    for axis in 0..3 {
+        for (q, p) in [(0.0, 0.75), (0.25, 0.5), (0.75, 0.5)] {
+            let mut g = CellGrid::new(domain, 0.25);
+            let (mut at_q, mut at_p) = ([0.5; 3], [0.5; 3]);
+            at_q[axis] = q;
+            at_p[axis] = p;
+            g.insert(0, &[at_q]);
+            let what = format!("axis {axis}: {q} and {p}");
+            assert!(g.conflicts(at_p, NO_BLOCK), "{what}");
+            assert!(g.conflicts_shifted(at_p, NO_BLOCK), "shifted, {what}");
+            let batch: Vec<[f64; 3]> = (0..8).map(|k| domain.wrap3(at_p.map(|x| x + [0.0, 0.3][usize::from(k > 0)]))).collect();
+            assert!(g.any_conflict_batched(&batch, NO_BLOCK, &mut scratch), "batched, {what}");
+        }
+    }
     // The oracle too: every other index is judged against it, so it must be inclusive itself.
     let mut brute = BruteForce::new(domain, 0.25);
     brute.insert(0, &[[0.0, 0.5, 0.5]]);

@@ -257,6 +257,42 @@ mod tests {
         assert_eq!(c.count(), 8, "the centres 0.3125 and 0.4375 are inside");
     }
 
+    /// R11's exact fraction `Σ (nx+1)(ny+1)(nz+1) r³ / L³` holds for aligned blocks only:
+    /// given for a packing of aligned blocks, withheld when any one block is rotated (here
+    /// one of two, by the smallest tilt of the paper's cases, about x alone).
+    #[test]
+    fn the_exact_fraction_needs_every_block_aligned() {
+        use crate::rsa::{Packing, RsaStats, RunSpec};
+        use crate::{BlockShape, Case, ModelParams, Orientation, Powder};
+        let spec = RunSpec {
+            params: ModelParams::default(),
+            powder: Powder::builtin("fine").unwrap(),
+            case: Case::builtin("I").unwrap(),
+        };
+        let domain = crate::PeriodicBox::new(1.0);
+        let packing = |tilt: f64| {
+            let block = |origin: [f64; 3], theta_x: f64| Block {
+                class: 0,
+                shape: BlockShape { n: [3, 2, 1] },
+                orientation: Orientation { theta_x, ..Default::default() },
+                origin,
+            };
+            let blocks = vec![block([0.2; 3], 0.0), block([0.6; 3], tilt)];
+            let centres = blocks.iter().map(|b| b.sphere_centres(0.02, &domain)).collect();
+            Packing {
+                spec: spec.clone(),
+                seed: 0,
+                blocks,
+                centres,
+                stats: RsaStats::default(),
+                kinetics: crate::kinetics::Kinetics::new(),
+            }
+        };
+        let exact = Fractions::of(&packing(0.0)).phi_exact.expect("aligned blocks have an exact fraction");
+        assert!((exact - 2.0 * 4.0 * 3.0 * 2.0 * 0.02f64.powi(3)).abs() < 1e-15, "{exact}");
+        assert_eq!(Fractions::of(&packing(std::f64::consts::PI / 36.0)).phi_exact, None, "one block tilted");
+    }
+
     #[test]
     fn touched_against_centre_off_grid() {
         // Cube [0.23, 0.43] per axis, h = 0.1: touched voxels 2, 3, 4; centres 0.25, 0.35 inside.

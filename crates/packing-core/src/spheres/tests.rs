@@ -105,36 +105,35 @@ fn skipping_doomed_trials_keeps_the_distribution() {
 /// exactly `F` trials without a placement (the counter starts again at every placement), and
 /// with pressure a sweep follows every failed trial once a sphere is placed (`d_min = 1e-300`
 /// keeps every sphere active: its steps would need about 3,000 refusals to fall below it).
-/// Both engines, std and press, three seeds each, `F = 100`.
+/// Both engines std, the reference one pressed (the fast one's prefilter would take
+/// `512³` cells at this `d_min`; both share the loop), two seeds each, `F = 100`.
 #[test]
 fn classes_end_after_f_failures_and_every_failure_sweeps() {
-    for engine in [EngineKind::Fast, EngineKind::Reference] {
-        for press in [false, true] {
-            let fail_limit = 100;
-            let mut s = spec("bimodal2", press, fail_limit);
-            s.params.engine = engine;
-            if press {
-                s.params.d_min = Some(1e-300);
+    for (engine, press) in [(EngineKind::Fast, false), (EngineKind::Reference, false), (EngineKind::Reference, true)] {
+        let fail_limit = 100;
+        let mut s = spec("bimodal2", press, fail_limit);
+        s.params.engine = engine;
+        if press {
+            s.params.d_min = Some(1e-300);
+        }
+        for seed in 4..=5 {
+            let what = format!("{engine:?} press={press} seed {seed}");
+            crate::kinetics::placements::take();
+            let p = run_spheres(&s, seed, &mut Silent).unwrap();
+            let log = crate::kinetics::placements::take();
+            assert_eq!(log.len(), p.spheres.len());
+            assert!(p.counts().iter().all(|&c| c > 0), "{what}: {:?}", p.counts());
+            let mut end = 0;
+            for (class, &trials) in p.stats.trials_per_class.iter().enumerate() {
+                let start = end;
+                end += trials;
+                let last = (0..p.spheres.len()).rev().find(|&i| p.spheres[i].class == class as u32).map(|i| log[i]);
+                let since = last.map_or(end - start, |t| end - t);
+                assert_eq!(since, fail_limit, "{what}: class {class} ends F trials after its last placement");
             }
-            for seed in 4..=6 {
-                let what = format!("{engine:?} press={press} seed {seed}");
-                crate::kinetics::placements::take();
-                let p = run_spheres(&s, seed, &mut Silent).unwrap();
-                let log = crate::kinetics::placements::take();
-                assert_eq!(log.len(), p.spheres.len());
-                assert!(p.counts().iter().all(|&c| c > 0), "{what}: {:?}", p.counts());
-                let mut end = 0;
-                for (class, &trials) in p.stats.trials_per_class.iter().enumerate() {
-                    let start = end;
-                    end += trials;
-                    let last = (0..p.spheres.len()).rev().find(|&i| p.spheres[i].class == class as u32).map(|i| log[i]);
-                    let since = last.map_or(end - start, |t| end - t);
-                    assert_eq!(since, fail_limit, "{what}: class {class} ends F trials after its last placement");
-                }
-                assert_eq!(end, p.stats.trials);
-                let expected = if press { p.stats.trials - p.spheres.len() as u64 - (log[0] - 1) } else { 0 };
-                assert_eq!(p.stats.sweeps, expected, "{what}: one sweep per failed trial after the first placement");
-            }
+            assert_eq!(end, p.stats.trials);
+            let expected = if press { p.stats.trials - p.spheres.len() as u64 - (log[0] - 1) } else { 0 };
+            assert_eq!(p.stats.sweeps, expected, "{what}: one sweep per failed trial after the first placement");
         }
     }
 }

@@ -333,7 +333,8 @@ mod tests {
     /// R4 for the tilted cases without a turn about z (III and IV): `θz = 0` does not make a
     /// block aligned, its lattice axes are still the columns of `r R`, and a tilt about x
     /// alone moves the `j` axis out of the xy plane by `r sin θx`. (A mutant taking every
-    /// block with `θz = 0` as aligned passed every other test: their draws all had `θz != 0`.)
+    /// block with `θz = 0` as aligned passed every other unit test, whose draws all had
+    /// `θz != 0`; only the packings integration tests' own geometry check caught it.)
     #[test]
     fn lattices_tilted_without_a_z_turn_are_rotated() {
         let r = 0.02;

@@ -675,6 +675,28 @@ mod tests {
         RunSpec { params: ModelParams::default(), powder: Powder::builtin("fine").unwrap(), case: Case::builtin("I").unwrap() }
     }
 
+    /// R6 on both engines' trials with one-sphere blocks (mean sides below `2 r` and a narrow
+    /// size draw, so `n = 1` on every axis): after a fixed number of trials, whatever the
+    /// class's failures, no two placed blocks conflict. (A reference engine that skipped a
+    /// trial's first sphere placed every trial here: its runs never ended, so only a test
+    /// with a bound on the trials fails rather than hangs.)
+    #[test]
+    fn one_sphere_blocks_never_conflict() {
+        for engine in [EngineKind::Fast, EngineKind::Reference] {
+            let params = ModelParams { engine, sigma2: 0.01, ..ModelParams::default() };
+            let grain = Powder { name: "grain".into(), classes: vec![crate::SizeClass { mean_sides: [0.03; 3] }] };
+            let spec = RunSpec { params: params.clone(), powder: grain, case: Case::builtin("I").unwrap() };
+            let mut sim = Simulation::new(&spec, 3);
+            let mut pending = None;
+            let placed = (0..3_000).filter(|_| sim.trial(0, &mut pending)).count();
+            assert!(sim.blocks.iter().all(|b| b.shape.sphere_count() == 1), "{engine:?}: one sphere each");
+            assert!((100..3_000).contains(&placed), "{engine:?}: {placed} of 3,000 trials placed");
+            let (r, d_min) = (params.radius, params.d_min());
+            let clash = crate::check::find_conflict(&sim.blocks, r, d_min, &PeriodicBox::new(params.domain));
+            assert_eq!(clash, None, "{engine:?}");
+        }
+    }
+
     /// R8's redraw rules, on both engines' trials: per block, a rejected block keeps its size
     /// and orientation until it is placed (the block placed after failures is the one they
     /// kept), and the next block is drawn afresh; per trial, no trial keeps anything.

@@ -163,6 +163,30 @@ impl ModelParams {
         })
     }
 
+    /// Classes whose blocks can reach across the domain, for a warning (the run is valid):
+    /// with sides drawn up to 6 standard deviations above the mean (R3; one draw in about
+    /// 10⁹ goes farther), the spheres' centres of a block span up to `(n − 1) r` per axis,
+    /// and a span of `L − D` or more (along the diagonal, whatever the orientation) can put
+    /// a sphere within `D` of its own block's periodic image, which R6 does not check.
+    pub fn wide_blocks(&self, powder: &Powder) -> Vec<String> {
+        let (r, sd, d) = (self.radius, self.sigma2.sqrt(), self.conflict_distance());
+        let reach = self.domain - d;
+        let mut out = Vec::new();
+        for (i, c) in powder.classes.iter().enumerate() {
+            let span = |l: f64| ((l - r) / r + 6.0 * sd).floor().max(1.0) * r - r;
+            let diagonal = c.mean_sides.iter().map(|&l| span(l).powi(2)).sum::<f64>().sqrt();
+            if diagonal >= reach {
+                out.push(format!(
+                    "powder '{}' class {i}: its blocks' sphere centres can span {:.3} across (R3, 6 standard deviations \
+                     above the mean sides), at least L - D = {:.3} (D = 2 r + d_min): such a block can come within D of its \
+                     own periodic image, which R6 does not check; use a larger domain",
+                    powder.name, diagonal, reach
+                ));
+            }
+        }
+        out
+    }
+
     /// The voxels' side `L / N` in units of the paper's, `1 / 256` (R11): 1 at the paper's
     /// settings, 2 for `L = 2` with the default `N = 256` (and `d_min = 2 L / N` doubles with
     /// it unless it is set).
@@ -402,6 +426,27 @@ mod tests {
         assert_eq!(w.len(), 1);
         assert!(w[0].contains("class 0: mean side lz = 0.01 is below the smallest block side 2 r = 0.04"), "{}", w[0]);
         assert!(ModelParams { radius: 0.004, ..p }.thin_sides(&flake).is_empty());
+    }
+
+    /// Blocks that can reach across the domain are named: none of the built-in powders at the
+    /// paper's settings; bimodal1's large class at `L = 0.21`, where its mean side 0.2 is
+    /// allowed and draws of 0.22 are common.
+    #[test]
+    fn wide_blocks_are_named() {
+        let p = ModelParams::default();
+        for powder in Powder::builtins() {
+            assert_eq!(p.wide_blocks(&powder), Vec::<String>::new(), "{}", powder.name);
+        }
+        let bimodal1 = Powder::builtin("bimodal1").unwrap();
+        let small = ModelParams { domain: 0.21, voxels: 54, ..p };
+        let w = small.wide_blocks(&bimodal1);
+        assert_eq!(w.len(), 1, "{w:?}");
+        assert!(w[0].starts_with("powder 'bimodal1' class 0: its blocks' sphere centres can span"), "{}", w[0]);
+        // The 6-σ span of class 0: (floor(9 + 6 √0.3) - 1) r = 11 r per axis on x and y,
+        // (floor(5 + 6 √0.3) - 1) r = 7 r on z: √(2 · 0.22² + 0.14²) = 0.3412.
+        let span = (2.0 * 0.22f64.powi(2) + 0.14f64.powi(2)).sqrt();
+        let at = |domain: f64| ModelParams { domain, voxels: 256, d_min: Some(0.01), ..p }.wide_blocks(&bimodal1).len();
+        assert_eq!((at(span + 0.05 - 1e-9), at(span + 0.05 + 1e-9)), (1, 0), "L - D against the span, D = 0.05");
     }
 
     /// Short first steps are named for pressure runs only, from a tenth of `d_min` down.

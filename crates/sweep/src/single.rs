@@ -27,7 +27,7 @@ pub fn main(args: &SingleArgs) -> Result<(), Failure> {
     }
     let spec = resolve(args).map_err(error::input)?;
     spec.params.validate(&spec.powder, &spec.case).map_err(error::input)?;
-    let thin = spec.params.thin_sides(&spec.powder);
+    let thin = [spec.params.thin_sides(&spec.powder), spec.params.wide_blocks(&spec.powder)].concat();
     for w in thin.into_iter().chain(default_voxels(&spec.params, args)).chain(spec.params.short_step()) {
         eprintln!("warning: {w}");
     }

@@ -172,3 +172,20 @@ fn rdf_columns_follow_the_powders_classes() {
         }
     }
 }
+
+/// A domain that the blocks can reach across is warned of (bimodal1's mean side 0.2 at
+/// `L = 0.21`), and the run goes on (exit 0); at the paper's domain it is not.
+#[test]
+fn blocks_that_reach_across_the_domain_are_warned_of() {
+    let tmp = tempfile::tempdir().unwrap();
+    let warning = "powder 'bimodal1' class 0: its blocks' sphere centres can span";
+    for (domain, warns) in [("0.21", true), ("1", false)] {
+        let out = tmp.path().join(domain);
+        let mut cmd = sweep();
+        cmd.args(["single", "--powder", "bimodal1", "--domain", domain, "--voxels", "54", "--fail-limit", "50", "--out"]);
+        let output = cmd.arg(&out).output().unwrap();
+        let err = String::from_utf8_lossy(&output.stderr);
+        assert_eq!(output.status.code(), Some(0), "{err}");
+        assert_eq!(err.matches(warning).count(), usize::from(warns), "L = {domain}: {err}");
+    }
+}

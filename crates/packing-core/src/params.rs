@@ -144,8 +144,8 @@ impl ModelParams {
     }
 
     /// A warning for pressure runs whose first moves are under a tenth of `d_min` (the run is
-    /// valid). R9 halves a step only on a refused move, so a block drifts `initial_step · L`
-    /// per sweep until it meets another; the run's time grows about as `1 / initial_step`
+    /// valid), for blocks (R9) and spheres (R17) alike. R9 halves a step only on a refused
+    /// move, so a filler drifts `initial_step · L` per sweep until it meets another; the run's time grows about as `1 / initial_step`
     /// (measured, fine VI press: 0.2 s at 1e-3, 1.3 s at 1e-4, 16 s at 1e-5). Below about
     /// `1e-16` a move changes no coordinate, never conflicts, and no block ever freezes.
     pub fn short_step(&self) -> Option<String> {
@@ -154,7 +154,7 @@ impl ModelParams {
         (self.pressure.is_some() && first < 0.1 * d_min).then(|| {
             format!(
                 "initial_step = {}: first moves of initial_step · L = {} are under a tenth of d_min = {} (R9: a step is \
-                 halved only when a move is refused), so blocks crawl until they meet: the run's time grows \
+                 halved only when a move is refused), so the fillers crawl until they meet: the run's time grows \
                  about as 1 / initial_step",
                 show(self.initial_step),
                 show(first),
@@ -449,12 +449,15 @@ mod tests {
         assert_eq!((at(span + 0.05 - 1e-9), at(span + 0.05 + 1e-9)), (1, 0), "L - D against the span, D = 0.05");
     }
 
-    /// Short first steps are named for pressure runs only, from a tenth of `d_min` down.
+    /// Short first steps are named for pressure runs only, strictly below a tenth of `d_min`.
     #[test]
     fn short_steps_are_named() {
         let press = ModelParams { pressure: Some([1.0; 3]), ..Default::default() };
         assert_eq!(press.short_step(), None, "the paper's 0.5");
-        // d_min = 2/256 = 0.0078125: a tenth is 0.00078125.
+        // d_min = 2/256 = 0.0078125: a tenth is 0.00078125, and `0.1 * d_min` rounds to the
+        // same double as that literal (a power-of-two scaling of 0.1), so this is the boundary.
+        assert_eq!(0.1 * press.d_min(), 0.00078125);
+        assert_eq!(ModelParams { initial_step: 0.00078125, ..press }.short_step(), None, "exactly a tenth");
         assert_eq!(ModelParams { initial_step: 0.00079, ..press }.short_step(), None);
         let w = ModelParams { initial_step: 0.00078, ..press }.short_step().expect("under a tenth of d_min");
         assert!(w.starts_with("initial_step = 0.00078: first moves of initial_step · L = 0.00078 are under"), "{w}");

@@ -643,29 +643,40 @@ fn entries_with_the_same_values_are_warned_of() {
 }
 
 /// A first step under a tenth of `d_min` is warned of by `plan` once, for the pressures that
-/// move blocks (R9), and by `single` with a pressure; never without one.
+/// move fillers (R9), and by `single` with a pressure; never without one. Blocks and spheres
+/// alike (R17 takes R9 over), in a sweep file and in `single --shape spheres`.
 #[test]
 fn short_first_steps_are_warned_of() {
     let tmp = tempfile::tempdir().unwrap();
     let warning = "initial_step = 0.0001: first moves of initial_step · L = 0.0001 are under a tenth of d_min";
-    let base = "name = \"s\"\nseed = 1\nreplicas = 2\npowders = [\"fine\"]\ncases = [\"I\", \"II\"]\n";
-    for (k, (pressures, warns)) in [("[\"std\", \"press\"]", true), ("[\"std\"]", false)].into_iter().enumerate() {
-        let text = format!("{base}pressures = {pressures}\n[defaults]\ninitial_step = 0.0001\n");
+    let base = "name = \"s\"\nseed = 1\nreplicas = 2\npowders = [\"fine\"]\n";
+    let files = [
+        ("cases = [\"I\", \"II\"]\npressures = [\"std\", \"press\"]", true),
+        ("cases = [\"I\", \"II\"]\npressures = [\"std\"]", false),
+        ("shape = \"spheres\"\npressures = [\"std\", { name = \"half\", p = [0.5, 0.5, 0.5] }]", true),
+        ("shape = \"spheres\"\npressures = [\"std\"]", false),
+    ];
+    for (k, (lists, warns)) in files.into_iter().enumerate() {
+        let text = format!("{base}{lists}\n[defaults]\ninitial_step = 0.0001\n");
         let file = write_sweep(tmp.path(), &format!("s{k}.toml"), &text);
         let out = sweep().arg("plan").arg(&file).arg("--results").arg(tmp.path().join("res")).output().unwrap();
         let err = String::from_utf8_lossy(&out.stderr);
         assert_eq!(out.status.code(), Some(0), "{err}");
-        assert_eq!(err.matches(warning).count(), usize::from(warns), "{pressures}: {err}");
+        assert_eq!(err.matches(warning).count(), usize::from(warns), "{lists}: {err}");
     }
-    for (pressure, warns) in [(Some("--pressure"), true), (None, false)] {
-        let out_dir = tmp.path().join(format!("single-{warns}"));
-        let mut cmd = sweep();
-        cmd.args(["single", "--powder", "fine", "--case", "I", "--fail-limit", "50", "--initial-step", "0.0001"]);
-        cmd.args(pressure).arg("--out").arg(&out_dir);
-        let out = cmd.output().unwrap();
-        let err = String::from_utf8_lossy(&out.stderr);
-        assert_eq!(out.status.code(), Some(0), "{err}");
-        assert_eq!(err.matches(warning).count(), usize::from(warns), "{pressure:?}: {err}");
+    // (A few trials of bimodal1: the warning comes before the run, and short steps make
+    // pressed runs slow.)
+    for shape in ["blocks", "spheres"] {
+        for (pressure, warns) in [(Some("--pressure"), true), (None, false)] {
+            let out_dir = tmp.path().join(format!("single-{shape}-{warns}"));
+            let mut cmd = sweep();
+            cmd.args(["single", "--shape", shape, "--powder", "bimodal1", "--fail-limit", "5", "--initial-step", "0.0001"]);
+            cmd.args(pressure).arg("--out").arg(&out_dir);
+            let out = cmd.output().unwrap();
+            let err = String::from_utf8_lossy(&out.stderr);
+            assert_eq!(out.status.code(), Some(0), "{err}");
+            assert_eq!(err.matches(warning).count(), usize::from(warns), "{shape} {pressure:?}: {err}");
+        }
     }
 }
 

@@ -333,8 +333,9 @@ fn hash_of(version: &str, seed: u64, spec_json: &str, analysis: &AnalysisOutputs
 }
 
 /// Prints the warnings of a sweep (`plan` and `run`): powders with sides below `2 r`,
-/// voxels not of the paper's size by default ([`crate::spec::default_voxels_warning`]), and
-/// entries with the same values under other names. Each once.
+/// voxels not of the paper's size by default ([`crate::spec::default_voxels_warning`]), short
+/// first steps with a pressure ([`packing_core::ModelParams::short_step`]), voxel grids of
+/// more than 2 GiB, and entries with the same values under other names. Each once.
 pub fn warn(spec: &SweepSpec, plan: &Plan) {
     let mut warned = std::collections::BTreeSet::new();
     let voxels_set = spec.sets("voxels");

@@ -814,4 +814,29 @@ mod tests {
         let distinct = "name = 'd'\nseed = 1\nreplicas = 1\npowders = ['fine', 'granular']\ncases = ['I', 'II']\n";
         assert!(parse(Path::new("t.toml"), distinct.to_string()).unwrap().same_values().is_empty());
     }
+
+    /// The blocks' `fail_limit` is refused in every spelling of a spheres-only sweep (shape as a
+    /// string or a one-item list; in `[defaults]`, inline or as a table, or in `[sweep]`) and
+    /// accepted wherever blocks run too (SPEC R17: spheres take `[spheres] fail_limit`).
+    #[test]
+    fn the_blocks_fail_limit_is_refused_only_without_blocks() {
+        let base = "name = 'f'\nseed = 1\nreplicas = 1\npowders = ['fine']\n";
+        let set =
+            ["[defaults]\nfail_limit = 1000\n", "defaults = { fail_limit = 1000 }\n", "[sweep]\nfail_limit = [1000, 2000]\n"];
+        for shape in ["'spheres'", "['spheres']", "'blocks'", "['blocks', 'spheres']", "['spheres', 'blocks']"] {
+            let blocks = shape.contains("blocks");
+            let cases = if blocks { "cases = ['I']\n" } else { "" };
+            for tail in set {
+                let text = format!("{base}shape = {shape}\n{cases}{tail}");
+                let parsed = parse(Path::new("t.toml"), text.clone());
+                match parsed {
+                    Ok(_) => assert!(blocks, "{text}: accepted without blocks"),
+                    Err(e) => {
+                        assert!(!blocks, "{text}: {e}");
+                        assert!(e.message.contains("is the blocks' F, and this sweep has only spheres"), "{text}: {e}");
+                    }
+                }
+            }
+        }
+    }
 }

@@ -289,6 +289,8 @@ mod tests {
             }
         };
         let exact = Fractions::of(&packing(0.0)).phi_exact.expect("aligned blocks have an exact fraction");
+        // Two blocks of (3+1)(2+1)(1+1) r³ in L = 1: 3.84e-4, up to rounding (1e-15 is some
+        // 2e-12 of it, far above the few ulps that the order of the products can change).
         assert!((exact - 2.0 * 4.0 * 3.0 * 2.0 * 0.02f64.powi(3)).abs() < 1e-15, "{exact}");
         assert_eq!(Fractions::of(&packing(std::f64::consts::PI / 36.0)).phi_exact, None, "one block tilted");
     }

@@ -275,7 +275,7 @@ mod tests {
             assert_eq!(sim.stats.moves, 1, "seed {seed}: a lone block moves freely");
             let o = sim.blocks[0].origin;
             let axis = (0..3).find(|&a| o[a] != 0.5).expect("one coordinate moved");
-            assert_eq!(o[axis], 0.5 + 0.001, "seed {seed}: axis {axis} moved down from L/2: {o:?}");
+            assert_eq!(o[axis], 0.5 + 0.001, "seed {seed}: axis {axis} did not move up by its step from L/2: {o:?}");
             axes_seen[axis] = true;
         }
         assert_eq!(axes_seen, [true; 3], "every axis was drawn");

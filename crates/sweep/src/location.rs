@@ -158,26 +158,39 @@ fn ident_prefix(s: &str) -> &str {
     &s[..end]
 }
 
-/// The location of `key = ...` inside table `table` (or at top level), if written.
+/// The location of `key = ...` inside table `table` (or at top level), if written; for a
+/// table written inline at top level (`defaults = { fail_limit = 0 }`), the line of that
+/// table when it holds `key`.
 pub fn find_key(text: &str, table: Option<&str>, key: &str) -> Option<Location> {
     let mut current: Option<String> = None;
     let mut offset = 0;
+    let mut inline = None;
     for l in text.split_inclusive('\n') {
         let t = l.trim();
+        let start = offset + (l.len() - l.trim_start().len());
+        offset += l.len();
         if t.starts_with('[') && !t.contains('=') {
             current = Some(t.trim_start_matches('[').trim_end_matches(']').trim().to_string());
-        } else if current.as_deref() == table {
-            let lead = l.len() - l.trim_start().len();
-            let id = ident_prefix(l.trim_start());
-            if id == key && l.trim_start()[id.len()..].trim_start().starts_with('=') {
-                let (line, column) = line_col(text, offset + lead);
-                let key = table.map_or(key.to_string(), |t| format!("{t}.{key}"));
-                return Some(Location { line, column, key });
+            continue;
+        }
+        let id = ident_prefix(t);
+        let Some(value) = t[id.len()..].trim_start().strip_prefix('=').map(str::trim_start) else { continue };
+        let at = |key: String| {
+            let (line, column) = line_col(text, start);
+            Location { line, column, key }
+        };
+        if current.as_deref() == table && id == key {
+            return Some(at(table.map_or(key.to_string(), |t| format!("{t}.{key}"))));
+        }
+        // `name = { ..., key = ..., }` on one line, at top level.
+        let holds = || value.starts_with('{') && value.split(['{', ',']).any(|part| ident_prefix(part.trim_start()) == key);
+        if let (None, Some(name), None) = (&current, table, &inline) {
+            if id == name && holds() {
+                inline = Some(at(format!("{name}.{key}")));
             }
         }
-        offset += l.len();
     }
-    None
+    inline
 }
 
 #[cfg(test)]
@@ -208,5 +221,11 @@ mod tests {
         assert_eq!(locate(doc, doc.find("\"VII").unwrap()).key, "cases");
         assert_eq!(find_key(DOC, Some("defaults"), "fail_limit").unwrap().line, 3);
         assert_eq!(find_key(DOC, None, "name").unwrap().key, "name");
+        // An inline table at top level: its line, when it holds the key.
+        let doc = "name = \"x\"\ndefaults = { voxels = 64, fail_limit = 0 }\n[analysis]\nrdf = false\n";
+        let at = find_key(doc, Some("defaults"), "fail_limit").unwrap();
+        assert_eq!((at.line, at.column, at.key.as_str()), (2, 1, "defaults.fail_limit"));
+        assert_eq!(find_key(doc, Some("defaults"), "radius"), None);
+        assert_eq!(find_key(doc, Some("defaults"), "fail"), None, "a whole key, not a prefix");
     }
 }

@@ -633,6 +633,17 @@ impl Ctx<'_> {
                  move `{top} = ...` above the first [table] header"
             );
         }
+        // A dotted key (`defaults.fail_limit = 1000`) reaches the TOML library's spans as a
+        // borrowed key, which they refuse (toml-rs issue 798): name the form and its fix.
+        if message.contains("expected a borrowed string") {
+            let line_start = at.as_ref().map_or(0, |(start, _)| self.text[..*start].rfind('\n').map_or(0, |i| i + 1));
+            let written = self.text[line_start..].lines().next().unwrap_or("").split('=').next().unwrap_or("").trim();
+            message = format!("the dotted key `{written}` is not read in a sweep file");
+            hint = match written.split_once('.') {
+                Some((table, key)) => format!("write it in its table: a line [{table}], then {key} = ..."),
+                None => "write each key in its table, under a [table] header".into(),
+            };
+        }
         // [defaults] is read as the model's parameters, whose `pressure` is refused there
         // (the `pressures` list sets it): do not offer it.
         if message.contains("unknown field") && at.as_ref().is_some_and(|(_, l)| l.key.starts_with("defaults.")) {

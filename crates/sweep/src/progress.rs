@@ -16,8 +16,7 @@ pub struct SingleProgress {
 impl SingleProgress {
     /// A display for one realization of `spec`, stopping it once `stop` is set.
     pub fn new(spec: &RunSpec, stop: std::sync::Arc<std::sync::atomic::AtomicBool>) -> Self {
-        let label =
-            format!("{} {} {}", spec.powder.name, spec.case.name, if spec.params.pressure.is_some() { "press" } else { "std" });
+        let label = format!("{} {} {}", spec.powder.name, spec.case.name, pressure_label(spec.params.pressure));
         Self::labelled(label, stop)
     }
 
@@ -164,5 +163,28 @@ impl Observer for RealizationProgress<'_> {
         } else {
             ControlFlow::Continue(())
         }
+    }
+}
+
+/// The pressure as `single`'s progress lines name it (R9, R10): `std` without one, `press` at
+/// the paper's `p = (1, 1, 1)`, the probabilities otherwise.
+pub fn pressure_label(p: Option<[f64; 3]>) -> String {
+    match p {
+        None => "std".into(),
+        Some([1.0, 1.0, 1.0]) => "press".into(),
+        Some([x, y, z]) => format!("p = ({x}, {y}, {z})"),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::pressure_label;
+
+    /// Only the paper's p = (1, 1, 1) is "press"; other pressures show their probabilities.
+    #[test]
+    fn pressures_are_labelled_by_their_probabilities() {
+        assert_eq!(pressure_label(None), "std");
+        assert_eq!(pressure_label(Some([1.0; 3])), "press");
+        assert_eq!(pressure_label(Some([0.5, 0.5, 1.0])), "p = (0.5, 0.5, 1)");
     }
 }

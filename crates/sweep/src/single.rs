@@ -133,7 +133,7 @@ fn spheres(args: &SingleArgs) -> Result<(), Failure> {
     warn_of_voxel_memory(&spec.params, &analysis);
     prepare_dir(&args.out, &args.out).map_err(error::input)?;
 
-    let pressure = if spec.params.pressure.is_some() { "press" } else { "std" };
+    let pressure = crate::progress::pressure_label(spec.params.pressure);
     let stop = stop_on_ctrl_c(STOPPING);
     let mut progress = SingleProgress::labelled(format!("{} spheres {pressure}", spec.powder.name), Arc::clone(&stop));
     let packing = match run_spheres(&spec, args.seed, &mut progress) {

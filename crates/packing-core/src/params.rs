@@ -145,9 +145,10 @@ impl ModelParams {
 
     /// A warning for pressure runs whose first moves are under a tenth of `d_min` (the run is
     /// valid), for blocks (R9) and spheres (R17) alike. R9 halves a step only on a refused
-    /// move, so a filler drifts `initial_step · L` per sweep until it meets another; the run's time grows about as `1 / initial_step`
-    /// (measured, fine VI press: 0.2 s at 1e-3, 1.3 s at 1e-4, 16 s at 1e-5). Below about
-    /// `1e-16` a move changes no coordinate, never conflicts, and no block ever freezes.
+    /// move, so a filler drifts `initial_step · L` per sweep until it meets another; the
+    /// run's time grows about as `1 / initial_step` (measured, fine VI press: 0.2 s at 1e-3,
+    /// 1.3 s at 1e-4, 16 s at 1e-5). Below about `1e-16` a move changes no coordinate, never
+    /// conflicts, and no block ever freezes.
     pub fn short_step(&self) -> Option<String> {
         let first = self.initial_step * self.domain;
         let d_min = self.d_min();

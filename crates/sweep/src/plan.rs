@@ -151,7 +151,11 @@ impl Plan {
                             Shape::Spheres => sphere_spec(&params, powder, s.sphere_diameter).validate(),
                         };
                         checked.map_err(|e| {
-                            let message = format!("{}-{id_part}-{}: {e}", powder.name, pressure.name);
+                            // The group, and the swept values that make it (its id has only a hash).
+                            let swept: Vec<String> =
+                                s.axes.iter().zip(combo).map(|(a, v)| format!("{} = {}", a.key, display_value(v))).collect();
+                            let with = if swept.is_empty() { String::new() } else { format!(" ({})", swept.join(", ")) };
+                            let message = format!("{}-{id_part}-{}{with}: {e}", powder.name, pressure.name);
                             let offset = match &e {
                                 ParamError::Class { .. } | ParamError::EmptyPowder(_) => Some(s.offsets.powders[pi]),
                                 ParamError::Invalid { name, .. } if name.starts_with("theta_") => {

@@ -143,6 +143,12 @@ impl ModelParams {
         out
     }
 
+    /// The warnings of a block powder's sizes (the run is valid): [`ModelParams::thin_sides`],
+    /// then [`ModelParams::wide_blocks`].
+    pub fn size_warnings(&self, powder: &Powder) -> Vec<String> {
+        [self.thin_sides(powder), self.wide_blocks(powder)].concat()
+    }
+
     /// A warning for pressure runs whose first moves are under a tenth of `d_min` (the run is
     /// valid), for blocks (R9) and spheres (R17) alike. R9 halves a step only on a refused
     /// move, so a filler drifts `initial_step · L` per sweep until it meets another; the

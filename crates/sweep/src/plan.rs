@@ -350,11 +350,7 @@ pub fn warn(spec: &SweepSpec, plan: &Plan) {
     };
     for r in &plan.realizations {
         let params = &r.spec.params;
-        let mut ws = if r.shape == Shape::Blocks {
-            [params.thin_sides(&r.spec.powder), params.wide_blocks(&r.spec.powder)].concat()
-        } else {
-            Vec::new()
-        };
+        let mut ws = if r.shape == Shape::Blocks { params.size_warnings(&r.spec.powder) } else { Vec::new() };
         let voxels = crate::spec::default_voxels_warning(params, "voxels = ").filter(|_| !voxels_set);
         ws.extend(voxels.map(|w| w + swept));
         ws.extend(params.short_step());

@@ -27,8 +27,8 @@ pub fn main(args: &SingleArgs) -> Result<(), Failure> {
     }
     let spec = resolve(args).map_err(error::input)?;
     spec.params.validate(&spec.powder, &spec.case).map_err(error::input)?;
-    let thin = [spec.params.thin_sides(&spec.powder), spec.params.wide_blocks(&spec.powder)].concat();
-    for w in thin.into_iter().chain(default_voxels(&spec.params, args)).chain(spec.params.short_step()) {
+    let sizes = spec.params.size_warnings(&spec.powder);
+    for w in sizes.into_iter().chain(default_voxels(&spec.params, args)).chain(spec.params.short_step()) {
         eprintln!("warning: {w}");
     }
     let analysis = analysis_settings(&args.analysis).map_err(error::input)?;
@@ -173,7 +173,7 @@ pub fn resolve(args: &SingleArgs) -> anyhow::Result<RunSpec> {
     } else {
         let name = args.powder.as_deref().unwrap_or("custom");
         // As in a sweep file, where the name is a folder's: case-insensitive.
-        if Powder::builtins().iter().any(|p| p.name.eq_ignore_ascii_case(name)) {
+        if POWDER_NAMES.iter().any(|b| b.eq_ignore_ascii_case(name)) {
             bail!("invalid --powder = {name} with --class: that is a built-in powder's name; name the custom classes otherwise (e.g. --powder mine), or drop --class");
         }
         let classes = args

@@ -636,8 +636,8 @@ impl Ctx<'_> {
         // A dotted key (`defaults.fail_limit = 1000`) reaches the TOML library's spans as a
         // borrowed key, which they refuse (toml-rs issue 798): name the form and its fix.
         if message.contains("expected a borrowed string") {
-            let line_start = at.as_ref().map_or(0, |(start, _)| self.text[..*start].rfind('\n').map_or(0, |i| i + 1));
-            let written = self.text[line_start..].lines().next().unwrap_or("").split('=').next().unwrap_or("").trim();
+            let line = at.as_ref().and_then(|(_, l)| self.text.lines().nth(l.line - 1)).unwrap_or("");
+            let written = line.split('=').next().unwrap_or("").trim();
             message = format!("the dotted key `{written}` is not read in a sweep file");
             hint = match written.split_once('.') {
                 Some((table, key)) => format!("write it in its table: a line [{table}], then {key} = ..."),

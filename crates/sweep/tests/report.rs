@@ -505,3 +505,36 @@ fn fig6_names_only_the_powders_it_draws() {
     let md = std::fs::read_to_string(dir.join("report.md")).unwrap();
     assert!(md.contains("(bimodal1 33.3; log scale), with pressure"), "{md}");
 }
+
+/// The caption under the figure heading that starts with `heading` (the paragraph after its image).
+fn caption<'a>(md: &'a str, heading: &str) -> &'a str {
+    let start = md.find(heading).unwrap_or_else(|| panic!("no figure {heading}"));
+    let rest = &md[start..];
+    let image = rest.find("\n![").unwrap_or_else(|| panic!("{heading}: no image"));
+    let after = &rest[image + 1..];
+    let body = &after[after.find("\n\n").unwrap() + 2..];
+    &body[..body.find('\n').unwrap_or(body.len())]
+}
+
+/// With a `[sweep]` key, Figs. 4, 6, 8 and 9 (one series per case or pressure) show the first combination and
+/// say so: Fig. 4 drew each case twice, both panels named alike, Figs. 8 and 9 the first group of each case and
+/// pressure without saying which, and Fig. 6 joined both combinations' points at each ratio, its inset taking
+/// the first combination's std for every press (the pairing itself: `fraction`'s unit test).
+#[test]
+fn figures_of_one_series_per_case_name_the_sweep_combination_they_show() {
+    let tmp = tempfile::tempdir().unwrap();
+    let text = "name = \"swept\"\nseed = 3\nreplicas = 1\npowders = [\"bimodal1\", \"bimodal2\"]\ncases = [\"I\", \"II\"]\n\
+                pressures = [\"std\", \"press\"]\n[sweep]\nfail_limit = [300, 600]\n";
+    let dir = run_tiny(tmp.path(), "swept", text);
+    sweep().arg("report").arg(&dir).assert().code(0);
+    let md = std::fs::read_to_string(dir.join("report.md")).unwrap();
+    let shown = "Of the `[sweep]` combinations, fail_limit = 300 only";
+    let fig4 = caption(&md, "### Fig. 4");
+    assert!(fig4.contains("for bimodal1, press, cases I (aligned), II (misaligned); first replica"), "{fig4}");
+    for heading in ["### Fig. 4", "### Fig. 6", "### Fig. 8: radial distribution functions, bimodal1", "### Fig. 9"] {
+        let c = caption(&md, heading);
+        assert!(c.contains(shown), "{heading}: {c}");
+    }
+    // Fig. 7 draws every combination, each named in its legend, and says nothing of the kind.
+    assert!(!caption(&md, "### Fig. 7").contains(shown));
+}

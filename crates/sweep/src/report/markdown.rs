@@ -255,12 +255,12 @@ pub fn build(
          sections … Fig. 8 the correlations).\n"
     );
     let mut figs: Vec<Figure> = Vec::new();
-    figs.extend(figures::slices::draw(dir, groups)?);
+    figs.extend(figures::slices::draw(dir, groups, &plan.axis_keys)?);
     figs.extend(figures::view3d::draw(dir, groups)?);
-    figs.extend(figures::fraction::draw(dir, &summary, &spheres)?);
+    figs.extend(figures::fraction::draw(dir, &summary, &spheres, &plan.axis_keys)?);
     figs.extend(figures::kinetics::draw(dir, groups, analyses)?);
-    figs.extend(figures::functions::draw_rdf(dir, groups, analyses)?);
-    figs.extend(figures::functions::draw_correlation(dir, groups, analyses)?);
+    figs.extend(figures::functions::draw_rdf(dir, groups, analyses, &plan.axis_keys)?);
+    figs.extend(figures::functions::draw_correlation(dir, groups, analyses, &plan.axis_keys)?);
     figures::remove_stale(dir, &figs)?;
     if figs.is_empty() {
         let _ = writeln!(w, "No figures: no finished group has what they show.\n");

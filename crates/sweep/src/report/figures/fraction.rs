@@ -27,19 +27,40 @@ fn get(r: &BTreeMap<String, String>, k: &str) -> Option<f64> {
     r.get(k).and_then(|s| s.parse().ok())
 }
 
-/// Writes `fig6_phi_vs_volume_ratio.png`.
-/// The groups in `spheres` (SPEC R17 fillers, the list the tables leave out too) are not drawn.
-pub fn draw(root: &Path, summary: &Rows, spheres: &[String]) -> anyhow::Result<Option<Figure>> {
+/// Fig. 6's data: the pressure of the main panel, its series and the inset's, one per case, the cases in the
+/// paper's order, and the `[sweep]` values shown.
+struct Data {
+    main_pressure: &'static str,
+    series: Vec<(String, Vec<Point>)>,
+    inset: Vec<(String, Vec<Point>)>,
+    cases: Vec<String>,
+    values: Vec<String>,
+}
+
+/// The `[sweep]` values (`keys`' columns) of a summary row.
+fn values_of(r: &BTreeMap<String, String>, keys: &[String]) -> Vec<String> {
+    keys.iter().map(|k| r.get(k).cloned().unwrap_or_default()).collect()
+}
+
+/// Fig. 6's points from `summary` (rows in plan order): finished block groups (not in `spheres`) of a powder with a
+/// volume ratio, of one `[sweep]` combination, the first such row's (`keys`: the plan's `[sweep]` keys). Each case
+/// then has one point per ratio and pressure, and its Δφ pairs press and std of that combination (with every
+/// combination, a case's points at one ratio were joined by its line, and Δφ took the first std for every press).
+fn data(summary: &Rows, spheres: &[String], keys: &[String]) -> Option<Data> {
+    let drawable = |r: &&BTreeMap<String, String>| {
+        !spheres.contains(&r["group"]) && get(r, "n").is_some_and(|n| n > 0.0) && volume_ratio(&r["powder"]).is_some()
+    };
+    let values = values_of(summary.iter().find(drawable)?, keys);
     // (case, pressure) -> points, over the powders with a volume ratio.
     let mut by: BTreeMap<(usize, String, String), Vec<Point>> = BTreeMap::new();
-    for r in summary.iter().filter(|r| !spheres.contains(&r["group"]) && get(r, "n").is_some_and(|n| n > 0.0)) {
+    for r in summary.iter().filter(drawable).filter(|r| values_of(r, keys) == values) {
         let Some(x) = volume_ratio(&r["powder"]) else { continue };
         let (Some(m), e) = (get(r, "phi_touched_mean"), get(r, "phi_touched_sem")) else { continue };
         let key = (style::case_rank(&r["case"]), r["case"].clone(), r["pressure"].clone());
         by.entry(key).or_default().push(Point { x, y: 100.0 * m, e: 100.0 * e.unwrap_or(0.0) });
     }
     if by.is_empty() {
-        return Ok(None);
+        return None;
     }
     let main_pressure = if by.keys().any(|k| k.2 == "press") { "press" } else { "std" };
     let cases: Vec<String> = {
@@ -63,6 +84,14 @@ pub fn draw(root: &Path, summary: &Rows, spheres: &[String]) -> anyhow::Result<O
             (!d.is_empty()).then(|| (c.clone(), sorted(&d)))
         })
         .collect();
+    Some(Data { main_pressure, series, inset, cases, values })
+}
+
+/// Writes `fig6_phi_vs_volume_ratio.png`.
+/// The groups in `spheres` (SPEC R17 fillers, the list the tables leave out too) are not drawn; with `[sweep]` keys
+/// (`keys`), the groups of one combination only ([`data`]), which the caption names.
+pub fn draw(root: &Path, summary: &Rows, spheres: &[String], keys: &[String]) -> anyhow::Result<Option<Figure>> {
+    let Some(Data { main_pressure, series, inset, cases, values }) = data(summary, spheres, keys) else { return Ok(None) };
     let file = "fig6_phi_vs_volume_ratio.png";
     let path = root.join(file);
     atomic_png(&path, |p| plot(p, &series, &inset, &cases, main_pressure))?;
@@ -85,6 +114,7 @@ pub fn draw(root: &Path, summary: &Rows, spheres: &[String]) -> anyhow::Result<O
     } else {
         caption.push_str(" Right (the paper's inset): Δφ = φ_press − φ_std (points) per case, bars combining both sems.");
     }
+    caption.push_str(&super::combination_text(keys, &values));
     Ok(Some(Figure { file: file.into(), title: "Fig. 6: packing fraction against volume ratio".into(), caption }))
 }
 
@@ -209,4 +239,64 @@ fn plot(
     }
     root.present()?;
     Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::{data, volume_ratio, BTreeMap};
+
+    /// A finished summary row of case I: `phi` a fraction, sem 0.01.
+    fn row(powder: &str, pressure: &str, fail_limit: &str, phi: f64) -> BTreeMap<String, String> {
+        [
+            ("group", format!("{powder}-I-{pressure}-{fail_limit}")),
+            ("powder", powder.into()),
+            ("case", "I".into()),
+            ("pressure", pressure.into()),
+            ("fail_limit", fail_limit.into()),
+            ("n", "2".into()),
+            ("phi_touched_mean", phi.to_string()),
+            ("phi_touched_sem", "0.01".into()),
+        ]
+        .into_iter()
+        .map(|(k, v)| (k.to_string(), v))
+        .collect()
+    }
+
+    /// With a `[sweep]` key, Fig. 6 draws the first combination alone: one point per ratio, and each Δφ is press
+    /// minus std of that combination (its inset took the first std for the press of every combination, 11.6
+    /// points for bimodal1 at F = 50000 where press − std is 4.5, and the main panel joined both combinations'
+    /// points at one ratio).
+    #[test]
+    fn fig6_pairs_press_and_std_of_one_sweep_combination() {
+        let mut rows = Vec::new();
+        for (powder, base) in [("bimodal1", 0.47), ("bimodal2", 0.46)] {
+            for (pressure, gain) in [("std", 0.0), ("press", 0.07)] {
+                for (f, more) in [("2000", 0.0), ("50000", 0.07)] {
+                    rows.push(row(powder, pressure, f, base + gain + more));
+                }
+            }
+        }
+        let keys = vec!["fail_limit".to_string()];
+        let d = data(&rows, &[], &keys).unwrap();
+        assert_eq!(d.values, ["2000"]);
+        assert_eq!(d.main_pressure, "press");
+        let phi = |powder: &str, pressure: &str| {
+            let r = rows.iter().find(|r| r["powder"] == powder && r["pressure"] == pressure && r["fail_limit"] == "2000");
+            100.0 * r.unwrap()["phi_touched_mean"].parse::<f64>().unwrap()
+        };
+        let (series, inset) = (&d.series[0].1, &d.inset[0].1);
+        assert_eq!((d.series.len(), series.len(), d.inset.len(), inset.len()), (1, 2, 1, 2));
+        for p in ["bimodal1", "bimodal2"] {
+            let x = volume_ratio(p).unwrap();
+            let main = series.iter().find(|q| q.x == x).unwrap();
+            assert_eq!(main.y, phi(p, "press"), "{p}");
+            let delta = inset.iter().find(|q| q.x == x).unwrap();
+            assert!((delta.y - (phi(p, "press") - phi(p, "std"))).abs() < 1e-12, "{p}: Δφ {}", delta.y);
+            assert!((delta.e - 2f64.sqrt()).abs() < 1e-12, "{p}: bar {}", delta.e);
+        }
+        // Without `[sweep]` keys every row is drawn, as before.
+        let plain: Vec<_> = rows.iter().filter(|r| r["fail_limit"] == "2000").cloned().collect();
+        let d = data(&plain, &[], &[]).unwrap();
+        assert!(d.values.is_empty() && d.series[0].1.len() == 2 && d.inset[0].1.len() == 2);
+    }
 }

@@ -184,8 +184,9 @@ fn powders(groups: &[GroupData], spheres: bool) -> Vec<String> {
     p
 }
 
-/// The block groups of one powder with their analyses, and the pressures and cases among
-/// them (in order of first appearance; cases in the paper's order).
+/// The block groups of one powder with their analyses, of one `[sweep]` combination (its first group's, in plan
+/// order: the figures have one curve per case or pressure, and took the first group of each, whatever its
+/// combination), and the pressures and cases among them (in order of first appearance; cases in the paper's order).
 type PowderGroups<'a, 'b> = (Vec<(&'a GroupData<'b>, &'a GroupAnalysis)>, Vec<String>, Vec<String>);
 
 fn powder_groups<'a, 'b>(
@@ -195,8 +196,11 @@ fn powder_groups<'a, 'b>(
     spheres: bool,
 ) -> PowderGroups<'a, 'b> {
     let shape = |g: &GroupData| if spheres { g.has_spheres() } else { g.has_blocks() };
-    let mine: Vec<(&GroupData, &GroupAnalysis)> =
+    let mut mine: Vec<(&GroupData, &GroupAnalysis)> =
         groups.iter().zip(analyses).filter(|(g, _)| g.first.powder == powder && shape(g)).collect();
+    if let Some(values) = mine.first().map(|(g, _)| g.first.axes.clone()) {
+        mine.retain(|(g, _)| g.first.axes == values);
+    }
     let pressures = ordered(mine.iter().map(|(g, _)| g.first.pressure.clone()));
     let mut cases = ordered(mine.iter().map(|(g, _)| g.first.case.clone()));
     cases.sort_by_key(|c| style::case_rank(c));
@@ -316,8 +320,14 @@ fn correlation_keys(pressures: &[String]) -> Vec<Key> {
 }
 
 /// Writes `fig8_rdf_<powder>.png` for every powder of the folder with blocks, and
-/// `fig8_spheres_rdf_<powder>.png` for every one with spheres.
-pub fn draw_rdf(root: &Path, groups: &[GroupData], analyses: &[GroupAnalysis]) -> anyhow::Result<Vec<Figure>> {
+/// `fig8_spheres_rdf_<powder>.png` for every one with spheres; `axis_keys` are the plan's `[sweep]` keys, whose values
+/// shown ([`powder_groups`]) the caption names.
+pub fn draw_rdf(
+    root: &Path,
+    groups: &[GroupData],
+    analyses: &[GroupAnalysis],
+    axis_keys: &[String],
+) -> anyhow::Result<Vec<Figure>> {
     let mut figs = Vec::new();
     let each = [false, true].into_iter().flat_map(|spheres| powders(groups, spheres).into_iter().map(move |p| (p, spheres)));
     for (powder, spheres) in each.collect::<Vec<_>>() {
@@ -369,7 +379,7 @@ pub fn draw_rdf(root: &Path, groups: &[GroupData], analyses: &[GroupAnalysis]) -
             caption: format!(
                 "RDFs of the {}, {}, ρ₂ = N₂/V) for {powder}: {} per row, \
                  {} per column (one y scale per row), {}; mean over replicas with a ± sem band. \
-                 Dashed grey: the ideal gas g = 1.",
+                 Dashed grey: the ideal gas g = 1.{}",
                 if spheres {
                     "sphere centres (SPEC R13 of R17's spheres; the paper shows none"
                 } else {
@@ -378,15 +388,21 @@ pub fn draw_rdf(root: &Path, groups: &[GroupData], analyses: &[GroupAnalysis]) -
                 shells_text(mine[0].0),
                 functions.join(", "),
                 pressures.join(" / "),
-                if spheres { "one curve per panel" } else { "one curve per case" }
+                if spheres { "one curve per panel" } else { "one curve per case" },
+                super::combination_text(axis_keys, &mine[0].0.first.axes)
             ),
         });
     }
     Ok(figs)
 }
 
-/// Writes `fig9_correlation_<powder>.png` for every powder of the folder.
-pub fn draw_correlation(root: &Path, groups: &[GroupData], analyses: &[GroupAnalysis]) -> anyhow::Result<Vec<Figure>> {
+/// Writes `fig9_correlation_<powder>.png` for every powder of the folder; `axis_keys` as for [`draw_rdf`].
+pub fn draw_correlation(
+    root: &Path,
+    groups: &[GroupData],
+    analyses: &[GroupAnalysis],
+    axis_keys: &[String],
+) -> anyhow::Result<Vec<Figure>> {
     const SHOWN: [(&str, usize); 4] = [("g_x", 2), ("g_y", 3), ("g_z", 1), ("g_u", 4)];
     let mut figs = Vec::new();
     for powder in powders(groups, false) {
@@ -442,7 +458,7 @@ pub fn draw_correlation(root: &Path, groups: &[GroupData], analyses: &[GroupAnal
                 "g_x, g_y, g_z, g_u (SPEC R15, Lorentzian Γ = {:e}, {}) for {powder}{}: one row per case, \
                  one curve per pressure ({}), mean over replicas with a ± sem band; the dashed line of the same colour \
                  is the mean over the shells (the paper's red line; `orientation_summary.csv`, `corr_mean_*`). \
-                 Aligned angles give the Lorentzian's maximum, so there g_k equals g; random angles give g_k near 0.{}",
+                 Aligned angles give the Lorentzian's maximum, so there g_k equals g; random angles give g_k near 0.{}{}",
                 mine[0].0.first.analysis.params.lorentz_width,
                 shells_text(mine[0].0),
                 match (&which, class == correlation_class(&mine[0].0.first.powder)) {
@@ -451,7 +467,8 @@ pub fn draw_correlation(root: &Path, groups: &[GroupData], analyses: &[GroupAnal
                     (None, _) => String::new(),
                 },
                 pressures.join(", "),
-                repeats_text(&pressures)
+                repeats_text(&pressures),
+                super::combination_text(axis_keys, &mine[0].0.first.axes)
             ),
         });
     }

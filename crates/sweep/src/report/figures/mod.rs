@@ -77,6 +77,22 @@ pub fn ordered<T: PartialEq>(items: impl Iterator<Item = T>) -> Vec<T> {
     v
 }
 
+/// The caption's sentence on the one `[sweep]` combination that Figs. 4, 6, 8 and 9 show: `keys` are the plan's
+/// `[sweep]` keys, `values` the combination's values in their order (a group's `axes`). These figures have one
+/// series per case or pressure, so the groups of other combinations (the same case and pressure) are left out,
+/// rather than drawn alike or, in Fig. 6's inset, paired with another combination's std. Empty without keys.
+pub fn combination_text(keys: &[String], values: &[String]) -> String {
+    if keys.is_empty() {
+        return String::new();
+    }
+    let pairs: Vec<String> = keys.iter().zip(values).map(|(k, v)| format!("{k} = {v}")).collect();
+    format!(
+        " Of the `[sweep]` combinations, {} only (the first with finished groups, in plan order; every combination is \
+         in `summary.csv` and the analysis summaries).",
+        pairs.join(", ")
+    )
+}
+
 /// The error type of the drawing code (plotters' errors are generic over the backend).
 pub type DrawResult<T> = Result<T, Box<dyn std::error::Error>>;
 

@@ -55,7 +55,8 @@ fn slice(rep: &Replica, n: usize, k: usize) -> Vec<Option<usize>> {
     out
 }
 
-/// Picks the groups shown: (powder, pressure) and up to four cases.
+/// Picks the groups shown: (powder, pressure), the `[sweep]` values of its first group (plan order) and up to
+/// four cases (with two combinations, case I was shown twice, both panels named alike).
 pub fn pick<'a, 'b>(groups: &'b [GroupData<'a>]) -> Vec<&'b GroupData<'a>> {
     let done: Vec<&GroupData> = groups.iter().filter(|g| g.has_blocks()).collect();
     let Some(first) = done.first() else { return Vec::new() };
@@ -67,6 +68,8 @@ pub fn pick<'a, 'b>(groups: &'b [GroupData<'a>]) -> Vec<&'b GroupData<'a>> {
     };
     let mut mine: Vec<&GroupData> =
         done.into_iter().filter(|g| g.first.powder == powder && g.first.pressure == pressure).collect();
+    let Some(values) = mine.first().map(|g| g.first.axes.clone()) else { return mine };
+    mine.retain(|g| g.first.axes == values);
     let preferred = |c: &str| match c {
         "I" => 0,
         "II" => 1,
@@ -80,8 +83,8 @@ pub fn pick<'a, 'b>(groups: &'b [GroupData<'a>]) -> Vec<&'b GroupData<'a>> {
     mine
 }
 
-/// Writes `fig4_slices.png`.
-pub fn draw(root: &Path, groups: &[GroupData]) -> anyhow::Result<Option<Figure>> {
+/// Writes `fig4_slices.png`; `keys` are the plan's `[sweep]` keys, whose values the caption names.
+pub fn draw(root: &Path, groups: &[GroupData], keys: &[String]) -> anyhow::Result<Option<Figure>> {
     let shown = pick(groups);
     let Some(first) = shown.first() else { return Ok(None) };
     let (powder, pressure) = (first.first.powder.clone(), first.first.pressure.clone());
@@ -111,9 +114,10 @@ pub fn draw(root: &Path, groups: &[GroupData]) -> anyhow::Result<Option<Figure>>
         caption: format!(
             "xy sections of the voxel grid ({n}³ voxels, touched convention) at z = {:.3} L (voxel layer {k}) for {powder}, \
              {pressure}, cases {}; first replica of each group; above each panel the φ of the whole packing (touched voxels), not of the \
-             section. Colour: the class that fills the voxel; white: matrix.{rotation}",
+             section. Colour: the class that fills the voxel; white: matrix.{rotation}{}",
             (k as f64 + 0.5) / n as f64,
-            cases.join(", ")
+            cases.join(", "),
+            super::combination_text(keys, &first.first.axes)
         ),
     }))
 }

@@ -407,6 +407,24 @@ fn table4_names_large_and_small_only_when_class_0_is_the_larger() {
     );
 }
 
+/// A custom powder of one type (one class, or classes of one size) is one row of Table 4, its type "all": it was
+/// called "large", the paper's type of granular, whatever its size (a 0.1 × 0.1 × 0.02 platelet here). The paper's
+/// own monomodal powders keep their types: granular large, fine small.
+#[test]
+fn table4_calls_a_custom_powder_of_one_type_all() {
+    let tmp = tempfile::tempdir().unwrap();
+    let text = "name = \"one\"\nseed = 5\nreplicas = 1\ncases = [\"I\"]\n\
+                powders = [{ name = \"plate\", classes = [[0.1, 0.1, 0.02]] },\n\
+                           { name = \"twins\", classes = [[0.1, 0.1, 0.06], [0.1, 0.1, 0.06]] }, \"granular\", \"fine\"]\n\
+                [defaults]\nfail_limit = 300\n";
+    let dir = run_tiny(tmp.path(), "one", text);
+    sweep().arg("report").arg(&dir).assert().code(0);
+    let md = std::fs::read_to_string(dir.join("report.md")).unwrap();
+    let t4 = md_table(&md, "## Table 4");
+    let types: Vec<(&str, &str)> = t4.iter().map(|r| (r[0].as_str(), r[1].as_str())).collect();
+    assert_eq!(types, [("plate-I-std", "all"), ("twins-I-std", "all"), ("granular-I-std", "large"), ("fine-I-std", "small")]);
+}
+
 /// A case or pressure of the user's own is listed under "Not the paper's settings" too (a review
 /// found a custom pressure called a reproduction test).
 #[test]

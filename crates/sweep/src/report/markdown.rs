@@ -131,8 +131,9 @@ pub fn build(
             w,
             "## Table 4: blocks and density per type\n\nBlocks and touched density (%) of each type (class 0 large, 1 \
              small, when a powder has two and class 0 is the larger; any other lists each by its index); `summary.csv` columns \
-             `count_<class>_*`, `density_touched_<class>_*` (monomodal powders: `count_total_*`, `phi_touched_*`; \
-             densities are fractions there, × 100 here).\n"
+             `count_<class>_*`, `density_touched_<class>_*` (monomodal powders: `count_total_*`, `phi_touched_*`, \
+             one row: large for granular and small for fine, as the paper lists them, all for a custom one; densities are \
+             fractions there, × 100 here).\n"
         );
         let default_domain = packing_core::ModelParams::default().domain;
         let other_domain: Vec<String> = groups

@@ -193,7 +193,15 @@ pub fn table4(
         let mut rows: Vec<(String, String, String, Option<CountDensity>)> = Vec::new();
         let names = names.get(&r["group"]).copied().unwrap_or(ClassNames::Indexed);
         if names == ClassNames::Monomodal {
-            let kind = if large.is_some_and(|l| l.0 == 0.0) || powder == "fine" { "small" } else { "large" };
+            // The paper lists granular under large and fine under small; a custom powder of one type (one class, or
+            // classes of one size) is neither: it was called large, whatever its size.
+            let kind = if packing_core::Powder::builtin(&powder).is_none() {
+                "all"
+            } else if large.is_some_and(|l| l.0 == 0.0) || powder == "fine" {
+                "small"
+            } else {
+                "large"
+            };
             rows.push((kind.into(), "count_total".into(), "phi_touched".into(), if kind == "small" { small } else { large }));
         } else {
             // Every class of the powder: the paper's two are "large" and "small"; a custom

@@ -556,3 +556,22 @@ fn figures_of_one_series_per_case_name_the_sweep_combination_they_show() {
     // Fig. 7 draws every combination, each named in its legend, and says nothing of the kind.
     assert!(!caption(&md, "### Fig. 7").contains(shown));
 }
+
+/// report.md names the values of each `[sweep]` combination after the hash its groups' names end in: its tables name
+/// a group by its id alone (`bimodal1-I-std-c68d8a`), and only `summary.csv` said which values that was.
+#[test]
+fn report_names_the_values_behind_each_sweep_hash() {
+    let tmp = tempfile::tempdir().unwrap();
+    let text = "name = \"hashes\"\nseed = 3\nreplicas = 1\npowders = [\"bimodal1\"]\ncases = [\"I\"]\n\
+                [sweep]\nfail_limit = [300, 600]\nsigma2 = [0.3]\n";
+    let dir = run_tiny(tmp.path(), "hashes", text);
+    sweep().arg("report").arg(&dir).assert().code(0);
+    let md = std::fs::read_to_string(dir.join("report.md")).unwrap();
+    let rows = csv_rows(&dir.join("summary.csv"));
+    assert_eq!(rows.len(), 2);
+    for r in &rows {
+        let hash = r["group"].rsplit('-').next().unwrap();
+        let named = format!("`{hash}` fail_limit = {}, sigma2 = {}", r["fail_limit"], r["sigma2"]);
+        assert!(md.contains(&named), "no {named} in\n{md}");
+    }
+}

@@ -48,6 +48,29 @@ fn non_paper(group: &GroupData) -> Vec<String> {
     differing
 }
 
+/// The paragraph naming the values of each `[sweep]` combination after the hash that ends its groups' names (the
+/// tables name a group by its id alone, `bimodal1-I-std-c68d8a`, which said nothing of its values), in plan order;
+/// empty without `[sweep]` keys.
+fn combinations_text(plan: &Plan) -> String {
+    if plan.axis_keys.is_empty() {
+        return String::new();
+    }
+    let mut seen: Vec<(&str, String)> = Vec::new();
+    for r in &plan.realizations {
+        let hash = r.group.rsplit('-').next().unwrap_or_default();
+        let values: Vec<String> = plan.axis_keys.iter().zip(&r.axes).map(|(k, v)| format!("{k} = {v}")).collect();
+        let values = values.join(", ");
+        if !seen.iter().any(|(h, v)| *h == hash && *v == values) {
+            seen.push((hash, values));
+        }
+    }
+    let each: Vec<String> = seen.iter().map(|(h, v)| format!("`{h}` {v}")).collect();
+    format!(
+        "The groups of a `[sweep]` combination end in a hash of its values (columns of `summary.csv`): {}.\n\n",
+        each.join("; ")
+    )
+}
+
 /// The text of report.md; draws the figures into `dir` on the way.
 pub fn build(
     dir: &Path,
@@ -103,6 +126,7 @@ pub fn build(
             differing.join(", ")
         );
     }
+    let _ = write!(w, "{}", combinations_text(plan));
     let _ = writeln!(
         w,
         "Ours: mean ± sem (standard error of the mean) over the n finished replicas of each group \

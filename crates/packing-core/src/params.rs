@@ -266,8 +266,10 @@ impl ModelParams {
                 if !(l.is_finite() && l > 0.0) {
                     return Err(ParamError::Class { index: i, axis, value: l, why: "must be a positive number" });
                 }
+                // (Equal to L is refused too: such blocks reach across the domain, and R6 never checks a block
+                // against its own periodic image.)
                 if l >= self.domain {
-                    return Err(ParamError::Class { index: i, axis, value: l, why: "a block larger than the domain" });
+                    return Err(ParamError::Class { index: i, axis, value: l, why: "must be smaller than the domain side L" });
                 }
             }
         }
@@ -367,13 +369,19 @@ mod tests {
         assert!(ok(&p).unwrap_err().to_string().contains("fail_limit = 0"));
         let p = ModelParams { domain: 0.1, ..Default::default() };
         let e = ok(&p).unwrap_err().to_string();
-        assert!(e.contains("radius") || e.contains("larger than the domain"), "{e}");
+        assert!(e.contains("radius") || e.contains("smaller than the domain side"), "{e}");
         let case = Case { name: "x".into(), ranges: AngleRanges { theta_x: f64::NAN, ..Default::default() } };
         let e = ModelParams::default().validate(&Powder::builtin("fine").unwrap(), &case).unwrap_err();
         assert!(e.to_string().contains("theta_x = NaN"), "{e}");
         let big = Powder { name: "big".into(), classes: vec![crate::SizeClass { mean_sides: [1.5, 0.1, 0.1] }] };
         let e = ModelParams { domain: 1.0, ..Default::default() }.validate(&big, &Case::builtin("I").unwrap());
         assert!(e.unwrap_err().to_string().contains("lx = 1.5"));
+        // A mean side equal to L is refused as well, and the message says the rule (it said
+        // "a block larger than the domain" of a block exactly as long as the domain).
+        let equal = Powder { name: "equal".into(), classes: vec![crate::SizeClass { mean_sides: [0.1, 1.0, 0.1] }] };
+        let e = ModelParams { domain: 1.0, ..Default::default() }.validate(&equal, &Case::builtin("I").unwrap());
+        let e = e.unwrap_err().to_string();
+        assert_eq!(e, "invalid size class 0: mean side ly = 1: must be smaller than the domain side L");
     }
 
     /// The bounds that keep a run's memory and its size tables finite (a review found

@@ -22,7 +22,7 @@ pub enum Command {
     Plan(PlanArgs),
     /// Run a sweep's pending realizations in parallel, then aggregate.
     Run(RunArgs),
-    /// Count a sweep's done, pending, stale and failed realizations.
+    /// Count a sweep's done, pending, stale, failed and damaged realizations.
     Status(SweepArgs),
     /// Write summary.csv, timing.csv and paper_comparison.csv from the finished realizations.
     Aggregate(AggregateArgs),

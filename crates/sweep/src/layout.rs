@@ -15,7 +15,9 @@
 //! are there ([`Layout::is_complete`]: `result.json`, the packing's table and every analysis
 //! file its settings ask for exist and are not empty), *failed* when an `error.json`
 //! is there, *stale* when a `done.json` with another hash is there, and *pending* otherwise
-//! (never finished, interrupted, or with files lost since: it runs again).
+//! (never finished, interrupted, or with files lost since: it runs again). A done one whose
+//! `result.json` does not parse is run again too, and `status` and `plan` call it *damaged*
+//! ([`Layout::result_reads`]).
 
 use crate::plan::{Plan, Realization};
 use serde::{Deserialize, Serialize};
@@ -196,11 +198,19 @@ impl Layout {
         anyhow::anyhow!("{error:#} (remove {} and `sweep run` runs this realization again)", self.dir(id).display())
     }
 
+    /// Whether realization `r`'s `result.json` reads as a result ([`read_result`]). `run` skips a
+    /// done realization only when it does, and `status` and `plan` call one that does not
+    /// *damaged*: its files are all there ([`Layout::is_complete`]) but its `result.json` was cut
+    /// short or overwritten since, and `run` runs it again.
+    pub fn result_reads(&self, r: &Realization) -> bool {
+        read_result(&self.dir(&r.id).join("result.json"), &r.case).is_ok()
+    }
+
     /// Whether a finished realization's files are all there: `result.json`, its table
     /// (`blocks.csv` or `spheres.csv`) and the analysis files its settings ask for exist and
-    /// are not empty. Metadata only, so that `status` stays fast on large sweeps. (Every file
-    /// is written atomically, so only a file removed or emptied since can fail this; one
-    /// damaged inside is found when it is read: `run` parses `result.json` and runs the
+    /// are not empty. Metadata only. (Every file is written atomically, so only a file removed or
+    /// emptied since can fail this; one damaged inside is found when it is read: `run`,
+    /// `status` and `plan` parse `result.json`, [`Layout::result_reads`], and `run` runs the
     /// realization again if it does not parse.)
     pub fn is_complete(&self, r: &Realization) -> bool {
         let dir = self.dir(&r.id);

@@ -13,7 +13,7 @@
 
 use crate::cli::RunArgs;
 use crate::error::{self, Failure};
-use crate::layout::{read_result, Done, Failed, Layout, Manifest, Status};
+use crate::layout::{Done, Failed, Layout, Manifest, Status};
 use crate::output::{write_atomic, write_json, write_realization, write_sphere_realization, Written};
 use crate::plan::{Plan, Realization};
 use crate::progress::SweepProgress;
@@ -81,7 +81,7 @@ pub fn main(args: &RunArgs) -> Result<(), Failure> {
     for (r, status, _) in &statuses {
         let dir = layout.dir(&r.id);
         match status {
-            Status::Done if read_result(&dir.join("result.json"), &r.case).is_ok() => {
+            Status::Done if layout.result_reads(r) => {
                 already += 1;
                 if let Err(e) = remove_leftovers(&dir, false) {
                     eprintln!("warning: {e:#}");

@@ -157,7 +157,7 @@ fn lost_files_make_a_realization_pending_and_report_aggregates_afresh() {
     std::fs::remove_file(real("fine-I-std-r01").join("rdf.csv")).unwrap();
     std::fs::write(real("fine-II-press-r02").join("blocks.csv"), b"").unwrap();
     std::fs::remove_file(real("fine-II-std-r01").join("result.json")).unwrap();
-    assert!(status_line(&file, &results).contains("5 done, 3 pending, 0 stale, 0 failed"));
+    assert!(status_line(&file, &results).contains("5 done, 3 pending, 0 stale, 0 failed, 0 damaged"));
     let plan = sweep().arg("plan").arg(&file).arg("--results").arg(&results).output().unwrap();
     let plan = String::from_utf8(plan.stdout).unwrap();
     let pending: Vec<&str> =
@@ -167,8 +167,24 @@ fn lost_files_make_a_realization_pending_and_report_aggregates_afresh() {
     let out = sweep().arg("aggregate").arg(&file).arg("--results").arg(&results).output().unwrap();
     let err = String::from_utf8_lossy(&out.stderr);
     assert!(err.contains("aggregated 5 of 8 realization(s) (3 pending: not run yet, interrupted, or being written"), "{err}");
-    // A result.json damaged inside passes the metadata check of `status`, but `run` reads it.
+    // A result.json damaged inside passes the metadata check, but `run` reads it, and so do
+    // `status` and `plan`, which call it damaged (they counted it done, and `run` ran it again).
     std::fs::write(real("fine-I-press-r02").join("result.json"), b"{\"version\": ").unwrap();
+    let out = sweep().arg("status").arg(&file).arg("--results").arg(&results).output().unwrap();
+    assert!(out.status.success());
+    let line = String::from_utf8(out.stdout).unwrap();
+    assert!(line.contains("4 done, 3 pending, 0 stale, 0 failed, 1 damaged"), "{line}");
+    let err = String::from_utf8_lossy(&out.stderr);
+    let note = format!(
+        "1 damaged realization(s) (a done.json, but a result.json that does not read), e.g. {}: `sweep run` runs them again",
+        real("fine-I-press-r02").display()
+    );
+    assert!(err.contains(&note), "{err}");
+    let plan = sweep().arg("plan").arg(&file).arg("--results").arg(&results).output().unwrap();
+    let plan = String::from_utf8(plan.stdout).unwrap();
+    let damaged: Vec<&str> =
+        plan.lines().filter(|l| l.ends_with("damaged")).map(|l| l.split_whitespace().next().unwrap()).collect();
+    assert_eq!(damaged, ["fine-I-press-r02"]);
     // `aggregate` and `report` stop at it, and say how to have it made again.
     let aggregate: Vec<OsString> = vec!["aggregate".into(), file.clone().into(), "--results".into(), results.clone().into()];
     for args in [aggregate, vec!["report".into(), root.clone().into()]] {

@@ -652,6 +652,40 @@ impl Ctx<'_> {
                 None => "write each key in its table, under a [table] header".into(),
             };
         }
+        // A key given twice (TOML's "duplicate key"): name it, and where it was first given.
+        if let Some(dup) = message.split("duplicate key `").nth(1).and_then(|m| m.split('`').next()).map(str::to_string) {
+            let root = message.contains("in document root");
+            let line = at.as_ref().map_or(0, |(_, l)| l.line);
+            if let Some((_, loc)) = at.as_mut().filter(|(_, l)| l.key.is_empty()) {
+                loc.key = dup.clone();
+            }
+            let header = self.text.lines().nth(line.wrapping_sub(1)).map(|t| t.split('#').next().unwrap_or("").trim());
+            let header = header.filter(|t| t.starts_with('['));
+            let again = header.map_or("again here".to_string(), |h| format!("again here as the table header {h}"));
+            let first = first_given(self.text, &dup).filter(|(l, _)| *l < line);
+            message = match (root, first.as_ref()) {
+                (true, Some((l, form))) => format!("`{dup}` is given twice: as {form} on line {l}, and {again}"),
+                _ => format!("`{dup}` is given twice"),
+            };
+            // A list given (once at least) as a table header: mixed forms, `key = [...]` and [[key]].
+            let mixed = root && (header.is_some() || first.as_ref().is_some_and(|(_, f)| f.starts_with("the table header")));
+            hint = match list_form(&dup) {
+                Some(form) if mixed => format!(
+                    "give every entry of `{dup}` in one form: one list, {form} (a built-in name can only be given there), \
+                     or [[{dup}]] tables alone, one per custom entry"
+                ),
+                _ => "give each key, and each [table] header, once: remove the second or merge the two".into(),
+            };
+        }
+        // `powders = [...]` below a [[powders]] header belongs to that entry (TOML): the same mix.
+        if let Some(list) = at.as_ref().and_then(|(_, l)| l.key.split_once('.').filter(|(t, k)| t == k).map(|(t, _)| t)) {
+            if let Some(form) = list_form(list).filter(|_| message.contains("unknown field")) {
+                hint = format!(
+                    "`{list} = [...]` below a [[{list}]] header belongs to that table entry: give every entry of `{list}` in \
+                     one form: one list above the first [table] header, {form}, or [[{list}]] tables alone"
+                );
+            }
+        }
         // [defaults] is read as the model's parameters, whose `pressure` is refused there
         // (the `pressures` list sets it): do not offer it.
         if message.contains("unknown field") && at.as_ref().is_some_and(|(_, l)| l.key.starts_with("defaults.")) {
@@ -659,6 +693,36 @@ impl Ctx<'_> {
         }
         SpecError { file: self.file.to_path_buf(), at: at.map(|(_, l)| l), message, hint }
     }
+}
+
+/// An example of the list `key` (`powders`, `cases` or `pressures`) with a built-in name and a
+/// custom entry; `None` for other keys.
+fn list_form(key: &str) -> Option<&'static str> {
+    match key {
+        "powders" => Some("powders = [\"fine\", { name = \"...\", classes = [[lx, ly, lz], ...] }]"),
+        "cases" => Some("cases = [\"I\", { name = \"...\", theta_x = ..., theta_y = ..., theta_z = ... }]"),
+        "pressures" => Some("pressures = [\"std\", { name = \"...\", p = [px, py, pz] }]"),
+        _ => None,
+    }
+}
+
+/// The first line (1-based) where top-level `key` is given, and how: `key = ...` above every
+/// table header, or a table header `[key]` or `[[key]]` (as written).
+fn first_given(text: &str, key: &str) -> Option<(usize, String)> {
+    let mut in_table = false;
+    for (i, l) in text.lines().enumerate() {
+        let t = l.trim();
+        if t.starts_with('[') && !t.contains('=') {
+            in_table = true;
+            let name = t.split('#').next().unwrap_or("").trim().trim_start_matches('[').trim_end_matches(']').trim();
+            if name == key {
+                return Some((i + 1, format!("the table header {}", t.split('#').next().unwrap_or("").trim())));
+            }
+        } else if !in_table && t.strip_prefix(key).is_some_and(|rest| rest.trim_start().starts_with('=')) {
+            return Some((i + 1, format!("`{key} = ...`")));
+        }
+    }
+    None
 }
 
 /// The form of a custom entry of `powders`, `cases` or `pressures`, for a field missing in

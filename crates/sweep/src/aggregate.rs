@@ -13,7 +13,7 @@
 
 use crate::cli::AggregateArgs;
 use crate::error::{self, Failure};
-use crate::layout::{read_result, Layout, Status};
+use crate::layout::{read_result, Done, Layout, Status};
 use crate::output::{remove_if_there, write_atomic};
 use crate::plan::{Plan, Realization};
 use packing_core::RunResult;
@@ -75,7 +75,8 @@ pub struct Group<'a> {
 /// (`report`, which only refreshes the summaries it reads and may run where the tables that
 /// an earlier `aggregate --reference` used are not).
 pub fn main_for(layout: &Layout, plan: &Plan, reference: Option<&Path>, drop_stale: bool) -> anyhow::Result<()> {
-    let (groups, stale, unfinished) = collect(layout, plan)?;
+    let statuses = plan.realizations.iter().map(|r| layout.status_and_done(r)).collect();
+    let Collected { groups, stale, unfinished, rerun } = collect(layout, plan, statuses)?;
     let classes = plan.realizations.iter().map(|r| r.spec.powder.classes.len()).max().unwrap_or(0);
     let metrics = metrics(classes);
     write_csv(&layout.root.join("summary.csv"), summary_rows(plan, &groups, &metrics))?;
@@ -109,6 +110,13 @@ pub fn main_for(layout: &Layout, plan: &Plan, reference: Option<&Path>, drop_sta
         plan.realizations.len(),
         layout.root.join("summary.csv").display()
     );
+    if let Some(first) = rerun.first() {
+        eprintln!(
+            "warning: {} realization(s) were being run again by another process while they were read (e.g. {first}): \
+             counted as pending, left out of the summaries; `sweep aggregate` again once they have finished",
+            rerun.len()
+        );
+    }
     if let Some((first, _)) = stale.first() {
         // Which changed: the parameters (the file they ran with is kept) or the model.
         let other_model = stale.iter().filter(|(_, m)| *m).count();
@@ -130,31 +138,55 @@ pub fn main_for(layout: &Layout, plan: &Plan, reference: Option<&Path>, drop_sta
 /// The ids of stale realizations, each with whether another model version made it.
 type Stale<'a> = Vec<(&'a str, bool)>;
 
-/// The groups in plan order, with the finished results read from disk, the stale
-/// realizations (left out), and the numbers pending and failed.
-fn collect<'a>(layout: &Layout, plan: &'a Plan) -> anyhow::Result<(Vec<Group<'a>>, Stale<'a>, [usize; 2])> {
+/// What [`collect`] found.
+struct Collected<'a> {
+    /// The groups in plan order, with the finished results.
+    groups: Vec<Group<'a>>,
+    /// The stale realizations (left out).
+    stale: Stale<'a>,
+    /// The numbers pending (those of `rerun` included) and failed.
+    unfinished: [usize; 2],
+    /// The ids of realizations done when their status was taken but no longer once their
+    /// `result.json` was read: another process is running them again (left out, as pending).
+    rerun: Vec<&'a str>,
+}
+
+/// The groups of `plan` in plan order, with the finished results read from disk, from the
+/// `statuses` of its realizations ([`Layout::status_and_done`], in plan order). A realization
+/// whose `done.json` has gone or changed since its status was taken is being run again by
+/// another process (which removes its `result.json` too): it is counted as pending and named in
+/// `rerun`, neither failing the summaries nor mixing in another run's result.
+fn collect<'a>(layout: &Layout, plan: &'a Plan, statuses: Vec<(Status, Option<Done>)>) -> anyhow::Result<Collected<'a>> {
     let mut groups: Vec<Group> = Vec::new();
     let mut stale = Vec::new();
     let mut unfinished = [0usize; 2];
-    for r in &plan.realizations {
+    let mut rerun = Vec::new();
+    for (r, status) in plan.realizations.iter().zip(statuses) {
         if groups.last().is_none_or(|g| g.first.group != r.group) {
             groups.push(Group { first: r, planned: 0, results: Vec::new(), analysis_s: Vec::new() });
         }
         let g = groups.last_mut().expect("a group");
         g.planned += 1;
-        match layout.status_and_done(r) {
-            (Status::Done, done) => {
+        match status {
+            (Status::Done, Some(done)) => {
                 let read = read_result(&layout.dir(&r.id).join("result.json"), &r.case);
+                if !layout.still_done(r, &done) {
+                    rerun.push(r.id.as_str());
+                    unfinished[0] += 1;
+                    continue;
+                }
                 let (result, _) = read.map_err(|e| layout.damaged(&r.id, e))?;
                 g.results.push(result);
-                g.analysis_s.push(done.and_then(|d| d.analysis_s));
+                g.analysis_s.push(done.analysis_s);
             }
+            // (Done always has its done.json.)
+            (Status::Done, None) => unfinished[0] += 1,
             (Status::Stale, done) => stale.push((r.id.as_str(), done.is_some_and(|d| d.version != r.model_version()))),
             (Status::Pending, _) => unfinished[0] += 1,
             (Status::Failed, _) => unfinished[1] += 1,
         }
     }
-    Ok((groups, stale, unfinished))
+    Ok(Collected { groups, stale, unfinished, rerun })
 }
 
 /// A quantity summarised per group.
@@ -361,6 +393,56 @@ pub fn write_csv(path: &Path, t: Table) -> anyhow::Result<()> {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use clap::Parser;
+
+    /// A realization that another process runs again between the listing of the finished
+    /// ones and the reading of their results (a shard removes `done.json` first, then
+    /// `result.json`) is left out as pending and named, neither failing the aggregate (it did:
+    /// "unreadable result") nor mixing in the result of another run (one with other
+    /// parameters, finished meanwhile); those still done as listed are read.
+    #[test]
+    fn a_realization_run_again_while_read_is_left_out() {
+        let tmp = tempfile::tempdir().unwrap();
+        let file = tmp.path().join("r.toml");
+        let text = "name = 'r'\nseed = 3\nreplicas = 4\npowders = ['fine']\ncases = ['I']\n[defaults]\nfail_limit = 50\n\
+                    [analysis]\nrdf = false\ncorrelation = false\norientation = false\nkinetics = false\n";
+        std::fs::write(&file, text).unwrap();
+        let results = tmp.path().join("res");
+        let cli = crate::cli::Cli::try_parse_from([
+            "sweep".as_ref(),
+            "run".as_ref(),
+            file.as_os_str(),
+            "--results".as_ref(),
+            results.as_os_str(),
+            "--threads".as_ref(),
+            "1".as_ref(),
+        ])
+        .unwrap();
+        let crate::cli::Command::Run(args) = cli.command else { panic!("a run") };
+        crate::runner::main(&args).map_err(|f| f.message()).unwrap();
+        let (_, plan) = crate::plan::load(&file).unwrap();
+        let layout = Layout::new(&results, &plan.name);
+        let statuses: Vec<_> = plan.realizations.iter().map(|r| layout.status_and_done(r)).collect();
+        assert!(statuses.iter().all(|(s, _)| *s == Status::Done));
+        let dir = |k: usize| layout.dir(&plan.realizations[k].id);
+        // Realization 1: a rerun has begun (done.json, then result.json removed).
+        std::fs::remove_file(dir(1).join("done.json")).unwrap();
+        std::fs::remove_file(dir(1).join("result.json")).unwrap();
+        // Realization 2: a rerun with other parameters has finished.
+        let mut other: Done = crate::layout::read_json(&dir(2).join("done.json")).unwrap();
+        other.params_hash = "another".into();
+        let mut result: serde_json::Value = crate::layout::read_json(&dir(2).join("result.json")).unwrap();
+        result["phi_touched"] = serde_json::json!(0.99);
+        std::fs::write(dir(2).join("result.json"), serde_json::to_vec(&result).unwrap()).unwrap();
+        std::fs::write(dir(2).join("done.json"), serde_json::to_vec(&other).unwrap()).unwrap();
+        let c = collect(&layout, &plan, statuses).map_err(|e| format!("{e:#}")).unwrap();
+        assert_eq!(c.rerun, [plan.realizations[1].id.as_str(), plan.realizations[2].id.as_str()]);
+        assert_eq!(c.unfinished, [2, 0]);
+        assert_eq!(c.groups.len(), 1);
+        assert_eq!(c.groups[0].results.len(), 2);
+        assert!(c.groups[0].results.iter().all(|r| r.phi_touched != 0.99), "no result of another run");
+        assert_eq!(c.groups[0].planned, 4);
+    }
 
     #[test]
     fn stats_by_hand() {

@@ -192,6 +192,15 @@ impl Layout {
         (status, done)
     }
 
+    /// Whether realization `r` is still done as `done` (the `done.json` read when its status was
+    /// taken) says: its `done.json` holds the same record now. A run removes `done.json` first,
+    /// then `result.json`, and writes them again in the other order, so a file of `r` read
+    /// between that status and this check, when it holds, is of the run that `done` records;
+    /// when it does not, another process (a shard, a Slurm task) is running `r` again.
+    pub fn still_done(&self, r: &Realization, done: &Done) -> bool {
+        read_json::<Done>(&self.dir(&r.id).join("done.json")).as_ref() == Some(done)
+    }
+
     /// `error` about a damaged file of realization `id`, with what to do: remove its folder,
     /// and `sweep run` runs it again.
     pub fn damaged(&self, id: &str, error: anyhow::Error) -> anyhow::Error {

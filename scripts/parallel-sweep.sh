@@ -15,6 +15,19 @@
 #   parallel --line-buffer sweep run SWEEP --results DIR --threads T --shard {}/N ::: $(seq 1 N)
 # Rerunning the same command resumes: finished realizations are skipped. Checked locally with
 # GNU parallel 20221122 (the same summary.csv as a one-process run); the ssh path is untested.
+#
+# SIGTERM or SIGINT (Ctrl-C) to the script: it sends parallel one SIGTERM, which gives each
+# running shard one SIGTERM and 30 s to stop cleanly (see --termseq below), then aggregates
+# what finished, and exits 128 + the signal's number.
+#
+# Exit status: 0 every shard finished, and so did the final aggregate; else the highest exit
+# code of the shards that ended (1: some realizations failed, each has an error.json; 2: bad
+# sweep file or flags, or stale results without --rerun-stale; 130: a shard was interrupted
+# on its own; 128 + n: one was killed by signal n), not parallel's count of failed shards;
+# 143 (130) the script got SIGTERM (SIGINT), whatever the shards' codes; 255 parallel itself
+# failed, or was stopped by a signal sent to it alone (it logs none of the shards it stops, so
+# their codes are unknown); 127 parallel or the binary is missing; the final aggregate's code
+# when it fails. After a stop, run the same command again to resume.
 set -euo pipefail
 
 usage="usage: scripts/parallel-sweep.sh SWEEP.toml N [RESULTS_DIR] [THREADS_PER_SHARD] [RUN FLAGS...]"
@@ -40,14 +53,40 @@ if [[ -n "${SSH_HOSTS:-}" ]]; then
   hosts=(--sshlogin "$SSH_HOSTS" --workdir "$PWD")
 fi
 
-status=0
+# Each shard's exit code, from parallel's job log (parallel's own exit status is the number
+# of shards that failed).
+joblog=$(mktemp "${TMPDIR:-/tmp}/parallel-sweep.XXXXXX")
+trap 'rm -f "$joblog"' EXIT
+# A SIGTERM or SIGINT to the script is passed on to parallel as SIGTERM (parallel runs in the
+# background, so that the trap runs at once; a script's background child may ignore SIGINT), and
+# sets the script's exit status.
+signal=0
+pid=
+stop() {
+  signal=$1
+  echo "parallel-sweep.sh: stopping (signal $1): the shards get SIGTERM and 30 s to stop cleanly" >&2
+  [[ -z $pid ]] || kill -TERM "$pid" 2>/dev/null || true
+}
+trap 'stop 15' TERM
+trap 'stop 2' INT
 # -q: each argument reaches sweep as given (spaces too). --termseq: a stopped parallel sends
 # each shard one SIGTERM and 30 s to stop cleanly (cancel, write its summary) before SIGKILL;
 # its default (TERM, +200 ms TERM, +100 ms TERM, +50 ms KILL) kills a large sweep's shard
 # while it aggregates.
-parallel -q --line-buffer --termseq TERM,30000,KILL,25 --tagstring 'shard {}' "${hosts[@]}" \
+parallel -q --line-buffer --joblog "$joblog" --termseq TERM,30000,KILL,25 --tagstring 'shard {}' "${hosts[@]}" \
   "$bin" run "$sweep_file" --results "$results" --threads "$threads" --shard "{}/$shards" "$@" \
-  ::: $(seq 1 "$shards") || status=$?
+  ::: $(seq 1 "$shards") &
+pid=$!
+# A trapped signal ends `wait` early: wait again until parallel has ended, then once more for
+# its exit status (bash keeps it).
+while wait "$pid" 2>/dev/null; [[ $? -gt 128 ]] && kill -0 "$pid" 2>/dev/null; do :; done
+parallel_status=0
+wait "$pid" 2>/dev/null || parallel_status=$?
+# The highest exit code among the shards that ended (Exitval, or 128 + Signal), 0 when none
+# failed; parallel's own when it failed without a failing shard (255: its error, or stopped).
+status=$(awk -F'\t' 'NR > 1 { c = ($8 > 0) ? 128 + $8 : $7; if (c > m) m = c } END { print m + 0 }' "$joblog")
+if [[ $status -eq 0 && $parallel_status -ne 0 ]]; then status=$parallel_status; fi
+if [[ $signal -ne 0 ]]; then status=$((128 + signal)); fi
 # The final aggregate takes the run flags that apply to it (--reference).
 aggregate_flags=()
 while [[ $# -gt 0 ]]; do
@@ -58,4 +97,11 @@ while [[ $# -gt 0 ]]; do
   esac
 done
 "$bin" aggregate "$sweep_file" --results "$results" "${aggregate_flags[@]}"
+logged=$(( $(wc -l < "$joblog") - 1 ))
+if [[ $signal -ne 0 ]]; then
+  echo "parallel-sweep.sh: stopped by signal $signal: finished results are kept; run the same command again to resume" >&2
+elif [[ $logged -lt $shards ]]; then
+  echo "parallel-sweep.sh: parallel ended (exit $parallel_status) with $logged of $shards shard(s) logged" \
+    "(stopped by a signal?): finished results are kept; run the same command again to resume" >&2
+fi
 exit "$status"

@@ -1,0 +1,92 @@
+//! `scripts/parallel-sweep.sh` on the real binary: its exit status is the shards' own code, or
+//! 128 + the signal that stopped the script. Skipped (with a note) where GNU parallel is not
+//! installed.
+
+mod common;
+use common::write_sweep;
+use std::path::{Path, PathBuf};
+use std::process::{Command, Stdio};
+use std::time::{Duration, Instant};
+
+/// The script, or `None` (and a note) without GNU parallel.
+fn script() -> Option<PathBuf> {
+    let found = Command::new("sh").args(["-c", "command -v parallel"]).stdout(Stdio::null()).status();
+    if !found.is_ok_and(|s| s.success()) {
+        eprintln!("note: GNU parallel is not installed: skipping the parallel-sweep.sh test");
+        return None;
+    }
+    Some(Path::new(env!("CARGO_MANIFEST_DIR")).join("../../scripts/parallel-sweep.sh"))
+}
+
+/// `parallel-sweep.sh FILE SHARDS RESULTS THREADS` with this build's binary (`RESULTS` is
+/// `dir/res`), its output into files in `dir`.
+fn start(script: &Path, dir: &Path, file: &Path, shards: &str, threads: &str) -> std::process::Child {
+    let log = |name: &str| std::fs::File::create(dir.join(name)).unwrap();
+    Command::new("bash")
+        .arg(script)
+        .arg(file)
+        .args([shards, dir.join("res").to_str().unwrap(), threads])
+        .env("SWEEP_BIN", env!("CARGO_BIN_EXE_sweep"))
+        .stdout(log("stdout"))
+        .stderr(log("stderr"))
+        .spawn()
+        .unwrap()
+}
+
+/// The number of finished realizations (`done.json` files) under `results`.
+fn done(results: &Path) -> usize {
+    let Ok(entries) = std::fs::read_dir(results) else { return 0 };
+    entries.filter_map(|e| e.ok()).filter(|e| e.path().join("done.json").is_file()).count()
+}
+
+/// Three shards that each exit 2 (bad flags) make the script exit 2, the shards' code, not
+/// parallel's count of failed shards (3); the final aggregate (of a first, good run) succeeds.
+#[test]
+fn the_exit_status_is_the_shards_code() {
+    let Some(script) = script() else { return };
+    let tmp = tempfile::tempdir().unwrap();
+    let file = write_sweep(tmp.path(), "q.toml", &common::tiny("q", "\"fine\"", 1, 50));
+    let status = start(&script, tmp.path(), &file, "3", "1").wait().unwrap();
+    assert_eq!(status.code(), Some(0), "{}", std::fs::read_to_string(tmp.path().join("stderr")).unwrap());
+    let status = start(&script, tmp.path(), &file, "3", "0").wait().unwrap();
+    let err = std::fs::read_to_string(tmp.path().join("stderr")).unwrap();
+    assert_eq!(status.code(), Some(2), "{err}");
+    assert_eq!(err.matches("invalid --threads = 0").count(), 3, "{err}");
+    assert!(err.contains("aggregated 4 of 4 realization(s)"), "{err}");
+}
+
+/// SIGTERM to the script stops the shards (passed on through parallel), aggregates what
+/// finished, and exits 143 (it died at once, leaving parallel and its shards running).
+#[test]
+fn sigterm_stops_the_shards_and_exits_143() {
+    let Some(script) = script() else { return };
+    let tmp = tempfile::tempdir().unwrap();
+    // 200 realizations of about 0.1 s each: 10 s on two shards.
+    let text = "name = 'slow'\nseed = 5\nreplicas = 200\npowders = ['fine']\ncases = ['I']\n[analysis]\nrdf = false\n\
+                correlation = false\norientation = false\nkinetics = false\n";
+    let file = write_sweep(tmp.path(), "slow.toml", text);
+    let realizations = tmp.path().join("res/slow/realizations");
+    let mut child = start(&script, tmp.path(), &file, "2", "1");
+    let begun = Instant::now();
+    while done(&realizations) == 0 && begun.elapsed() < Duration::from_secs(60) {
+        std::thread::sleep(Duration::from_millis(50));
+    }
+    assert!(Command::new("kill").args(["-TERM", &child.id().to_string()]).status().unwrap().success());
+    let stopped = Instant::now();
+    let status = loop {
+        if let Some(s) = child.try_wait().unwrap() {
+            break s;
+        }
+        assert!(stopped.elapsed() < Duration::from_secs(60), "the script did not end");
+        std::thread::sleep(Duration::from_millis(50));
+    };
+    let err = std::fs::read_to_string(tmp.path().join("stderr")).unwrap();
+    assert_eq!(status.code(), Some(143), "{err}");
+    assert!(err.contains("stopped by signal 15: finished results are kept; run the same command again to resume"), "{err}");
+    // The shards have stopped: nothing more finishes, and not everything had.
+    let finished = done(&realizations);
+    std::thread::sleep(Duration::from_millis(1500));
+    assert_eq!(done(&realizations), finished, "no shard runs on after the script ended");
+    assert!(finished < 200, "{finished}");
+    assert!(err.contains(&format!("aggregated {finished} of 200 realization(s)")), "the final aggregate ran: {err}");
+}

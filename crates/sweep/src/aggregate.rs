@@ -393,7 +393,6 @@ pub fn write_csv(path: &Path, t: Table) -> anyhow::Result<()> {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use clap::Parser;
 
     /// A realization that another process runs again between the listing of the finished
     /// ones and the reading of their results (a shard removes `done.json` first, then
@@ -402,26 +401,9 @@ mod tests {
     /// parameters, finished meanwhile); those still done as listed are read.
     #[test]
     fn a_realization_run_again_while_read_is_left_out() {
-        let tmp = tempfile::tempdir().unwrap();
-        let file = tmp.path().join("r.toml");
         let text = "name = 'r'\nseed = 3\nreplicas = 4\npowders = ['fine']\ncases = ['I']\n[defaults]\nfail_limit = 50\n\
                     [analysis]\nrdf = false\ncorrelation = false\norientation = false\nkinetics = false\n";
-        std::fs::write(&file, text).unwrap();
-        let results = tmp.path().join("res");
-        let cli = crate::cli::Cli::try_parse_from([
-            "sweep".as_ref(),
-            "run".as_ref(),
-            file.as_os_str(),
-            "--results".as_ref(),
-            results.as_os_str(),
-            "--threads".as_ref(),
-            "1".as_ref(),
-        ])
-        .unwrap();
-        let crate::cli::Command::Run(args) = cli.command else { panic!("a run") };
-        crate::runner::main(&args).map_err(|f| f.message()).unwrap();
-        let (_, plan) = crate::plan::load(&file).unwrap();
-        let layout = Layout::new(&results, &plan.name);
+        let (_tmp, plan, layout) = crate::runner::run_sweep_for_test(text);
         let statuses: Vec<_> = plan.realizations.iter().map(|r| layout.status_and_done(r)).collect();
         assert!(statuses.iter().all(|(s, _)| *s == Status::Done));
         let dir = |k: usize| layout.dir(&plan.realizations[k].id);

@@ -448,6 +448,25 @@ fn resume_command(args: &RunArgs) -> String {
     cmd
 }
 
+/// Runs the sweep of `text` (`sweep run`, one thread) into a new scratch folder, and returns
+/// the folder, the plan and its layout (for the tests of the readers of a results folder).
+#[cfg(test)]
+pub(crate) fn run_sweep_for_test(text: &str) -> (tempfile::TempDir, Plan, Layout) {
+    use clap::Parser;
+    let tmp = tempfile::tempdir().unwrap();
+    let file = tmp.path().join("sweep.toml");
+    std::fs::write(&file, text).unwrap();
+    let results = tmp.path().join("res");
+    let argv =
+        ["sweep".as_ref(), "run".as_ref(), file.as_os_str(), "--results".as_ref(), results.as_os_str(), "--threads".as_ref()];
+    let cli = crate::cli::Cli::try_parse_from(argv.into_iter().chain(["1".as_ref()])).unwrap();
+    let crate::cli::Command::Run(args) = cli.command else { panic!("a run") };
+    main(&args).map_err(|f| f.message()).unwrap();
+    let (_, plan) = crate::plan::load(&file).unwrap();
+    let layout = Layout::new(&results, &plan.name);
+    (tmp, plan, layout)
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

@@ -75,34 +75,91 @@ pub fn plan_of(dir: &Path) -> anyhow::Result<Plan> {
 
 /// The groups of `plan` in plan order with their finished replicas, and the status counts.
 pub fn groups<'a>(layout: &Layout, plan: &'a Plan) -> anyhow::Result<(Vec<GroupData<'a>>, Counts)> {
+    let statuses = plan.realizations.iter().map(|r| layout.status_and_done(r)).collect();
+    groups_of(layout, plan, statuses)
+}
+
+/// [`groups`] from the `statuses` of `plan`'s realizations ([`Layout::status_and_done`], in
+/// plan order). A realization whose `done.json` has gone or changed once its files are read
+/// ([`Layout::still_done`]: another process runs it again) is counted as pending and left out,
+/// with a warning naming it, instead of failing the report or mixing in another run's files.
+fn groups_of<'a>(
+    layout: &Layout,
+    plan: &'a Plan,
+    statuses: Vec<(Status, Option<crate::layout::Done>)>,
+) -> anyhow::Result<(Vec<GroupData<'a>>, Counts)> {
     let mut groups: Vec<GroupData> = Vec::new();
     let mut counts = Counts::default();
-    for r in &plan.realizations {
+    let mut rerun = Vec::new();
+    for (r, (status, done)) in plan.realizations.iter().zip(statuses) {
         if groups.last().is_none_or(|g| g.first.group != r.group) {
             groups.push(GroupData { first: r, replicas: Vec::new() });
         }
-        let status = layout.status_of(r);
-        counts.add(status);
-        if status != Status::Done {
+        let Some(done) = done.filter(|_| status == Status::Done) else {
+            counts.add(status);
+            continue;
+        };
+        let replica = read_replica(layout, r);
+        if !layout.still_done(r, &done) {
+            rerun.push(r.id.as_str());
+            counts.add(Status::Pending);
             continue;
         }
-        let dir = layout.dir(&r.id);
-        let read = crate::layout::read_result(&dir.join("result.json"), &r.case);
-        let (result, shape) = read.map_err(|e| layout.damaged(&r.id, e))?;
-        let table = |name: &str| -> anyhow::Result<std::io::BufReader<std::fs::File>> {
-            let path = dir.join(name);
-            let file = std::fs::File::open(&path).with_context(|| format!("{}: cannot read", path.display()));
-            Ok(std::io::BufReader::new(file.map_err(|e| layout.damaged(&r.id, e))?))
-        };
-        let bad = |name: &str, kind: &str, e: packing_core::io::TableError| {
-            layout.damaged(&r.id, anyhow::Error::new(e).context(format!("{}: bad {kind} table", dir.join(name).display())))
-        };
-        let (blocks, spheres) = if shape == "blocks" {
-            (read_blocks(table("blocks.csv")?).map_err(|e| bad("blocks.csv", "block", e))?, Vec::new())
-        } else {
-            (Vec::new(), read_spheres(table("spheres.csv")?).map_err(|e| bad("spheres.csv", "sphere", e))?)
-        };
-        groups.last_mut().expect("a group").replicas.push(Replica { id: r.id.clone(), result, blocks, spheres, shape });
+        counts.add(Status::Done);
+        groups.last_mut().expect("a group").replicas.push(replica?);
+    }
+    if let Some(first) = rerun.first() {
+        eprintln!(
+            "warning: {} realization(s) were being run again by another process while they were read (e.g. {first}): \
+             counted as pending, left out of the report; `sweep report` again once they have finished",
+            rerun.len()
+        );
     }
     Ok((groups, counts))
+}
+
+/// Reads a done realization's `result.json` and its table; errors say how to have it made again.
+fn read_replica(layout: &Layout, r: &Realization) -> anyhow::Result<Replica> {
+    let dir = layout.dir(&r.id);
+    let read = crate::layout::read_result(&dir.join("result.json"), &r.case);
+    let (result, shape) = read.map_err(|e| layout.damaged(&r.id, e))?;
+    let table = |name: &str| -> anyhow::Result<std::io::BufReader<std::fs::File>> {
+        let path = dir.join(name);
+        let file = std::fs::File::open(&path).with_context(|| format!("{}: cannot read", path.display()));
+        Ok(std::io::BufReader::new(file.map_err(|e| layout.damaged(&r.id, e))?))
+    };
+    let bad = |name: &str, kind: &str, e: packing_core::io::TableError| {
+        layout.damaged(&r.id, anyhow::Error::new(e).context(format!("{}: bad {kind} table", dir.join(name).display())))
+    };
+    let (blocks, spheres) = if shape == "blocks" {
+        (read_blocks(table("blocks.csv")?).map_err(|e| bad("blocks.csv", "block", e))?, Vec::new())
+    } else {
+        (Vec::new(), read_spheres(table("spheres.csv")?).map_err(|e| bad("spheres.csv", "sphere", e))?)
+    };
+    Ok(Replica { id: r.id.clone(), result, blocks, spheres, shape })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A realization that another process runs again between the listing of the finished
+    /// ones and the reading of their files (a shard removes `done.json` first, then
+    /// `result.json`) is left out as pending, neither failing the report (it did: "unreadable
+    /// result") nor mixing in the files of another run; those still done as listed are read.
+    #[test]
+    fn a_realization_run_again_while_read_is_left_out() {
+        let text = "name = 'r'\nseed = 3\nreplicas = 3\npowders = ['fine']\ncases = ['I']\n[defaults]\nfail_limit = 50\n\
+                    [analysis]\nrdf = false\ncorrelation = false\norientation = false\nkinetics = false\n";
+        let (_tmp, plan, layout) = crate::runner::run_sweep_for_test(text);
+        let statuses: Vec<_> = plan.realizations.iter().map(|r| layout.status_and_done(r)).collect();
+        // Realization 1: a rerun has begun (done.json, then result.json removed).
+        let dir = layout.dir(&plan.realizations[1].id);
+        std::fs::remove_file(dir.join("done.json")).unwrap();
+        std::fs::remove_file(dir.join("result.json")).unwrap();
+        let (groups, counts) = groups_of(&layout, &plan, statuses).map_err(|e| format!("{e:#}")).unwrap();
+        assert_eq!((counts.done, counts.pending), (2, 1));
+        let ids: Vec<&str> = groups[0].replicas.iter().map(|r| r.id.as_str()).collect();
+        assert_eq!(ids, [plan.realizations[0].id.as_str(), plan.realizations[2].id.as_str()]);
+    }
 }

@@ -425,6 +425,34 @@ fn table4_calls_a_custom_powder_of_one_type_all() {
     assert_eq!(types, [("plate-I-std", "all"), ("twins-I-std", "all"), ("granular-I-std", "large"), ("fine-I-std", "small")]);
 }
 
+/// Without the paper's bimodal2 I press, Fig. 5 shows the case-I press packing of fewest blocks: of
+/// fine and bimodal1 (as in `larger-domain`), bimodal1's, not the first powder's thousands of fine
+/// blocks (a walkthrough found them unreadable).
+#[test]
+fn fig5_shows_the_packing_of_fewest_blocks_without_the_papers() {
+    let tmp = tempfile::tempdir().unwrap();
+    let text = "name = \"view\"\nseed = 2\nreplicas = 1\npowders = [\"fine\", \"bimodal1\"]\ncases = [\"I\"]\n\
+                pressures = [\"std\", \"press\"]\n[defaults]\nfail_limit = 300\n";
+    let dir = run_tiny(tmp.path(), "view", text);
+    sweep().arg("report").arg(&dir).assert().code(0);
+    let md = std::fs::read_to_string(dir.join("report.md")).unwrap();
+    let fig5 = caption(&md, "### Fig. 5");
+    let blocks = |id: &str| {
+        let json = std::fs::read_to_string(dir.join("realizations").join(id).join("result.json")).unwrap();
+        let v: serde_json::Value = serde_json::from_str(&json).unwrap();
+        v["counts"].as_array().unwrap().iter().map(|c| c.as_u64().unwrap()).sum::<u64>()
+    };
+    let ids: Vec<String> = std::fs::read_dir(dir.join("realizations"))
+        .unwrap()
+        .map(|e| e.unwrap().file_name().into_string().unwrap())
+        .filter(|id| id.contains("-I-press-"))
+        .collect();
+    assert_eq!(ids.len(), 2, "{ids:?}");
+    let fewest = ids.iter().min_by_key(|id| blocks(id)).unwrap();
+    assert!(fewest.starts_with("bimodal1"), "{ids:?}");
+    assert!(fig5.contains(&format!("realization `{fewest}` ({} blocks", blocks(fewest))), "{fig5}");
+}
+
 /// A case or pressure of the user's own is listed under "Not the paper's settings" too (a review
 /// found a custom pressure called a reproduction test).
 #[test]

@@ -8,7 +8,9 @@
 //! is jittered slightly so that neighbours stay apart.
 //!
 //! The packing shown is the paper's choice (bimodal2, case I, press) when the folder has it,
-//! else the first group with case I and pressure, else the first group; first replica.
+//! else the group with case I and pressure whose first replica has the fewest blocks (the most
+//! readable view: of a larger domain's fine and bimodal1 powders, bimodal1), else the group
+//! with the fewest blocks; first replica, ties to the first group in plan order.
 
 use super::style::{self, class_colour, class_name, ClassNames};
 use super::{atomic_png, DrawResult, Figure};
@@ -148,13 +150,18 @@ fn render(rep: &Replica, monomodal: bool) -> Canvas {
     canvas
 }
 
-/// Picks the packing to show.
+/// Picks the packing to show (the module's doc).
 fn pick<'a, 'b>(groups: &'b [GroupData<'a>]) -> Option<&'b GroupData<'a>> {
     let done = || groups.iter().filter(|g| g.has_blocks());
     let is = |g: &GroupData, powder: Option<&str>| {
         powder.is_none_or(|p| g.first.powder == p) && g.first.case == "I" && g.first.pressure == "press"
     };
-    done().find(|g| is(g, Some("bimodal2"))).or_else(|| done().find(|g| is(g, None))).or_else(|| done().next())
+    // (`min_by_key` keeps the first of equal keys.)
+    let blocks = |g: &&GroupData| g.replicas[0].blocks.len();
+    done()
+        .find(|g| is(g, Some("bimodal2")))
+        .or_else(|| done().filter(|g| is(g, None)).min_by_key(blocks))
+        .or_else(|| done().min_by_key(blocks))
 }
 
 /// Writes `fig5_3d.png`.

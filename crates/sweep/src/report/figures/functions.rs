@@ -6,8 +6,9 @@
 //!
 //! - Fig. 8: rows `g_ll, g_ls, g_ss` (and for three or more classes `g_<a>_<b>` for the pairs
 //!   with a class from 2 on) and `g` of all blocks (bimodal) or `g` (monomodal),
-//!   columns std / press with one y scale per row, one curve per case; the dashed grey line
-//!   is the ideal gas `g = 1`. The same of the spheres' centres (R17) in
+//!   columns std / press with one y scale per row, one curve per case (the paper's solid, a
+//!   sweep's own cases dashed, in colours of their own: [`style::case_style`]); the thin dashed
+//!   grey line is the ideal gas `g = 1`. The same of the spheres' centres (R17) in
 //!   `fig8_spheres_rdf_<powder>.png` (a prefix of its own, so that no powder's name can make
 //!   it collide with a block figure), one curve per panel.
 //! - Fig. 9: rows are the cases, columns `g_x, g_y, g_z, g_u`, one curve per pressure; the
@@ -19,7 +20,7 @@
 //! centred rows as its entries need; the figure grows by the rows after the first.
 
 use super::legend::{self, Geometry, Layout};
-use super::style::{self, case_colour, ClassNames, FONT, SERIES};
+use super::style::{self, case_style, ClassNames, FONT, SERIES};
 use super::{atomic_png, ordered, DrawResult, Figure};
 use crate::report::analysis_summary::{correlation_class, Curve, GroupAnalysis};
 use crate::report::data::GroupData;
@@ -28,9 +29,10 @@ use plotters::prelude::*;
 use plotters::style::text_anchor::{HPos, Pos, VPos};
 use std::path::Path;
 
-/// One curve of a panel.
+/// One curve of a panel, solid or in dashes of `dash` (px on, px off).
 struct Line<'a> {
     colour: RGBColor,
+    dash: Option<(u32, u32)>,
     curve: &'a Curve,
     mean: Option<f64>,
 }
@@ -52,12 +54,24 @@ fn y_top(highest: f64) -> f64 {
     }
 }
 
-/// One entry of a figure's legend: a solid or dashed line of a colour, and its label.
+/// One entry of a figure's legend: a line of a colour, solid or in dashes of `dash` (px on, px
+/// off, as its curves), and its label.
 struct Key {
     label: String,
     colour: RGBColor,
-    dashed: bool,
+    dash: Option<(u32, u32)>,
 }
+
+/// The pieces `(from, to)` (px) of a legend sample from `left` to `right` drawn in dashes of
+/// `dash`: one piece when solid; else dashes from the left, the last cut at `right`.
+fn sample_pieces(left: i32, right: i32, dash: Option<(u32, u32)>) -> Vec<(i32, i32)> {
+    let Some((on, off)) = dash else { return vec![(left, right)] };
+    let (on, off) = (on.max(1) as i32, off as i32);
+    (0..).map(|k| left + k * (on + off)).take_while(|&x| x < right).map(|x| (x, (x + on).min(right))).collect()
+}
+
+/// The dashes (px on, px off) of Fig. 9's mean over the shells, in the panels and the legend.
+const MEAN_DASH: (u32, u32) = (10, 6);
 
 /// Height (px) of the legend strip below a figure's title with one row of entries.
 const KEY_STRIP: u32 = 36;
@@ -101,11 +115,8 @@ impl<'a> KeyStrip<'a> {
         for (k, &(x, row)) in self.keys.iter().zip(&self.layout.at) {
             let y = KEY_STRIP as i32 / 2 + KEYS.row * row as i32;
             let line = k.colour.stroke_width(3);
-            if k.dashed {
-                strip.draw(&PathElement::new(vec![(x, y), (x + 10, y)], line))?;
-                strip.draw(&PathElement::new(vec![(x + 16, y), (x + KEYS.sample, y)], line))?;
-            } else {
-                strip.draw(&PathElement::new(vec![(x, y), (x + KEYS.sample, y)], line))?;
+            for (from, to) in sample_pieces(x, x + KEYS.sample, k.dash) {
+                strip.draw(&PathElement::new(vec![(from, y), (to, y)], line))?;
             }
             strip.draw(&Text::new(k.label.clone(), (x + KEYS.sample + KEYS.sample_gap, y), font.clone()))?;
         }
@@ -165,9 +176,14 @@ where
         let mut band: Vec<(f64, f64)> = pts.iter().map(|p| (p.0, p.1 + p.2)).collect();
         band.extend(pts.iter().rev().map(|p| (p.0, (p.1 - p.2).max(0.0))));
         chart.draw_series(std::iter::once(Polygon::new(band, l.colour.mix(0.2).filled())))?;
-        chart.draw_series(LineSeries::new(pts.iter().map(|p| (p.0, p.1)), l.colour.stroke_width(2)))?;
+        let line = pts.iter().map(|p| (p.0, p.1));
+        match l.dash {
+            Some((on, off)) => chart.draw_series(DashedLineSeries::new(line, on, off, l.colour.stroke_width(2)))?,
+            None => chart.draw_series(LineSeries::new(line, l.colour.stroke_width(2)))?,
+        };
         if let Some(m) = l.mean {
-            chart.draw_series(DashedLineSeries::new([(0.0, m), (r_max, m)], 10, 6, l.colour.stroke_width(2)))?;
+            let (on, off) = MEAN_DASH;
+            chart.draw_series(DashedLineSeries::new([(0.0, m), (r_max, m)], on, off, l.colour.stroke_width(2)))?;
         }
     }
     Ok(())
@@ -257,12 +273,17 @@ fn function_desc(name: &str, names: ClassNames) -> String {
     desc.to_string()
 }
 
-/// Fig. 8's legend: one entry per case (the spheres' one curve per panel: one entry).
+/// Fig. 8's legend: one entry per case, drawn as its curves ([`case_style`]: custom cases
+/// dashed, in colours of their own); the spheres' one curve per panel: one entry.
 fn rdf_keys(cases: &[String], spheres: bool) -> Vec<Key> {
     if spheres {
-        vec![Key { label: "spheres".into(), colour: SERIES[0], dashed: false }]
+        vec![Key { label: "spheres".into(), colour: SERIES[0], dash: None }]
     } else {
-        cases.iter().map(|c| Key { label: format!("case {c}"), colour: case_colour(c, cases), dashed: false }).collect()
+        let key = |c: &String| {
+            let style = case_style(c, cases);
+            Key { label: format!("case {c}"), colour: style.colour, dash: style.dash }
+        };
+        cases.iter().map(key).collect()
     }
 }
 
@@ -314,8 +335,8 @@ fn repeats_text(pressures: &[String]) -> String {
 /// Fig. 9's legend: one entry per pressure, then the dashed mean.
 fn correlation_keys(pressures: &[String]) -> Vec<Key> {
     let mut keys: Vec<Key> =
-        pressures.iter().map(|p| Key { label: p.clone(), colour: pressure_colour(p, pressures), dashed: false }).collect();
-    keys.push(Key { label: "dashed: its mean over the shells".into(), colour: RGBColor(110, 110, 110), dashed: true });
+        pressures.iter().map(|p| Key { label: p.clone(), colour: pressure_colour(p, pressures), dash: None }).collect();
+    keys.push(Key { label: "dashed: its mean over the shells".into(), colour: RGBColor(110, 110, 110), dash: Some(MEAN_DASH) });
     keys
 }
 
@@ -356,8 +377,9 @@ pub fn draw_rdf(
                             .filter_map(|c| {
                                 let (_, a) = mine.iter().find(|(g, _)| &g.first.case == c && &g.first.pressure == p)?;
                                 let curve = a.rdf.iter().find(|x| x.name == *f).filter(|x| x.present())?;
-                                let colour = if spheres { SERIES[0] } else { case_colour(c, &cases) };
-                                Some(Line { colour, curve, mean: None })
+                                let style = case_style(c, &cases);
+                                let (colour, dash) = if spheres { (SERIES[0], None) } else { (style.colour, style.dash) };
+                                Some(Line { colour, dash, curve, mean: None })
                             })
                             .collect()
                     })
@@ -388,7 +410,11 @@ pub fn draw_rdf(
                 shells_text(mine[0].0),
                 functions.join(", "),
                 pressures.join(" / "),
-                if spheres { "one curve per panel" } else { "one curve per case" },
+                match (spheres, cases.iter().any(|c| style::case_rank(c) >= 6)) {
+                    (true, _) => "one curve per panel",
+                    (false, true) => "one curve per case (the paper's solid, the sweep's own dashed)",
+                    (false, false) => "one curve per case",
+                },
                 super::combination_text(axis_keys, &mine[0].0.first.axes)
             ),
         });
@@ -435,7 +461,8 @@ pub fn draw_correlation(
                         .filter_map(|p| {
                             let (_, a) = mine.iter().find(|(g, _)| &g.first.case == c && &g.first.pressure == p)?;
                             let curve = a.corr.iter().find(|x| x.name == *f).filter(|x| x.present())?;
-                            Some(Line { colour: pressure_colour(p, &pressures), curve, mean: a.corr_means[*k].map(|s| s.mean) })
+                            let colour = pressure_colour(p, &pressures);
+                            Some(Line { colour, dash: None, curve, mean: a.corr_means[*k].map(|s| s.mean) })
                         })
                         .collect();
                     panel(

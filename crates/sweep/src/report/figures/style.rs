@@ -156,8 +156,8 @@ pub const SERIES: [RGBColor; 8] = [
     RGBColor(0, 0, 0),       // black
 ];
 
-/// Eight more colours, for series past [`SERIES`] (Fig. 7's ninth (powder, shape), the custom
-/// cases past the second): dark or muted tones, each unlike its neighbours and the eight above.
+/// Eight more colours, for series past [`SERIES`] (Fig. 7's ninth (powder, shape), Fig. 9's
+/// pressures past the sixth other): dark or muted tones, each unlike its neighbours and the eight above.
 pub const MORE_SERIES: [RGBColor; 8] = [
     RGBColor(51, 34, 136),   // indigo
     RGBColor(136, 34, 85),   // wine
@@ -234,17 +234,48 @@ pub fn case_rank(case: &str) -> usize {
     ["I", "II", "III", "IV", "V", "VI"].iter().position(|c| *c == case).unwrap_or(99)
 }
 
-/// A stable colour per case name: I–VI the first six of [`SERIES`] in the paper's order, the
-/// others of `cases` (the figure's cases) the next colours of [`series_colour`] in their order
-/// there (grey, black, then [`MORE_SERIES`]; the third custom case was grey again).
-pub fn case_colour(case: &str, cases: &[String]) -> RGBColor {
+/// The colours of the custom cases (a sweep file's own `[[cases]]` with angles), in their
+/// order among the figure's cases: dark tones unlike the six paper cases' ([`SERIES`]' first six,
+/// Okabe–Ito) and unlike each other, also to protan, deutan and tritan eyes (the test
+/// `custom_cases_stand_apart` measures it). They were grey and black, hard to tell apart.
+pub const CUSTOM_CASES: [RGBColor; 8] = [
+    RGBColor(0, 0, 0),      // black
+    RGBColor(153, 153, 51), // olive
+    RGBColor(51, 34, 136),  // indigo
+    RGBColor(136, 34, 85),  // wine
+    RGBColor(153, 85, 34),  // brown
+    RGBColor(17, 119, 51),  // dark green
+    RGBColor(0, 96, 100),   // petrol
+    RGBColor(102, 51, 0),   // dark brown
+];
+
+/// The dashes (px on, px off) of the custom cases' curves in Fig. 8, in their order: dashed,
+/// dotted, long-dashed. The paper's cases are solid, so a custom case stands out by its line
+/// as well as its colour; with [`CUSTOM_CASES`], 24 custom cases get a look of their own.
+pub const CUSTOM_CASE_DASHES: [(u32, u32); 3] = [(10, 5), (3, 4), (18, 6)];
+
+/// How a case's curves look: its colour and, for a custom case, its dashes (`None`: solid).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct CaseStyle {
+    pub colour: RGBColor,
+    pub dash: Option<(u32, u32)>,
+}
+
+/// A stable style per case name: I–VI solid in the first six of [`SERIES`] in the paper's order,
+/// the others of `cases` (the figure's cases) in their order there, the `k`-th in
+/// [`CUSTOM_CASES`]`[k % 8]` dashed as [`CUSTOM_CASE_DASHES`]`[k % 3]`.
+pub fn case_style(case: &str, cases: &[String]) -> CaseStyle {
     let k = case_rank(case);
     if k < 6 {
-        SERIES[k]
-    } else {
-        let custom = cases.iter().filter(|c| case_rank(c) >= 6);
-        series_colour(6 + custom.take_while(|c| *c != case).count())
+        return CaseStyle { colour: SERIES[k], dash: None };
     }
+    let rank = cases.iter().filter(|c| case_rank(c) >= 6).take_while(|c| *c != case).count();
+    CaseStyle { colour: CUSTOM_CASES[rank % CUSTOM_CASES.len()], dash: Some(CUSTOM_CASE_DASHES[rank % CUSTOM_CASE_DASHES.len()]) }
+}
+
+/// The colour of a case ([`case_style`]), for Figs. 6 and 8.
+pub fn case_colour(case: &str, cases: &[String]) -> RGBColor {
+    case_style(case, cases).colour
 }
 
 /// The volume ratio of a built-in bimodal powder (SPEC's powder table); `None` otherwise.
@@ -260,7 +291,8 @@ pub fn volume_ratio(powder: &str) -> Option<f64> {
 
 #[cfg(test)]
 mod tests {
-    use super::{case_colour, class_name, exp_tick, log_labels, log_tick, series_colour, ClassNames, LogAxis};
+    use super::{case_colour, case_style, class_name, exp_tick, log_labels, log_tick, series_colour, ClassNames, LogAxis};
+    use super::{CUSTOM_CASES, SERIES};
     use packing_core::{Powder, SizeClass};
     use plotters::coord::combinators::{IntoLogRange, LogCoord};
     use plotters::coord::ranged1d::{BoldPoints, LightPoints, Ranged};
@@ -325,19 +357,93 @@ mod tests {
         assert_eq!(wide.key_points(light()), plotters(0.004, 75.0).key_points(light()));
     }
 
-    /// 16 series get 16 colours; the paper's six cases keep theirs and custom cases after
-    /// them each get one of their own (the third was grey again, the fourth black).
+    /// 16 series get 16 colours; the paper's six cases keep theirs, solid, and custom cases after
+    /// them each get a look of their own, dashed (the third was grey again, the fourth black).
     #[test]
     fn series_and_cases_get_distinct_colours() {
         let colours: HashSet<_> = (0..16).map(|k| (series_colour(k).0, series_colour(k).1, series_colour(k).2)).collect();
         assert_eq!(colours.len(), 16);
         let mut cases: Vec<String> = ["I", "II", "III", "IV", "V", "VI"].iter().map(|c| c.to_string()).collect();
-        cases.extend((0..10).map(|k| format!("tilt{k}")));
-        let colours: HashSet<_> = cases.iter().map(|c| case_colour(c, &cases)).map(|c| (c.0, c.1, c.2)).collect();
-        assert_eq!(colours.len(), cases.len());
-        let custom = ["I".to_string(), "tiltA".into(), "tiltB".into(), "tiltC".into()];
-        let colours: Vec<_> = custom.iter().map(|c| case_colour(c, &custom)).map(|c| (c.0, c.1, c.2)).collect();
-        assert_eq!(colours, [(0, 114, 178), (120, 120, 120), (0, 0, 0), (51, 34, 136)]);
+        cases.extend((0..24).map(|k| format!("tilt{k}")));
+        let rgb = |c: plotters::style::RGBColor| (c.0, c.1, c.2);
+        let looks: HashSet<_> = cases.iter().map(|c| case_style(c, &cases)).map(|s| (rgb(s.colour), s.dash)).collect();
+        assert_eq!(looks.len(), cases.len());
+        let custom_colours: HashSet<_> = cases[6..14].iter().map(|c| rgb(case_colour(c, &cases))).collect();
+        assert_eq!(custom_colours.len(), 8);
+        assert!(cases[..6].iter().all(|c| case_style(c, &cases).dash.is_none()));
+        assert!(cases[6..].iter().all(|c| case_style(c, &cases).dash.is_some()));
+        // A custom case's rank counts the custom cases only, wherever the paper's stand.
+        let custom = ["tiltA".to_string(), "I".into(), "tiltB".into(), "tiltC".into()];
+        let colours: Vec<_> = custom.iter().map(|c| rgb(case_colour(c, &custom))).collect();
+        assert_eq!(colours, [(0, 0, 0), (0, 114, 178), (153, 153, 51), (51, 34, 136)]);
+    }
+
+    /// CIELAB (D65) of an sRGB colour as an eye of `kind` sees it: normal (`None`), or protan,
+    /// deutan or tritan (Machado, Oliveira and Fernandes 2009, severity 1, on linear RGB).
+    fn seen(c: plotters::style::RGBColor, kind: usize) -> [f64; 3] {
+        const M: [[[f64; 3]; 3]; 3] = [
+            [[0.152286, 1.052583, -0.204868], [0.114503, 0.786281, 0.099216], [-0.003882, -0.048116, 1.051998]],
+            [[0.367322, 0.860646, -0.227968], [0.280085, 0.672501, 0.047413], [-0.011820, 0.042940, 0.968881]],
+            [[1.255528, -0.076749, -0.178779], [-0.078411, 0.930809, 0.147602], [0.004733, 0.691367, 0.303900]],
+        ];
+        let linear = |v: u8| {
+            let v = f64::from(v) / 255.0;
+            if v <= 0.04045 {
+                v / 12.92
+            } else {
+                ((v + 0.055) / 1.055).powf(2.4)
+            }
+        };
+        let mut rgb = [linear(c.0), linear(c.1), linear(c.2)];
+        if kind > 0 {
+            let m = M[kind - 1];
+            rgb = [0, 1, 2].map(|i| (m[i][0] * rgb[0] + m[i][1] * rgb[1] + m[i][2] * rgb[2]).clamp(0.0, 1.0));
+        }
+        let xyz = [[0.4124, 0.3576, 0.1805], [0.2126, 0.7152, 0.0722], [0.0193, 0.1192, 0.9505]];
+        let white = [0.9505, 1.0, 1.089];
+        let f = |i: usize| {
+            let t = (xyz[i][0] * rgb[0] + xyz[i][1] * rgb[1] + xyz[i][2] * rgb[2]) / white[i];
+            if t > (6.0f64 / 29.0).powi(3) {
+                t.cbrt()
+            } else {
+                t / (3.0 * (6.0f64 / 29.0).powi(2)) + 4.0 / 29.0
+            }
+        };
+        [116.0 * f(1) - 16.0, 500.0 * (f(0) - f(1)), 200.0 * (f(1) - f(2))]
+    }
+
+    /// The smallest CIELAB distance (ΔE*ab) of two colours to a normal, protan, deutan or tritan eye.
+    fn apart(a: plotters::style::RGBColor, b: plotters::style::RGBColor) -> f64 {
+        (0..4)
+            .map(|kind| (0..3).map(|i| (seen(a, kind)[i] - seen(b, kind)[i]).powi(2)).sum::<f64>().sqrt())
+            .fold(f64::MAX, f64::min)
+    }
+
+    /// The custom cases' colours stand apart from the paper cases' (ΔE*ab at least 12 to every
+    /// eye: the old grey was 11 from bluish green to a deutan eye), the first four from each
+    /// other by at least 30, the rest by 5 (their dashes differ too); one only is achromatic
+    /// (C*ab under 15: grey and black differed in lightness alone, and looked alike as thin lines
+    /// over bands); all are dark enough for lines on white (L* under 65).
+    #[test]
+    fn custom_cases_stand_apart() {
+        let grey = plotters::style::RGBColor(120, 120, 120);
+        assert!(SERIES[..6].iter().any(|&p| apart(grey, p) < 12.0), "the check finds the old grey too close");
+        let chroma = |c| {
+            let [_, a, b] = seen(c, 0);
+            a.hypot(b)
+        };
+        assert_eq!(CUSTOM_CASES.iter().filter(|&&c| chroma(c) < 15.0).count(), 1, "achromatic custom colours");
+        assert!(chroma(grey) < 15.0);
+        for (k, &c) in CUSTOM_CASES.iter().enumerate() {
+            assert!(seen(c, 0)[0] < 65.0, "custom case {k}: L* {}", seen(c, 0)[0]);
+            for (j, &p) in SERIES[..6].iter().enumerate() {
+                assert!(apart(c, p) >= 12.0, "custom case {k} and paper case {j}: {}", apart(c, p));
+            }
+            for (j, &d) in CUSTOM_CASES[..k].iter().enumerate() {
+                let least = if k < 4 { 30.0 } else { 5.0 };
+                assert!(apart(c, d) >= least, "custom cases {j} and {k}: {}", apart(c, d));
+            }
+        }
     }
 
     /// Log-axis ticks show their value (a fixed number of decimals made 0.001 "0.00").

@@ -73,6 +73,10 @@ fn sample_pieces(left: i32, right: i32, dash: Option<(u32, u32)>) -> Vec<(i32, i
 /// The dashes (px on, px off) of Fig. 9's mean over the shells, in the panels and the legend.
 const MEAN_DASH: (u32, u32) = (10, 6);
 
+/// Tick label size (px) of the panels: larger than [`style::TICK`], as these figures are 1360 and
+/// 1840 px wide and shown shrunk.
+const PANEL_TICK: u32 = style::TICK + 2;
+
 /// Height (px) of the legend strip below a figure's title with one row of entries.
 const KEY_STRIP: u32 = 36;
 
@@ -80,9 +84,9 @@ const KEY_STRIP: u32 = 36;
 /// next (each row after the first adds this to the strip), and the margin at each side.
 const KEYS: Geometry = Geometry { sample: 26, sample_gap: 8, entry_gap: 34, row: 28, side: 20 };
 
-/// The legend's text.
+/// The legend's text (a little larger than [`style::LEGEND`], as the panels' ticks are).
 fn key_font() -> FontDesc<'static> {
-    style::font(style::LEGEND)
+    style::font(style::LEGEND + 2)
 }
 
 /// A figure's legend laid out for its width: the entries in centred rows ([`Geometry::rows`]),
@@ -124,7 +128,40 @@ impl<'a> KeyStrip<'a> {
     }
 }
 
-/// One panel: its y axis from 0 to `top`.
+/// The power of ten a panel's y axis from 0 to `top` is labelled in: `Some(e)` for axes under
+/// 0.05 (Fig. 9's correlations of random angles, 1e-6 to 1e-2), whose ticks then read `y / 10^e`
+/// with the factor in the axis's description (`g_x(r) / 10⁻³`: ticks `1.0e-3` in every panel
+/// were hard to read and to compare), `None` otherwise.
+fn y_power(top: f64) -> Option<i32> {
+    (top > 0.0 && top < 0.05).then(|| top.log10().floor() as i32)
+}
+
+/// `10` and `e` in superscript digits (`10⁻³`).
+fn power_of_ten(e: i32) -> String {
+    const DIGITS: [char; 10] = ['⁰', '¹', '²', '³', '⁴', '⁵', '⁶', '⁷', '⁸', '⁹'];
+    let digits: String = e.unsigned_abs().to_string().chars().map(|d| DIGITS[d.to_digit(10).unwrap_or(0) as usize]).collect();
+    format!("10{}{digits}", if e < 0 { "⁻" } else { "" })
+}
+
+/// Height (px) of a panel's x label area without the axis's description (its tick labels).
+const X_TICKS: u32 = 30;
+
+/// What the bottom row of panels adds to it for the description, shown there only (every panel
+/// has the same x axis; the description under each of Fig. 9's 24 panels crowded it).
+const X_DESC: u32 = 24;
+
+/// `area` split into `rows` × `columns` panels, row-major, the last row [`X_DESC`] px taller so
+/// that every plot is the same size.
+fn panel_grid<DB: DrawingBackend>(area: &DrawingArea<DB, Shift>, rows: usize, columns: usize) -> Vec<DrawingArea<DB, Shift>> {
+    let (_, h) = area.dim_in_pixel();
+    let row = (h.saturating_sub(X_DESC) / rows.max(1) as u32) as i32;
+    let breaks: Vec<i32> = (1..rows as i32).map(|r| r * row).collect();
+    let row_areas = area.split_by_breakpoints([] as [i32; 0], breaks);
+    row_areas.iter().flat_map(|r| r.split_evenly((1, columns))).collect()
+}
+
+/// One panel: its y axis from 0 to `top`; the x axis's description when `x_desc` (the bottom
+/// row of a figure).
 #[allow(clippy::too_many_arguments)]
 fn panel<DB: DrawingBackend>(
     area: &DrawingArea<DB, Shift>,
@@ -133,34 +170,39 @@ fn panel<DB: DrawingBackend>(
     lines: &[Line],
     top: f64,
     ideal_gas: bool,
+    x_desc: bool,
 ) -> DrawResult<()>
 where
     DB::ErrorType: 'static,
 {
     let r_max = lines.iter().map(|l| l.curve.r_max).fold(0.0f64, f64::max);
     let r_max = if r_max > 0.0 { r_max } else { 0.5 };
+    let power = y_power(top);
+    let y_desc = match power {
+        Some(e) => format!("{y_desc} / {}", power_of_ten(e)),
+        None => y_desc.to_string(),
+    };
     let mut chart = ChartBuilder::on(area)
         .caption(caption, (FONT, style::CAPTION))
         .margin(12)
-        .x_label_area_size(45)
-        .y_label_area_size(if top < 0.05 { 78 } else { 62 })
+        // Room at the right for the half of the last x tick's label past the axis.
+        .margin_right(22)
+        .x_label_area_size(X_TICKS + if x_desc { X_DESC } else { 0 })
+        .y_label_area_size(66)
         .build_cartesian_2d(0.0..r_max, 0.0..top)?;
-    chart
-        .configure_mesh()
-        .x_desc("distance r (domain units)")
-        .y_desc(y_desc)
-        .label_style((FONT, style::TICK))
-        .axis_desc_style((FONT, style::LABEL - 2))
+    let mut mesh = chart.configure_mesh();
+    if x_desc {
+        mesh.x_desc("distance r (domain units)");
+    }
+    mesh.y_desc(y_desc)
+        .label_style((FONT, PANEL_TICK))
+        .axis_desc_style((FONT, style::LABEL))
         .x_labels(6)
         .y_labels(6)
-        .y_label_formatter(&|y| {
-            if *y == 0.0 {
-                "0".into()
-            } else if top < 0.05 {
-                format!("{y:.1e}")
-            } else {
-                format!("{y:.2}")
-            }
+        .y_label_formatter(&|y| match (*y == 0.0, power) {
+            (true, _) => "0".into(),
+            (false, Some(e)) => format!("{:.1}", y / 10f64.powi(e)),
+            (false, None) => format!("{y:.2}"),
         })
         .light_line_style(BLACK.mix(0.05))
         .draw()?;
@@ -367,7 +409,7 @@ pub fn draw_rdf(
         atomic_png(&path, |p| -> DrawResult<()> {
             let area = titled_canvas(p, (w, h), &format!("Radial distribution functions, {powder}{what}"))?;
             let area = strip.draw(&area)?;
-            let cells = area.split_evenly((functions.len(), pressures.len()));
+            let cells = panel_grid(&area, functions.len(), pressures.len());
             for (fi, f) in functions.iter().enumerate() {
                 let row: Vec<Vec<Line>> = pressures
                     .iter()
@@ -389,7 +431,8 @@ pub fn draw_rdf(
                 for (pi, (p, lines)) in pressures.iter().zip(&row).enumerate() {
                     let desc = function_desc(f, ClassNames::of(&mine[0].0.first.spec.powder, spheres));
                     let cap = format!("{}, {p}", if spheres { desc.replace("blocks", "spheres") } else { desc });
-                    panel(&cells[fi * pressures.len() + pi], &cap, &format!("{f}(r)"), lines, top, true)?;
+                    let bottom = fi + 1 == functions.len();
+                    panel(&cells[fi * pressures.len() + pi], &cap, &format!("{f}(r)"), lines, top, true, bottom)?;
                 }
             }
             area.present()?;
@@ -453,7 +496,7 @@ pub fn draw_correlation(
             };
             let area = titled_canvas(p, (w, h), &title)?;
             let area = strip.draw(&area)?;
-            let cells = area.split_evenly((cases.len(), SHOWN.len()));
+            let cells = panel_grid(&area, cases.len(), SHOWN.len());
             for (ci, c) in cases.iter().enumerate() {
                 for (fi, (f, k)) in SHOWN.iter().enumerate() {
                     let lines: Vec<Line> = pressures
@@ -472,6 +515,7 @@ pub fn draw_correlation(
                         &lines,
                         y_top(highest(&lines, false)),
                         false,
+                        ci + 1 == cases.len(),
                     )?;
                 }
             }
@@ -485,7 +529,8 @@ pub fn draw_correlation(
                 "g_x, g_y, g_z, g_u (SPEC R15, Lorentzian Γ = {:e}, {}) for {powder}{}: one row per case, \
                  one curve per pressure ({}), mean over replicas with a ± sem band; the dashed line of the same colour \
                  is the mean over the shells (the paper's red line; `orientation_summary.csv`, `corr_mean_*`). \
-                 Aligned angles give the Lorentzian's maximum, so there g_k equals g; random angles give g_k near 0.{}{}",
+                 Aligned angles give the Lorentzian's maximum, so there g_k equals g; random angles give g_k near 0 \
+                 (an axis that ends below 0.05 reads in a power of ten: on `g_x(r) / 10⁻³` the tick 2.0 is 2 × 10⁻³).{}{}",
                 mine[0].0.first.analysis.params.lorentz_width,
                 shells_text(mine[0].0),
                 match (&which, class == correlation_class(&mine[0].0.first.powder)) {
@@ -508,6 +553,8 @@ mod tests {
         correlation_keys, function_desc, legend, rdf_keys, repeated_pressures, repeats_text, ClassNames, KeyStrip, KEYS,
         KEY_STRIP,
     };
+    use super::{panel_grid, power_of_ten, sample_pieces, style, y_power, X_DESC};
+    use plotters::prelude::{BitMapBackend, IntoDrawingArea};
     use std::collections::HashSet;
 
     /// Fig. 9's pressures get distinct colours: std and press theirs, and 14 others, wherever
@@ -564,6 +611,55 @@ mod tests {
         assert_eq!(KeyStrip::new(&rdf_keys(&six, false), 680).layout.rows, 2);
         assert_eq!(KeyStrip::new(&rdf_keys(&six[..4], false), 680).layout.rows, 1);
         assert_eq!(KeyStrip::new(&rdf_keys(&six, false), 1360).layout.rows, 1);
+    }
+
+    /// Axes under 0.05 read in the power of ten below their top, so that their ticks run from 1
+    /// to 10 (they read `1.0e-3`, `2.0e-3`, … in every panel); RDF-sized axes keep plain values.
+    #[test]
+    fn small_axes_read_in_powers_of_ten() {
+        assert_eq!(y_power(4.5e-3), Some(-3));
+        assert_eq!(y_power(1.1e-2), Some(-2));
+        assert_eq!(y_power(2.6e-6), Some(-6));
+        assert_eq!(y_power(0.049), Some(-2));
+        assert_eq!(y_power(0.05), None);
+        assert_eq!(y_power(1.65), None);
+        assert_eq!(y_power(0.0), None);
+        assert_eq!(power_of_ten(-3), "10⁻³");
+        assert_eq!(power_of_ten(-12), "10⁻¹²");
+        assert_eq!(power_of_ten(4), "10⁴");
+    }
+
+    /// The panels' plots are all the same size: every row as high, the bottom one taller by the
+    /// x axis's description it alone shows; the columns as wide.
+    #[test]
+    fn panels_share_one_size() {
+        let mut buffer = vec![0u8; 1840 * 2000 * 3];
+        let area = BitMapBackend::with_buffer(&mut buffer, (1840, 2000)).into_drawing_area();
+        for (rows, columns) in [(6, 4), (4, 2), (1, 2), (1, 1)] {
+            let cells = panel_grid(&area, rows, columns);
+            assert_eq!(cells.len(), rows * columns);
+            let size = |k: usize| cells[k].dim_in_pixel();
+            let (w, h) = size(0);
+            for k in 0..cells.len() {
+                let (cw, ch) = size(k);
+                assert!(cw.abs_diff(w) <= 1, "{rows} × {columns}: cell {k} {cw} wide, not {w}");
+                let expected = if k / columns + 1 == rows && rows > 1 { h + X_DESC } else { h };
+                assert!(ch.abs_diff(expected) <= rows as u32, "{rows} × {columns}: cell {k} {ch} high, not {expected}");
+            }
+            let bottom = cells[cells.len() - 1].get_base_pixel().1 + size(cells.len() - 1).1 as i32;
+            assert_eq!(bottom, 2000, "{rows} × {columns}: the grid fills the area");
+        }
+    }
+
+    /// A legend sample shows its dashes: Fig. 9's mean as before (10, a gap of 6, 10), the
+    /// custom cases' distinct; solid is one piece.
+    #[test]
+    fn samples_show_their_dashes() {
+        assert_eq!(sample_pieces(0, 26, None), [(0, 26)]);
+        assert_eq!(sample_pieces(0, 26, Some((10, 6))), [(0, 10), (16, 26)]);
+        let custom: Vec<_> = style::CUSTOM_CASE_DASHES.iter().map(|&d| sample_pieces(0, 26, Some(d))).collect();
+        assert!(custom.iter().all(|p| p.len() >= 2 && p.iter().all(|&(a, b)| a < b && b <= 26)), "{custom:?}");
+        assert_eq!(custom.iter().collect::<HashSet<_>>().len(), custom.len());
     }
 
     /// The partials are named large and small for two classes of which class 0 is the larger,

@@ -1,10 +1,11 @@
 //! Fig. 4: xy sections of packings, the voxel grid (SPEC R11, touched convention, `N³`) at
 //! layer `⌊N/2⌋` (its centre at `z = (⌊N/2⌋ + 1/2) L / N`: `L/2` for odd `N`, just above it
-//! for even `N`), coloured by class. One packing (the first replica) per case, up to
-//! four cases (the paper's I, II, IV, VI first), of bimodal1 with pressure when the folder
-//! has it (the paper's choice), else of its first powder and pressure. The panels are square;
-//! the figure is wide enough for its title, and the legend below them takes as many rows as
-//! its entries need ([`legend::Geometry::rows`]).
+//! for even `N`), coloured by class. A row per powder of blocks (plan order), so that powders
+//! compare at a glance, each with pressure when it has it (the paper's choice), else its first
+//! pressure; a column per case, up to four, the same in every row (the paper's I, II, IV, VI
+//! first); one packing (the first replica) per panel ([`pick`]). With more than one powder each
+//! row is named above it. The panels are square; the figure is wide enough for its title, and
+//! the legend below them takes as many rows as its entries need ([`legend::Geometry::rows`]).
 
 use super::legend::{self, Geometry};
 use super::style::{self, class_colour, class_name, ClassNames, FONT};
@@ -12,6 +13,7 @@ use super::{atomic_png, DrawResult, Figure};
 use crate::report::data::{GroupData, Replica};
 use packing_core::{Convention, VoxelGrid};
 use plotters::prelude::*;
+use plotters::style::text_anchor::{HPos, Pos, VPos};
 use std::path::Path;
 
 /// `II (misaligned)` for the paper's cases, a custom case's name alone.
@@ -55,21 +57,42 @@ fn slice(rep: &Replica, n: usize, k: usize) -> Vec<Option<usize>> {
     out
 }
 
-/// Picks the groups shown: (powder, pressure), the `[sweep]` values of its first group (plan order) and up to
-/// four cases (with two combinations, case I was shown twice, both panels named alike).
-pub fn pick<'a, 'b>(groups: &'b [GroupData<'a>]) -> Vec<&'b GroupData<'a>> {
-    let done: Vec<&GroupData> = groups.iter().filter(|g| g.has_blocks()).collect();
-    let Some(first) = done.first() else { return Vec::new() };
-    let powder = if done.iter().any(|g| g.first.powder == "bimodal1") { "bimodal1" } else { first.first.powder.as_str() };
-    let pressure = if done.iter().any(|g| g.first.powder == powder && g.first.pressure == "press") {
-        "press"
-    } else {
-        first.first.pressure.as_str()
+/// One row of Fig. 4: a powder, its pressure, and its group of each of the figure's cases
+/// (`None` where it has none).
+pub struct Row<'b, 'a> {
+    pub powder: String,
+    pub pressure: String,
+    pub cells: Vec<Option<&'b GroupData<'a>>>,
+}
+
+/// What Fig. 4 shows: the cases of its columns and its rows.
+pub struct Shown<'b, 'a> {
+    pub cases: Vec<String>,
+    pub rows: Vec<Row<'b, 'a>>,
+}
+
+/// Picks the packings shown: the block groups of one `[sweep]` combination, the first block
+/// group's (plan order; with two, each case was shown twice, its panels named alike); a row per
+/// powder in plan order, at press when the powder has it, else at its first pressure; up to four
+/// cases, those of the rows with the paper's I, II, IV, VI first, then the others in order, shown
+/// in the paper's order; in each cell the group of that powder, pressure and case (`None`
+/// without block groups).
+pub fn pick<'b, 'a>(groups: &'b [GroupData<'a>]) -> Option<Shown<'b, 'a>> {
+    let mut done: Vec<&GroupData> = groups.iter().filter(|g| g.has_blocks()).collect();
+    let values = done.first()?.first.axes.clone();
+    done.retain(|g| g.first.axes == values);
+    let powders = super::ordered(done.iter().map(|g| g.first.powder.clone()));
+    let pressure_of = |powder: &str| {
+        let mine = || done.iter().filter(|g| g.first.powder == powder);
+        if mine().any(|g| g.first.pressure == "press") {
+            "press".to_string()
+        } else {
+            mine().next().map(|g| g.first.pressure.clone()).unwrap_or_default()
+        }
     };
-    let mut mine: Vec<&GroupData> =
-        done.into_iter().filter(|g| g.first.powder == powder && g.first.pressure == pressure).collect();
-    let Some(values) = mine.first().map(|g| g.first.axes.clone()) else { return mine };
-    mine.retain(|g| g.first.axes == values);
+    let rows: Vec<(String, String)> = powders.into_iter().map(|p| (pressure_of(&p), p)).map(|(q, p)| (p, q)).collect();
+    let at = |g: &GroupData, (powder, pressure): &(String, String)| &g.first.powder == powder && &g.first.pressure == pressure;
+    let mut cases = super::ordered(done.iter().filter(|g| rows.iter().any(|r| at(g, r))).map(|g| g.first.case.clone()));
     let preferred = |c: &str| match c {
         "I" => 0,
         "II" => 1,
@@ -77,43 +100,57 @@ pub fn pick<'a, 'b>(groups: &'b [GroupData<'a>]) -> Vec<&'b GroupData<'a>> {
         "VI" => 3,
         _ => 4 + style::case_rank(c),
     };
-    mine.sort_by_key(|g| preferred(&g.first.case));
-    mine.truncate(4);
-    mine.sort_by_key(|g| style::case_rank(&g.first.case));
-    mine
+    cases.sort_by_key(|c| preferred(c));
+    cases.truncate(4);
+    cases.sort_by_key(|c| style::case_rank(c));
+    let rows: Vec<Row> = rows
+        .into_iter()
+        .map(|r| {
+            let cells = cases.iter().map(|c| done.iter().copied().find(|g| at(g, &r) && &g.first.case == c)).collect();
+            Row { powder: r.0, pressure: r.1, cells }
+        })
+        .collect();
+    (!rows.is_empty()).then_some(Shown { cases, rows })
 }
 
 /// Writes `fig4_slices.png`; `keys` are the plan's `[sweep]` keys, whose values the caption names.
 pub fn draw(root: &Path, groups: &[GroupData], keys: &[String]) -> anyhow::Result<Option<Figure>> {
-    let shown = pick(groups);
-    let Some(first) = shown.first() else { return Ok(None) };
-    let (powder, pressure) = (first.first.powder.clone(), first.first.pressure.clone());
+    let Some(shown) = pick(groups) else { return Ok(None) };
+    let panels: Vec<&GroupData> = shown.rows.iter().flat_map(|r| r.cells.iter().flatten().copied()).collect();
+    let Some(first) = panels.first() else { return Ok(None) };
     let file = "fig4_slices.png";
     let path = root.join(file);
     let n = first.replicas[0].result.voxels as usize;
     let k = n / 2;
     atomic_png(&path, |p| plot(p, &shown, n, k))?;
-    let cases: Vec<String> = shown.iter().map(|g| case_label(&g.first.case)).collect();
-    // The cases shown whose first replica (the one drawn) has a rotated block.
-    let rotated: Vec<&str> = shown
-        .iter()
-        .filter(|g| g.replicas[0].blocks.iter().any(|b| b.theta_x != 0.0 || b.theta_y != 0.0 || b.theta_z != 0.0))
-        .map(|g| g.first.case.as_str())
-        .collect();
+    let cases: Vec<String> = shown.cases.iter().map(|c| case_label(c)).collect();
+    // The cases shown whose first replica (the one drawn) has a rotated block, in some row.
+    let rotated: Vec<String> = super::ordered(
+        panels
+            .iter()
+            .filter(|g| g.replicas[0].blocks.iter().any(|b| b.theta_x != 0.0 || b.theta_y != 0.0 || b.theta_z != 0.0))
+            .map(|g| g.first.case.clone()),
+    );
+    let rotated: Vec<&String> = shown.cases.iter().filter(|c| rotated.contains(c)).collect();
     let rotation = match rotated.len() {
         0 => String::new(),
         n => format!(
             " Rotated blocks ({} {}) show stepped, diagonal boundaries, as their cubes are axis-aligned (SPEC R5).",
             if n == 1 { "case" } else { "cases" },
-            rotated.join(", ")
+            rotated.iter().map(|c| c.as_str()).collect::<Vec<_>>().join(", ")
         ),
+    };
+    let rows: Vec<String> = shown.rows.iter().map(|r| format!("{}, {}", r.powder, r.pressure)).collect();
+    let layout = match rows.as_slice() {
+        [one] => format!(" for {one}"),
+        _ => format!(", one row per powder ({})", rows.join("; ")),
     };
     Ok(Some(Figure {
         file: file.into(),
         title: "Fig. 4: sections of packings".into(),
         caption: format!(
-            "xy sections of the voxel grid ({n}³ voxels, touched convention) at z = {:.3} L (voxel layer {k}) for {powder}, \
-             {pressure}, cases {}; first replica of each group; above each panel the φ of the whole packing (touched voxels), not of the \
+            "xy sections of the voxel grid ({n}³ voxels, touched convention) at z = {:.3} L (voxel layer {k}){layout}, \
+             cases {}; first replica of each group; above each panel the φ of the whole packing (touched voxels), not of the \
              section. Colour: the class that fills the voxel; white: matrix.{rotation}{}",
             (k as f64 + 0.5) / n as f64,
             cases.join(", "),
@@ -166,6 +203,31 @@ fn legend_labels(classes: usize, names: ClassNames) -> Vec<String> {
     labels
 }
 
+/// The legend's entries for rows of powders (name, classes, how they are named): the one powder's
+/// or the powders' alike ([`legend_labels`]); for powders named unlike each other, the names a
+/// class colour has in each, joined (`large blocks (class 0); all blocks of granular, fine`),
+/// a monomodal powder's blocks named with the powders.
+fn rows_legend_labels(powders: &[(&str, usize, ClassNames)]) -> Vec<String> {
+    let Some(&(_, classes, names)) = powders.first() else { return legend_labels(1, ClassNames::Monomodal) };
+    if powders.iter().all(|p| (p.1, p.2) == (classes, names) || (p.2, names) == (ClassNames::Monomodal, ClassNames::Monomodal)) {
+        return legend_labels(classes, names);
+    }
+    let colours = powders.iter().map(|p| if p.2 == ClassNames::Monomodal { 1 } else { p.1.max(1) }).max().unwrap_or(1);
+    let mut labels: Vec<String> = (0..colours)
+        .map(|c| {
+            let named = powders.iter().filter(|p| p.2 != ClassNames::Monomodal && c < p.1).map(|p| class_name(c, p.2));
+            let mut parts = super::ordered(named);
+            let mono: Vec<&str> = powders.iter().filter(|p| p.2 == ClassNames::Monomodal).map(|p| p.0).collect();
+            if c == 0 && !mono.is_empty() {
+                parts.push(format!("all blocks of {}", mono.join(", ")));
+            }
+            parts.join("; ")
+        })
+        .collect();
+    labels.push("matrix (empty)".into());
+    labels
+}
+
 /// The legend's text.
 fn legend_font() -> FontDesc<'static> {
     style::font(style::LEGEND + 3)
@@ -178,84 +240,74 @@ const LEGEND: Geometry = Geometry { sample: 28, sample_gap: 10, entry_gap: 40, r
 /// Room (px) a panel's caption leaves to the panel's edges, both sides together.
 const CAPTION_SIDE: u32 = 16;
 
-fn plot(path: &Path, shown: &[&GroupData], n: usize, k: usize) -> DrawResult<()> {
+/// Height (px) of a row's name above it (figures of more than one powder).
+const ROW_NAME: u32 = 36;
+
+fn plot(path: &Path, shown: &Shown, n: usize, k: usize) -> DrawResult<()> {
     style::init();
     let panel = 560u32;
-    let g0 = shown[0];
-    let title = format!("xy sections at z = {:.3} L, {} ({})", (k as f64 + 0.5) / n as f64, g0.first.powder, g0.first.pressure);
-    let classes = g0.first.spec.powder.classes.len();
-    let monomodal = g0.first.spec.powder.is_monomodal();
-    let labels = legend_labels(classes, ClassNames::of(&g0.first.spec.powder, false));
+    let columns = shown.cases.len().max(1);
+    let several = shown.rows.len() > 1;
+    let z = (k as f64 + 0.5) / n as f64;
+    let title = match shown.rows.as_slice() {
+        [one] => format!("xy sections at z = {z:.3} L, {} ({})", one.powder, one.pressure),
+        rows if rows.iter().all(|r| r.pressure == rows[0].pressure) => {
+            format!("xy sections at z = {z:.3} L, one row per powder ({})", rows[0].pressure)
+        }
+        _ => format!("xy sections at z = {z:.3} L, one row per powder"),
+    };
+    // Each row's powder, by the first group drawn in it.
+    let described: Vec<(&str, usize, ClassNames)> = shown
+        .rows
+        .iter()
+        .filter_map(|r| {
+            let powder = &r.cells.iter().flatten().next()?.first.spec.powder;
+            Some((r.powder.as_str(), powder.classes.len(), ClassNames::of(powder, false)))
+        })
+        .collect();
+    let labels = rows_legend_labels(&described);
     let widths = legend::label_widths(&labels, &legend_font());
     // Square panels side by side, centred in a figure wide enough for the title too; the
     // legend in as many rows as it needs below them.
-    let panels = panel * shown.len() as u32;
+    let panels = panel * columns as u32;
     let title_width = style::font(style::TITLE).box_size(&title).map_or(0, |(w, _)| w);
     let width = panels.max(title_width + 2 * LEGEND.side as u32);
     let layout = LEGEND.rows(&widths, width);
-    // Captions on two lines take a second line's height more.
-    let cases: Vec<(&str, f64)> = shown.iter().map(|g| (g.first.case.as_str(), g.replicas[0].result.phi_touched)).collect();
-    let captions = captions(&cases, panel - CAPTION_SIDE);
-    let extra: u32 = captions.iter().map(|c| c.iter().skip(1).map(|l| line_height(l.1)).sum()).max().unwrap_or(0);
-    let height = panel + 150 + extra + layout.extra_height(&LEGEND) + style::TITLE_MARGIN;
+    // Captions on two lines take a second line's height more (all panels alike).
+    let cases: Vec<(&str, f64)> = shown
+        .rows
+        .iter()
+        .flat_map(|r| r.cells.iter().flatten().map(|g| (g.first.case.as_str(), g.replicas[0].result.phi_touched)))
+        .collect();
+    let lines = captions(&cases, panel - CAPTION_SIDE);
+    let extra: u32 = lines.iter().map(|c| c.iter().skip(1).map(|l| line_height(l.1)).sum()).max().unwrap_or(0);
+    let mut lines = lines.into_iter();
+    let row_height = panel + 60 + extra + if several { ROW_NAME } else { 0 };
+    let rows = shown.rows.len() as u32;
+    let height = rows * row_height + 90 + layout.extra_height(&LEGEND) + style::TITLE_MARGIN;
     let root = BitMapBackend::new(path, (width, height)).into_drawing_area();
     root.fill(&WHITE)?;
     let body = style::titled(&root, &title)?;
-    let (top, legend_area) = body.split_vertically(panel + 60 + extra);
+    let (grid, legend_area) = body.split_vertically(rows * row_height);
     let pad = (width - panels) / 2;
-    let top = top.margin(0, 0, pad, width - panels - pad);
-    let cells = top.split_evenly((1, shown.len()));
-    for ((g, cell), caption) in shown.iter().zip(&cells).zip(&captions) {
-        let rep = &g.replicas[0];
-        let side = rep.result.domain;
-        let voxels = slice(rep, n, k);
-        // All lines but the last above the chart, the last as its caption (the one line of the
-        // paper's cases).
-        let mut area = cell.clone();
-        for (line, size) in &caption[..caption.len() - 1] {
-            area = area.titled(line, (FONT, *size))?;
+    let name_font = TextStyle::from(style::font(style::TITLE - 2)).pos(Pos::new(HPos::Center, VPos::Center));
+    let row_areas = grid.split_evenly((shown.rows.len(), 1));
+    for (row, row_area) in shown.rows.iter().zip(&row_areas) {
+        let row_area = if several {
+            let (name, rest) = row_area.split_vertically(ROW_NAME);
+            let name_text = format!("{} ({})", row.powder, row.pressure);
+            name.draw(&Text::new(name_text, (width as i32 / 2, ROW_NAME as i32 / 2 + 2), name_font.clone()))?;
+            rest
+        } else {
+            row_area.clone()
+        };
+        let top = row_area.margin(0, 0, pad, width - panels - pad);
+        let cells = top.split_evenly((1, columns));
+        for (g, cell) in row.cells.iter().zip(&cells) {
+            let Some(g) = g else { continue };
+            let caption = lines.next().unwrap_or_default();
+            section(cell, g, &caption, n, k)?;
         }
-        let (last, size) = &caption[caption.len() - 1];
-        let mut chart = ChartBuilder::on(&area)
-            .caption(last, (FONT, *size))
-            .margin(10)
-            // Room at the right for the half of the last x tick's label past the axis.
-            .margin_right(24)
-            .x_label_area_size(45)
-            .y_label_area_size(50)
-            .build_cartesian_2d(0.0..side, 0.0..side)?;
-        chart
-            .configure_mesh()
-            .disable_mesh()
-            .x_desc(format!("x (domain units, L = {side})"))
-            .y_desc("y (domain units)")
-            .x_labels(5)
-            .y_labels(5)
-            .label_style((FONT, style::TICK))
-            .axis_desc_style((FONT, style::LABEL - 2))
-            .draw()?;
-        let h = side / n as f64;
-        // One rectangle per run of equal class along x.
-        let mut rects = Vec::new();
-        for j in 0..n {
-            let mut i = 0;
-            while i < n {
-                let Some(c) = voxels[j * n + i] else {
-                    i += 1;
-                    continue;
-                };
-                let start = i;
-                while i < n && voxels[j * n + i] == Some(c) {
-                    i += 1;
-                }
-                rects.push(Rectangle::new(
-                    [(start as f64 * h, j as f64 * h), (i as f64 * h, (j + 1) as f64 * h)],
-                    // A monomodal powder's classes share one colour (the legend's).
-                    class_colour(if monomodal { 0 } else { c }).filled(),
-                ));
-            }
-        }
-        chart.draw_series(rects)?;
     }
     // Legend: one swatch per class, then the matrix's (an outline).
     for (c, (label, &(x, row))) in labels.iter().zip(&layout.at).enumerate() {
@@ -272,9 +324,74 @@ fn plot(path: &Path, shown: &[&GroupData], n: usize, k: usize) -> DrawResult<()>
     Ok(())
 }
 
+/// One panel: the section of `g`'s first replica under its caption's lines.
+fn section<DB: DrawingBackend>(
+    cell: &DrawingArea<DB, plotters::coord::Shift>,
+    g: &GroupData,
+    caption: &[(String, u32)],
+    n: usize,
+    k: usize,
+) -> DrawResult<()>
+where
+    DB::ErrorType: 'static,
+{
+    let rep = &g.replicas[0];
+    let side = rep.result.domain;
+    let monomodal = g.first.spec.powder.is_monomodal();
+    let voxels = slice(rep, n, k);
+    // All lines but the last above the chart, the last as its caption (the one line of the
+    // paper's cases).
+    let mut area = cell.clone();
+    for (line, size) in &caption[..caption.len().saturating_sub(1)] {
+        area = area.titled(line, (FONT, *size))?;
+    }
+    let (last, size) = caption.last().cloned().unwrap_or_default();
+    let mut chart = ChartBuilder::on(&area)
+        .caption(last, (FONT, size))
+        .margin(10)
+        // Room at the right for the half of the last x tick's label past the axis.
+        .margin_right(24)
+        .x_label_area_size(45)
+        .y_label_area_size(50)
+        .build_cartesian_2d(0.0..side, 0.0..side)?;
+    chart
+        .configure_mesh()
+        .disable_mesh()
+        .x_desc(format!("x (domain units, L = {side})"))
+        .y_desc("y (domain units)")
+        .x_labels(5)
+        .y_labels(5)
+        .label_style((FONT, style::TICK))
+        .axis_desc_style((FONT, style::LABEL - 2))
+        .draw()?;
+    let h = side / n as f64;
+    // One rectangle per run of equal class along x.
+    let mut rects = Vec::new();
+    for j in 0..n {
+        let mut i = 0;
+        while i < n {
+            let Some(c) = voxels[j * n + i] else {
+                i += 1;
+                continue;
+            };
+            let start = i;
+            while i < n && voxels[j * n + i] == Some(c) {
+                i += 1;
+            }
+            rects.push(Rectangle::new(
+                [(start as f64 * h, j as f64 * h), (i as f64 * h, (j + 1) as f64 * h)],
+                // A monomodal powder's classes share one colour (the legend's).
+                class_colour(if monomodal { 0 } else { c }).filled(),
+            ));
+        }
+    }
+    chart.draw_series(rects)?;
+    Ok(())
+}
+
 #[cfg(test)]
 mod tests {
-    use super::{captions, legend, legend_font, legend_labels, style, ClassNames, CAPTION_SIDE, LEGEND};
+    use super::{captions, legend, legend_font, legend_labels, rows_legend_labels, style, ClassNames, CAPTION_SIDE, LEGEND};
 
     /// Panel captions fit their panel: the paper's on one line as before, long custom names on
     /// two lines, the case's in a smaller font or cut when need be (they ran into each other).
@@ -304,6 +421,39 @@ mod tests {
                 let one = format!("case {name}, packing φ = 55.0%");
                 assert_eq!(lines[1], [(one, style::CAPTION - 2)]);
             }
+        }
+    }
+
+    /// A row per powder shares one legend: powders named alike give their names as before; a
+    /// bimodal and monomodal powders, whose blocks share class 0's colour, give both names to it
+    /// (the monomodal blocks named with their powders), so that no colour has two entries.
+    #[test]
+    fn rows_of_powders_share_one_legend() {
+        let (mono, large_small, indexed) = (ClassNames::Monomodal, ClassNames::LargeSmall, ClassNames::Indexed);
+        let one = rows_legend_labels(&[("bimodal1", 2, large_small)]);
+        assert_eq!(one, legend_labels(2, large_small));
+        let bimodals = [("bimodal1", 2, large_small), ("bimodal2", 2, large_small), ("bimodal3", 2, large_small)];
+        assert_eq!(rows_legend_labels(&bimodals), legend_labels(2, large_small));
+        assert_eq!(rows_legend_labels(&[("granular", 2, mono), ("fine", 2, mono)]), ["blocks", "matrix (empty)"]);
+        let paper = [("bimodal1", 2, large_small), ("bimodal2", 2, large_small), ("granular", 2, mono), ("fine", 2, mono)];
+        assert_eq!(
+            rows_legend_labels(&paper),
+            ["large blocks (class 0); all blocks of granular, fine", "small blocks (class 1)", "matrix (empty)"]
+        );
+        let mixed = rows_legend_labels(&[("bimodal1", 2, large_small), ("tri", 3, indexed)]);
+        assert_eq!(mixed, ["large blocks (class 0); class 0", "small blocks (class 1); class 1", "class 2", "matrix (empty)"]);
+        // Every entry fits a figure of one to four panels.
+        for panels in 1..=4 {
+            let labels = rows_legend_labels(&paper);
+            let widths = legend::label_widths(&labels, &legend_font());
+            let width = 560 * panels;
+            legend::assert_fits(
+                &LEGEND,
+                &LEGEND.rows(&widths, width),
+                &widths,
+                width,
+                &format!("paper's powders, {panels} panel(s)"),
+            );
         }
     }
 

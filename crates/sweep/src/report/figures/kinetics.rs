@@ -6,15 +6,15 @@
 //! has neither of the two). The sphere groups (SPEC R17) are drawn too, of the same powders
 //! by the same rule ([`shown`]): each (powder, shape) has a colour of its own (16 distinct:
 //! [`curve_styles`]; one powder with more pressures than dashes, a colour per pressure),
-//! samples of blocks are dots and of spheres triangles, and the legend names the shape. Past
-//! 16 curves of both shapes, blocks and spheres get a panel each, one above the other on the
-//! same axes, a powder in one colour in both ([`by_shape`]). Curves that still look alike
-//! (past 16 colours or 5 dashes) are named in the caption ([`look_alike`]). φ is the nominal
-//! fraction the kinetics record holds ([`packing_core::kinetics`]); the legend gives γ mean ±
-//! sem over replicas. Each panel's legend is below it, clear of the data however many curves
-//! there are ([`key_layout`]): a row per powder and a column per pressure (the figure widens
-//! as far as the columns need, up to [`MAX_WIDTH`]), the note on the fits in a row of its own;
-//! the figure grows by its rows.
+//! samples of blocks are dots and of spheres triangles (at most four a decade: [`marked`]), and
+//! the legend names the shape. Past 16 curves of both shapes, blocks and spheres get a panel
+//! each, one above the other on the same axes, a powder in one colour in both ([`by_shape`]).
+//! Curves that still look alike (past 16 colours or 5 dashes) are named in the caption
+//! ([`look_alike`]). φ is the nominal fraction the kinetics record holds
+//! ([`packing_core::kinetics`]); the legend gives γ mean ± sem over replicas. Each panel's
+//! legend is below it, clear of the data however many curves there are ([`key_layout`]): a row
+//! per powder and a column per pressure (the figure widens as far as the columns need, up to
+//! [`MAX_WIDTH`]), the note on the fits in a row of its own; the figure grows by its rows.
 //!
 //! The paper's axis is its program's run time. Ours is the trial count: deterministic, and
 //! what a program with a constant cost per trial would show. Our wall time is not such a
@@ -310,6 +310,23 @@ fn samples(g: &GroupData) -> Vec<(f64, f64)> {
     kinetics.filter(|p| p.trials > 0 && p.phi_nominal > 0.0).map(|p| (p.trials as f64, 100.0 * p.phi_nominal)).collect()
 }
 
+/// Most markers a curve gets per decade of trials ([`marked`]).
+const MARKS_PER_DECADE: f64 = 4.0;
+
+/// The samples of a curve (trials, φ; trials rising) that get a marker: the first, then each one
+/// at least a [`MARKS_PER_DECADE`]th of a decade of trials past the last marked, and the last. A
+/// marker on every sample (about ten a decade) hid the dashes that tell the pressures apart.
+fn marked(points: &[(f64, f64)]) -> Vec<(f64, f64)> {
+    let mut kept: Vec<(f64, f64)> = Vec::new();
+    for (k, &p) in points.iter().enumerate() {
+        let far = kept.last().is_none_or(|q| (p.0 / q.0).log10() >= 1.0 / MARKS_PER_DECADE - 1e-9);
+        if far || k + 1 == points.len() {
+            kept.push(p);
+        }
+    }
+    kept
+}
+
 /// A sample's marker at `at` (pixels from its anchor): a dot for blocks, a triangle for spheres.
 fn marker<DB: DrawingBackend>(at: (i32, i32), colour: RGBColor, spheres: bool) -> DynElement<'static, DB, (i32, i32)> {
     if spheres {
@@ -471,7 +488,8 @@ fn plot(path: &Path, panels: &[Panel]) -> DrawResult<()> {
             } else {
                 chart.draw_series(LineSeries::new(c.points.iter().copied(), style))?;
             }
-            chart.draw_series(c.points.iter().map(|&p| EmptyElement::at(p) + marker((0, 0), c.colour, c.spheres)))?;
+            chart
+                .draw_series(marked(&c.points).into_iter().map(|p| EmptyElement::at(p) + marker((0, 0), c.colour, c.spheres)))?;
         }
         for c in &panel.curves {
             if let Some((a, gamma, lo, hi)) = c.fit {
@@ -537,7 +555,7 @@ where
 #[cfg(test)]
 mod tests {
     use super::{and_list, by_shape, curve_styles, key_dashes, key_font, key_height, key_layout, legend, look_alike, places};
-    use super::{shown, Place};
+    use super::{marked, shown, Place};
     use super::{width, FIT_LABEL, KEYS, LONG_KEYS, MAX_WIDTH, OTHER_DASHES, PRESS, SOLID, WIDTH};
     use std::collections::HashSet;
 
@@ -731,6 +749,25 @@ mod tests {
         assert!(by_shape(&both(30)));
         assert!(!by_shape(&[false; 30]));
         assert!(!by_shape(&[true; 30]));
+    }
+
+    /// Markers go at most four a decade, the first and last samples among them (one on each of
+    /// about ten samples a decade hid the dashes); a short curve keeps all of its samples.
+    #[test]
+    fn markers_are_spread_out() {
+        let mut points: Vec<(f64, f64)> = (1..10).map(|t| (f64::from(t), 1.0)).collect();
+        points.extend((10..=60).map(|k| (10f64.powf(f64::from(k) / 10.0), 2.0)));
+        let kept = marked(&points);
+        assert_eq!(kept.first(), points.first());
+        assert_eq!(kept.last(), points.last());
+        assert!(kept.len() <= 6 * 4 + 2, "{} markers over 6 decades", kept.len());
+        assert!(kept.len() >= 6 * 3, "{} markers over 6 decades", kept.len());
+        for pair in kept[..kept.len() - 1].windows(2) {
+            assert!((pair[1].0 / pair[0].0).log10() >= 0.25 - 1e-9, "{pair:?}");
+        }
+        let short = [(1.0, 1.0), (1.5, 2.0)];
+        assert_eq!(marked(&short), short);
+        assert!(marked(&[]).is_empty());
     }
 
     /// The caption lists the powders as prose.

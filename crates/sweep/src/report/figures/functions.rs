@@ -342,8 +342,10 @@ fn pressure_colour(p: &str, pressures: &[String]) -> RGBColor {
 }
 
 /// The colours ([`style::series_colour`]) of the pressures other than std and press, in turn:
-/// the first five as earlier reports gave them after std and press, then the rest.
-const OTHER_PRESSURES: [usize; 14] = [4, 5, 6, 2, 3, 7, 8, 9, 10, 11, 12, 13, 14, 15];
+/// orange and sky blue as earlier reports gave them, then bluish green, reddish purple, black and
+/// the rest; grey last, as the legend's entry for the mean over the shells is grey (the third
+/// other pressure was grey, its dashed mean like that entry).
+const OTHER_PRESSURES: [usize; 14] = [4, 5, 2, 3, 7, 8, 9, 10, 11, 12, 13, 14, 15, 6];
 
 /// How many colours Fig. 9 has for pressures other than std and press.
 const OTHER_PRESSURE_COLOURS: usize = OTHER_PRESSURES.len();
@@ -578,6 +580,13 @@ mod tests {
         // The colours of std, press and one other are those of earlier reports.
         let three = correlation_keys(&["std".into(), "press".into(), "half".into()]);
         assert_eq!(three[..3].iter().map(rgb).collect::<Vec<_>>(), [(0, 114, 178), (213, 94, 0), (230, 159, 0)]);
+        // No pressure but the 14th other is grey, as the mean's legend entry is.
+        let thirteen = names(13);
+        let keys = correlation_keys(&thirteen);
+        let mean = rgb(keys.last().unwrap());
+        let grey = |c: (u8, u8, u8)| c.0 == c.1 && c.1 == c.2 && c.0 > 60;
+        assert!(grey(mean));
+        assert!(keys[..13].iter().all(|k| !grey(rgb(k))), "a grey pressure among the first 13 others");
         let sixteen = names(16);
         assert_eq!(repeated_pressures(&sixteen), [("q0".into(), "q14".into()), ("q1".into(), "q15".into())]);
         assert!(repeats_text(&sixteen).contains("q14 as q0, q15 as q1"), "{}", repeats_text(&sixteen));

@@ -63,11 +63,17 @@ struct Key {
 }
 
 /// The pieces `(from, to)` (px) of a legend sample from `left` to `right` drawn in dashes of
-/// `dash`: one piece when solid; else dashes from the left, the last cut at `right`.
+/// `dash`: one piece when solid; else dashes from the left, the last cut at `right` and left out
+/// when that makes it shorter than half a dash (a stub that looked like a dot).
 fn sample_pieces(left: i32, right: i32, dash: Option<(u32, u32)>) -> Vec<(i32, i32)> {
     let Some((on, off)) = dash else { return vec![(left, right)] };
     let (on, off) = (on.max(1) as i32, off as i32);
-    (0..).map(|k| left + k * (on + off)).take_while(|&x| x < right).map(|x| (x, (x + on).min(right))).collect()
+    let mut pieces: Vec<(i32, i32)> =
+        (0..).map(|k| left + k * (on + off)).take_while(|&x| x < right).map(|x| (x, (x + on).min(right))).collect();
+    if pieces.len() > 1 && pieces.last().is_some_and(|&(a, b)| 2 * (b - a) < on) {
+        pieces.pop();
+    }
+    pieces
 }
 
 /// The dashes (px on, px off) of Fig. 9's mean over the shells, in the panels and the legend.
@@ -80,9 +86,10 @@ const PANEL_TICK: u32 = style::TICK + 2;
 /// Height (px) of the legend strip below a figure's title with one row of entries.
 const KEY_STRIP: u32 = 36;
 
-/// Legend geometry (px): the line sample, sample to label, between entries, from one row to the
-/// next (each row after the first adds this to the strip), and the margin at each side.
-const KEYS: Geometry = Geometry { sample: 26, sample_gap: 8, entry_gap: 34, row: 28, side: 20 };
+/// Legend geometry (px): the line sample (long enough for two of the longest custom case dashes,
+/// [`style::CUSTOM_CASE_DASHES`]), sample to label, between entries, from one row to the next
+/// (each row after the first adds this to the strip), and the margin at each side.
+const KEYS: Geometry = Geometry { sample: 34, sample_gap: 8, entry_gap: 34, row: 28, side: 20 };
 
 /// The legend's text (a little larger than [`style::LEGEND`], as the panels' ticks are).
 fn key_font() -> FontDesc<'static> {
@@ -666,8 +673,13 @@ mod tests {
     fn samples_show_their_dashes() {
         assert_eq!(sample_pieces(0, 26, None), [(0, 26)]);
         assert_eq!(sample_pieces(0, 26, Some((10, 6))), [(0, 10), (16, 26)]);
-        let custom: Vec<_> = style::CUSTOM_CASE_DASHES.iter().map(|&d| sample_pieces(0, 26, Some(d))).collect();
-        assert!(custom.iter().all(|p| p.len() >= 2 && p.iter().all(|&(a, b)| a < b && b <= 26)), "{custom:?}");
+        assert_eq!(sample_pieces(0, KEYS.sample, Some((10, 6))), [(0, 10), (16, 26)], "no 2 px stub at the end");
+        let custom: Vec<_> = style::CUSTOM_CASE_DASHES.iter().map(|&d| sample_pieces(0, KEYS.sample, Some(d))).collect();
+        // Each shows at least one whole dash and the start of a second of at least half a dash.
+        for (pieces, &(on, _)) in custom.iter().zip(&style::CUSTOM_CASE_DASHES) {
+            assert!(pieces.len() >= 2 && pieces.iter().all(|&(a, b)| a < b && b <= KEYS.sample), "{custom:?}");
+            assert!(pieces[1].1 - pieces[1].0 >= on as i32 / 2, "{pieces:?}");
+        }
         assert_eq!(custom.iter().collect::<HashSet<_>>().len(), custom.len());
     }
 

@@ -576,7 +576,8 @@ fn figures_of_one_series_per_case_name_the_sweep_combination_they_show() {
     let md = std::fs::read_to_string(dir.join("report.md")).unwrap();
     let shown = "Of the `[sweep]` combinations, fail_limit = 300 only";
     let fig4 = caption(&md, "### Fig. 4");
-    assert!(fig4.contains("for bimodal1, press, cases I (aligned), II (misaligned); first replica"), "{fig4}");
+    let rows = "one row per powder (bimodal1, press; bimodal2, press), cases I (aligned), II (misaligned); first replica";
+    assert!(fig4.contains(rows), "{fig4}");
     for heading in ["### Fig. 4", "### Fig. 6", "### Fig. 8: radial distribution functions, bimodal1", "### Fig. 9"] {
         let c = caption(&md, heading);
         assert!(c.contains(shown), "{heading}: {c}");

@@ -58,8 +58,7 @@ fn combinations_text(plan: &Plan) -> String {
     let mut seen: Vec<(&str, String)> = Vec::new();
     for r in &plan.realizations {
         let hash = r.group.rsplit('-').next().unwrap_or_default();
-        let values: Vec<String> = plan.axis_keys.iter().zip(&r.axes).map(|(k, v)| format!("{k} = {v}")).collect();
-        let values = values.join(", ");
+        let values = figures::named_values(&plan.axis_keys, &r.axes);
         if !seen.iter().any(|(h, v)| *h == hash && *v == values) {
             seen.push((hash, values));
         }
@@ -283,7 +282,7 @@ pub fn build(
     figs.extend(figures::slices::draw(dir, groups, &plan.axis_keys)?);
     figs.extend(figures::view3d::draw(dir, groups)?);
     figs.extend(figures::fraction::draw(dir, &summary, &spheres, &plan.axis_keys)?);
-    figs.extend(figures::kinetics::draw(dir, groups, analyses)?);
+    figs.extend(figures::kinetics::draw(dir, groups, analyses, &plan.axis_keys)?);
     figs.extend(figures::functions::draw_rdf(dir, groups, analyses, &plan.axis_keys)?);
     figs.extend(figures::functions::draw_correlation(dir, groups, analyses, &plan.axis_keys)?);
     figures::remove_stale(dir, &figs)?;

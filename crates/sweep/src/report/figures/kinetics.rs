@@ -86,8 +86,10 @@ fn dash(pressure: &str, pressures: &[&str]) -> Dash {
 }
 
 /// The series a curve belongs to: a powder, with its shape (`true` for spheres) when one panel
-/// holds both shapes (blocks and spheres in panels of their own share a powder's colour).
-type Series<'a> = (bool, &'a str);
+/// holds both shapes (blocks and spheres in panels of their own share a powder's colour), and
+/// its group's `[sweep]` values (the combinations of one powder and pressure drew alike, told
+/// apart by the legend's order only).
+type Series<'a> = (bool, &'a str, &'a [String]);
 
 /// The style of each curve of `curves` (series, pressure; plan order): a colour per series in
 /// order of first appearance ([`style::series_colour`]: 16 distinct), dashes per pressure
@@ -180,8 +182,23 @@ fn shown(groups: &[Identity]) -> (Vec<usize>, Option<String>) {
     (picked.collect(), case.map(str::to_string))
 }
 
-/// Writes `fig7_kinetics.png`.
-pub fn draw(root: &Path, groups: &[GroupData], analyses: &[GroupAnalysis]) -> anyhow::Result<Option<Figure>> {
+/// A curve's `[sweep]` values as its label gives them: `" (sigma2 = 0.3, fail_limit = 2000)"`, or
+/// nothing without `[sweep]` keys.
+fn values_text(keys: &[String], values: &[String]) -> String {
+    if values.is_empty() {
+        return String::new();
+    }
+    format!(" ({})", super::named_values(keys, values))
+}
+
+/// Writes `fig7_kinetics.png`; `axis_keys` are the plan's `[sweep]` keys, which the curves' labels name
+/// with their values.
+pub fn draw(
+    root: &Path,
+    groups: &[GroupData],
+    analyses: &[GroupAnalysis],
+    axis_keys: &[String],
+) -> anyhow::Result<Option<Figure>> {
     let done: Vec<(&GroupData, &GroupAnalysis)> = groups.iter().zip(analyses).filter(|(g, _)| g.is_finished()).collect();
     let ids: Vec<Identity> =
         done.iter().map(|(g, _)| (g.has_spheres(), g.first.powder.as_str(), g.first.case.as_str())).collect();
@@ -192,10 +209,15 @@ pub fn draw(root: &Path, groups: &[GroupData], analyses: &[GroupAnalysis]) -> an
     let shapes: Vec<bool> = drawn.iter().map(|&(k, _)| ids[k].0).collect();
     let drawn_shapes = |spheres: bool| shapes.contains(&spheres);
     let split = by_shape(&shapes);
-    // A colour per powder and shape (per powder when the shapes have panels of their own),
-    // dashes per pressure, in plan order.
-    let keys: Vec<(Series, &str)> =
-        drawn.iter().map(|&(k, _)| ((ids[k].0 && !split, ids[k].1), done[k].0.first.pressure.as_str())).collect();
+    // A colour per powder, shape and `[sweep]` combination (per powder and combination when the
+    // shapes have panels of their own), dashes per pressure, in plan order.
+    let keys: Vec<(Series, &str)> = drawn
+        .iter()
+        .map(|&(k, _)| {
+            let first = &done[k].0.first;
+            ((ids[k].0 && !split, ids[k].1, first.axes.as_slice()), first.pressure.as_str())
+        })
+        .collect();
     let (styles, per_pressure) = curve_styles(&keys);
     let place: Vec<Place> = drawn
         .iter()
@@ -231,8 +253,9 @@ pub fn draw(root: &Path, groups: &[GroupData], analyses: &[GroupAnalysis]) -> an
             (true, true) => " spheres",
             (true, false) => " blocks",
         };
-        // (The `[sweep]` values tell apart the groups of one powder and pressure.)
-        let values = if g.first.axes.is_empty() { String::new() } else { format!(" ({})", g.first.axes.join(", ")) };
+        // (The `[sweep]` values tell apart the groups of one powder and pressure; named, since
+        // "(0.3, 2000)" does not say which value is which.)
+        let values = values_text(axis_keys, &g.first.axes);
         let name = format!("{powder}{shape} {}{values}", g.first.pressure);
         let label = format!(
             "{}: γ = {}, R² {}",
@@ -278,8 +301,8 @@ pub fn draw(root: &Path, groups: &[GroupData], analyses: &[GroupAnalysis]) -> an
         String::new()
     } else {
         format!(
-            " Past 16 colours and 5 dashes the styles repeat, and the groups of a `[sweep]` that differ only in its \
-             values share theirs: these curves look alike (the legend's order tells them apart): {}.",
+            " Past 16 colours and 5 dashes the styles repeat: these curves look alike (the legend's order tells them \
+             apart): {}.",
             alike.join("; ")
         )
     };
@@ -555,9 +578,12 @@ where
 #[cfg(test)]
 mod tests {
     use super::{and_list, by_shape, curve_styles, key_dashes, key_font, key_height, key_layout, legend, look_alike, places};
-    use super::{marked, shown, Place};
+    use super::{marked, shown, values_text, Place};
     use super::{width, FIT_LABEL, KEYS, LONG_KEYS, MAX_WIDTH, OTHER_DASHES, PRESS, SOLID, WIDTH};
     use std::collections::HashSet;
+
+    /// The `[sweep]` values of a group of a sweep without `[sweep]` keys.
+    const NONE: &[String] = &[];
 
     /// Every curve of 8 powders of blocks and spheres under std, press and three other
     /// pressures has a style of its own: a colour per (shape, powder), 16 of them (they came
@@ -570,7 +596,7 @@ mod tests {
         let mut curves = Vec::new();
         for p in &powders {
             for spheres in [false, true] {
-                curves.extend(pressures.iter().map(|&q| ((spheres, p.as_str()), q)));
+                curves.extend(pressures.iter().map(|&q| ((spheres, p.as_str(), NONE), q)));
             }
         }
         let (styles, per_pressure) = curve_styles(&curves);
@@ -582,11 +608,35 @@ mod tests {
         assert_eq!(dashes, [SOLID, OTHER_DASHES[0], PRESS, OTHER_DASHES[1], OTHER_DASHES[2]]);
         assert!(styles.chunks(5).all(|c| c.iter().map(|s| s.1).eq(dashes.iter().copied())), "dashes per pressure");
         // The paper's std and press: blue and vermillion for granular and fine, as before.
-        let (paper, _) = curve_styles(&[((false, "granular"), "std"), ((false, "granular"), "press"), ((false, "fine"), "std")]);
+        let (paper, _) = curve_styles(&[
+            ((false, "granular", NONE), "std"),
+            ((false, "granular", NONE), "press"),
+            ((false, "fine", NONE), "std"),
+        ]);
         assert_eq!(
             paper.iter().map(|s| (rgb(s.0), s.1)).collect::<Vec<_>>(),
             [((0, 114, 178), SOLID), ((0, 114, 178), PRESS), ((213, 94, 0), SOLID)]
         );
+    }
+
+    /// The groups of a `[sweep]` that differ only in its values get colours of their own (they
+    /// drew alike, told apart by the legend's order only); a combination keeps its colour under
+    /// every pressure.
+    #[test]
+    fn sweep_combinations_get_colours_of_their_own() {
+        let (low, high) = (vec!["0.3".to_string()], vec!["0.5".to_string()]);
+        let curves = [
+            ((false, "fine", low.as_slice()), "std"),
+            ((false, "fine", low.as_slice()), "press"),
+            ((false, "fine", high.as_slice()), "std"),
+            ((false, "fine", high.as_slice()), "press"),
+        ];
+        let (styles, per_pressure) = curve_styles(&curves);
+        assert!(!per_pressure);
+        assert_eq!(styles[0].0, styles[1].0);
+        assert_eq!(styles[2].0, styles[3].0);
+        assert_ne!(styles[0].0, styles[2].0);
+        assert!(look_alike(&styles.iter().map(|s| (s.0, s.1, false)).collect::<Vec<_>>()).is_empty());
     }
 
     /// The legend's samples show the dashes: press's as before (8, a gap of 6, 8), the other
@@ -684,7 +734,7 @@ mod tests {
     #[test]
     fn look_alike_curves_are_found() {
         let powders: Vec<String> = (0..17).map(|k| format!("pw{k}")).collect();
-        let curves: Vec<((bool, &str), &str)> = powders.iter().map(|p| ((false, p.as_str()), "std")).collect();
+        let curves: Vec<(super::Series, &str)> = powders.iter().map(|p| ((false, p.as_str(), NONE), "std")).collect();
         let (styles, _) = curve_styles(&curves);
         let looks: Vec<_> = styles.iter().map(|s| (s.0, s.1, false)).collect();
         assert_eq!(look_alike(&looks), [vec![0, 16]]);
@@ -696,7 +746,7 @@ mod tests {
         let names: Vec<String> = (0..7).map(|k| format!("q{k}")).collect();
         let mut pressures = vec!["std", "press"];
         pressures.extend(names.iter().map(String::as_str));
-        let one: Vec<((bool, &str), &str)> = pressures.iter().map(|&p| ((false, "fine"), p)).collect();
+        let one: Vec<(super::Series, &str)> = pressures.iter().map(|&p| ((false, "fine", NONE), p)).collect();
         let (styles, per_pressure) = curve_styles(&one);
         assert!(per_pressure);
         assert!(look_alike(&styles.iter().map(|s| (s.0, s.1, false)).collect::<Vec<_>>()).is_empty());
@@ -704,8 +754,8 @@ mod tests {
         let (styles, per_pressure) = curve_styles(&one[..5]);
         assert!(!per_pressure && styles.iter().all(|s| s.0 == styles[0].0));
         // Two powders under seven others: dashes repeat, and so do the looks.
-        let two: Vec<((bool, &str), &str)> =
-            ["a", "b"].iter().flat_map(|&w| pressures.iter().map(move |&p| ((false, w), p))).collect();
+        let two: Vec<(super::Series, &str)> =
+            ["a", "b"].iter().flat_map(|&w| pressures.iter().map(move |&p| ((false, w, NONE), p))).collect();
         let (styles, _) = curve_styles(&two);
         assert_eq!(look_alike(&styles.iter().map(|s| (s.0, s.1, false)).collect::<Vec<_>>()).len(), 2 * 3);
     }
@@ -802,5 +852,16 @@ mod tests {
         let custom = [(b, "tri", "II"), (b, "tri", "I")];
         assert_eq!(shown(&custom), (vec![1], Some("I".into())));
         assert_eq!(shown(&[]), (vec![], None));
+    }
+
+    /// A curve's label names each `[sweep]` value with its key, and adds nothing without keys.
+    #[test]
+    fn labels_name_the_sweep_values() {
+        let owned = |items: &[&str]| items.iter().map(|s| s.to_string()).collect::<Vec<_>>();
+        assert_eq!(
+            values_text(&owned(&["sigma2", "fail_limit"]), &owned(&["0.3", "2000"])),
+            " (sigma2 = 0.3, fail_limit = 2000)"
+        );
+        assert_eq!(values_text(&[], &[]), "");
     }
 }

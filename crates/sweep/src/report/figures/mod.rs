@@ -85,12 +85,17 @@ pub fn combination_text(keys: &[String], values: &[String]) -> String {
     if keys.is_empty() {
         return String::new();
     }
-    let pairs: Vec<String> = keys.iter().zip(values).map(|(k, v)| format!("{k} = {v}")).collect();
     format!(
         " Of the `[sweep]` combinations, {} only (the first with finished groups, in plan order; every combination is \
          in `summary.csv` and the analysis summaries).",
-        pairs.join(", ")
+        named_values(keys, values)
     )
+}
+
+/// A combination's `[sweep]` values, each with its key: `"sigma2 = 0.3, fail_limit = 2000"`.
+pub fn named_values(keys: &[String], values: &[String]) -> String {
+    let pairs: Vec<String> = keys.iter().zip(values).map(|(k, v)| format!("{k} = {v}")).collect();
+    pairs.join(", ")
 }
 
 /// The error type of the drawing code (plotters' errors are generic over the backend).

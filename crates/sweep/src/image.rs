@@ -20,6 +20,7 @@ use packing_core::spheres::{read_spheres, Sphere};
 use packing_core::{Convention, RunResult, VoxelImage};
 use std::io::BufReader;
 use std::path::Path;
+use std::sync::atomic::Ordering;
 
 /// Runs `sweep image`.
 pub fn main(args: &ImageArgs) -> Result<(), Failure> {
@@ -42,7 +43,22 @@ pub fn main(args: &ImageArgs) -> Result<(), Failure> {
     let image = image_of(&args.dir, conv).map_err(error::input)?;
     // (Its folder made with its parents, as `single --out`; checked writable, else exit 2.)
     crate::output::prepare_dir(folder, &out).map_err(error::input)?;
-    write_atomic(&out, |w| Ok(image.write_npy(w)?)).map_err(error::run)?;
+    // From here a Ctrl-C or SIGTERM lets the temporary file be removed rather than left in
+    // the folder (N³ bytes; it was, when the signal came while it was written).
+    let stop = crate::runner::stop_on_ctrl_c("the image is not written");
+    let written = write_atomic(&out, |w| {
+        image.write_npy(w)?;
+        ensure!(!stop.load(Ordering::SeqCst), "interrupted");
+        Ok(())
+    });
+    if written.is_err() && stop.load(Ordering::SeqCst) {
+        let earlier = if out.exists() { " (the earlier file is left as it was)" } else { "" };
+        return Err(Failure::Interrupted(format!(
+            "interrupted: the image was not written to {}{earlier}; run the same command again",
+            out.display()
+        )));
+    }
+    written.map_err(error::run)?;
     eprintln!("{}³ voxels, {} -> {}", image.n, conv.name(), out.display());
     Ok(())
 }

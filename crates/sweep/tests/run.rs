@@ -620,6 +620,40 @@ fn single_stops_on(signal: &str) {
     assert_eq!(left, ["notes.txt"], "{signal}");
 }
 
+/// `sweep image` stopped while it writes leaves no temporary file behind (a walkthrough found
+/// a hidden `.tmp-…` of up to N³ bytes in the `--out` folder): exit 130, one line saying the
+/// image was not written, and the folder as it was. SIGTERM does the same.
+#[cfg(unix)]
+#[test]
+fn ctrl_c_stops_image_without_leaving_a_temporary_file() {
+    let tmp = tempfile::tempdir().unwrap();
+    let one = tmp.path().join("one");
+    // A small packing on a fine grid: the image is 768³ bytes (452 MiB), long to write.
+    sweep().args(["single", "--powder", "fine", "--fail-limit", "300", "--voxels", "768", "--out"]).arg(&one).assert().code(0);
+    for signal in ["-INT", "-TERM"] {
+        let folder = tmp.path().join(format!("img{signal}"));
+        std::fs::create_dir(&folder).unwrap();
+        let child = std::process::Command::new(assert_cmd::cargo::cargo_bin("sweep"))
+            .arg("image")
+            .arg(&one)
+            .args(["--convention", "touched", "--out"])
+            .arg(folder.join("v.npy"))
+            .stderr(Stdio::piped())
+            .spawn()
+            .unwrap();
+        let writing = || std::fs::read_dir(&folder).is_ok_and(|mut d| d.next().is_some());
+        wait_until("sweep image writing", writing);
+        let ok = std::process::Command::new("kill").args([signal, &child.id().to_string()]).status().unwrap();
+        assert!(ok.success());
+        let out = child.wait_with_output().unwrap();
+        let err = String::from_utf8(out.stderr).unwrap();
+        assert_eq!(out.status.code(), Some(130), "{signal}: {err}");
+        assert!(err.lines().last().unwrap_or_default().starts_with("error: interrupted: the image was not written"), "{err}");
+        let left: Vec<_> = std::fs::read_dir(&folder).unwrap().map(|e| e.unwrap().file_name()).collect();
+        assert!(left.is_empty(), "{signal}: {left:?}");
+    }
+}
+
 /// SIGHUP is left as it was: under `nohup` (which ignores it) a run goes on when it comes;
 /// Ctrl-C then stops it as usual.
 #[cfg(unix)]

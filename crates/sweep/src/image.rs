@@ -13,12 +13,12 @@
 
 use crate::cli::ImageArgs;
 use crate::error::{self, Failure};
-use crate::output::write_atomic;
+use crate::output::replace_atomically;
 use anyhow::{bail, ensure, Context};
 use packing_core::image::MAX_IMAGE_CLASSES;
 use packing_core::spheres::{read_spheres, Sphere};
 use packing_core::{Convention, RunResult, VoxelImage};
-use std::io::BufReader;
+use std::io::{BufReader, Write};
 use std::path::Path;
 use std::sync::atomic::Ordering;
 
@@ -46,8 +46,12 @@ pub fn main(args: &ImageArgs) -> Result<(), Failure> {
     // From here a Ctrl-C or SIGTERM lets the temporary file be removed rather than left in
     // the folder (N³ bytes; it was, when the signal came while it was written).
     let stop = crate::runner::stop_on_ctrl_c("the image is not written");
-    let written = write_atomic(&out, |w| {
-        image.write_npy(w)?;
+    // (Synced here, so that the flag is looked at last just before the rename.)
+    let written = replace_atomically(&out, "", |tmp| {
+        let mut w = std::io::BufWriter::new(tmp.as_file_mut());
+        image.write_npy(&mut w).and_then(|()| w.flush()).with_context(|| format!("{}: write failed", out.display()))?;
+        drop(w);
+        tmp.as_file().sync_all().with_context(|| format!("{}: fsync failed", out.display()))?;
         ensure!(!stop.load(Ordering::SeqCst), "interrupted");
         Ok(())
     });

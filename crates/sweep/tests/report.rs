@@ -322,6 +322,45 @@ fn figures_are_replaced_not_rewritten_in_place() {
     assert!(left.is_empty(), "temporary files left: {left:?}");
 }
 
+/// Ctrl-C or SIGTERM while the report draws its figures stops it after that step: exit 130,
+/// one line saying `report.md` was not written, and no temporary file left (a walkthrough
+/// found the `.tmp-….png` of the figure it was drawing when killed at once).
+#[cfg(unix)]
+#[test]
+fn ctrl_c_stops_the_report_without_leaving_a_temporary_file() {
+    let tmp = tempfile::tempdir().unwrap();
+    let dir = run_tiny(tmp.path(), "stop", &common::tiny("stop", "\"bimodal1\", \"fine\"", 2, 300));
+    // The last of the summaries, written before the figures.
+    let last_summary = dir.join("kinetics_summary.csv");
+    for signal in ["-INT", "-TERM"] {
+        let _ = std::fs::remove_file(&last_summary);
+        let child = std::process::Command::new(assert_cmd::cargo::cargo_bin("sweep"))
+            .arg("report")
+            .arg(&dir)
+            .stderr(std::process::Stdio::piped())
+            .spawn()
+            .unwrap();
+        let t0 = std::time::Instant::now();
+        while !last_summary.is_file() {
+            assert!(t0.elapsed().as_secs() < 120, "gave up waiting for the report's summaries");
+            std::thread::sleep(std::time::Duration::from_millis(2));
+        }
+        let ok = std::process::Command::new("kill").args([signal, &child.id().to_string()]).status().unwrap();
+        assert!(ok.success());
+        let out = child.wait_with_output().unwrap();
+        let err = String::from_utf8(out.stderr).unwrap();
+        assert_eq!(out.status.code(), Some(130), "{signal}: {err}");
+        assert!(err.lines().last().unwrap_or_default().starts_with("error: interrupted: "), "{err}");
+        assert!(!dir.join("report.md").exists(), "{signal}");
+        let left: Vec<_> = std::fs::read_dir(&dir)
+            .unwrap()
+            .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+            .filter(|n| n.starts_with(".tmp-"))
+            .collect();
+        assert!(left.is_empty(), "{signal}: temporary files left: {left:?}");
+    }
+}
+
 /// With `[analysis] r_max` the report works in the sweep's shells: `rdf_summary.csv` ends at
 /// `r_max`, and each of its means is the mean over replicas of the realizations' own
 /// `rdf.csv` (the same pass, the same shells).

@@ -31,6 +31,7 @@ use crate::layout::Layout;
 use crate::output::write_atomic;
 use analysis_summary::GroupAnalysis;
 use rayon::prelude::*;
+use std::sync::atomic::{AtomicBool, Ordering};
 
 /// Runs `sweep report`.
 pub fn main(args: &ReportArgs) -> Result<(), Failure> {
@@ -42,7 +43,16 @@ pub fn main(args: &ReportArgs) -> Result<(), Failure> {
     // Nothing to report on is bad input (exit 2, nothing written), as for `aggregate`; but
     // failed realizations keep their exit 1.
     nothing_finished(&args.dir, &counts).map_err(if counts.failed > 0 { error::run } else { error::input })?;
-    run(&layout, &plan, &groups, &counts, args.reference.as_deref()).map_err(error::run)
+    // A Ctrl-C or SIGTERM stops the report after the step it is in, each file written whole
+    // (killed at once, it left the temporary file of the figure it was drawing).
+    let stop = crate::runner::stop_on_ctrl_c("the report stops after the step it is in");
+    if !run(&layout, &plan, &groups, &counts, args.reference.as_deref(), &stop).map_err(error::run)? {
+        return Err(Failure::Interrupted(format!(
+            "interrupted: {} was not written (the summaries and figures written before stay); run the same command again",
+            args.dir.join("report.md").display()
+        )));
+    }
+    Ok(())
 }
 
 /// An error when no realization of the folder has finished.
@@ -60,21 +70,34 @@ fn nothing_finished(dir: &std::path::Path, counts: &crate::layout::Counts) -> an
     Ok(())
 }
 
+/// Aggregates, summarises, draws and writes `report.md`; `false` when `stop` was set (a
+/// Ctrl-C), looked at between these steps: `report.md` is then not written.
 fn run(
     layout: &Layout,
     plan: &crate::plan::Plan,
     groups: &[data::GroupData],
     counts: &crate::layout::Counts,
     reference: Option<&std::path::Path>,
-) -> anyhow::Result<()> {
+    stop: &AtomicBool,
+) -> anyhow::Result<bool> {
     let dir = &layout.root;
+    let stopped = || stop.load(Ordering::SeqCst);
     crate::aggregate::main_for(layout, plan, reference, false)?;
+    if stopped() {
+        return Ok(false);
+    }
     // Groups and their replicas on all cores, collected in plan order.
     let analyses: Vec<GroupAnalysis> = groups.par_iter().map(GroupAnalysis::of).collect();
+    if stopped() {
+        return Ok(false);
+    }
     analysis_summary::write(dir, plan, groups, &analyses)?;
     let reference = reference.map(std::path::Path::to_path_buf).unwrap_or_else(crate::paper::default_reference);
     let text = markdown::build(dir, plan, groups, &analyses, counts, &reference)?;
+    if stopped() {
+        return Ok(false);
+    }
     write_atomic(&dir.join("report.md"), |w| Ok(std::io::Write::write_all(w, text.as_bytes())?))?;
     eprintln!("report of {} realization(s) -> {}", counts.done, dir.join("report.md").display());
-    Ok(())
+    Ok(true)
 }

@@ -52,8 +52,17 @@ pub fn main(args: &AggregateArgs) -> Result<(), Failure> {
         crate::runner::refuse_stale(&args.sweep.file, &layout, &statuses, &next).map_err(error::input)?;
     }
     crate::output::check_writable(&layout.root, "--results").map_err(error::input)?;
+    // A Ctrl-C or SIGTERM lets the file being written be finished (killed at once, it left
+    // its temporary file in the results folder); it stops before the summaries.
+    let stop = crate::runner::stop_on_ctrl_c("the file being written is finished first");
     // The summaries follow this file: so does the folder's record, which `report` reads.
     crate::runner::record(&layout, &args.sweep.file, &spec.text, &plan).map_err(error::input)?;
+    if stop.load(std::sync::atomic::Ordering::SeqCst) {
+        return Err(Failure::Interrupted(format!(
+            "interrupted: the summaries in {} were not rewritten; run the same command again",
+            layout.root.display()
+        )));
+    }
     main_for(&layout, &plan, args.reference.as_deref(), true).map_err(error::run)
 }
 

@@ -654,6 +654,47 @@ fn ctrl_c_stops_image_without_leaving_a_temporary_file() {
     }
 }
 
+/// `sweep aggregate` stopped by Ctrl-C or SIGTERM finishes the file it is writing and leaves
+/// no temporary file (killed at once, it left a `.tmp-…` in the results folder): the signal
+/// goes out once it has written `manifest.json`, before the summaries; it exits 130 (or 0
+/// when it had finished them).
+#[cfg(unix)]
+#[test]
+fn ctrl_c_stops_aggregate_without_leaving_a_temporary_file() {
+    let tmp = tempfile::tempdir().unwrap();
+    let text = tiny("agg", "\"fine\"", 60, 100) + "[analysis]\nrdf = false\ncorrelation = false\n";
+    let file = write_sweep(tmp.path(), "agg.toml", &text);
+    let results = tmp.path().join("res");
+    sweep().arg("run").arg(&file).arg("--results").arg(&results).assert().code(0);
+    let root = results.join("agg");
+    for signal in ["-INT", "-TERM"] {
+        std::fs::remove_file(root.join("manifest.json")).unwrap();
+        let child = std::process::Command::new(assert_cmd::cargo::cargo_bin("sweep"))
+            .arg("aggregate")
+            .arg(&file)
+            .arg("--results")
+            .arg(&results)
+            .stderr(Stdio::piped())
+            .spawn()
+            .unwrap();
+        let t0 = std::time::Instant::now();
+        while !root.join("manifest.json").is_file() {
+            assert!(t0.elapsed().as_secs() < 120, "gave up waiting for aggregate");
+            std::thread::sleep(std::time::Duration::from_micros(200));
+        }
+        let _ = std::process::Command::new("kill").args([signal, &child.id().to_string()]).status();
+        let out = child.wait_with_output().unwrap();
+        let err = String::from_utf8(out.stderr).unwrap();
+        assert!(matches!(out.status.code(), Some(0 | 130)), "{signal}: {:?} {err}", out.status);
+        let left: Vec<_> = std::fs::read_dir(&root)
+            .unwrap()
+            .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+            .filter(|n| n.starts_with(".tmp-"))
+            .collect();
+        assert!(left.is_empty(), "{signal}: temporary files left: {left:?}");
+    }
+}
+
 /// SIGHUP is left as it was: under `nohup` (which ignores it) a run goes on when it comes;
 /// Ctrl-C then stops it as usual.
 #[cfg(unix)]

@@ -194,7 +194,10 @@ pub fn resolve(args: &SingleArgs) -> anyhow::Result<RunSpec> {
         None => {
             let name = args.case.as_deref().unwrap_or("I");
             Case::builtin(name).ok_or_else(|| {
-                let hint = crate::spec::same_but_case(name, CASE_NAMES.iter().copied());
+                let mut hint = crate::spec::same_but_case(name, CASE_NAMES.iter().copied());
+                if hint.is_empty() {
+                    hint = " (a case of your own: --angles TX,TY,TZ, its half-widths in radians)".into();
+                }
                 anyhow!("invalid --case = {name}: not one of I, II, III, IV, V, VI{hint}")
             })?
         }

@@ -50,7 +50,7 @@ fn bad_input_exits_2_naming_the_parameter_and_writes_nothing() {
         (&["--radius", "0"], "radius = 0"),
         (&["--fail-limit", "0"], "fail_limit = 0"),
         (&["--powder", "bimodal4"], "--powder = bimodal4"),
-        (&["--case", "VII"], "--case = VII"),
+        (&["--case", "VII"], "--case = VII: not one of I, II, III, IV, V, VI (a case of your own: --angles TX,TY,TZ"),
         // Built-in names are lower-case powders and upper-case cases; a custom powder may not
         // take a built-in name in another case (as in a sweep file, where it names a folder).
         (

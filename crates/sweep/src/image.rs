@@ -80,6 +80,12 @@ fn names_a_folder(path: &Path) -> bool {
 /// The image of the realization in `dir`, checked against its `result.json`.
 fn image_of(dir: &Path, conv: Convention) -> anyhow::Result<VoxelImage> {
     let record = dir.join("result.json");
+    ensure!(
+        record.is_file() || !dir.is_dir(),
+        "{}: not a realization's folder (no result.json): give one realization's, \
+         RESULTS/SWEEP/realizations/ID or a `single --out` folder",
+        dir.display()
+    );
     let (result, shape) = crate::layout::read_result(&record, crate::plan::NO_CASE)?;
     let classes = result.classes.len();
     ensure!(

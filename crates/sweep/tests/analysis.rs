@@ -237,13 +237,15 @@ fn voxel_images_hold_the_voxel_fractions_of_their_results() {
     sweep().arg("image").arg(&one).args(["--convention", "touched"]).assert().code(0);
     assert!(std::fs::read(one.join("voxels.npy")).unwrap() == written);
 
-    // `sweep image` on a folder without a realization: one line naming the file, exit 2.
+    // `sweep image` on a folder without a realization (a sweep's `realizations/`, say): one
+    // line naming the folder and saying which folder to give, exit 2.
     let empty = tmp.path().join("empty");
     std::fs::create_dir(&empty).unwrap();
     let out = sweep().arg("image").arg(&empty).args(["--convention", "touched"]).output().unwrap();
     let err = String::from_utf8(out.stderr).unwrap();
     assert_eq!(out.status.code(), Some(2), "{err}");
-    assert!(err.contains("result.json: cannot read") && err.lines().count() == 1, "{err}");
+    let said = format!("{}: not a realization's folder (no result.json): give one realization's", empty.display());
+    assert!(err.contains(&said) && err.lines().count() == 1, "{err}");
     assert!(!empty.join("voxels.npy").exists());
     std::fs::copy(one.join("result.json"), empty.join("result.json")).unwrap();
     let out = sweep().arg("image").arg(&empty).args(["--convention", "touched"]).output().unwrap();

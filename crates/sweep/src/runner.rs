@@ -74,6 +74,9 @@ pub fn main(args: &RunArgs) -> Result<(), Failure> {
         refuse_stale(&args.sweep.file, &layout, &statuses, "nothing was run or written: give --rerun-stale to run them again")
             .map_err(error::input)?;
     }
+    // From here a Ctrl-C or SIGTERM sets the flag the run looks at (so that the records
+    // `prepare` writes are finished, not left as temporary files).
+    let stop = stop_on_ctrl_c("waiting for running realizations to cancel");
     prepare(&layout, &args.sweep.file, &spec.text, &plan).map_err(error::input)?;
 
     let mut todo = Vec::new();
@@ -94,7 +97,6 @@ pub fn main(args: &RunArgs) -> Result<(), Failure> {
     let threads = threads.min(todo.len()).max(1);
     eprintln!("{}: {} to run on {threads} thread(s), {already} already done -> {}", plan.name, todo.len(), layout.root.display());
 
-    let stop = stop_on_ctrl_c("waiting for running realizations to cancel");
     let pool = rayon::ThreadPoolBuilder::new().num_threads(threads).build().map_err(error::run)?;
     let progress = SweepProgress::new(todo.len());
     let outcomes: Vec<(&Realization, Outcome)> =

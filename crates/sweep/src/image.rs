@@ -13,12 +13,12 @@
 
 use crate::cli::ImageArgs;
 use crate::error::{self, Failure};
-use crate::output::replace_atomically;
+use crate::output::write_atomic_unless;
 use anyhow::{bail, ensure, Context};
 use packing_core::image::MAX_IMAGE_CLASSES;
 use packing_core::spheres::{read_spheres, Sphere};
 use packing_core::{Convention, RunResult, VoxelImage};
-use std::io::{BufReader, Write};
+use std::io::BufReader;
 use std::path::Path;
 use std::sync::atomic::Ordering;
 
@@ -46,16 +46,8 @@ pub fn main(args: &ImageArgs) -> Result<(), Failure> {
     // From here a Ctrl-C or SIGTERM lets the temporary file be removed rather than left in
     // the folder (N³ bytes; it was, when the signal came while it was written).
     let stop = crate::runner::stop_on_ctrl_c("the image is not written");
-    // (Synced here, so that the flag is looked at last just before the rename.)
-    let written = replace_atomically(&out, "", |tmp| {
-        let mut w = std::io::BufWriter::new(tmp.as_file_mut());
-        image.write_npy(&mut w).and_then(|()| w.flush()).with_context(|| format!("{}: write failed", out.display()))?;
-        drop(w);
-        tmp.as_file().sync_all().with_context(|| format!("{}: fsync failed", out.display()))?;
-        ensure!(!stop.load(Ordering::SeqCst), "interrupted");
-        Ok(())
-    });
-    if written.is_err() && stop.load(Ordering::SeqCst) {
+    let written = write_atomic_unless(&out, &stop, |w| Ok(image.write_npy(w)?));
+    if matches!(written, Ok(false)) || (written.is_err() && stop.load(Ordering::SeqCst)) {
         let earlier = if out.exists() { " (the earlier file is left as it was)" } else { "" };
         return Err(Failure::Interrupted(format!(
             "interrupted: the image was not written to {}{earlier}; run the same command again",

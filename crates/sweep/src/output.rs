@@ -14,7 +14,21 @@ use std::time::Instant;
 
 /// Writes `path` atomically with what `fill` writes.
 pub fn write_atomic(path: &Path, fill: impl FnOnce(&mut dyn Write) -> anyhow::Result<()>) -> anyhow::Result<()> {
-    replace_atomically(path, "", |tmp| {
+    write_atomic_unless(path, &NOT_STOPPED, fill).map(|_| ())
+}
+
+/// A flag never set: [`write_atomic`]'s, which always finishes.
+static NOT_STOPPED: AtomicBool = AtomicBool::new(false);
+
+/// [`write_atomic`], unless `stop` is set by the time the file is written and synced: then
+/// the temporary file is removed, `path` is left as it was, and the answer is `false` (a
+/// Ctrl-C while a large file is written leaves neither it nor a temporary file).
+pub fn write_atomic_unless(
+    path: &Path,
+    stop: &AtomicBool,
+    fill: impl FnOnce(&mut dyn Write) -> anyhow::Result<()>,
+) -> anyhow::Result<bool> {
+    replace_atomically_unless(path, "", stop, |tmp| {
         let mut buf = std::io::BufWriter::new(tmp.as_file_mut());
         fill(&mut buf).with_context(|| format!("{}: write failed", path.display()))?;
         buf.flush().with_context(|| format!("{}: write failed", path.display()))
@@ -29,6 +43,17 @@ pub fn replace_atomically(
     suffix: &str,
     write: impl FnOnce(&mut tempfile::NamedTempFile) -> anyhow::Result<()>,
 ) -> anyhow::Result<()> {
+    replace_atomically_unless(path, suffix, &NOT_STOPPED, write).map(|_| ())
+}
+
+/// [`replace_atomically`], unless `stop` is set once the temporary file is synced (looked at
+/// last, just before the rename): then it is removed and the answer is `false`.
+fn replace_atomically_unless(
+    path: &Path,
+    suffix: &str,
+    stop: &AtomicBool,
+    write: impl FnOnce(&mut tempfile::NamedTempFile) -> anyhow::Result<()>,
+) -> anyhow::Result<bool> {
     let dir = path.parent().filter(|p| !p.as_os_str().is_empty()).unwrap_or(Path::new("."));
     let mut builder = tempfile::Builder::new();
     builder.prefix(".tmp-").suffix(suffix);
@@ -43,8 +68,11 @@ pub fn replace_atomically(
     write(&mut tmp)?;
     // (Written through this handle, or through one of the writer's own: the same file.)
     tmp.as_file().sync_all().with_context(|| format!("{}: fsync failed", path.display()))?;
+    if stop.load(Ordering::SeqCst) {
+        return Ok(false);
+    }
     tmp.persist(path).map_err(|e| e.error).with_context(|| format!("{}: rename failed", path.display()))?;
-    Ok(())
+    Ok(true)
 }
 
 /// Makes sure `dir` exists (creating it and its parents, as `mkdir -p`) and is writable. On

@@ -318,7 +318,7 @@ fn figures_are_replaced_not_rewritten_in_place() {
         assert_eq!(std::fs::read(tmp.path().join(format!("kept-{f}"))).unwrap(), earlier, "{f} was rewritten in place");
         assert_eq!(&std::fs::read(dir.join(f)).unwrap()[..8], b"\x89PNG\r\n\x1a\n", "{f}: not a PNG");
     }
-    let left: Vec<String> = names(&dir).into_iter().filter(|n| n.starts_with(".tmp-")).collect();
+    let left = common::temporary_files(&dir);
     assert!(left.is_empty(), "temporary files left: {left:?}");
 }
 
@@ -352,11 +352,7 @@ fn ctrl_c_stops_the_report_without_leaving_a_temporary_file() {
         assert_eq!(out.status.code(), Some(130), "{signal}: {err}");
         assert!(err.lines().last().unwrap_or_default().starts_with("error: interrupted: "), "{err}");
         assert!(!dir.join("report.md").exists(), "{signal}");
-        let left: Vec<_> = std::fs::read_dir(&dir)
-            .unwrap()
-            .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
-            .filter(|n| n.starts_with(".tmp-"))
-            .collect();
+        let left = common::temporary_files(&dir);
         assert!(left.is_empty(), "{signal}: temporary files left: {left:?}");
     }
 }

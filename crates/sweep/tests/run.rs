@@ -686,11 +686,7 @@ fn ctrl_c_stops_aggregate_without_leaving_a_temporary_file() {
         let out = child.wait_with_output().unwrap();
         let err = String::from_utf8(out.stderr).unwrap();
         assert!(matches!(out.status.code(), Some(0 | 130)), "{signal}: {:?} {err}", out.status);
-        let left: Vec<_> = std::fs::read_dir(&root)
-            .unwrap()
-            .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
-            .filter(|n| n.starts_with(".tmp-"))
-            .collect();
+        let left = common::temporary_files(&root);
         assert!(left.is_empty(), "{signal}: temporary files left: {left:?}");
     }
 }

@@ -23,6 +23,13 @@ pub fn spawn_run(file: &Path, results: &Path, extra: &[&str], stderr: std::proce
         .expect("start sweep run")
 }
 
+/// The names of the temporary files (`.tmp-…`, written before a rename) left in `dir`.
+pub fn temporary_files(dir: &Path) -> Vec<String> {
+    let entries = std::fs::read_dir(dir).expect("a readable folder");
+    let names = entries.map(|e| e.expect("a folder entry").file_name().to_string_lossy().into_owned());
+    names.filter(|n| n.starts_with(".tmp-")).collect()
+}
+
 /// The workspace's `sweeps/` folder.
 pub fn sweeps_dir() -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR")).join("../../sweeps")

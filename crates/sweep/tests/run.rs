@@ -628,8 +628,10 @@ fn single_stops_on(signal: &str) {
 fn ctrl_c_stops_image_without_leaving_a_temporary_file() {
     let tmp = tempfile::tempdir().unwrap();
     let one = tmp.path().join("one");
-    // A small packing on a fine grid: the image is 768³ bytes (452 MiB), long to write.
-    sweep().args(["single", "--powder", "fine", "--fail-limit", "300", "--voxels", "768", "--out"]).arg(&one).assert().code(0);
+    // A small packing on a fine grid: the image is 512³ bytes (128 MiB), whose temporary file
+    // stood for 0.6 s here (strace, from its creation to the rename), 60 polls of 10 ms. (768³,
+    // 452 MiB in memory and in the temporary folder, was needlessly large.)
+    sweep().args(["single", "--powder", "fine", "--fail-limit", "300", "--voxels", "512", "--out"]).arg(&one).assert().code(0);
     for signal in ["-INT", "-TERM"] {
         let folder = tmp.path().join(format!("img{signal}"));
         std::fs::create_dir(&folder).unwrap();

@@ -1,6 +1,7 @@
 //! `scripts/parallel-sweep.sh` on the real binary: its exit status is the shards' own code, or
 //! 128 + the signal that stopped the script. Skipped (with a note) where GNU parallel is not
-//! installed.
+//! installed, unless `SWEEP_TESTS_NEED_PARALLEL=1`: then they fail. `.ci/run` installs
+//! parallel and sets it, so that CI never passes them without running them.
 
 mod common;
 use common::write_sweep;
@@ -9,9 +10,14 @@ use std::process::{Command, Stdio};
 use std::time::{Duration, Instant};
 
 /// The script, or `None` (and a note) without GNU parallel.
+///
+/// # Panics
+/// Without GNU parallel when `SWEEP_TESTS_NEED_PARALLEL` is `1`.
 fn script() -> Option<PathBuf> {
     let found = Command::new("sh").args(["-c", "command -v parallel"]).stdout(Stdio::null()).status();
     if !found.is_ok_and(|s| s.success()) {
+        let needed = std::env::var("SWEEP_TESTS_NEED_PARALLEL").is_ok_and(|v| v == "1");
+        assert!(!needed, "GNU parallel is not installed, and SWEEP_TESTS_NEED_PARALLEL=1 asks for its tests");
         eprintln!("note: GNU parallel is not installed: skipping the parallel-sweep.sh test");
         return None;
     }

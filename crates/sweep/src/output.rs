@@ -317,7 +317,8 @@ mod tests {
             )
         );
         assert_eq!(std::fs::read(tmp.path().join("f")).unwrap(), b"x");
-        // Inside a read-only folder (skipped as root, who may write there anyway).
+        // Inside a read-only folder (skipped as root, who may write there anyway; the test of
+        // unwritable folders in tests/run.rs runs `single --out` there as `nobody`).
         let ro = tmp.path().join("ro");
         std::fs::create_dir(&ro).unwrap();
         std::fs::set_permissions(&ro, std::fs::Permissions::from_mode(0o555)).unwrap();

@@ -852,9 +852,11 @@ fn default_voxels_on_another_domain_are_warned_of() {
     }
 }
 
-/// `aggregate` and `report` into a folder they cannot write are bad input (exit 2), as for
-/// `run`, and change nothing; `status` of a folder where nothing has run says so. (The
-/// read-only part needs a user whom permissions bind: it is skipped as root.)
+/// `run`, `aggregate` and `report` into a folder they cannot write are bad input (exit 2)
+/// and change nothing, and so is `single --out` below such a folder, which creates
+/// nothing; `status` of a folder where nothing has run says so. (The read-only part needs a
+/// user whom permissions bind: as root, the commands run as `nobody` through `setpriv`; it
+/// is skipped, with a note, only as root without `setpriv`.)
 #[cfg(unix)]
 #[test]
 fn unwritable_folders_are_bad_input_and_status_says_when_nothing_ran() {
@@ -871,17 +873,31 @@ fn unwritable_folders_are_bad_input_and_status_says_when_nothing_ran() {
     let root = results.join("w");
     let summary = std::fs::read(root.join("summary.csv")).unwrap();
     std::fs::set_permissions(&root, std::fs::Permissions::from_mode(0o555)).unwrap();
-    if std::fs::create_dir(root.join("probe")).is_err() {
-        let aggregate = sweep().arg("aggregate").arg(&file).arg("--results").arg(&results).output().unwrap();
-        let report = sweep().arg("report").arg(&root).output().unwrap();
-        for (what, out) in [("--results", aggregate), ("RESULTS_DIR", report)] {
-            let err = String::from_utf8_lossy(&out.stderr);
-            assert_eq!(out.status.code(), Some(2), "{err}");
-            assert!(err.contains(&format!("invalid {what} = ")) && err.contains("the folder is not writable"), "{err}");
-        }
-        assert_eq!(std::fs::read(root.join("summary.csv")).unwrap(), summary);
-        assert!(!root.join("report.md").exists());
+    let Some(_) = common::sweep_bound_by_permissions(tmp.path()) else {
+        eprintln!("note: root without setpriv: the unwritable-folder checks are skipped");
+        std::fs::set_permissions(&root, std::fs::Permissions::from_mode(0o755)).unwrap();
+        return;
+    };
+    let bound = || common::sweep_bound_by_permissions(tmp.path()).unwrap();
+    let aggregate = bound().arg("aggregate").arg(&file).arg("--results").arg(&results).output().unwrap();
+    let report = bound().arg("report").arg(&root).output().unwrap();
+    let below = root.join("p/q");
+    let single = bound().args(["single", "--powder", "fine", "--fail-limit", "50", "--out"]).arg(&below).output().unwrap();
+    let run = bound().arg("run").arg(&file).arg("--results").arg(&results).output().unwrap();
+    let cases = [
+        ("--results = ", "the folder is not writable", aggregate),
+        ("RESULTS_DIR = ", "the folder is not writable", report),
+        ("--out = ", "cannot create the folder", single),
+        ("--results: ", "cannot write into", run),
+    ];
+    for (what, message, out) in cases {
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert_eq!(out.status.code(), Some(2), "{err}");
+        assert!(err.contains(&format!("invalid {what}")) && err.contains(message), "{err}");
+        assert_eq!(err.lines().count(), 1, "one line: {err}");
     }
+    assert_eq!(std::fs::read(root.join("summary.csv")).unwrap(), summary);
+    assert!(!root.join("report.md").exists() && !root.join("p").exists());
     std::fs::set_permissions(&root, std::fs::Permissions::from_mode(0o755)).unwrap();
 }
 

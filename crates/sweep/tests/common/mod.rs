@@ -23,6 +23,29 @@ pub fn spawn_run(file: &Path, results: &Path, extra: &[&str], stderr: std::proce
         .expect("start sweep run")
 }
 
+/// The `sweep` binary run as a user whom file permissions bind, for the tests of unwritable
+/// folders: this user, unless it is root (whom they do not bind), else the user `nobody`
+/// (65534) through util-linux's `setpriv`; `None` as root without `setpriv`. `dir` (the
+/// test's scratch folder, root's and private) is opened to the others for the second case.
+#[cfg(unix)]
+pub fn sweep_bound_by_permissions(dir: &Path) -> Option<Command> {
+    use std::os::unix::fs::{MetadataExt, PermissionsExt};
+    // (A new file's owner is the effective user, without libc.)
+    let probe = tempfile::NamedTempFile::new_in(dir).expect("a file in the scratch folder");
+    if probe.as_file().metadata().expect("its metadata").uid() != 0 {
+        return Some(sweep());
+    }
+    let setpriv = ["--reuid=65534", "--regid=65534", "--clear-groups"];
+    let works = std::process::Command::new("setpriv").args(setpriv).arg("true").status().is_ok_and(|s| s.success());
+    if !works {
+        return None;
+    }
+    std::fs::set_permissions(dir, std::fs::Permissions::from_mode(0o755)).expect("open the scratch folder");
+    let mut command = Command::new("setpriv");
+    command.args(setpriv).arg(assert_cmd::cargo::cargo_bin("sweep"));
+    Some(command)
+}
+
 /// The names of the temporary files (`.tmp-…`, written before a rename) left in `dir`.
 pub fn temporary_files(dir: &Path) -> Vec<String> {
     let entries = std::fs::read_dir(dir).expect("a readable folder");

@@ -25,8 +25,9 @@ pub fn spawn_run(file: &Path, results: &Path, extra: &[&str], stderr: std::proce
 
 /// The `sweep` binary run as a user whom file permissions bind, for the tests of unwritable
 /// folders: this user, unless it is root (whom they do not bind), else the user `nobody`
-/// (65534) through util-linux's `setpriv`; `None` as root without `setpriv`. `dir` (the
-/// test's scratch folder, root's and private) is opened to the others for the second case.
+/// (65534) through util-linux's `setpriv`; `None` as root without `setpriv`, or where
+/// `nobody` cannot run the binary (a build under root's private home). `dir` (the test's
+/// scratch folder, root's and private) is opened to the others for the second case.
 #[cfg(unix)]
 pub fn sweep_bound_by_permissions(dir: &Path) -> Option<Command> {
     use std::os::unix::fs::{MetadataExt, PermissionsExt};
@@ -36,13 +37,21 @@ pub fn sweep_bound_by_permissions(dir: &Path) -> Option<Command> {
         return Some(sweep());
     }
     let setpriv = ["--reuid=65534", "--regid=65534", "--clear-groups"];
-    let works = std::process::Command::new("setpriv").args(setpriv).arg("true").status().is_ok_and(|s| s.success());
+    let bin = assert_cmd::cargo::cargo_bin("sweep");
+    let works = std::process::Command::new("setpriv")
+        .args(setpriv)
+        .arg(&bin)
+        .arg("--version")
+        .stdout(std::process::Stdio::null())
+        .stderr(std::process::Stdio::null())
+        .status()
+        .is_ok_and(|s| s.success());
     if !works {
         return None;
     }
     std::fs::set_permissions(dir, std::fs::Permissions::from_mode(0o755)).expect("open the scratch folder");
     let mut command = Command::new("setpriv");
-    command.args(setpriv).arg(assert_cmd::cargo::cargo_bin("sweep"));
+    command.args(setpriv).arg(bin);
     Some(command)
 }
 

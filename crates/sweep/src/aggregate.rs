@@ -18,6 +18,7 @@ use crate::output::{remove_if_there, write_atomic};
 use crate::plan::{Plan, Realization};
 use packing_core::RunResult;
 use std::path::Path;
+use std::sync::atomic::{AtomicBool, Ordering};
 
 /// Runs `sweep aggregate`.
 pub fn main(args: &AggregateArgs) -> Result<(), Failure> {
@@ -53,17 +54,19 @@ pub fn main(args: &AggregateArgs) -> Result<(), Failure> {
     }
     crate::output::check_writable(&layout.root, "--results").map_err(error::input)?;
     // A Ctrl-C or SIGTERM lets the file being written be finished (killed at once, it left
-    // its temporary file in the results folder); it stops before the summaries.
+    // its temporary file in the results folder); it stops before the summaries, or while it
+    // reads the results for them.
     let stop = crate::runner::stop_on_ctrl_c("the file being written is finished first");
     // The summaries follow this file: so does the folder's record, which `report` reads.
     crate::runner::record(&layout, &args.sweep.file, &spec.text, &plan).map_err(error::input)?;
-    if stop.load(std::sync::atomic::Ordering::SeqCst) {
+    let stopped = stop.load(Ordering::SeqCst);
+    if stopped || !main_for_until(&layout, &plan, args.reference.as_deref(), true, &stop).map_err(error::run)? {
         return Err(Failure::Interrupted(format!(
             "interrupted: the summaries in {} were not rewritten; run the same command again",
             layout.root.display()
         )));
     }
-    main_for(&layout, &plan, args.reference.as_deref(), true).map_err(error::run)
+    Ok(())
 }
 
 /// A group of realizations and the results of those finished.
@@ -84,8 +87,33 @@ pub struct Group<'a> {
 /// (`report`, which only refreshes the summaries it reads and may run where the tables that
 /// an earlier `aggregate --reference` used are not).
 pub fn main_for(layout: &Layout, plan: &Plan, reference: Option<&Path>, drop_stale: bool) -> anyhow::Result<()> {
-    let statuses = plan.realizations.iter().map(|r| layout.status_and_done(r)).collect();
-    let Collected { groups, stale, unfinished, rerun } = collect(layout, plan, statuses)?;
+    let written = main_for_until(layout, plan, reference, drop_stale, &AtomicBool::new(false))?;
+    debug_assert!(written, "never stopped");
+    Ok(())
+}
+
+/// [`main_for`], or `false`, with nothing written, once `stop` is set: looked at before each
+/// realization's results are read and once more before the first file is written (the
+/// three files take a few ms; a sweep's thousands of results can take seconds to read).
+pub fn main_for_until(
+    layout: &Layout,
+    plan: &Plan,
+    reference: Option<&Path>,
+    drop_stale: bool,
+    stop: &AtomicBool,
+) -> anyhow::Result<bool> {
+    let stopped = || stop.load(Ordering::SeqCst);
+    let mut statuses = Vec::with_capacity(plan.realizations.len());
+    for r in &plan.realizations {
+        if stopped() {
+            return Ok(false);
+        }
+        statuses.push(layout.status_and_done(r));
+    }
+    let Some(Collected { groups, stale, unfinished, rerun }) = collect(layout, plan, statuses, stop)? else { return Ok(false) };
+    if stopped() {
+        return Ok(false);
+    }
     let classes = plan.realizations.iter().map(|r| r.spec.powder.classes.len()).max().unwrap_or(0);
     let metrics = metrics(classes);
     write_csv(&layout.root.join("summary.csv"), summary_rows(plan, &groups, &metrics))?;
@@ -141,7 +169,7 @@ pub fn main_for(layout: &Layout, plan: &Plan, reference: Option<&Path>, drop_sta
             stale.len()
         );
     }
-    Ok(())
+    Ok(true)
 }
 
 /// The ids of stale realizations, each with whether another model version made it.
@@ -165,12 +193,20 @@ struct Collected<'a> {
 /// whose `done.json` has gone or changed since its status was taken is being run again by
 /// another process (which removes its `result.json` too): it is counted as pending and named in
 /// `rerun`, neither failing the summaries nor mixing in another run's result.
-fn collect<'a>(layout: &Layout, plan: &'a Plan, statuses: Vec<(Status, Option<Done>)>) -> anyhow::Result<Collected<'a>> {
+fn collect<'a>(
+    layout: &Layout,
+    plan: &'a Plan,
+    statuses: Vec<(Status, Option<Done>)>,
+    stop: &AtomicBool,
+) -> anyhow::Result<Option<Collected<'a>>> {
     let mut groups: Vec<Group> = Vec::new();
     let mut stale = Vec::new();
     let mut unfinished = [0usize; 2];
     let mut rerun = Vec::new();
     for (r, status) in plan.realizations.iter().zip(statuses) {
+        if stop.load(Ordering::SeqCst) {
+            return Ok(None);
+        }
         if groups.last().is_none_or(|g| g.first.group != r.group) {
             groups.push(Group { first: r, planned: 0, results: Vec::new(), analysis_s: Vec::new() });
         }
@@ -195,7 +231,7 @@ fn collect<'a>(layout: &Layout, plan: &'a Plan, statuses: Vec<(Status, Option<Do
             (Status::Failed, _) => unfinished[1] += 1,
         }
     }
-    Ok(Collected { groups, stale, unfinished, rerun })
+    Ok(Some(Collected { groups, stale, unfinished, rerun }))
 }
 
 /// A quantity summarised per group.
@@ -426,7 +462,7 @@ mod tests {
         result["phi_touched"] = serde_json::json!(0.99);
         std::fs::write(dir(2).join("result.json"), serde_json::to_vec(&result).unwrap()).unwrap();
         std::fs::write(dir(2).join("done.json"), serde_json::to_vec(&other).unwrap()).unwrap();
-        let c = collect(&layout, &plan, statuses).map_err(|e| format!("{e:#}")).unwrap();
+        let c = collect(&layout, &plan, statuses, &AtomicBool::new(false)).map_err(|e| format!("{e:#}")).unwrap().unwrap();
         assert_eq!(c.rerun, [plan.realizations[1].id.as_str(), plan.realizations[2].id.as_str()]);
         assert_eq!(c.unfinished, [2, 0]);
         assert_eq!(c.groups.len(), 1);

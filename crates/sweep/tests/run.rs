@@ -659,7 +659,9 @@ fn ctrl_c_stops_image_without_leaving_a_temporary_file() {
 /// `sweep aggregate` stopped by Ctrl-C or SIGTERM finishes the file it is writing and leaves
 /// no temporary file (killed at once, it left a `.tmp-…` in the results folder): the signal
 /// goes out once it has written `manifest.json`, before the summaries; it exits 130 (or 0
-/// when it had finished them).
+/// when it had finished them: a signal that lands after the last check cannot be told from
+/// none, so one of the two signals, not both, must find it still at work; the summaries come
+/// about 0.3 s after `manifest.json` here, polled every 0.2 ms).
 #[cfg(unix)]
 #[test]
 fn ctrl_c_stops_aggregate_without_leaving_a_temporary_file() {
@@ -669,6 +671,7 @@ fn ctrl_c_stops_aggregate_without_leaving_a_temporary_file() {
     let results = tmp.path().join("res");
     sweep().arg("run").arg(&file).arg("--results").arg(&results).assert().code(0);
     let root = results.join("agg");
+    let mut stopped = 0;
     for signal in ["-INT", "-TERM"] {
         std::fs::remove_file(root.join("manifest.json")).unwrap();
         let child = std::process::Command::new(assert_cmd::cargo::cargo_bin("sweep"))
@@ -688,9 +691,14 @@ fn ctrl_c_stops_aggregate_without_leaving_a_temporary_file() {
         let out = child.wait_with_output().unwrap();
         let err = String::from_utf8(out.stderr).unwrap();
         assert!(matches!(out.status.code(), Some(0 | 130)), "{signal}: {:?} {err}", out.status);
+        if out.status.code() == Some(130) {
+            assert!(err.lines().last().unwrap_or_default().contains("interrupted: the summaries in"), "{signal}: {err}");
+            stopped += 1;
+        }
         let left = common::temporary_files(&root);
         assert!(left.is_empty(), "{signal}: temporary files left: {left:?}");
     }
+    assert!(stopped > 0, "neither signal found the aggregate at work: nothing was tested");
 }
 
 /// SIGHUP is left as it was: under `nohup` (which ignores it) a run goes on when it comes;

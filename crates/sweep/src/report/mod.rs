@@ -82,8 +82,7 @@ fn run(
 ) -> anyhow::Result<bool> {
     let dir = &layout.root;
     let stopped = || stop.load(Ordering::SeqCst);
-    crate::aggregate::main_for(layout, plan, reference, false)?;
-    if stopped() {
+    if !crate::aggregate::main_for_until(layout, plan, reference, false, stop)? {
         return Ok(false);
     }
     // Groups and their replicas on all cores, collected in plan order.

@@ -46,26 +46,29 @@ fn bad_files_fail_with_their_message() {
     }
 }
 
+/// Every sweep file in `sweeps/` plans, with the number of realizations it was written for
+/// (the table of sweep files in crates/sweep/README.md; a new file must be added here).
 #[test]
 fn the_shipped_sweep_files_are_valid() {
-    for f in [
-        "smoke.toml",
-        "paper-table3.toml",
-        "paper-table6.toml",
-        "paper-table6-round.toml",
-        "granular-iv.toml",
-        "larger-domain.toml",
-    ] {
+    let mut files: Vec<String> = std::fs::read_dir(common::sweeps_dir())
+        .unwrap()
+        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+        .filter(|f| f.ends_with(".toml"))
+        .collect();
+    files.sort();
+    assert_eq!(files.len(), 6, "{files:?}");
+    for f in &files {
         let path = common::sweeps_dir().join(f);
         let out = sweep().arg("plan").arg(&path).arg("--results").arg("/nonexistent").output().unwrap();
         assert!(out.status.success(), "{f}: {}", String::from_utf8_lossy(&out.stderr));
         let n = String::from_utf8(out.stdout).unwrap().lines().count() - 1;
-        let expected = match f {
+        let expected = match f.as_str() {
+            "smoke.toml" => 2 * 2 * 2 * 2,
             "paper-table3.toml" => 5 * 6 * 2 * 5,
             "paper-table6.toml" | "paper-table6-round.toml" => 5 * 2 * 5,
             "larger-domain.toml" => 2 * 2 * 2 * 3,
             "granular-iv.toml" => 5,
-            _ => n,
+            other => panic!("{other}: no expected size: add it to this test"),
         };
         assert_eq!(n, expected, "{f}");
     }

@@ -43,6 +43,8 @@ fn sigkill_midway_then_rerun_gives_the_same_summary() {
 /// (crates/sweep/README.md, "Beyond one machine"): neither fails, no `error.json` is left,
 /// and the summary is that of one run. (A run used to remove the other's temporary files
 /// just before it renamed them into place: every attempt of the helper's showed failures.)
+/// Each must have run realizations itself: then the second planned its work before the
+/// first had finished, and the two overlapped.
 #[test]
 fn two_runs_at_once_on_one_folder() {
     let tmp = tempfile::tempdir().unwrap();
@@ -56,6 +58,8 @@ fn two_runs_at_once_on_one_folder() {
         let err = String::from_utf8_lossy(&out.stderr);
         assert_eq!(out.status.code(), Some(0), "{err}");
         assert!(!err.contains("FAILED"), "{err}");
+        let ran = err.lines().find_map(|l| l.strip_prefix("c: ")?.split_once(" realization(s) run;")?.0.parse::<usize>().ok());
+        assert!(ran.is_some_and(|n| n > 0), "this run ran nothing itself: the two did not overlap\n{err}");
     }
     assert_eq!(common::files_named(&both, &["error.json"]), Vec::<std::path::PathBuf>::new());
     sweep().arg("aggregate").arg(&file).arg("--results").arg(&both).assert().code(0);

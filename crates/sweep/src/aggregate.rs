@@ -59,8 +59,7 @@ pub fn main(args: &AggregateArgs) -> Result<(), Failure> {
     let stop = crate::runner::stop_on_ctrl_c("the file being written is finished first");
     // The summaries follow this file: so does the folder's record, which `report` reads.
     crate::runner::record(&layout, &args.sweep.file, &spec.text, &plan).map_err(error::input)?;
-    let stopped = stop.load(Ordering::SeqCst);
-    if stopped || !main_for_until(&layout, &plan, args.reference.as_deref(), true, &stop).map_err(error::run)? {
+    if !main_for_until(&layout, &plan, args.reference.as_deref(), true, &stop).map_err(error::run)? {
         return Err(Failure::Interrupted(format!(
             "interrupted: the summaries in {} were not rewritten; run the same command again",
             layout.root.display()

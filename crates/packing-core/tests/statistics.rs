@@ -2,17 +2,33 @@
 //!
 //! Full-size realizations (`F = 200,000`, paper settings) over several seeds: the mean
 //! touched packing fraction within 2.5 percentage points of the paper's Table 3, and the mean
-//! block counts within 10% of its Table 4. The paper's values are single realizations, so
-//! each carries about ±1 point of scatter of its own (SPEC "How close a faithful
-//! implementation gets"); the tolerances allow for that and for the documented +1.4 point
-//! mean offset, but not for a wrong model (a wrong conflict distance, size draw or voxel
-//! convention moves these by several points or tens of percent).
+//! block counts within 10% of its Table 4. Not for a wrong model: a wrong conflict distance
+//! (`d_min = 1/256`: +7 points on average over Table 3), size draw or voxel convention moves
+//! these by several points or tens of percent.
 //!
-//! What this cannot resolve: the standard error of the mean φ over these 8 seeds is about
-//! 0.06 points (fine), so the tolerance is some 40 of them, set by the paper's own scatter, not
-//! ours. An effect below about 2 points (the redraw rule instead of the clamp, a bias in the
-//! fast engine's skipped trials) passes here; the unit tests of each rule, the equivalence test
-//! of the two engines (`tests/equivalence.rs`) and the pinned fingerprints are what catch it.
+//! Why the φ tolerance is not tied to our standard error, and cannot be made so against the
+//! paper: our standard error is small (measured 0.06 points for fine, 0.12 for bimodal1 over
+//! these 8 seeds), but what separates one cell of ours from the paper's is mostly a fixed number
+//! of that cell that no number of seeds shrinks: the paper's single realization (about ±1 point,
+//! SPEC "How close a faithful implementation gets") and whatever else differs in that cell. The
+//! SPEC gives its offset only as an average over cells (+1.1 points over the 30 std cells), not
+//! per cell. How far one cell strays from that average, measured over the 60 cells of
+//! `sweep/tests/table3.rs`: a standard deviation of 1.2 points (1.1 with our own scatter at 2
+//! seeds taken out), so the offset of one cell is +1.1 ± 1.1, an allowance set by the paper.
+//! 2.5 points is where a faithful implementation puts most cells (SPEC: 44 of 60 within 2, 54
+//! within 3; `table3.rs`: 28 of its 30 std cells within 2.5), a systematic allowance, not some
+//! number of standard errors. Measured: fine +0.34 ± 0.06, bimodal1 +0.85 ± 0.12, 2.2 and
+//! 1.7 points (some 37 and 14 of our standard errors) inside it.
+//!
+//! Checked when this was written: `d_min = 1/256` gives +9.5 and +7.8 points (fine, bimodal1)
+//! and fails by far; `redraw = "per_block"` gives −3.3 and −2.8 and fails, but by 0.8 and 0.3
+//! points only.
+//!
+//! What this cannot resolve: an effect below about 2 points (the redraw rule instead of the
+//! clamp, a bias in the fast engine's skipped trials) passes here. The mean offsets of
+//! `sweep/tests/table3.rs` (within about 0.5 points of the SPEC's, 4 standard errors), the unit
+//! tests of each rule, the equivalence test of the two engines (`tests/equivalence.rs`) and the
+//! pinned fingerprints are what catch it.
 
 mod common;
 
@@ -42,10 +58,17 @@ fn realizations(powder: &str, case: &str) -> Vec<(Vec<usize>, Fractions)> {
 fn assert_phi(label: &str, runs: &[(Vec<usize>, Fractions)], paper_percent: f64) {
     let phis: Vec<f64> = runs.iter().map(|(_, f)| 100.0 * f.phi_touched).collect();
     let (mean, sem) = mean_sem(&phis);
-    eprintln!("{label}: phi_touched {mean:.2} ± {sem:.2} % (paper {paper_percent} %)");
+    // A systematic allowance for the paper's single realization and the cell's own offset (see
+    // the module's docs), not a number of our standard errors.
+    const TOLERANCE: f64 = 2.5;
+    let inside = TOLERANCE - (mean - paper_percent).abs();
+    eprintln!(
+        "{label}: phi_touched {mean:.2} ± {sem:.2} % (paper {paper_percent} %, {inside:.2} points inside the tolerance, {:.0} SE)",
+        inside / sem
+    );
     assert!(
-        (mean - paper_percent).abs() <= 2.5,
-        "{label}: mean phi_touched = {mean:.2} ± {sem:.2} % (SE, {} seeds: {phis:.2?}); paper {paper_percent} %, tolerance 2.5 points",
+        inside >= 0.0,
+        "{label}: mean phi_touched = {mean:.2} ± {sem:.2} % (SE, {} seeds: {phis:.2?}); paper {paper_percent} %, tolerance {TOLERANCE} points",
         phis.len()
     );
 }

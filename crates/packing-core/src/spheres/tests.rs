@@ -218,37 +218,6 @@ fn touched_phis(cells: &[(&str, bool, f64)], seeds: &[u64], rule: DiameterRule) 
     })
 }
 
-/// Full-size realizations (F = 2,000,000, paper settings), 4 seeds per cell, two powders,
-/// against Table 6.
-///
-/// What our model gives (5 seeds, mean ± sem, `table6_measure`): granular 39.6 ± 0.3 (std)
-/// and 43.1 ± 0.4 (press) against the paper's 38.5 and 41.6; bimodal3 49.0 ± 0.1 and
-/// 50.8 ± 0.3 against 48.3 and 50.3. The model is not tuned to these values. The paper leaves
-/// the details of its spheres open (how exactly the diameter is drawn, how voxels are
-/// counted), and its values are single realizations. The tolerance, 2.5 points, covers
-/// what we see here (up to 1.5 points, granular press), our own scatter at 4 seeds (about
-/// 0.7 point), and the paper's single-realization scatter (about 1 point). It does not
-/// cover a wrong model: leaving out `d_min`, using the diameter as a radius, or counting
-/// voxel centres moves φ by 4 to 40 points. (Over all ten cells the difference runs from
-/// -2.9 (fine press) to +1.7 (bimodal2 press); the powders with the smallest spheres come
-/// out low.)
-#[test]
-fn table6_within_tolerance() {
-    const SEEDS: [u64; 4] = [61, 62, 63, 64];
-    const TOLERANCE: f64 = 2.5;
-    let cells = cells_of(&["granular", "bimodal3"]);
-    let results = touched_phis(&cells, &SEEDS, DiameterRule::Floor);
-    for ((powder, press, paper), phis) in cells.iter().zip(&results) {
-        let (mean, sem) = mean_sem(phis);
-        let label = format!("{powder} {}", if *press { "press" } else { "std" });
-        eprintln!("{label}: phi_touched {mean:.2} ± {sem:.2} % (paper {paper} %)");
-        assert!(
-            (mean - paper).abs() <= TOLERANCE,
-            "{label}: phi_touched = {mean:.2} ± {sem:.2} % (sem, seeds {SEEDS:?}: {phis:.2?}); paper {paper} %, tolerance {TOLERANCE} points"
-        );
-    }
-}
-
 /// The paper's Table 6 (touched voxels, percent): (powder, std, press), all ten cells.
 const PAPER_ALL: [(&str, f64, f64); 5] = [
     ("bimodal1", 57.9, 59.8),
@@ -258,38 +227,81 @@ const PAPER_ALL: [(&str, f64, f64); 5] = [
     ("fine", 37.9, 42.0),
 ];
 
-/// With the round diameter rule (mean diameters equal to the longest sides, as Table 6's
-/// caption says), every cell of Table 6: full-size realizations, 4 seeds per cell.
+/// Table 6, every cell, full-size realizations (F = 2,000,000, paper settings), 4 seeds per
+/// cell, with the round diameter rule (mean diameters equal to the longest sides, as Table 6's
+/// caption says) and with the SPEC's floor rule on the same seeds.
 ///
-/// Measured at these seeds: the mean |ours − paper| over the ten cells is 0.86 points, the
-/// largest 1.9 (bimodal1 std, low), the sems 0.03 to 0.35 (`sweeps/paper-table6-round.toml`,
-/// other seeds: 0.91 and 1.6). The tolerance per cell, 2.5 points, covers that, our scatter
-/// and the paper's single realizations (about 1 point); the mean over the cells, at most
-/// 1.3 points, is the sharper check. With the SPEC's floor rule this test fails (bimodal1 std
-/// 2.9 points low at these seeds; the mean |diff| is 1.75 over `paper-table6`).
+/// The model is not tuned to these values. The paper leaves the details of its spheres open
+/// (how exactly the diameter is drawn, how voxels are counted), and its values are single
+/// realizations (about ±1 point each), fixed numbers that no number of our seeds averages out:
+/// the tolerances against the paper are systematic allowances, not numbers of our standard
+/// errors. Measured at these seeds with `round`: the mean |ours − paper| over the ten cells is
+/// 0.86 points, the largest 1.9 (bimodal1 std, low), the sems 0.03 to 0.35
+/// (`sweeps/paper-table6-round.toml`, other seeds: 0.91 and 1.6). The tolerance per cell, 2.5
+/// points, covers that, our scatter and the paper's single realizations; the mean over the
+/// cells, at most 1.3 points, is the sharper check. With `floor`, granular and bimodal3 (whose
+/// spheres are large enough for the rule to matter little) stay within the 2.5 points too.
+/// Neither covers a wrong model: leaving out `d_min`, using the diameter as a radius, or
+/// counting voxel centres moves φ by 4 to 40 points.
+///
+/// Round against floor, paired by cell and seed: floor's mean |ours − paper| is larger than
+/// round's by more than 4 standard errors, `√(Σ sem_floor² + sem_round²) / 10` (the sems of
+/// the cells' means, the two rules taken as independent: the same seed draws other diameters,
+/// so the packings part at once; any correlation left would make the true error smaller), and
+/// floor fails round's checks: its mean |diff| exceeds the 1.3, and some cell is more than 2.5
+/// points off. Measured at these seeds: round 0.86 ± 0.06, floor 1.55 ± 0.07 (1.75 over
+/// `paper-table6`), floor − round 0.69 ± 0.10 points, 7.2 standard errors; floor's 1.55 is
+/// 0.25 above the 1.3, 3.6 of its standard errors (the paired difference is the sharper
+/// check); fine press with floor is 2.87 ± 0.03 points low, 12 standard errors beyond the 2.5.
 #[test]
-fn table6_round_rule_within_tolerance_in_every_cell() {
+fn table6_round_rule_within_tolerance_in_every_cell_and_floor_is_worse() {
     const SEEDS: [u64; 4] = [71, 72, 73, 74];
     const TOLERANCE: f64 = 2.5;
     const MEAN_TOLERANCE: f64 = 1.3;
     let cells = cells_of(&POWDER_NAMES);
-    let results = touched_phis(&cells, &SEEDS, DiameterRule::Round);
-    let mut diffs = Vec::new();
-    for ((powder, press, paper), phis) in cells.iter().zip(&results) {
-        let (mean, sem) = mean_sem(phis);
+    let (round, floor) = std::thread::scope(|scope| {
+        let floor = scope.spawn(|| touched_phis(&cells, &SEEDS, DiameterRule::Floor));
+        (touched_phis(&cells, &SEEDS, DiameterRule::Round), floor.join().expect("floor realizations panicked"))
+    });
+    // Per rule: the mean |ours − paper| over the cells, and the variance of that mean.
+    let (mut abs_diff, mut variance, mut floor_outside) = ([0.0; 2], [0.0; 2], Vec::new());
+    let count = cells.len() as f64;
+    for (((powder, press, paper), round), floor) in cells.iter().zip(&round).zip(&floor) {
         let label = format!("{powder} {}", if *press { "press" } else { "std" });
-        eprintln!("{label}: phi_touched {mean:.2} ± {sem:.2} % (paper {paper} %, diff {:+.2})", mean - paper);
-        assert!(
-            (mean - paper).abs() <= TOLERANCE,
-            "{label}: phi_touched = {mean:.2} ± {sem:.2} % (sem, seeds {SEEDS:?}: {phis:.2?}); paper {paper} %, tolerance {TOLERANCE} points"
-        );
-        diffs.push((mean - paper).abs());
+        for (k, (rule, phis)) in [("round", round), ("floor", floor)].into_iter().enumerate() {
+            let (mean, sem) = mean_sem(phis);
+            eprintln!("{label} {rule}: phi_touched {mean:.2} ± {sem:.2} % (paper {paper} %, diff {:+.2})", mean - paper);
+            if rule == "floor" && (mean - paper).abs() > TOLERANCE {
+                floor_outside.push(label.clone());
+            }
+            if rule == "round" || ["granular", "bimodal3"].contains(powder) {
+                assert!(
+                    (mean - paper).abs() <= TOLERANCE,
+                    "{label} {rule}: phi_touched = {mean:.2} ± {sem:.2} % (sem, seeds {SEEDS:?}: {phis:.2?}); paper {paper} %, tolerance {TOLERANCE} points"
+                );
+            }
+            abs_diff[k] += (mean - paper).abs() / count;
+            variance[k] += sem * sem / (count * count);
+        }
     }
-    let mean_diff = diffs.iter().sum::<f64>() / diffs.len() as f64;
-    eprintln!("mean |diff| {mean_diff:.2} points");
+    let [round_diff, floor_diff] = abs_diff;
+    let se = (variance[0] + variance[1]).sqrt();
+    eprintln!(
+        "mean |diff|: round {round_diff:.2} ± {:.2}, floor {floor_diff:.2} ± {:.2} points; floor − round {:.2} ± {se:.2} ({:.1} SE)",
+        variance[0].sqrt(),
+        variance[1].sqrt(),
+        floor_diff - round_diff,
+        (floor_diff - round_diff) / se
+    );
     assert!(
-        mean_diff <= MEAN_TOLERANCE,
-        "mean |ours − paper| = {mean_diff:.2} points over the ten cells, tolerance {MEAN_TOLERANCE}"
+        round_diff <= MEAN_TOLERANCE,
+        "mean |ours − paper| = {round_diff:.2} points over the ten cells with round, tolerance {MEAN_TOLERANCE}"
+    );
+    assert!(floor_diff > MEAN_TOLERANCE, "floor's mean |ours − paper| = {floor_diff:.2} points, within round's {MEAN_TOLERANCE}");
+    assert!(!floor_outside.is_empty(), "with floor every cell is within {TOLERANCE} points of the paper");
+    assert!(
+        floor_diff - round_diff > 4.0 * se,
+        "mean |ours − paper|: floor {floor_diff:.2}, round {round_diff:.2} points, not 4 standard errors ({se:.2}) apart"
     );
 }
 

@@ -85,20 +85,36 @@ fn the_round_diameter_rule_is_recorded_and_drawn() {
             .skip(1)
             .map(|l| l.split(',').nth(1).unwrap().parse().unwrap())
             .collect();
-        (r, drawn.iter().sum::<f64>() / drawn.len() as f64)
+        let n = drawn.len() as f64;
+        let mean = drawn.iter().sum::<f64>() / n;
+        let variance = drawn.iter().map(|d| (d - mean).powi(2)).sum::<f64>() / (n - 1.0);
+        (r, mean, (variance / n).sqrt())
     };
-    let (floor, floor_drawn) = run("floor", &[]);
-    let (round, round_drawn) = run("round", &["--diameter", "round"]);
+    let (floor, floor_drawn, floor_sem) = run("floor", &[]);
+    let (round, round_drawn, round_sem) = run("round", &["--diameter", "round"]);
     assert!(floor.get("diameter").is_none(), "the default is not recorded");
     assert_eq!(round["diameter"].as_str(), Some("round"));
     let mean = |r: &serde_json::Value| r["mean_diameters"][0].as_f64().unwrap();
     assert!((mean(&floor) - 0.05).abs() < 0.002, "{}", mean(&floor));
     assert!((mean(&round) - 0.06).abs() < 0.001, "{}", mean(&round));
-    // The placed spheres (small ones are placed more easily, so below the draw's mean). One
-    // seed, but thousands of spheres: measured 0.0493 (3,054 spheres, sem 0.0002) against
-    // 0.0438 (4,244, sem 0.0001), so the margin of 0.005 is some 20 standard errors below the
-    // gap of 0.0055; the rule's own means differ by 0.01.
-    assert!(round_drawn > floor_drawn + 0.005, "{round_drawn} vs {floor_drawn}");
+    // The placed spheres (small ones are placed more easily, so below the draw's mean; the
+    // rule's own means differ by 0.01): their mean diameters differ by more than 4 standard
+    // errors. One seed each, but thousands of spheres: measured 0.04929 (3,054 spheres, sem
+    // 0.00021) against 0.04379 (4,244, sem 0.00013), a gap of 0.0055, 22 combined sems. The
+    // sems treat the spheres of one packing as independent, which they are not quite: over
+    // seeds 3 to 8 the means scatter by 0.00029 (round) and 0.00019 (floor), about 1.5 times
+    // the sems, so the standard error here is 1.5 times the combined sems (the gap some 15 of
+    // them). A round rule recorded but not drawn gives a gap of 0.
+    const DEPENDENCE: f64 = 1.5;
+    let se = DEPENDENCE * (round_sem * round_sem + floor_sem * floor_sem).sqrt();
+    eprintln!(
+        "placed mean diameters: round {round_drawn:.5} ± {round_sem:.5}, floor {floor_drawn:.5} ± {floor_sem:.5}, SE {se:.5}"
+    );
+    assert!(
+        round_drawn - floor_drawn > 4.0 * se,
+        "placed mean diameters: round {round_drawn:.5} ± {round_sem:.5}, floor {floor_drawn:.5} ± {floor_sem:.5}: {:.1} standard errors ({se:.5}) apart",
+        (round_drawn - floor_drawn) / se
+    );
     let refused = sweep().args(["single", "--diameter", "round", "--out"]).arg(tmp.path().join("blocks")).output().unwrap();
     assert_eq!(refused.status.code(), Some(2));
     assert!(String::from_utf8_lossy(&refused.stderr).contains("--diameter"));

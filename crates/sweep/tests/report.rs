@@ -157,16 +157,32 @@ fn report_of_the_smoke_sweep_holds_the_summaries_numbers() {
         // standard error of the U-statistic over the pairs of B blocks, averaged over R
         // replicas: Var = (4 (B − 2) ζ1 + 2 ζ2) / (B (B − 1)) / R, ζ1 = w²/180 (the variance
         // of E[|θ − θ'| | θ]) and ζ2 = w²/18 (that of |θ − θ'|). The placed blocks are a
-        // selection of the drawn ones, a little less spread: over paper-table3 (5 seeds)
-        // bimodal1 and fine case II come out 0.004 to 0.013 below π/6, as the paper's
-        // Table 5 does (0.516 std and 0.514 press for bimodal1). Allowed: 4 standard errors
-        // above, and 4 standard errors and 0.015 below.
+        // selection of the drawn ones, a little less spread, as the paper's Table 5 is too
+        // (0.516 std and 0.514 press for bimodal1). The allowance for it is measured apart from
+        // this run: π/6 − <Δθz> over paper-table3 as shipped (5 seeds, full size, seed 2023),
+        // per group, with its sem: SELECTION below. Allowed: 4 standard errors above π/6, and
+        // below the group's selection and 4 standard errors of the two combined. The smoke's F
+        // (2,000) is not the full size's; its deficits (0.004 to 0.008) agree with those within
+        // their errors.
+        const SELECTION: [(&str, f64, f64); 4] = [
+            ("bimodal1-II-std", 0.0046, 0.0049),
+            ("bimodal1-II-press", 0.0134, 0.0030),
+            ("fine-II-std", 0.0049, 0.0006),
+            ("fine-II-press", 0.0044, 0.0024),
+        ];
+        let (_, selection, selection_sem) =
+            *SELECTION.iter().find(|s| s.0 == row[0]).unwrap_or_else(|| panic!("no selection measured for {}", row[0]));
         let (m, _) = pm(&row[3]);
         let g = by_group(&row[0]);
         let (b, r) = (num(&g, "count_total_mean"), num(&g, "n"));
         let w = std::f64::consts::FRAC_PI_2;
         let se = ((4.0 * (b - 2.0) * w * w / 180.0 + 2.0 * w * w / 18.0) / (b * (b - 1.0)) / r).sqrt();
-        let (low, high) = (w / 3.0 - 4.0 * se - 0.015, w / 3.0 + 4.0 * se);
+        let (low, high) = (w / 3.0 - selection - 4.0 * (se * se + selection_sem * selection_sem).sqrt(), w / 3.0 + 4.0 * se);
+        eprintln!(
+            "{}: <Δθz> = {m} ({:+.1} SE from w/3; SE {se:.4}; selection {selection} ± {selection_sem}), allowed ({low:.4}, {high:.4})",
+            row[0],
+            (m - w / 3.0) / se
+        );
         assert!(low < m && m < high, "{}: <Δθz> = {m}, not in ({low:.4}, {high:.4}) ({b} blocks, {r} replicas)", row[0]);
     }
 

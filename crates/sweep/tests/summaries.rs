@@ -299,6 +299,26 @@ fn table5_lists_a_custom_case_without_a_paper_row() {
     let x = table.iter().find(|r| r["group"] == "bimodal2-tilt-std" && r["angle"] == "x").expect("a θx row");
     let ours: f64 = cells[4].split('±').next().unwrap().trim().parse().unwrap();
     assert!((ours - num(x, "mean_abs_delta_mean")).abs() < 5e-5, "{} against {}", cells[4], x["mean_abs_delta_mean"]);
-    // A third of the width 0.6 (R14), less the selection of the insertion.
-    assert!(ours > 0.15 && ours < 0.21, "{ours}");
+    // A third of the width 0.6 (R14), `<Δθx> = w/3 = 0.2`, within 4 standard errors of the
+    // U-statistic over the pairs of B blocks averaged over R replicas (as report.rs's Table 5
+    // check: Var = (4 (B − 2) ζ1 + 2 ζ2) / (B (B − 1)) / R, ζ1 = w²/180, ζ2 = w²/18), less the
+    // selection of the insertion below: the placed blocks are a little less spread than the
+    // drawn ones. The allowance for it is measured apart from this run, over paper-table3 as
+    // shipped (5 seeds, full size): bimodal2's largest, θz of case II std, 0.0432 ± 0.0076
+    // (sem) below π/6, 8.2 ± 1.5% of `w/3`, scaled to this w: 0.0165 ± 0.0029. A proxy: no
+    // shipped sweep tilts by 0.3 (θx of cases III and V, w = π/18, comes out 0.4 to 3% low for
+    // bimodal2). Allowed below: that selection and 4 standard errors of it and ours combined.
+    let summary = csv_rows(&dir.join("summary.csv"));
+    let g = summary.iter().find(|r| r["group"] == "bimodal2-tilt-std").expect("a summary row");
+    let (b, r) = (num(g, "count_total_mean"), num(g, "n"));
+    let w = 0.6;
+    let se = ((4.0 * (b - 2.0) * w * w / 180.0 + 2.0 * w * w / 18.0) / (b * (b - 1.0)) / r).sqrt();
+    let (selection, selection_sem) =
+        (w / 3.0 * 0.0432 / (std::f64::consts::PI / 6.0), w / 3.0 * 0.0076 / (std::f64::consts::PI / 6.0));
+    let (low, high) = (w / 3.0 - selection - 4.0 * (se * se + selection_sem * selection_sem).sqrt(), w / 3.0 + 4.0 * se);
+    eprintln!(
+        "<Δθx> = {ours} ({:+.1} SE from w/3; {b} blocks, {r} replicas, SE {se:.4}), allowed ({low:.4}, {high:.4})",
+        (ours - w / 3.0) / se
+    );
+    assert!(low < ours && ours < high, "<Δθx> = {ours}, not in ({low:.4}, {high:.4}) ({b} blocks, {r} replicas)");
 }

@@ -17,6 +17,14 @@ pub struct Location {
     pub key: String,
 }
 
+impl std::fmt::Display for Location {
+    /// `line N, column M`, as every message about a place in a sweep file gives it (the key
+    /// apart: errors add it, warnings name what they are about themselves).
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(f, "line {}, column {}", self.line, self.column)
+    }
+}
+
 /// The line and column of a byte offset.
 pub fn line_col(text: &str, offset: usize) -> (usize, usize) {
     let offset = offset.min(text.len());

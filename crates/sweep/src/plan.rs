@@ -13,7 +13,7 @@
 //! tells a finished result from a stale one.
 
 use crate::analyses::AnalysisOutputs;
-use crate::spec::{with_value, Shape, SpecError, SweepSpec, SPHERE_ID_PART};
+use crate::spec::{with_value, Shape, SpecError, SpecWarning, SweepSpec, SPHERE_ID_PART};
 use packing_core::spheres::{DiameterRule, SphereSpec, SPHERE_MODEL_VERSION};
 use packing_core::{Case, ParamError, RunSpec, MODEL_VERSION};
 
@@ -255,7 +255,7 @@ fn combo_suffixes(s: &SweepSpec, combos: &[Vec<toml::Value>]) -> Vec<String> {
 fn error(s: &SweepSpec, message: &str) -> SpecError {
     // A parameter error names the parameter: point at it in [defaults] or [sweep].
     let key = message.split("invalid ").nth(1).and_then(|r| r.split([' ', '=']).next()).unwrap_or("");
-    let at = ["sweep", "defaults"].iter().find_map(|t| crate::location::find_key(&s.text, Some(t), key));
+    let at = s.param_at(key);
     SpecError { file: s.file.clone(), at, message: message.to_string(), hint: HINT.into() }
 }
 
@@ -336,12 +336,21 @@ fn hash_of(version: &str, seed: u64, spec_json: &str, analysis: &AnalysisOutputs
     h.finalize().to_hex()[..16].to_string()
 }
 
-/// Prints the warnings of a sweep (`plan` and `run`): powders with sides below `2 r`,
-/// voxels not of the paper's size by default ([`crate::spec::default_voxels_warning`]), short
-/// first steps with a pressure ([`packing_core::ModelParams::short_step`]), voxel grids of
-/// more than 2 GiB, and entries with the same values under other names. Each once.
-pub fn warn(spec: &SweepSpec, plan: &Plan) {
+/// The warnings of a sweep (`plan` and `run`), each once, in plan order: powders with sides
+/// below `2 r`, voxels not of the paper's size by default
+/// ([`crate::spec::default_voxels_warning`]), short first steps with a pressure
+/// ([`packing_core::ModelParams::short_step`]), voxel grids of more than 2 GiB, then entries with
+/// the same values under other names ([`SweepSpec::same_values`]). Each is at the line it is
+/// about: the powder's entry, or the key that causes it (`domain`, `initial_step`, `voxels`) in
+/// `[sweep]` or `[defaults]`, where the file writes it.
+pub fn warnings(spec: &SweepSpec, plan: &Plan) -> Vec<SpecWarning> {
+    /// What a warning is about: an entry (its byte offset) or a model parameter's key.
+    enum About {
+        Entry(Option<usize>),
+        Param(&'static str),
+    }
     let mut warned = std::collections::BTreeSet::new();
+    let mut out = Vec::new();
     let voxels_set = spec.sets("voxels");
     let swept = if spec.axes.iter().any(|a| a.key == "domain") {
         " (a [sweep] of domain takes every voxels value with every domain: give each domain its own sweep file)"
@@ -350,19 +359,37 @@ pub fn warn(spec: &SweepSpec, plan: &Plan) {
     };
     for r in &plan.realizations {
         let params = &r.spec.params;
-        let mut ws = if r.shape == Shape::Blocks { params.size_warnings(&r.spec.powder) } else { Vec::new() };
+        let mut ws = Vec::new();
+        if r.shape == Shape::Blocks {
+            let entry = spec.powders.iter().position(|p| p.name == r.powder).map(|i| spec.offsets.powders[i]);
+            ws.extend(params.size_warnings(&r.spec.powder).into_iter().map(|w| (w, About::Entry(entry))));
+        }
         let voxels = crate::spec::default_voxels_warning(params, "voxels = ").filter(|_| !voxels_set);
-        ws.extend(voxels.map(|w| w + swept));
-        ws.extend(params.short_step());
+        ws.extend(voxels.map(|w| (w + swept, About::Param("domain"))));
+        ws.extend(params.short_step().map(|w| (w, About::Param("initial_step"))));
         let per = "per realization, one for each of `run`'s threads (--threads)";
-        ws.extend(crate::spec::voxel_memory_warning(params.voxels, r.analysis.voxel_image.is_some(), per));
-        for w in ws {
+        let memory = crate::spec::voxel_memory_warning(params.voxels, r.analysis.voxel_image.is_some(), per);
+        ws.extend(memory.map(|w| (w, About::Param("voxels"))));
+        // Located once each, when new: a plan can have a million realizations.
+        for (w, about) in ws {
             if warned.insert(w.clone()) {
-                eprintln!("warning: {}: {w}", spec.file.display());
+                out.push(match about {
+                    About::Entry(Some(offset)) => spec.warning_at(offset, w),
+                    About::Entry(None) => SpecWarning { file: spec.file.clone(), at: None, message: w },
+                    About::Param(key) => SpecWarning { file: spec.file.clone(), at: spec.param_at(key), message: w },
+                });
             }
         }
     }
-    spec.warn_of_same_values();
+    out.extend(spec.same_values());
+    out
+}
+
+/// Prints [`warnings`] to stderr, one line each: `warning: <file>: line N, column M: ...`.
+pub fn warn(spec: &SweepSpec, plan: &Plan) {
+    for w in warnings(spec, plan) {
+        eprintln!("warning: {w}");
+    }
 }
 
 /// Reads a sweep file and expands it; nothing is valid unless all of it is.
@@ -486,6 +513,55 @@ mod tests {
         assert_eq!(r.sphere_spec().fail_limit, packing_core::spheres::SPHERE_FAIL_LIMIT);
         let json = |r: &Realization| serde_json::to_string(&r.sphere_spec()).unwrap();
         assert!(!json(n).contains("diameter") && json(r).contains("\"diameter\":\"round\""), "{}", json(r));
+    }
+
+    /// Each warning names the line it is about, once: a powder's entry for its sizes (in a list
+    /// or a [[powders]] table), and the key that causes the others, where the file sets it
+    /// (`[defaults]`, inline or as a table, or `[sweep]`, which every realization takes first).
+    #[test]
+    fn warnings_name_the_line_they_are_about() {
+        let printed = |text: &str| {
+            let spec = crate::spec::parse(Path::new("t.toml"), text.to_string()).unwrap();
+            let plan = Plan::new(&spec).unwrap();
+            warnings(&spec, &plan).iter().map(ToString::to_string).collect::<Vec<_>>()
+        };
+        let base = "name = 'w'\nseed = 1\nreplicas = 2\ncases = ['I', 'II']\npressures = ['std', 'press']\n";
+        let ws = printed(&format!(
+            "{base}powders = [\n  'fine',\n  {{ name = 'flake', classes = [[0.2, 0.2, 0.01]] }},\n]\n\
+             [defaults]\ndomain = 2.0\ninitial_step = 0.0001\n"
+        ));
+        let expected = [
+            "t.toml: line 11, column 1: domain = 2 with the default voxels = 256",
+            "t.toml: line 12, column 1: initial_step = 0.0001: first moves",
+            "t.toml: line 8, column 3: powder 'flake' class 0: mean side lz = 0.01 is below",
+        ];
+        assert_eq!(ws.len(), expected.len(), "{ws:#?}");
+        for (w, e) in ws.iter().zip(expected) {
+            assert!(w.starts_with(e), "{w}\n expected: {e}");
+        }
+        let ws = printed(&format!(
+            "{base}defaults = {{ initial_step = 0.00001, voxels = 4096 }}\n\
+             [[powders]]\nname = 'flake'\nclasses = [[0.2, 0.2, 0.01]]\n[sweep]\ndomain = [1.0, 2.0]\n"
+        ));
+        let expected = [
+            "t.toml: line 7, column 1: powder 'flake' class 0: mean side lz = 0.01 is below",
+            "t.toml: line 6, column 1: voxels = 4096: the voxel grid takes 8.0 GiB",
+            "t.toml: line 6, column 1: initial_step = 0.00001: first moves of initial_step · L = 0.00001 ",
+            "t.toml: line 6, column 1: initial_step = 0.00001: first moves of initial_step · L = 0.00002 ",
+        ];
+        assert_eq!(ws.len(), expected.len(), "{ws:#?}");
+        for (w, e) in ws.iter().zip(expected) {
+            assert!(w.starts_with(e), "{w}\n expected: {e}");
+        }
+        let ws = printed(&format!("{base}powders = ['fine']\n[defaults]\ndomain = 2.0\n[sweep]\ndomain = [2.0, 3.0]\n"));
+        assert_eq!(ws.len(), 2, "{ws:#?}");
+        assert!(
+            ws[0].starts_with("t.toml: line 10, column 1: domain = 2 with the default voxels")
+                && ws[0].ends_with("own sweep file)"),
+            "{}",
+            ws[0]
+        );
+        assert!(ws[1].starts_with("t.toml: line 10, column 1: domain = 3 with the default voxels"), "{}", ws[1]);
     }
 
     #[test]

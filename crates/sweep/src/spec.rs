@@ -54,7 +54,7 @@ impl fmt::Display for SpecError {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         write!(f, "{}", self.file.display())?;
         if let Some(at) = &self.at {
-            write!(f, ": line {}, column {}", at.line, at.column)?;
+            write!(f, ": {at}")?;
             if !at.key.is_empty() {
                 write!(f, ": key '{}'", at.key)?;
             }
@@ -64,6 +64,30 @@ impl fmt::Display for SpecError {
 }
 
 impl std::error::Error for SpecError {}
+
+/// A warning about a valid sweep file (it runs), one line in the form of [`SpecError`]: the
+/// file, the line and column of what it is about (an entry, or the key that causes it) when
+/// the file writes it, and what.
+#[derive(Debug, Clone, PartialEq)]
+pub struct SpecWarning {
+    /// The file.
+    pub file: PathBuf,
+    /// Where in it, when the file writes what the warning is about (a built-in default it
+    /// never wrote has no line).
+    pub at: Option<Location>,
+    /// What it warns of.
+    pub message: String,
+}
+
+impl fmt::Display for SpecWarning {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        write!(f, "{}", self.file.display())?;
+        if let Some(at) = &self.at {
+            write!(f, ": {at}")?;
+        }
+        write!(f, ": {}", self.message)
+    }
+}
 
 /// One pressure setting: a name and its `p` vector, or `None` without diffusion (R9, R10).
 #[derive(Debug, Clone, PartialEq)]
@@ -753,31 +777,47 @@ impl SweepSpec {
     /// pressure equal to `press`, a custom case equal to `I`, two powders with the same
     /// classes): allowed, since their realizations get their own seeds, but they repeat work
     /// that more replicas of one entry would do, and the paper's tables match by name only.
-    pub fn same_values(&self) -> Vec<String> {
-        fn pairs<T>(items: &[T], same: impl Fn(&T, &T) -> bool, name: impl Fn(&T) -> &str, what: &str) -> Vec<String> {
+    /// Each is at the later entry, the one that repeats the values.
+    pub fn same_values(&self) -> Vec<SpecWarning> {
+        fn pairs<T>(
+            items: &[T],
+            offsets: &[usize],
+            same: impl Fn(&T, &T) -> bool,
+            name: impl Fn(&T) -> &str,
+            what: &str,
+        ) -> Vec<(usize, String)> {
             let mut out = Vec::new();
             for (k, b) in items.iter().enumerate() {
                 if let Some(a) = items[..k].iter().find(|a| same(a, b)) {
-                    out.push(format!(
-                        "{what} '{}' has the same values as '{}': their groups differ only in their seeds (more replicas of one do the same)",
-                        name(b),
-                        name(a)
+                    out.push((
+                        offsets[k],
+                        format!(
+                            "{what} '{}' has the same values as '{}': their groups differ only in their seeds (more replicas of one do the same)",
+                            name(b),
+                            name(a)
+                        ),
                     ));
                 }
             }
             out
         }
-        let mut out = pairs(&self.powders, |a, b| a.classes == b.classes, |p| &p.name, "powder");
-        out.extend(pairs(&self.cases, |a, b| a.ranges == b.ranges, |c| &c.name, "case"));
-        out.extend(pairs(&self.pressures, |a, b| a.p == b.p, |p| &p.name, "pressure"));
-        out
+        let o = &self.offsets;
+        let mut out = pairs(&self.powders, &o.powders, |a, b| a.classes == b.classes, |p| &p.name, "powder");
+        out.extend(pairs(&self.cases, &o.cases, |a, b| a.ranges == b.ranges, |c| &c.name, "case"));
+        out.extend(pairs(&self.pressures, &o.pressures, |a, b| a.p == b.p, |p| &p.name, "pressure"));
+        out.into_iter().map(|(at, w)| self.warning_at(at, w)).collect()
     }
 
-    /// Prints [`SweepSpec::same_values`] as warnings naming the file (`plan` and `run`).
-    pub fn warn_of_same_values(&self) {
-        for w in self.same_values() {
-            eprintln!("warning: {}: {w}", self.file.display());
-        }
+    /// A warning at a byte offset of the file (an entry's, from [`Offsets`]).
+    pub fn warning_at(&self, offset: usize, message: String) -> SpecWarning {
+        SpecWarning { file: self.file.clone(), at: Some(locate(&self.text, offset)), message }
+    }
+
+    /// Where the file sets the model parameter `key`: in `[sweep]`, which every realization
+    /// takes it from when it is there, else in `[defaults]`; `None` when it is the built-in
+    /// default.
+    pub fn param_at(&self, key: &str) -> Option<Location> {
+        ["sweep", "defaults"].iter().find_map(|t| find_key(&self.text, Some(t), key))
     }
 
     /// Whether the file sets the model parameter `key` itself, in `[defaults]` or `[sweep]`.
@@ -905,9 +945,22 @@ mod tests {
         let spec = parse(Path::new("t.toml"), text.to_string()).unwrap();
         let warnings = spec.same_values();
         assert_eq!(warnings.len(), 3, "{warnings:#?}");
-        assert!(warnings[0].starts_with("powder 'f3' has the same values as 'f2'"), "{}", warnings[0]);
-        assert!(warnings[1].starts_with("case 'flat' has the same values as 'I'"), "{}", warnings[1]);
-        assert!(warnings[2].starts_with("pressure 'p1' has the same values as 'press'"), "{}", warnings[2]);
+        // Each at the later entry: its line, and its column in the list.
+        let column = |line: usize, entry: &str| text.lines().nth(line - 1).unwrap().find(entry).unwrap() + 1;
+        for (w, line, entry, message) in [
+            (&warnings[0], 4, "{ name = 'f3'", "powder 'f3' has the same values as 'f2'"),
+            (&warnings[1], 5, "{ name = 'flat'", "case 'flat' has the same values as 'I'"),
+            (&warnings[2], 6, "{ name = 'p1'", "pressure 'p1' has the same values as 'press'"),
+        ] {
+            let at = format!("t.toml: line {line}, column {}: ", column(line, entry));
+            assert!(w.to_string().starts_with(&format!("{at}{message}")), "{w}");
+        }
+        // An entry of [[powders]] tables is at its header.
+        let tables = "name = 'd'\nseed = 1\nreplicas = 1\ncases = ['I']\n[[powders]]\nname = 'a'\nclasses = [[0.1, 0.1, 0.02]]\n\
+                      [[powders]]\nname = 'b'\nclasses = [[0.1, 0.1, 0.02]]\n";
+        let warnings = parse(Path::new("t.toml"), tables.to_string()).unwrap().same_values();
+        assert_eq!(warnings.len(), 1, "{warnings:#?}");
+        assert!(warnings[0].to_string().starts_with("t.toml: line 8, column 1: powder 'b' has the same values as 'a'"));
         let distinct = "name = 'd'\nseed = 1\nreplicas = 1\npowders = ['fine', 'granular']\ncases = ['I', 'II']\n";
         assert!(parse(Path::new("t.toml"), distinct.to_string()).unwrap().same_values().is_empty());
     }

@@ -751,7 +751,7 @@ fn a_bad_reference_folder_is_an_input_error() {
 }
 
 /// A pressure with the same values as `press` under another name is warned of by `plan` and
-/// `run` (allowed: its groups differ only in their seeds).
+/// `run` (allowed: its groups differ only in their seeds), at its entry's line and column.
 #[test]
 fn entries_with_the_same_values_are_warned_of() {
     let tmp = tempfile::tempdir().unwrap();
@@ -763,14 +763,15 @@ fn entries_with_the_same_values_are_warned_of() {
         let out = sweep().arg(command).arg(&file).arg("--results").arg(&results).output().unwrap();
         let err = String::from_utf8_lossy(&out.stderr);
         assert_eq!(out.status.code(), Some(0), "{command}: {err}");
-        let warning = format!("warning: {}: pressure 'p1' has the same values as 'press'", file.display());
+        let warning = format!("warning: {}: line 6, column 23: pressure 'p1' has the same values as 'press'", file.display());
         assert_eq!(err.matches(&warning).count(), 1, "{command}: {err}");
     }
 }
 
 /// A first step under a tenth of `d_min` is warned of by `plan` once, for the pressures that
 /// move fillers (R9), and by `single` with a pressure; never without one. Blocks and spheres
-/// alike (R17 takes R9 over), in a sweep file and in `single --shape spheres`.
+/// alike (R17 takes R9 over), in a sweep file (at the line of `initial_step`) and in
+/// `single --shape spheres`.
 #[test]
 fn short_first_steps_are_warned_of() {
     let tmp = tempfile::tempdir().unwrap();
@@ -789,6 +790,8 @@ fn short_first_steps_are_warned_of() {
         let err = String::from_utf8_lossy(&out.stderr);
         assert_eq!(out.status.code(), Some(0), "{err}");
         assert_eq!(err.matches(warning).count(), usize::from(warns), "{lists}: {err}");
+        let at = format!("warning: {}: line 8, column 1: {warning}", file.display());
+        assert_eq!(err.matches(&at).count(), usize::from(warns), "{lists}: {err}");
     }
     // (A few trials of bimodal1: the warning comes before the run, and short steps make
     // pressed runs slow.)
@@ -808,8 +811,8 @@ fn short_first_steps_are_warned_of() {
 
 /// A domain other than the paper's with `voxels` left at its default 256 is warned of, once,
 /// by `plan` and `single` (coarser voxels and a larger `d_min`, which a review found lowering
-/// φ by 6 points at L = 2 without a word); not when `voxels` is given, in `[defaults]`,
-/// `[sweep]` or `--voxels`, nor at the paper's domain.
+/// φ by 6 points at L = 2 without a word), at the line of `domain` in a sweep file; not when
+/// `voxels` is given, in `[defaults]`, `[sweep]` or `--voxels`, nor at the paper's domain.
 #[test]
 fn default_voxels_on_another_domain_are_warned_of() {
     let tmp = tempfile::tempdir().unwrap();
@@ -832,6 +835,7 @@ fn default_voxels_on_another_domain_are_warned_of() {
         assert_eq!(err.matches(warning).count(), usize::from(warns), "{extra}: {err}");
         if warns {
             assert!(err.contains("give voxels = 512 to keep the paper's"), "{err}");
+            assert!(err.contains(&format!("warning: {}: line 7, column 1: domain = 2 with", file.display())), "{err}");
         }
     }
     for (voxels, warns, shape) in [
@@ -910,7 +914,7 @@ fn unwritable_folders_are_bad_input_and_status_says_when_nothing_ran() {
 }
 
 /// A powder with a mean side below `2 r` is warned of by `plan` and `run`, once (a review
-/// found `plan` silent).
+/// found `plan` silent), at the powder's entry.
 #[test]
 fn thin_sides_are_warned_of_by_plan_and_run() {
     let tmp = tempfile::tempdir().unwrap();
@@ -922,7 +926,8 @@ fn thin_sides_are_warned_of_by_plan_and_run() {
         let err = String::from_utf8_lossy(&out.stderr);
         assert_eq!(out.status.code(), Some(0), "{command}: {err}");
         let warning = "powder 'flake' class 0: mean side lz = 0.01 is below the smallest block side 2 r = 0.04";
-        assert_eq!(err.matches(warning).count(), 1, "{command}: {err}");
+        let warning = format!("warning: {}: line 5, column 12: {warning}", file.display());
+        assert_eq!(err.matches(&warning).count(), 1, "{command}: {err}");
     }
 }
 
@@ -942,8 +947,8 @@ fn folders_outside_the_plan_are_kept_with_a_warning() {
 }
 
 /// `plan` warns of a voxel grid past 2 GiB per realization before anything runs (a user found
-/// `voxels = 4096` accepted in silence), and counts the voxel image; a paper-sized grid has
-/// no such warning.
+/// `voxels = 4096` accepted in silence), at the line of `voxels`, and counts the voxel image; a
+/// paper-sized grid has no such warning.
 #[test]
 fn plan_warns_of_large_voxel_grids() {
     let tmp = tempfile::tempdir().unwrap();
@@ -956,7 +961,7 @@ fn plan_warns_of_large_voxel_grids() {
     };
     let err = warnings("");
     assert!(
-        err.contains("voxels = 4096: the voxel grid takes 8.0 GiB per realization, one for each of `run`'s threads"),
+        err.contains("v.toml: line 9, column 1: voxels = 4096: the voxel grid takes 8.0 GiB per realization, one for each of `run`'s threads"),
         "{err}"
     );
     let err = warnings("[analysis]\nvoxel_image = \"touched\"\n");

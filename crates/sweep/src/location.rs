@@ -49,9 +49,8 @@ pub fn locate(text: &str, offset: usize) -> Location {
     // The table header that owns the offset.
     let mut header = None;
     for l in text[..offset].lines() {
-        let t = l.trim();
-        if t.starts_with('[') && !t.contains('=') {
-            header = Some(t.trim_start_matches('[').trim_end_matches(']').trim().to_string());
+        if let Some(h) = table_header(l) {
+            header = Some(h.to_string());
         }
     }
     if let Some(h) = header {
@@ -66,8 +65,7 @@ pub fn locate(text: &str, offset: usize) -> Location {
     let start = text[..offset]
         .match_indices('\n')
         .map(|(i, _)| i + 1)
-        .filter(|&i| text[i..].trim_start().starts_with('['))
-        .rfind(|&i| !text[i..].lines().next().unwrap_or("").contains('='))
+        .rfind(|&i| table_header(text[i..].lines().next().unwrap_or("")).is_some())
         .unwrap_or(0);
     let region = &text[start..offset];
     let mut keys = keys_before(region);
@@ -161,6 +159,13 @@ fn keys_before(region: &str) -> Vec<String> {
     outer.into_iter().chain(inner).collect()
 }
 
+/// The table a line heads (`defaults` for `[defaults]`, `powders` for `[[powders]]`, a
+/// comment after it or not), `None` for other lines.
+fn table_header(line: &str) -> Option<&str> {
+    let t = line.split('#').next().unwrap_or("").trim();
+    (t.starts_with('[') && !t.contains('=')).then(|| t.trim_start_matches('[').trim_end_matches(']').trim())
+}
+
 fn ident_prefix(s: &str) -> &str {
     let end = s.char_indices().find(|(_, c)| !(c.is_ascii_alphanumeric() || *c == '_' || *c == '-')).map_or(s.len(), |(i, _)| i);
     &s[..end]
@@ -177,8 +182,8 @@ pub fn find_key(text: &str, table: Option<&str>, key: &str) -> Option<Location> 
         let t = l.trim();
         let start = offset + (l.len() - l.trim_start().len());
         offset += l.len();
-        if t.starts_with('[') && !t.contains('=') {
-            current = Some(t.trim_start_matches('[').trim_end_matches(']').trim().to_string());
+        if let Some(h) = table_header(t) {
+            current = Some(h.to_string());
             continue;
         }
         let id = ident_prefix(t);
@@ -235,5 +240,10 @@ mod tests {
         assert_eq!((at.line, at.column, at.key.as_str()), (2, 1, "defaults.fail_limit"));
         assert_eq!(find_key(doc, Some("defaults"), "radius"), None);
         assert_eq!(find_key(doc, Some("defaults"), "fail"), None, "a whole key, not a prefix");
+        // A comment after a table header (it made the table unknown: no line for its keys).
+        let doc = "name = \"x\"\n[defaults]  # the model, = the paper's but for\ndomain = 2.0\n[[powders]] # one\nname = \"p\"\n";
+        assert_eq!(find_key(doc, Some("defaults"), "domain").map(|l| (l.line, l.key)), Some((3, "defaults.domain".into())));
+        assert_eq!(locate(doc, doc.find("2.0").unwrap()).key, "defaults.domain");
+        assert_eq!(locate(doc, doc.find("\"p\"").unwrap()).key, "powders.name");
     }
 }

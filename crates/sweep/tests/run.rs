@@ -620,6 +620,57 @@ fn single_stops_on(signal: &str) {
     assert_eq!(left, ["notes.txt"], "{signal}");
 }
 
+/// `sweep single` stopped in its generation writes nothing: exit 130, one line saying so, and
+/// an `--out` folder that did not exist (nor its parent) is left, empty (README, "A Ctrl-C
+/// during the generation writes nothing either"). SIGTERM does the same.
+#[cfg(unix)]
+#[test]
+fn ctrl_c_stops_single_in_its_generation() {
+    for signal in ["-INT", "-TERM"] {
+        single_stops_in_generation_on(signal);
+    }
+}
+
+#[cfg(unix)]
+fn single_stops_in_generation_on(signal: &str) {
+    use std::io::BufRead;
+    let tmp = tempfile::tempdir().unwrap();
+    let out_dir = tmp.path().join("new").join("one");
+    // fine's two classes (of the same sides) at the paper's F on a domain 27 times the
+    // paper's: about 80,000 blocks in class 0 (4 s here), then 1,000 more in class 1 over 37
+    // million trials (2 s). The signal goes out once stderr has the line that ends class 0:
+    // the Ctrl-C handler is installed by then and class 1 has seconds to go.
+    let mut child = std::process::Command::new(assert_cmd::cargo::cargo_bin("sweep"))
+        .args(["single", "--powder", "fine", "--domain", "3", "--voxels", "768", "--out"])
+        .arg(&out_dir)
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap();
+    let lines = std::sync::Arc::new(std::sync::Mutex::new(Vec::<String>::new()));
+    let reader = {
+        let lines = std::sync::Arc::clone(&lines);
+        let stderr = std::io::BufReader::new(child.stderr.take().unwrap());
+        std::thread::spawn(move || stderr.lines().for_each(|l| lines.lock().unwrap().push(l.unwrap())))
+    };
+    let seen = |what: &str| lines.lock().unwrap().iter().any(|l| l.contains(what));
+    wait_until("the end of class 0 in sweep single", || seen("class 1/2:") || seen("error:"));
+    let ok = std::process::Command::new("kill").args([signal, &child.id().to_string()]).status().unwrap();
+    assert!(ok.success());
+    let status = child.wait().unwrap();
+    reader.join().unwrap();
+    let err = lines.lock().unwrap().join("\n");
+    // A signal that came too late (after the generation: the run ended, or stopped in its
+    // analyses, its files removed) fails here, not passes: only the generation's message will do.
+    let late = if err.contains("class 2/2:") { " (class 1 had ended: the signal came after the generation)" } else { "" };
+    assert_eq!(status.code(), Some(130), "{signal}{late}: {err}");
+    let last = err.lines().last().unwrap_or_default();
+    let expected = format!("error: interrupted during the generation: nothing was written to {}", out_dir.display());
+    assert_eq!(last, expected, "{signal}{late}: {err}");
+    assert!(out_dir.is_dir(), "{signal}: the --out folder is left");
+    let left: Vec<_> = std::fs::read_dir(&out_dir).unwrap().map(|e| e.unwrap().file_name()).collect();
+    assert!(left.is_empty(), "{signal}: {left:?}");
+}
+
 /// `sweep image` stopped while it writes leaves no temporary file behind (a walkthrough found
 /// a hidden `.tmp-…` of up to N³ bytes in the `--out` folder): exit 130, one line saying the
 /// image was not written, and the folder as it was. SIGTERM does the same.

@@ -100,6 +100,11 @@ pub struct RsaStats {
     pub moves: u64,
     /// Wall-clock seconds (not part of the deterministic output).
     pub elapsed_s: f64,
+    /// Trials the fast engine's open list decided (SPEC R7's skip of doomed trials, once few
+    /// sieve cells are open): those skipped and those drawn from the list. A diagnostic for
+    /// the tests, not written to `result.json` (nor serialized at all).
+    #[serde(skip)]
+    pub open_list_trials: u64,
 }
 
 /// A finished realization: the placed blocks, their spheres, and the counters.
@@ -210,12 +215,14 @@ pub fn run(spec: &RunSpec, seed: u64, observer: &mut dyn Observer) -> Result<Pac
                 fails += skipped;
                 sim.stats.trials += skipped;
                 sim.stats.sieve_rejections += skipped;
+                sim.stats.open_list_trials += skipped;
                 // The samples due among the skipped trials see the packing before the next one.
                 kinetics.record_until(sim.stats.trials, sim.blocks.len(), sim.phi_nominal(), start);
                 if fails >= fail_limit {
                     break;
                 }
                 sim.stats.trials += 1;
+                sim.stats.open_list_trials += 1;
                 match sim.open_position() {
                     Some(origin) => sim.trial_at(class as u32, origin, &mut pending),
                     None => false,

@@ -6,6 +6,12 @@
 //! reject at the 1% level. The failure limit is reduced to keep the test quick; the engines
 //! must agree at any limit.
 //!
+//! The fast engine's open list (kept once under 1/32 of the sieve's cells are open; the
+//! doomed trials in between skipped by a geometric draw) is reached at these limits by fine I
+//! std and bimodal1 II press, which assert that it decided some of their trials
+//! (`RsaStats::open_list_trials`: 23 and 3 million of them over the 24 seeds when this was
+//! written); bimodal3 VI std and granular IV press per_block never reach it.
+//!
 //! Its resolving power: with 24 seeds per engine the standard error of the difference of the
 //! mean φ is about 0.1 point, so a bias of the fast engine below about 0.3 points (3 of them)
 //! can pass; an audit's off-by-one in the skipped-trial count moved fine φ by 0.15 points and
@@ -19,6 +25,8 @@ const SEEDS: u64 = 24;
 struct Sample {
     phi: Vec<f64>,
     counts: Vec<Vec<f64>>,
+    /// The trials the open list decided, over all seeds (`RsaStats::open_list_trials`).
+    open_list_trials: u64,
 }
 
 fn sample(spec: &RunSpec, engine: EngineKind) -> Sample {
@@ -26,7 +34,7 @@ fn sample(spec: &RunSpec, engine: EngineKind) -> Sample {
     spec.params.engine = engine;
     let seeds: Vec<u64> = (0..SEEDS).map(|s| 1000 + s).collect();
     // Two threads: the results do not depend on where a realization runs.
-    let results: Vec<(f64, Vec<usize>)> = std::thread::scope(|scope| {
+    let results: Vec<(f64, Vec<usize>, u64)> = std::thread::scope(|scope| {
         let handles: Vec<_> = seeds
             .chunks(SEEDS as usize / 2)
             .map(|chunk| {
@@ -36,7 +44,7 @@ fn sample(spec: &RunSpec, engine: EngineKind) -> Sample {
                         .iter()
                         .map(|&seed| {
                             let p = run(spec, seed, &mut Silent).expect("valid preset");
-                            (Fractions::of(&p).phi_touched, p.counts())
+                            (Fractions::of(&p).phi_touched, p.counts(), p.stats.open_list_trials)
                         })
                         .collect::<Vec<_>>()
                 })
@@ -48,6 +56,7 @@ fn sample(spec: &RunSpec, engine: EngineKind) -> Sample {
     Sample {
         phi: results.iter().map(|r| r.0).collect(),
         counts: (0..classes).map(|c| results.iter().map(|r| r.1[c] as f64).collect()).collect(),
+        open_list_trials: results.iter().map(|r| r.2).sum(),
     }
 }
 
@@ -98,9 +107,16 @@ fn agree(name: &str, what: &str, a: &[f64], b: &[f64]) {
     assert!(z.abs() <= 3.0, "{name} {what}: fast {ma} ± {sa} against reference {mb} ± {sb} (z = {z:.2})");
 }
 
-fn check(name: &str, spec: RunSpec) {
+/// Checks `spec`'s outcomes with both engines; `open_list`: the fast engine must reach its
+/// open list (or this would not test it).
+fn check(name: &str, spec: RunSpec, open_list: bool) {
     let fast = sample(&spec, EngineKind::Fast);
     let reference = sample(&spec, EngineKind::Reference);
+    eprintln!("{name}: open-list trials: fast {}, reference {}", fast.open_list_trials, reference.open_list_trials);
+    assert_eq!(reference.open_list_trials, 0, "{name}: the reference engine has no open list");
+    if open_list {
+        assert!(fast.open_list_trials > 0, "{name}: the fast engine's open list never ran, so this does not test it");
+    }
     agree(name, "phi_touched", &fast.phi, &reference.phi);
     for (c, (f, r)) in fast.counts.iter().zip(&reference.counts).enumerate() {
         agree(name, &format!("count[{c}]"), f, r);
@@ -128,22 +144,22 @@ fn ks_statistic_is_right_on_known_samples() {
 
 #[test]
 fn engines_agree_fine_aligned() {
-    check("fine I std", preset("fine", "I", false, 20_000));
+    check("fine I std", preset("fine", "I", false, 20_000), true);
 }
 
 #[test]
 fn engines_agree_bimodal1_rotated_with_pressure() {
-    check("bimodal1 II press", preset("bimodal1", "II", true, 5_000));
+    check("bimodal1 II press", preset("bimodal1", "II", true, 5_000), true);
 }
 
 #[test]
 fn engines_agree_bimodal3_tilted() {
-    check("bimodal3 VI std", preset("bimodal3", "VI", false, 20_000));
+    check("bimodal3 VI std", preset("bimodal3", "VI", false, 20_000), false);
 }
 
 #[test]
 fn engines_agree_granular_per_block_redraw() {
     let mut spec = preset("granular", "IV", true, 5_000);
     spec.params.redraw = RedrawRule::PerBlock;
-    check("granular IV press per_block", spec);
+    check("granular IV press per_block", spec, false);
 }

@@ -98,12 +98,14 @@ impl SphereSim<'_> {
                     fails += skipped;
                     sim.stats.trials += skipped;
                     sim.stats.sieve_rejections += skipped;
+                    sim.stats.open_list_trials += skipped;
                     // The samples due among the skipped trials see the packing before the next one.
                     kinetics.record_until(sim.stats.trials, sim.spheres.len(), sim.phi(), start);
                     if fails >= fail_limit {
                         break;
                     }
                     sim.stats.trials += 1;
+                    sim.stats.open_list_trials += 1;
                     sim.open_trial()
                 } else {
                     sim.stats.trials += 1;

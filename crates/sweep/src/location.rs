@@ -46,27 +46,18 @@ pub fn locate(text: &str, offset: usize) -> Location {
     let offset = floor_char_boundary(text, offset.min(text.len()));
     let (line, column) = line_col(text, offset);
     let mut path = Vec::new();
-    // The table header that owns the offset.
-    let mut header = None;
-    for l in text[..offset].lines() {
-        if let Some(h) = table_header(l) {
-            header = Some(h.to_string());
-        }
-    }
-    if let Some(h) = header {
-        path.push(h);
+    // The table header that owns the offset, and where its statements start.
+    let owner = headers(text).into_iter().take_while(|&(at, _)| at < offset).last();
+    if let Some((_, h)) = owner {
+        path.push(h.to_string());
     }
     // Keys at the offset itself (an unknown field's span covers its key) and before it.
     let after = &text[offset..];
     let own = ident_prefix(after);
     let rest = after[own.len()..].trim_start();
     let here_is_key = !own.is_empty() && rest.starts_with('=');
-    // Scan back to the start of the owning statement: stop at a header line.
-    let start = text[..offset]
-        .match_indices('\n')
-        .map(|(i, _)| i + 1)
-        .rfind(|&i| table_header(text[i..].lines().next().unwrap_or("")).is_some())
-        .unwrap_or(0);
+    // The statements from the owning header on.
+    let start = owner.map_or(0, |(at, _)| at);
     let region = &text[start..offset];
     let mut keys = keys_before(region);
     if here_is_key {
@@ -159,6 +150,70 @@ fn keys_before(region: &str) -> Vec<String> {
     outer.into_iter().chain(inner).collect()
 }
 
+/// The table headers of `text`, as (byte offset of the line, table): the lines that
+/// [`table_header`] reads as one, outside any array or inline table that an earlier line left
+/// open (a line `[0.1, 0.1, 0.1],` of a multi-line `classes = [` list heads nothing), and
+/// outside multi-line strings.
+fn headers(text: &str) -> Vec<(usize, &str)> {
+    let mut found = Vec::new();
+    // Open brackets and braces, and the multi-line string (its quote) the scan is in.
+    let mut depth = 0i32;
+    let mut long: Option<&str> = None;
+    let mut offset = 0;
+    for line in text.split_inclusive('\n') {
+        let at = offset;
+        offset += line.len();
+        if depth <= 0 && long.is_none() {
+            if let Some(h) = table_header(line) {
+                found.push((at, h));
+                continue;
+            }
+        }
+        let mut rest = line;
+        while !rest.is_empty() {
+            if let Some(q) = long {
+                match rest.find(q) {
+                    Some(i) => (long, rest) = (None, &rest[i + 3..]),
+                    None => rest = "",
+                }
+                continue;
+            }
+            let Some(i) = rest.find(['"', '\'', '#', '[', ']', '{', '}']) else { break };
+            let c = rest.as_bytes()[i];
+            rest = &rest[i + 1..];
+            match c {
+                b'#' => rest = "",
+                b'[' | b'{' => depth += 1,
+                b']' | b'}' => depth -= 1,
+                quote => {
+                    let q = if quote == b'"' { "\"\"\"" } else { "\'\'\'" };
+                    if let Some(after) = rest.strip_prefix(&q[1..]) {
+                        (long, rest) = (Some(q), after);
+                    } else {
+                        rest = skip_string(rest, quote);
+                    }
+                }
+            }
+        }
+    }
+    found
+}
+
+/// The text after a one-line string whose opening `quote` precedes `rest` (a basic string
+/// `"` has escapes; a literal `'` has none), or nothing when it runs to the line's end.
+fn skip_string(rest: &str, quote: u8) -> &str {
+    let bytes = rest.as_bytes();
+    let mut i = 0;
+    while i < bytes.len() {
+        match bytes[i] {
+            b'\\' if quote == b'"' => i += 2,
+            b if b == quote => return &rest[i + 1..],
+            _ => i += 1,
+        }
+    }
+    ""
+}
+
 /// The table a line heads (`defaults` for `[defaults]`, `powders` for `[[powders]]`, a
 /// comment after it or not), `None` for other lines.
 fn table_header(line: &str) -> Option<&str> {
@@ -175,24 +230,26 @@ fn ident_prefix(s: &str) -> &str {
 /// table written inline at top level (`defaults = { fail_limit = 0 }`), the line of that
 /// table when it holds `key`.
 pub fn find_key(text: &str, table: Option<&str>, key: &str) -> Option<Location> {
-    let mut current: Option<String> = None;
+    let mut current: Option<&str> = None;
     let mut offset = 0;
     let mut inline = None;
+    let mut headers = headers(text).into_iter().peekable();
     for l in text.split_inclusive('\n') {
         let t = l.trim();
         let start = offset + (l.len() - l.trim_start().len());
-        offset += l.len();
-        if let Some(h) = table_header(t) {
-            current = Some(h.to_string());
+        if let Some((_, h)) = headers.next_if(|&(at, _)| at == offset) {
+            offset += l.len();
+            current = Some(h);
             continue;
         }
+        offset += l.len();
         let id = ident_prefix(t);
         let Some(value) = t[id.len()..].trim_start().strip_prefix('=').map(str::trim_start) else { continue };
         let at = |key: String| {
             let (line, column) = line_col(text, start);
             Location { line, column, key }
         };
-        if current.as_deref() == table && id == key {
+        if current == table && id == key {
             return Some(at(table.map_or(key.to_string(), |t| format!("{t}.{key}"))));
         }
         // `name = { ..., key = ..., }` on one line, at top level.
@@ -245,5 +302,22 @@ mod tests {
         assert_eq!(find_key(doc, Some("defaults"), "domain").map(|l| (l.line, l.key)), Some((3, "defaults.domain".into())));
         assert_eq!(locate(doc, doc.find("2.0").unwrap()).key, "defaults.domain");
         assert_eq!(locate(doc, doc.find("\"p\"").unwrap()).key, "powders.name");
+    }
+
+    #[test]
+    fn lines_of_an_open_array_or_string_head_no_table() {
+        // A class on a line of its own is not a `[0.1, 0.1, 0.06]` table.
+        let doc = "name = \"x\"\n[[powders]]\nname = \"m\"\nclasses = [\n  [0.2, 0.2, 0.12],\n  [0.1, 0.1, 0.06],  # small\n]\nfail = 3\n[defaults]\nvoxels = 64\n";
+        assert_eq!(locate(doc, doc.find("fail").unwrap()).key, "powders.fail");
+        assert_eq!(locate(doc, doc.find("0.06],").unwrap()).key, "powders.classes");
+        assert_eq!(locate(doc, doc.find("64").unwrap()).key, "defaults.voxels");
+        assert_eq!(find_key(doc, Some("powders"), "fail").map(|l| (l.line, l.key)), Some((8, "powders.fail".into())));
+        assert_eq!(find_key(doc, Some("defaults"), "voxels").map(|l| l.line), Some(10));
+        // Brackets in strings and comments do not count, nor do lines of multi-line strings.
+        let doc = "a = \"[\" # [\nb = '[['\nc = \"\"\"\n[not]\n\"\"\"\n[t]\nd = 1\n";
+        assert_eq!(headers(doc), vec![(doc.find("[t]").unwrap(), "t")]);
+        assert_eq!(locate(doc, doc.find('1').unwrap()).key, "t.d");
+        let doc = "a = \"\\\"[\"\n[t]\nd = 1\n";
+        assert_eq!(headers(doc).len(), 1, "an escaped quote does not end the string");
     }
 }

@@ -13,8 +13,10 @@
 #
 # The recipe is the one line:
 #   parallel --line-buffer sweep run SWEEP --results DIR --threads T --shard {}/N ::: $(seq 1 N)
-# Rerunning the same command resumes: finished realizations are skipped. Checked locally with
-# GNU parallel 20221122 (the same summary.csv as a one-process run); the ssh path is untested.
+# Rerunning the same command resumes: finished realizations are skipped. Checked with GNU
+# parallel 20221122 (the same summary.csv as a one-process run), locally and with SSH_HOSTS
+# through a stand-in ssh that runs each shard on this machine (PARALLEL_SSH; the test in
+# crates/sweep/tests/scripts.rs): the shards' arguments and working folder, not a network.
 #
 # SIGTERM or SIGINT (Ctrl-C) to the script: it sends parallel one SIGTERM, which gives each
 # running shard one SIGTERM and 30 s to stop cleanly (see --termseq below), then aggregates

@@ -27,12 +27,30 @@ fn script() -> Option<PathBuf> {
 /// `parallel-sweep.sh FILE SHARDS RESULTS THREADS` with this build's binary (`RESULTS` is
 /// `dir/res`), its output into files in `dir`.
 fn start(script: &Path, dir: &Path, file: &Path, shards: &str, threads: &str) -> std::process::Child {
+    start_in(script, dir, file, shards, &dir.join("res"), threads, &[])
+}
+
+/// [`start`] into the results folder `results`, with the variables `env` set (in `dir`, for
+/// relative paths).
+fn start_in(
+    script: &Path,
+    dir: &Path,
+    file: &Path,
+    shards: &str,
+    results: &Path,
+    threads: &str,
+    env: &[(&str, &str)],
+) -> std::process::Child {
     let log = |name: &str| std::fs::File::create(dir.join(name)).unwrap();
     Command::new("bash")
         .arg(script)
         .arg(file)
-        .args([shards, dir.join("res").to_str().unwrap(), threads])
+        .arg(shards)
+        .arg(results)
+        .arg(threads)
         .env("SWEEP_BIN", env!("CARGO_BIN_EXE_sweep"))
+        .envs(env.iter().copied())
+        .current_dir(dir)
         .stdout(log("stdout"))
         .stderr(log("stderr"))
         .spawn()
@@ -95,4 +113,42 @@ fn sigterm_stops_the_shards_and_exits_143() {
     assert_eq!(done(&realizations), finished, "no shard runs on after the script ended");
     assert!(finished < 200, "{finished}");
     assert!(err.contains(&format!("aggregated {finished} of 200 realization(s)")), "the final aggregate ran: {err}");
+}
+
+/// `SSH_HOSTS`: the shards go through ssh to the hosts named, in the folder of the script's
+/// caller (relative paths), each argument intact (a results folder with a space), and the
+/// summary is the one of a one-process run. The `ssh` is a stand-in (GNU parallel's
+/// `PARALLEL_SSH`) that logs the host and runs the command here, from `/` as a login lands in
+/// a home folder: what it checks is the script's and parallel's part, not a network.
+#[test]
+fn ssh_hosts_send_the_shards_through_ssh() {
+    let Some(script) = script() else { return };
+    let tmp = tempfile::tempdir().unwrap();
+    let log = tmp.path().join("hosts.log");
+    // parallel also asks each host for its core count (`exec parallel --number-of-threads`);
+    // only its job wrapper (`exec perl ... GNU_Parallel_worker`) is a shard.
+    let ssh = format!(
+        "#!/bin/sh\nhost=$1; shift\n[ \"$1\" = -- ] && shift\ncase \"$*\" in *GNU_Parallel_worker*) echo \"$host\" >> '{}';; esac\ncd /\nexec /bin/sh -c \"$*\"\n",
+        log.display()
+    );
+    let fake = write_sweep(tmp.path(), "fake-ssh", &ssh);
+    assert!(Command::new("chmod").arg("+x").arg(&fake).status().unwrap().success());
+    let file = write_sweep(tmp.path(), "q.toml", &common::tiny("q", "\"fine\"", 2, 50));
+    let env = [("SSH_HOSTS", "h1,h2"), ("PARALLEL_SSH", fake.to_str().unwrap())];
+    let relative = Path::new("with space/res");
+    let status = start_in(&script, tmp.path(), Path::new("q.toml"), "3", relative, "1", &env).wait().unwrap();
+    let results = tmp.path().join(relative);
+    let err = std::fs::read_to_string(tmp.path().join("stderr")).unwrap();
+    assert_eq!(status.code(), Some(0), "{err}");
+    let hosts = std::fs::read_to_string(&log).unwrap_or_default();
+    let hosts: Vec<&str> = hosts.lines().collect();
+    assert_eq!(hosts.len(), 3, "one ssh job per shard: {hosts:?}");
+    assert!(hosts.iter().all(|h| ["h1", "h2"].contains(h)), "{hosts:?}");
+    assert_eq!(done(&results.join("q/realizations")), 8, "{err}");
+    // The same summary as one process.
+    let one = tmp.path().join("one");
+    let out = Command::new(env!("CARGO_BIN_EXE_sweep")).arg("run").arg(&file).arg("--results").arg(&one).output().unwrap();
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let summary = |root: &Path| std::fs::read(root.join("q/summary.csv")).unwrap();
+    assert_eq!(summary(&results), summary(&one));
 }

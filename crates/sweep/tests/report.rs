@@ -339,8 +339,9 @@ fn figures_are_replaced_not_rewritten_in_place() {
 }
 
 /// Ctrl-C or SIGTERM while the report draws its figures stops it after that step: exit 130,
-/// one line saying `report.md` was not written, and no temporary file left (a walkthrough
-/// found the `.tmp-….png` of the figure it was drawing when killed at once).
+/// one line saying `report.md` was not written, no temporary file left (a walkthrough
+/// found the `.tmp-….png` of the figure it was drawing when killed at once), and no earlier
+/// `report.md` beside the figures that replace its own.
 #[cfg(unix)]
 #[test]
 fn ctrl_c_stops_the_report_without_leaving_a_temporary_file() {
@@ -349,6 +350,8 @@ fn ctrl_c_stops_the_report_without_leaving_a_temporary_file() {
     // The last of the summaries, written before the figures.
     let last_summary = dir.join("kinetics_summary.csv");
     for signal in ["-INT", "-TERM"] {
+        sweep().arg("report").arg(&dir).assert().code(0);
+        assert!(dir.join("report.md").is_file());
         let _ = std::fs::remove_file(&last_summary);
         let child = std::process::Command::new(assert_cmd::cargo::cargo_bin("sweep"))
             .arg("report")
@@ -367,7 +370,8 @@ fn ctrl_c_stops_the_report_without_leaving_a_temporary_file() {
         let err = String::from_utf8(out.stderr).unwrap();
         assert_eq!(out.status.code(), Some(130), "{signal}: {err}");
         assert!(err.lines().last().unwrap_or_default().starts_with("error: interrupted: "), "{err}");
-        assert!(!dir.join("report.md").exists(), "{signal}");
+        assert!(!dir.join("report.md").exists(), "{signal}: the earlier report.md is left: {err}");
+        assert!(err.contains("the earlier report.md is removed"), "{err}");
         let left = common::temporary_files(&dir);
         assert!(left.is_empty(), "{signal}: temporary files left: {left:?}");
     }

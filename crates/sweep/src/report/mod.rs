@@ -48,7 +48,8 @@ pub fn main(args: &ReportArgs) -> Result<(), Failure> {
     let stop = crate::runner::stop_on_ctrl_c("the report stops after the step it is in");
     if !run(&layout, &plan, &groups, &counts, args.reference.as_deref(), &stop).map_err(error::run)? {
         return Err(Failure::Interrupted(format!(
-            "interrupted: {} was not written (the summaries and figures written before stay); run the same command again",
+            "interrupted: {} was not written (the summaries and figures written before stay, the earlier report.md is \
+             removed); run the same command again",
             args.dir.join("report.md").display()
         )));
     }
@@ -70,8 +71,9 @@ fn nothing_finished(dir: &std::path::Path, counts: &crate::layout::Counts) -> an
     Ok(())
 }
 
-/// Aggregates, summarises, draws and writes `report.md`; `false` when `stop` was set (a
-/// Ctrl-C), looked at between these steps: `report.md` is then not written.
+/// Removes an earlier `report.md`, then aggregates, summarises, draws and writes
+/// `report.md`; `false` when `stop` was set (a Ctrl-C), looked at between these steps:
+/// `report.md` is then not written.
 fn run(
     layout: &Layout,
     plan: &crate::plan::Plan,
@@ -82,6 +84,10 @@ fn run(
 ) -> anyhow::Result<bool> {
     let dir = &layout.root;
     let stopped = || stop.load(Ordering::SeqCst);
+    // An earlier report.md describes the summaries and figures that this report replaces: it
+    // goes first, so that a report stopped halfway leaves none, not one that no longer
+    // matches the files beside it.
+    crate::output::remove_if_there(&dir.join("report.md"), "the earlier report.md")?;
     if !crate::aggregate::main_for_until(layout, plan, reference, false, stop)? {
         return Ok(false);
     }

@@ -659,3 +659,22 @@ fn report_names_the_values_behind_each_sweep_hash() {
         assert!(md.contains(&named), "no {named} in\n{md}");
     }
 }
+
+/// A folder of custom pressures alone (no press, no std) is reported, Fig. 6 at the first of
+/// them, its caption naming the other: the report hung there, drawing an empty "std" panel
+/// whose axis range was infinite.
+#[test]
+fn a_report_of_custom_pressures_alone_draws_fig6_at_the_first() {
+    let tmp = tempfile::tempdir().unwrap();
+    let text = common::tiny("custom", "\"bimodal1\", \"granular\"", 1, 300).replace(
+        "pressures = [\"std\", \"press\"]",
+        "pressures = [{ name = \"diffusion\", p = [0.5, 0.5, 0.5] }, { name = \"half\", p = [0.75, 0.75, 0.75] }]",
+    );
+    assert!(text.contains("diffusion"));
+    let dir = run_tiny(tmp.path(), "custom", &text);
+    sweep().arg("report").arg(&dir).timeout(std::time::Duration::from_secs(300)).assert().code(0);
+    let report = std::fs::read_to_string(dir.join("report.md")).unwrap();
+    assert!(dir.join("fig6_phi_vs_volume_ratio.png").is_file());
+    assert!(report.contains("at pressure 'diffusion' (the folder has no press or std groups)"), "{report}");
+    assert!(report.contains("Not drawn: pressure 'half'"), "{report}");
+}

@@ -2,7 +2,8 @@
 //! table: bimodal1 33.3, bimodal2 8, bimodal3 3.1, granular 1; `fine` and custom powders
 //! have no ratio and are left out), of the block fillers (the paper has no such figure for
 //! spheres, whose ratios differ), one series per case, mean ± sem over replicas (bars),
-//! with pressure ("press") when the folder has it, else without; each case has its own glyph
+//! with pressure ("press") when the folder has it, else without ("std"), else at the first
+//! custom pressure (the caption names those not drawn); each case has its own glyph
 //! (the paper's × + ∗ for I, II, VI) and sits a little apart along x. Inset: Δφ = φ_press −
 //! φ_std per case (a side panel, so that it never hides a point), its bar
 //! `√(sem_press² + sem_std²)`. Values from `summary.csv`.
@@ -28,13 +29,14 @@ fn get(r: &BTreeMap<String, String>, k: &str) -> Option<f64> {
 }
 
 /// Fig. 6's data: the pressure of the main panel, its series and the inset's, one per case, the cases in the
-/// paper's order, and the `[sweep]` values shown.
+/// paper's order, the `[sweep]` values shown, and the pressures drawn in neither panel (in plan order).
 struct Data {
-    main_pressure: &'static str,
+    main_pressure: String,
     series: Vec<(String, Vec<Point>)>,
     inset: Vec<(String, Vec<Point>)>,
     cases: Vec<String>,
     values: Vec<String>,
+    others: Vec<String>,
 }
 
 /// The `[sweep]` values (`keys`' columns) of a summary row.
@@ -51,18 +53,27 @@ fn data(summary: &Rows, spheres: &[String], keys: &[String]) -> Option<Data> {
         !spheres.contains(&r["group"]) && get(r, "n").is_some_and(|n| n > 0.0) && volume_ratio(&r["powder"]).is_some()
     };
     let values = values_of(summary.iter().find(drawable)?, keys);
-    // (case, pressure) -> points, over the powders with a volume ratio.
+    // (case, pressure) -> points, over the powders with a volume ratio; the pressures in plan order.
     let mut by: BTreeMap<(usize, String, String), Vec<Point>> = BTreeMap::new();
+    let mut pressures: Vec<String> = Vec::new();
     for r in summary.iter().filter(drawable).filter(|r| values_of(r, keys) == values) {
         let Some(x) = volume_ratio(&r["powder"]) else { continue };
         let (Some(m), e) = (get(r, "phi_touched_mean"), get(r, "phi_touched_sem")) else { continue };
+        if !pressures.contains(&r["pressure"]) {
+            pressures.push(r["pressure"].clone());
+        }
         let key = (style::case_rank(&r["case"]), r["case"].clone(), r["pressure"].clone());
         by.entry(key).or_default().push(Point { x, y: 100.0 * m, e: 100.0 * e.unwrap_or(0.0) });
     }
     if by.is_empty() {
         return None;
     }
-    let main_pressure = if by.keys().any(|k| k.2 == "press") { "press" } else { "std" };
+    // press, else std, else the first custom pressure (a folder of custom pressures alone drew
+    // an empty "std" panel, whose infinite axis range hung the report).
+    let main_pressure = ["press", "std"]
+        .into_iter()
+        .find(|p| pressures.iter().any(|q| q == p))
+        .map_or_else(|| pressures[0].clone(), str::to_string);
     let cases: Vec<String> = {
         let mut c: Vec<(usize, String)> = by.keys().map(|k| (k.0, k.1.clone())).collect();
         c.dedup();
@@ -84,17 +95,21 @@ fn data(summary: &Rows, spheres: &[String], keys: &[String]) -> Option<Data> {
             (!d.is_empty()).then(|| (c.clone(), sorted(&d)))
         })
         .collect();
-    Some(Data { main_pressure, series, inset, cases, values })
+    let in_inset = |p: &str| !inset.is_empty() && (p == "press" || p == "std");
+    let others = pressures.into_iter().filter(|p| *p != main_pressure && !in_inset(p)).collect();
+    Some(Data { main_pressure, series, inset, cases, values, others })
 }
 
 /// Writes `fig6_phi_vs_volume_ratio.png`.
 /// The groups in `spheres` (SPEC R17 fillers, the list the tables leave out too) are not drawn; with `[sweep]` keys
 /// (`keys`), the groups of one combination only ([`data`]), which the caption names.
 pub fn draw(root: &Path, summary: &Rows, spheres: &[String], keys: &[String]) -> anyhow::Result<Option<Figure>> {
-    let Some(Data { main_pressure, series, inset, cases, values }) = data(summary, spheres, keys) else { return Ok(None) };
+    let Some(Data { main_pressure, series, inset, cases, values, others }) = data(summary, spheres, keys) else {
+        return Ok(None);
+    };
     let file = "fig6_phi_vs_volume_ratio.png";
     let path = root.join(file);
-    atomic_png(&path, |p| plot(p, &series, &inset, &cases, main_pressure))?;
+    atomic_png(&path, |p| plot(p, &series, &inset, &cases, &main_pressure))?;
     // The powders drawn (in the main panel or the inset), with their ratios, in their order.
     let drawn = |x: f64| series.iter().chain(&inset).flat_map(|s| &s.1).any(|q| q.x == x);
     let plotted: Vec<String> = ["bimodal1", "bimodal2", "bimodal3", "granular"]
@@ -107,12 +122,20 @@ pub fn draw(root: &Path, summary: &Rows, spheres: &[String], keys: &[String]) ->
          (the paper's × aligned I, + misaligned II, ∗ misaligned and tilted xy VI; each case a little apart \
          along x so that its bars show), mean ± sem over replicas.",
         plotted.join(", "),
-        if main_pressure == "press" { "with pressure" } else { "without pressure (the folder has no press groups)" }
+        match main_pressure.as_str() {
+            "press" => "with pressure".to_string(),
+            "std" => "without pressure (the folder has no press groups)".to_string(),
+            custom => format!("at pressure '{custom}' (the folder has no press or std groups)"),
+        }
     );
     if inset.is_empty() {
         caption.push_str(" No inset: the folder lacks std/press pairs.");
     } else {
         caption.push_str(" Right (the paper's inset): Δφ = φ_press − φ_std (points) per case, bars combining both sems.");
+    }
+    if !others.is_empty() {
+        let names: Vec<String> = others.iter().map(|p| format!("'{p}'")).collect();
+        caption.push_str(&format!(" Not drawn: pressure {} (summary.csv has them).", names.join(", ")));
     }
     caption.push_str(&super::combination_text(keys, &values));
     Ok(Some(Figure { file: file.into(), title: "Fig. 6: packing fraction against volume ratio".into(), caption }))
@@ -133,9 +156,14 @@ fn sorted(v: &[Point]) -> Vec<Point> {
     v
 }
 
+/// The y range of `series`, widened by `pad` of its span (at least 2 points); 0 to 1 without
+/// finite points (plotters loops for ever on an infinite range).
 fn range(series: &[(String, Vec<Point>)], pad: f64) -> (f64, f64) {
     let lo = series.iter().flat_map(|s| s.1.iter().map(|p| p.y - p.e)).fold(f64::INFINITY, f64::min);
     let hi = series.iter().flat_map(|s| s.1.iter().map(|p| p.y + p.e)).fold(f64::NEG_INFINITY, f64::max);
+    if !(lo.is_finite() && hi.is_finite()) {
+        return (0.0, 1.0);
+    }
     let span = (hi - lo).max(2.0);
     (lo - pad * span, hi + pad * span)
 }
@@ -294,9 +322,34 @@ mod tests {
             assert!((delta.y - (phi(p, "press") - phi(p, "std"))).abs() < 1e-12, "{p}: Δφ {}", delta.y);
             assert!((delta.e - 2f64.sqrt()).abs() < 1e-12, "{p}: bar {}", delta.e);
         }
+        assert!(d.others.is_empty(), "{:?}", d.others);
         // Without `[sweep]` keys every row is drawn, as before.
         let plain: Vec<_> = rows.iter().filter(|r| r["fail_limit"] == "2000").cloned().collect();
         let d = data(&plain, &[], &[]).unwrap();
         assert!(d.values.is_empty() && d.series[0].1.len() == 2 && d.inset[0].1.len() == 2);
+    }
+
+    /// Custom pressures: the main panel is press, else std, else the first custom pressure (a folder of custom
+    /// pressures alone drew an empty std panel, and the report hung on its infinite axis range), and the caption's
+    /// list holds the pressures drawn in neither panel.
+    #[test]
+    fn fig6_draws_a_custom_pressure_when_there_is_no_press_or_std() {
+        let rows: Vec<_> = ["diffusion", "half"]
+            .into_iter()
+            .enumerate()
+            .flat_map(|(k, p)| [row("bimodal1", p, "", 0.4 + 0.01 * k as f64), row("granular", p, "", 0.3)])
+            .collect();
+        let d = data(&rows, &[], &[]).unwrap();
+        assert_eq!((d.main_pressure.as_str(), d.others.as_slice()), ("diffusion", ["half".to_string()].as_slice()));
+        assert_eq!(d.series[0].1.iter().map(|q| q.y).collect::<Vec<_>>(), [30.0, 40.0]);
+        assert!(d.inset.is_empty());
+        let mut more = rows.clone();
+        more.push(row("bimodal1", "std", "", 0.45));
+        let d = data(&more, &[], &[]).unwrap();
+        assert_eq!((d.main_pressure.as_str(), d.others.len()), ("std", 2));
+        more.push(row("bimodal1", "press", "", 0.5));
+        let d = data(&more, &[], &[]).unwrap();
+        assert_eq!((d.main_pressure.as_str(), d.inset.len(), d.others.len()), ("press", 1, 2), "std is in the inset");
+        assert_eq!(super::range(&[], 0.1), (0.0, 1.0));
     }
 }

@@ -5,7 +5,7 @@ mod common;
 use common::{done_without_clock, files_named, result_without_clock, sweep, tiny, write_sweep};
 use std::ffi::OsString;
 use std::path::Path;
-use std::process::Stdio;
+use std::process::{Command, Stdio};
 
 fn status_line(file: &Path, results: &Path) -> String {
     let out = sweep().arg("status").arg(file).arg("--results").arg(results).output().unwrap();
@@ -420,34 +420,48 @@ fn aggregate_records_the_sweep_file_it_follows() {
 /// A run that ends after an `aggregate` of another file of the same name has replaced the
 /// folder's record records its own file again with its summary, so `sweep.toml`,
 /// `manifest.json` and `summary.csv` agree (a review found the aggregate's file left there).
+/// The run is far longer than the test (1,600 realizations of about 50 ms on one thread), and
+/// a Ctrl-C ends it once the aggregate is done: it records and aggregates on its way out too,
+/// and the test does not depend on how fast the machine is.
+#[cfg(unix)]
 #[test]
 fn a_run_records_its_file_again_when_it_aggregates() {
     let tmp = tempfile::tempdir().unwrap();
     let results = tmp.path().join("res");
-    let a = tiny("c", "\"fine\"", 8, 200_000);
+    let a = tiny("c", "\"fine\"", 400, 200_000);
     let file = write_sweep(tmp.path(), "c.toml", &a);
-    let b = a.replace("replicas = 8", "replicas = 1");
+    let b = a.replace("replicas = 400", "replicas = 1");
     let other = write_sweep(tmp.path(), "c1.toml", &b);
     let mut child = common::spawn_run(&file, &results, &["--threads", "1"], Stdio::null());
     // Once the run has made its first realization, aggregate the other file.
     let root = results.join("c");
     let started = std::time::Instant::now();
-    let any_done =
-        || std::fs::read_dir(root.join("realizations")).is_ok_and(|d| d.flatten().any(|e| e.path().join("done.json").exists()));
-    while !any_done() {
+    let done = || {
+        std::fs::read_dir(root.join("realizations"))
+            .map_or(0, |d| d.flatten().filter(|e| e.path().join("done.json").exists()).count())
+    };
+    while done() == 0 {
         assert!(started.elapsed().as_secs() < 60, "no realization finished");
         std::thread::sleep(std::time::Duration::from_millis(5));
     }
     sweep().arg("aggregate").arg(&other).arg("--results").arg(&results).assert().code(0);
     assert_eq!(std::fs::read_to_string(root.join("sweep.toml")).unwrap(), b);
-    // 32 realizations of about 50 ms on one thread: the run is still going.
-    assert!(child.try_wait().unwrap().is_none(), "the run ended before the aggregate: no race to test");
-    assert!(child.wait().unwrap().success());
+    assert!(child.try_wait().unwrap().is_none(), "the run of 1,600 realizations ended before the aggregate");
+    assert!(Command::new("kill").args(["-INT", &child.id().to_string()]).status().unwrap().success());
+    assert_eq!(child.wait().unwrap().code(), Some(130));
     assert_eq!(std::fs::read_to_string(root.join("sweep.toml")).unwrap(), a);
     let manifest: serde_json::Value = serde_json::from_slice(&std::fs::read(root.join("manifest.json")).unwrap()).unwrap();
-    assert_eq!(manifest["realizations"].as_array().unwrap().len(), 32);
-    let summary = std::fs::read_to_string(root.join("summary.csv")).unwrap();
-    assert!(summary.lines().skip(1).all(|l| l.contains(",8,8,")), "n = planned = 8 in every group: {summary}");
+    assert_eq!(manifest["realizations"].as_array().unwrap().len(), 1600);
+    // planned = 400 in every group, and n the realizations finished.
+    let mut reader = csv::Reader::from_path(root.join("summary.csv")).unwrap();
+    let header = reader.headers().unwrap().clone();
+    let column = |name: &str| header.iter().position(|h| h == name).unwrap();
+    let (n, planned) = (column("n"), column("planned"));
+    let rows: Vec<csv::StringRecord> = reader.records().map(Result::unwrap).collect();
+    assert_eq!(rows.len(), 4);
+    assert!(rows.iter().all(|r| &r[planned] == "400"), "{rows:?}");
+    let finished: usize = rows.iter().map(|r| r[n].parse::<usize>().unwrap()).sum();
+    assert_eq!(finished, done());
 }
 
 #[test]

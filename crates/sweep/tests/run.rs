@@ -597,6 +597,40 @@ fn stops_cleanly_on(signal: &str) {
     assert!(status.contains("0 done") && status.contains("0 failed"), "a cancelled realization is not a failure: {status}");
 }
 
+/// `sweep run` stopped in a realization's generation: exit 130, the realization cancelled
+/// (named, not counted as ended), the others not started, and its folder empty (the
+/// generation writes nothing), so that `sweep status` counts it pending. SIGTERM does the
+/// same. (The test above stops a realization in its analyses.)
+#[cfg(unix)]
+#[test]
+fn ctrl_c_stops_run_in_a_generation() {
+    for signal in ["-INT", "-TERM"] {
+        let tmp = tempfile::tempdir().unwrap();
+        // As above: seconds of generation (class 0 alone took 4 s here).
+        let text = tiny("c", "\"fine\"", 1, 200_000) + "domain = 3.0\nvoxels = 768\n";
+        let file = write_sweep(tmp.path(), "c.toml", &text);
+        let results = tmp.path().join("res");
+        let child = common::spawn_run(&file, &results, &["--threads", "1"], Stdio::piped());
+        let folders = results.join("c/realizations");
+        // A realization's folder is made just before its generation starts.
+        let begun = || std::fs::read_dir(&folders).is_ok_and(|mut d| d.next().is_some());
+        wait_until("a realization's generation", begun);
+        let ok = Command::new("kill").args([signal, &child.id().to_string()]).status().unwrap();
+        assert!(ok.success());
+        let out = child.wait_with_output().unwrap();
+        let err = String::from_utf8(out.stderr).unwrap();
+        assert_eq!(out.status.code(), Some(130), "{signal}: {err}");
+        assert!(err.contains("interrupted: 0 realization(s) finished, 4 not"), "{signal}: {err}");
+        assert!(err.lines().any(|l| l.starts_with("cancelled fine-")), "{signal}: {err}");
+        let made: Vec<_> = std::fs::read_dir(&folders).unwrap().map(|e| e.unwrap().path()).collect();
+        assert_eq!(made.len(), 1, "{signal}: one realization had begun: {made:?}");
+        let inside: Vec<_> = std::fs::read_dir(&made[0]).unwrap().map(|e| e.unwrap().file_name()).collect();
+        assert!(inside.is_empty(), "{signal}: the generation wrote {inside:?}");
+        let status = status_line(&file, &results);
+        assert!(status.contains("0 done") && status.contains("0 failed"), "{signal}: {status}");
+    }
+}
+
 /// `sweep single` stops in its analyses too: exit 130, one line saying so, and the folder
 /// keeps none of the realization's files (not the new `blocks.csv`, not an earlier run's
 /// `rdf.csv`), but keeps a user's. SIGTERM does the same.

@@ -678,3 +678,35 @@ fn a_report_of_custom_pressures_alone_draws_fig6_at_the_first() {
     assert!(report.contains("at pressure 'diffusion' (the folder has no press or std groups)"), "{report}");
     assert!(report.contains("Not drawn: pressure 'half'"), "{report}");
 }
+
+/// Fig. 4 draws at most six rows, the first six powders, and its caption names the others (a
+/// sweep of many custom powders drew a row for each: 20 powders, 13,000 px high).
+#[test]
+fn fig4_draws_six_rows_and_names_the_powders_past_them() {
+    let tmp = tempfile::tempdir().unwrap();
+    let powders: Vec<String> = (1..=8).map(|k| format!("{{ name = \"p{k}\", classes = [[0.1, 0.1, 0.{k:02}]] }}")).collect();
+    let text = format!(
+        "name = \"rows\"\nseed = 3\nreplicas = 1\npowders = [{}]\ncases = [\"I\"]\npressures = [\"std\"]\n[defaults]\n\
+         fail_limit = 100\nvoxels = 64\n",
+        powders.join(", ")
+    );
+    let dir = run_tiny(tmp.path(), "rows", &text);
+    sweep().arg("report").arg(&dir).assert().code(0);
+    let md = std::fs::read_to_string(dir.join("report.md")).unwrap();
+    let fig4 = caption(&md, "### Fig. 4");
+    let rows =
+        "one row per powder (p1, std; p2, std; p3, std; p4, std; p5, std; p6, std) (not shown, past the figure's 6 rows: p7, p8)";
+    assert!(fig4.contains(rows), "{fig4}");
+    // Six rows high: as high as the figure of the first six powders alone.
+    let height = |dir: &Path| {
+        let png = std::fs::read(dir.join("fig4_slices.png")).unwrap();
+        u32::from_be_bytes(png[20..24].try_into().unwrap())
+    };
+    let six =
+        text.replace(", { name = \"p7\", classes = [[0.1, 0.1, 0.07]] }, { name = \"p8\", classes = [[0.1, 0.1, 0.08]] }", "");
+    assert!(!six.contains("p7"), "{six}");
+    let other = tempfile::tempdir().unwrap();
+    let six_dir = run_tiny(other.path(), "rows", &six);
+    sweep().arg("report").arg(&six_dir).assert().code(0);
+    assert_eq!(height(&dir), height(&six_dir));
+}

@@ -3,7 +3,8 @@
 //! for even `N`), coloured by class. A row per powder of blocks (plan order), so that powders
 //! compare at a glance, each with pressure when it has it (the paper's choice), else its first
 //! pressure; a column per case, up to four, the same in every row (the paper's I, II, IV, VI
-//! first); one packing (the first replica) per panel ([`pick`]). With more than one powder each
+//! first), and up to [`MAX_ROWS`] rows (the first powders; the caption names the others); one
+//! packing (the first replica) per panel ([`pick`]). With more than one powder each
 //! row is named above it. The panels are square; the figure is wide enough for its title, and
 //! the legend below them takes as many rows as its entries need ([`legend::Geometry::rows`]).
 
@@ -65,15 +66,20 @@ pub struct Row<'b, 'a> {
     pub cells: Vec<Option<&'b GroupData<'a>>>,
 }
 
-/// What Fig. 4 shows: the cases of its columns and its rows.
+/// What Fig. 4 shows: the cases of its columns and its rows, and the powders it leaves out.
 pub struct Shown<'b, 'a> {
     pub cases: Vec<String>,
     pub rows: Vec<Row<'b, 'a>>,
+    pub left_out: Vec<String>,
 }
+
+/// The most rows (powders) of Fig. 4: one more than the paper's five powders (a row is about
+/// 680 px high; a sweep of 20 custom powders drew a figure 13,000 px high).
+pub const MAX_ROWS: usize = 6;
 
 /// Picks the packings shown: the block groups of one `[sweep]` combination, the first block
 /// group's (plan order; with two, each case was shown twice, its panels named alike); a row per
-/// powder in plan order, at press when the powder has it, else at its first pressure; up to four
+/// powder in plan order, the first [`MAX_ROWS`], at press when the powder has it, else at its first pressure; up to four
 /// cases, those of the rows with the paper's I, II, IV, VI first, then the others in order, shown
 /// in the paper's order; in each cell the group of that powder, pressure and case (`None`
 /// without block groups).
@@ -90,7 +96,8 @@ pub fn pick<'b, 'a>(groups: &'b [GroupData<'a>]) -> Option<Shown<'b, 'a>> {
             mine().next().map(|g| g.first.pressure.clone()).unwrap_or_default()
         }
     };
-    let rows: Vec<(String, String)> = powders.into_iter().map(|p| (pressure_of(&p), p)).map(|(q, p)| (p, q)).collect();
+    let mut rows: Vec<(String, String)> = powders.into_iter().map(|p| (pressure_of(&p), p)).map(|(q, p)| (p, q)).collect();
+    let left_out = rows.split_off(rows.len().min(MAX_ROWS)).into_iter().map(|r| r.0).collect();
     let at = |g: &GroupData, (powder, pressure): &(String, String)| &g.first.powder == powder && &g.first.pressure == pressure;
     let mut cases = super::ordered(done.iter().filter(|g| rows.iter().any(|r| at(g, r))).map(|g| g.first.case.clone()));
     let preferred = |c: &str| match c {
@@ -110,7 +117,7 @@ pub fn pick<'b, 'a>(groups: &'b [GroupData<'a>]) -> Option<Shown<'b, 'a>> {
             Row { powder: r.0, pressure: r.1, cells }
         })
         .collect();
-    (!rows.is_empty()).then_some(Shown { cases, rows })
+    (!rows.is_empty()).then_some(Shown { cases, rows, left_out })
 }
 
 /// Writes `fig4_slices.png`; `keys` are the plan's `[sweep]` keys, whose values the caption names.
@@ -141,10 +148,13 @@ pub fn draw(root: &Path, groups: &[GroupData], keys: &[String]) -> anyhow::Resul
         ),
     };
     let rows: Vec<String> = shown.rows.iter().map(|r| format!("{}, {}", r.powder, r.pressure)).collect();
-    let layout = match rows.as_slice() {
+    let mut layout = match rows.as_slice() {
         [one] => format!(" for {one}"),
         _ => format!(", one row per powder ({})", rows.join("; ")),
     };
+    if !shown.left_out.is_empty() {
+        layout.push_str(&format!(" (not shown, past the figure's {MAX_ROWS} rows: {})", shown.left_out.join(", ")));
+    }
     Ok(Some(Figure {
         file: file.into(),
         title: "Fig. 4: sections of packings".into(),

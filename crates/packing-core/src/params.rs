@@ -125,18 +125,18 @@ impl ModelParams {
 
     /// Mean sides that the size draw of R3 cannot follow, for a warning (the run is valid):
     /// a side is `(n + 1) r` with `n >= 1`, so a mean side below `2 r` gives blocks of side
-    /// `2 r` in most draws (clamped or redrawn), thicker than asked.
-    pub fn thin_sides(&self, powder: &Powder) -> Vec<String> {
+    /// `2 r` in most draws (clamped or redrawn), thicker than asked. Each with its class's index.
+    pub fn thin_sides(&self, powder: &Powder) -> Vec<(usize, String)> {
         let mut out = Vec::new();
         for (i, c) in powder.classes.iter().enumerate() {
             for (axis, &l) in c.mean_sides.iter().enumerate() {
                 if l < 2.0 * self.radius {
                     let (name, side, least) = (&powder.name, ["lx", "ly", "lz"][axis], show(2.0 * self.radius));
-                    out.push(format!(
+                    out.push((i, format!(
                         "powder '{name}' class {i}: mean side {side} = {} is below the smallest block side 2 r = {least} (R3: \
                          sides are (n + 1) r with n >= 1), so its blocks come out about {least} thick; lower radius for thinner blocks",
                         show(l)
-                    ));
+                    )));
                 }
             }
         }
@@ -144,8 +144,8 @@ impl ModelParams {
     }
 
     /// The warnings of a block powder's sizes (the run is valid): [`ModelParams::thin_sides`],
-    /// then [`ModelParams::wide_blocks`].
-    pub fn size_warnings(&self, powder: &Powder) -> Vec<String> {
+    /// then [`ModelParams::wide_blocks`], each with the index of the class it is about.
+    pub fn size_warnings(&self, powder: &Powder) -> Vec<(usize, String)> {
         [self.thin_sides(powder), self.wide_blocks(powder)].concat()
     }
 
@@ -174,8 +174,9 @@ impl ModelParams {
     /// with sides drawn up to 6 standard deviations above the mean (R3; one draw in about
     /// 10⁹ goes farther), the spheres' centres of a block span up to `(n − 1) r` per axis,
     /// and a span of `L − D` or more (along the diagonal, whatever the orientation) can put
-    /// a sphere within `D` of its own block's periodic image, which R6 does not check.
-    pub fn wide_blocks(&self, powder: &Powder) -> Vec<String> {
+    /// a sphere within `D` of its own block's periodic image, which R6 does not check. Each
+    /// with its class's index.
+    pub fn wide_blocks(&self, powder: &Powder) -> Vec<(usize, String)> {
         let (r, sd, d) = (self.radius, self.sigma2.sqrt(), self.conflict_distance());
         let reach = self.domain - d;
         let mut out = Vec::new();
@@ -183,11 +184,14 @@ impl ModelParams {
             let span = |l: f64| ((l - r) / r + 6.0 * sd).floor().max(1.0) * r - r;
             let diagonal = c.mean_sides.iter().map(|&l| span(l).powi(2)).sum::<f64>().sqrt();
             if diagonal >= reach {
-                out.push(format!(
-                    "powder '{}' class {i}: its blocks' sphere centres can span {:.3} across (R3, 6 standard deviations \
+                out.push((
+                    i,
+                    format!(
+                        "powder '{}' class {i}: its blocks' sphere centres can span {:.3} across (R3, 6 standard deviations \
                      above the mean sides), at least L - D = {:.3} (D = 2 r + d_min): such a block can come within D of its \
                      own periodic image, which R6 does not check; use a larger domain",
-                    powder.name, diagonal, reach
+                        powder.name, diagonal, reach
+                    ),
                 ));
             }
         }
@@ -434,12 +438,18 @@ mod tests {
     fn thin_sides_are_named() {
         let p = ModelParams::default();
         for powder in Powder::builtins() {
-            assert_eq!(p.thin_sides(&powder), Vec::<String>::new(), "{}", powder.name);
+            assert_eq!(p.thin_sides(&powder), [], "{}", powder.name);
         }
         let flake = Powder { name: "flake".into(), classes: vec![crate::SizeClass { mean_sides: [0.2, 0.2, 0.01] }] };
         let w = p.thin_sides(&flake);
         assert_eq!(w.len(), 1);
-        assert!(w[0].contains("class 0: mean side lz = 0.01 is below the smallest block side 2 r = 0.04"), "{}", w[0]);
+        assert_eq!(w[0].0, 0);
+        assert!(w[0].1.contains("class 0: mean side lz = 0.01 is below the smallest block side 2 r = 0.04"), "{}", w[0].1);
+        let two = Powder {
+            name: "two".into(),
+            classes: [[0.2, 0.2, 0.12], [0.2, 0.02, 0.12]].map(|m| crate::SizeClass { mean_sides: m }).into(),
+        };
+        assert_eq!(p.thin_sides(&two).iter().map(|w| w.0).collect::<Vec<_>>(), [1], "the class's index");
         assert!(ModelParams { radius: 0.004, ..p }.thin_sides(&flake).is_empty());
     }
 
@@ -450,13 +460,14 @@ mod tests {
     fn wide_blocks_are_named() {
         let p = ModelParams::default();
         for powder in Powder::builtins() {
-            assert_eq!(p.wide_blocks(&powder), Vec::<String>::new(), "{}", powder.name);
+            assert_eq!(p.wide_blocks(&powder), [], "{}", powder.name);
         }
         let bimodal1 = Powder::builtin("bimodal1").unwrap();
         let small = ModelParams { domain: 0.21, voxels: 54, ..p };
         let w = small.wide_blocks(&bimodal1);
         assert_eq!(w.len(), 1, "{w:?}");
-        assert!(w[0].starts_with("powder 'bimodal1' class 0: its blocks' sphere centres can span"), "{}", w[0]);
+        assert_eq!(w[0].0, 0);
+        assert!(w[0].1.starts_with("powder 'bimodal1' class 0: its blocks' sphere centres can span"), "{}", w[0].1);
         // The 6-σ span of class 0: (floor(9 + 6 √0.3) - 1) r = 11 r per axis on x and y,
         // (floor(5 + 6 √0.3) - 1) r = 7 r on z: √(2 · 0.22² + 0.14²) = 0.3412.
         let span = (2.0 * 0.22f64.powi(2) + 0.14f64.powi(2)).sqrt();

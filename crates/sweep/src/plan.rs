@@ -361,8 +361,13 @@ pub fn warnings(spec: &SweepSpec, plan: &Plan) -> Vec<SpecWarning> {
         let params = &r.spec.params;
         let mut ws = Vec::new();
         if r.shape == Shape::Blocks {
-            let entry = spec.powders.iter().position(|p| p.name == r.powder).map(|i| spec.offsets.powders[i]);
-            ws.extend(params.size_warnings(&r.spec.powder).into_iter().map(|w| (w, About::Entry(entry))));
+            // At the class's entry in a custom powder, else at the powder's.
+            let index = spec.powders.iter().position(|p| p.name == r.powder);
+            let at = |class: usize| {
+                let i = index?;
+                Some(spec.offsets.classes[i].get(class).copied().unwrap_or(spec.offsets.powders[i]))
+            };
+            ws.extend(params.size_warnings(&r.spec.powder).into_iter().map(|(class, w)| (w, About::Entry(at(class)))));
         }
         let voxels = crate::spec::default_voxels_warning(params, "voxels = ").filter(|_| !voxels_set);
         ws.extend(voxels.map(|w| (w + swept, About::Param("domain"))));
@@ -515,8 +520,9 @@ mod tests {
         assert!(!json(n).contains("diameter") && json(r).contains("\"diameter\":\"round\""), "{}", json(r));
     }
 
-    /// Each warning names the line it is about, once: a powder's entry for its sizes (in a list
-    /// or a [[powders]] table), and the key that causes the others, where the file sets it
+    /// Each warning names the line it is about, once: a custom powder's class for its sizes (in
+    /// a list or a [[powders]] table, its classes on one line or several), and the key that
+    /// causes the others, where the file sets it
     /// (`[defaults]`, inline or as a table, or `[sweep]`, which every realization takes first).
     #[test]
     fn warnings_name_the_line_they_are_about() {
@@ -527,13 +533,13 @@ mod tests {
         };
         let base = "name = 'w'\nseed = 1\nreplicas = 2\ncases = ['I', 'II']\npressures = ['std', 'press']\n";
         let ws = printed(&format!(
-            "{base}powders = [\n  'fine',\n  {{ name = 'flake', classes = [[0.2, 0.2, 0.01]] }},\n]\n\
+            "{base}powders = [\n  'fine',\n  {{ name = 'flake', classes = [\n    [0.2, 0.2, 0.12],\n    [0.2, 0.2, 0.01],\n  ] }},\n]\n\
              [defaults]\ndomain = 2.0\ninitial_step = 0.0001\n"
         ));
         let expected = [
-            "t.toml: line 11, column 1: domain = 2 with the default voxels = 256",
-            "t.toml: line 12, column 1: initial_step = 0.0001: first moves",
-            "t.toml: line 8, column 3: powder 'flake' class 0: mean side lz = 0.01 is below",
+            "t.toml: line 14, column 1: domain = 2 with the default voxels = 256",
+            "t.toml: line 15, column 1: initial_step = 0.0001: first moves",
+            "t.toml: line 10, column 5: powder 'flake' class 1: mean side lz = 0.01 is below",
         ];
         assert_eq!(ws.len(), expected.len(), "{ws:#?}");
         for (w, e) in ws.iter().zip(expected) {
@@ -544,7 +550,7 @@ mod tests {
              [[powders]]\nname = 'flake'\nclasses = [[0.2, 0.2, 0.01]]\n[sweep]\ndomain = [1.0, 2.0]\n"
         ));
         let expected = [
-            "t.toml: line 7, column 1: powder 'flake' class 0: mean side lz = 0.01 is below",
+            "t.toml: line 9, column 12: powder 'flake' class 0: mean side lz = 0.01 is below",
             "t.toml: line 6, column 1: voxels = 4096: the voxel grid takes 8.0 GiB",
             "t.toml: line 6, column 1: initial_step = 0.00001: first moves of initial_step · L = 0.00001 ",
             "t.toml: line 6, column 1: initial_step = 0.00001: first moves of initial_step · L = 0.00002 ",

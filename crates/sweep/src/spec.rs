@@ -171,6 +171,8 @@ pub struct SweepSpec {
 pub struct Offsets {
     /// One per powder.
     pub powders: Vec<usize>,
+    /// One per class of each custom powder (none for a built-in one).
+    pub classes: Vec<Vec<usize>>,
     /// One per case.
     pub cases: Vec<usize>,
     /// One per pressure setting (0 for the implied `std`).
@@ -273,7 +275,7 @@ impl<'de, T: Deserialize<'de>> Deserialize<'de> for Entry<T> {
 #[serde(deny_unknown_fields)]
 struct RawPowder {
     name: String,
-    classes: Vec<[f64; 3]>,
+    classes: Vec<Spanned<[f64; 3]>>,
 }
 
 #[derive(Deserialize)]
@@ -352,7 +354,7 @@ pub fn parse(file: &Path, text: String) -> Result<SweepSpec, SpecError> {
             }),
             Entry::Custom(p) => Ok(Powder {
                 name: p.name.clone(),
-                classes: p.classes.iter().map(|&mean_sides| SizeClass { mean_sides }).collect(),
+                classes: p.classes.iter().map(|c| SizeClass { mean_sides: *c.get_ref() }).collect(),
             }),
         },
         |p| &p.name,
@@ -474,6 +476,15 @@ pub fn parse(file: &Path, text: String) -> Result<SweepSpec, SpecError> {
 
     let offsets = Offsets {
         powders: offsets_of(&raw.powders),
+        classes: raw
+            .powders
+            .get_ref()
+            .iter()
+            .map(|e| match e.get_ref() {
+                Entry::Custom(p) => p.classes.iter().map(|c| c.span().start).collect(),
+                Entry::Name(_) => Vec::new(),
+            })
+            .collect(),
         cases: offsets_of(raw_cases),
         pressures: raw.pressures.as_ref().map_or(vec![0], offsets_of),
     };

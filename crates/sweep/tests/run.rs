@@ -1013,7 +1013,7 @@ fn unwritable_folders_are_bad_input_and_status_says_when_nothing_ran() {
 }
 
 /// A powder with a mean side below `2 r` is warned of by `plan` and `run`, once (a review
-/// found `plan` silent), at the powder's entry.
+/// found `plan` silent), at the class's entry.
 #[test]
 fn thin_sides_are_warned_of_by_plan_and_run() {
     let tmp = tempfile::tempdir().unwrap();
@@ -1025,7 +1025,7 @@ fn thin_sides_are_warned_of_by_plan_and_run() {
         let err = String::from_utf8_lossy(&out.stderr);
         assert_eq!(out.status.code(), Some(0), "{command}: {err}");
         let warning = "powder 'flake' class 0: mean side lz = 0.01 is below the smallest block side 2 r = 0.04";
-        let warning = format!("warning: {}: line 5, column 12: {warning}", file.display());
+        let warning = format!("warning: {}: line 5, column 41: {warning}", file.display());
         assert_eq!(err.matches(&warning).count(), 1, "{command}: {err}");
     }
 }

@@ -1,8 +1,9 @@
 //! Fig. 8 (RDF panels, SPEC R13) and Fig. 9 (orientational correlation panels with the mean
 //! over the shells, SPEC R15), one PNG per powder. Each curve is the mean over replicas per
 //! shell (shell midpoints, the sweep's `Δr`, by default the paper's `5/256`, up to `L/2` or
-//! the sweep's `r_max`, where the axis ends), its band ± sem; the values are those
-//! of `rdf_summary.csv` and `correlation_summary.csv`.
+//! the sweep's `r_max`, where the axis ends), its band ± sem (a curve of one shell, `shell_width`
+//! = `r_max`, a dot with its ± sem bar); the values are those of `rdf_summary.csv` and
+//! `correlation_summary.csv`.
 //!
 //! - Fig. 8: rows `g_ll, g_ls, g_ss` (and for three or more classes `g_<a>_<b>` for the pairs
 //!   with a class from 2 on) and `g` of all blocks (bimodal) or `g` (monomodal),
@@ -225,6 +226,14 @@ where
         let mut band: Vec<(f64, f64)> = pts.iter().map(|p| (p.0, p.1 + p.2)).collect();
         band.extend(pts.iter().rev().map(|p| (p.0, (p.1 - p.2).max(0.0))));
         chart.draw_series(std::iter::once(Polygon::new(band, l.colour.mix(0.2).filled())))?;
+        if let [(r, m, e)] = pts[..] {
+            // One shell (Δr = r_max): a line through one point draws nothing, so a dot and its ± sem bar.
+            chart.draw_series(std::iter::once(PathElement::new(
+                vec![(r, (m - e).max(0.0)), (r, m + e)],
+                l.colour.stroke_width(2),
+            )))?;
+            chart.draw_series(std::iter::once(Circle::new((r, m), 5, l.colour.filled())))?;
+        }
         let line = pts.iter().map(|p| (p.0, p.1));
         match l.dash {
             Some((on, off)) => chart.draw_series(DashedLineSeries::new(line, on, off, l.colour.stroke_width(2)))?,
@@ -681,6 +690,31 @@ mod tests {
             assert!(pieces[1].1 - pieces[1].0 >= on as i32 / 2, "{pieces:?}");
         }
         assert_eq!(custom.iter().collect::<HashSet<_>>().len(), custom.len());
+    }
+
+    /// A curve of one shell (`shell_width` = `r_max`, or `r_max` under one Δr) shows as a dot with its ± sem bar: a line
+    /// through one point drew nothing, and every panel of Figs. 8 and 9 came out empty.
+    #[test]
+    fn a_curve_of_one_shell_is_drawn() {
+        use crate::aggregate::Stats;
+        let (w, h) = (680u32, 420u32);
+        let colour = plotters::prelude::RGBColor(0, 114, 178);
+        for (r_mid, r_max) in [(0.25, 0.5), (0.00005, 0.0001)] {
+            for sem in [None, Some(0.05)] {
+                let stats = Stats { n: 2, mean: 0.8, std: sem, sem, min: 0.75, max: 0.85 };
+                let curve = super::Curve { name: "g".into(), r_mid: vec![r_mid], r_max, bins: vec![Some(stats)] };
+                let lines = [super::Line { colour, dash: None, curve: &curve, mean: None }];
+                let mut buffer = vec![255u8; (w * h * 3) as usize];
+                {
+                    let area = BitMapBackend::with_buffer(&mut buffer, (w, h)).into_drawing_area();
+                    style::init();
+                    super::panel(&area, "g: all blocks, std", "g(r)", &lines, 1.1, true, true).unwrap();
+                    area.present().unwrap();
+                }
+                let drawn = buffer.chunks(3).filter(|p| p == &[colour.0, colour.1, colour.2]).count();
+                assert!(drawn > 20, "r_max {r_max}, sem {sem:?}: {drawn} pixels of the curve's colour");
+            }
+        }
     }
 
     /// The partials are named large and small for two classes of which class 0 is the larger,

@@ -710,3 +710,32 @@ fn fig4_draws_six_rows_and_names_the_powders_past_them() {
     sweep().arg("report").arg(&six_dir).assert().code(0);
     assert_eq!(height(&dir), height(&six_dir));
 }
+
+/// Fig. 9 draws no empty panels: R15 needs two blocks of those it takes, and aligned blocks of side 0.6 fit once in
+/// the unit cell (rotated ones twice). A powder of no such group gets no figure, which report.md says; one of some
+/// groups gets its figure, whose caption names those without a curve (their panels were drawn empty, legend and
+/// all, without a word).
+#[test]
+fn fig9_leaves_out_groups_without_two_blocks_and_says_so() {
+    let tmp = tempfile::tempdir().unwrap();
+    let text =
+        "name = \"slab\"\nseed = 99\nreplicas = 2\npowders = [{ name = \"slab\", classes = [[0.6, 0.6, 0.6]] }, \"fine\"]\n\
+                cases = [\"I\", \"II\"]\npressures = [\"std\", \"press\"]\n[defaults]\nfail_limit = 300\n";
+    let dir = run_tiny(tmp.path(), "slab", text);
+    sweep().arg("report").arg(&dir).assert().code(0);
+    let md = std::fs::read_to_string(dir.join("report.md")).unwrap();
+    let fig9 = caption(&md, "### Fig. 9: orientational correlation functions, slab");
+    assert!(fig9.contains("No curve for case I std, case I press: no replica has two blocks of those R15 takes"), "{fig9}");
+    assert!(!caption(&md, "### Fig. 9: orientational correlation functions, fine").contains("No curve"));
+    let rows = csv_rows(&dir.join("correlation_summary.csv"));
+    assert!(rows.iter().all(|r| r["group"] != "slab-I-std" && r["group"] != "slab-I-press"));
+    assert!(rows.iter().any(|r| r["group"] == "slab-II-std"));
+    // Case I alone: no figure for slab, and report.md says why.
+    let text = text.replace("cases = [\"I\", \"II\"]", "cases = [\"I\"]").replace("\"slab\"\nseed", "\"slab1\"\nseed");
+    let dir = run_tiny(tmp.path(), "slab1", &text);
+    sweep().arg("report").arg(&dir).assert().code(0);
+    let md = std::fs::read_to_string(dir.join("report.md")).unwrap();
+    assert!(!dir.join("fig9_correlation_slab.png").exists());
+    assert!(dir.join("fig9_correlation_fine.png").is_file());
+    assert!(md.contains("No Fig. 9 for slab: no replica has two blocks of those R15 takes"), "{md}");
+}

@@ -284,13 +284,22 @@ pub fn build(
     figs.extend(figures::fraction::draw(dir, &summary, &spheres, &plan.axis_keys)?);
     figs.extend(figures::kinetics::draw(dir, groups, analyses, &plan.axis_keys)?);
     figs.extend(figures::functions::draw_rdf(dir, groups, analyses, &plan.axis_keys)?);
-    figs.extend(figures::functions::draw_correlation(dir, groups, analyses, &plan.axis_keys)?);
+    let (correlations, without) = figures::functions::draw_correlation(dir, groups, analyses, &plan.axis_keys)?;
+    figs.extend(correlations);
     figures::remove_stale(dir, &figs)?;
     if figs.is_empty() {
         let _ = writeln!(w, "No figures: no finished group has what they show.\n");
     }
     for f in &figs {
         let _ = writeln!(w, "### {}\n\n![{}]({})\n\n{}\n", f.title, f.title, f.file, f.caption);
+    }
+    if !without.is_empty() {
+        let _ = writeln!(
+            w,
+            "No Fig. 9 for {}: no replica has two blocks of those R15 takes (`correlation_summary.csv` has no rows of \
+             them).\n",
+            without.join(", ")
+        );
     }
     let _ = writeln!(
         w,

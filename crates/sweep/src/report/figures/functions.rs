@@ -15,7 +15,9 @@
 //! - Fig. 9: rows are the cases, columns `g_x, g_y, g_z, g_u`, one curve per pressure; the
 //!   dashed line of the curve's colour is its mean over the shells (the paper's red line).
 //!   R15 takes the blocks of the sweep's `correlation_class` (by default bimodal1's large
-//!   blocks only, as the paper does), which the title and caption name.
+//!   blocks only, as the paper does), which the title and caption name. A group none of whose
+//!   replicas has two of those blocks has no curve, which the caption says; a powder of no group
+//!   with a curve has no Fig. 9, which report.md says.
 //!
 //! Each figure's legend is below its title ([`KeyStrip`]), clear of every panel, in as many
 //! centred rows as its entries need; the figure grows by the rows after the first.
@@ -483,17 +485,44 @@ pub fn draw_rdf(
     Ok(figs)
 }
 
-/// Writes `fig9_correlation_<powder>.png` for every powder of the folder; `axis_keys` as for [`draw_rdf`].
+/// Writes `fig9_correlation_<powder>.png` for every powder of the folder with an R15 curve; `axis_keys` as for
+/// [`draw_rdf`]. R15 needs two blocks of those it takes: a group none of whose replicas has them has no curve (and
+/// no rows in `correlation_summary.csv`), which the caption says; a powder of no group with a curve gets no figure,
+/// and is returned after the figures (they were drawn, panels empty, without a word).
 pub fn draw_correlation(
     root: &Path,
     groups: &[GroupData],
     analyses: &[GroupAnalysis],
     axis_keys: &[String],
-) -> anyhow::Result<Vec<Figure>> {
+) -> anyhow::Result<(Vec<Figure>, Vec<String>)> {
     const SHOWN: [(&str, usize); 4] = [("g_x", 2), ("g_y", 3), ("g_z", 1), ("g_u", 4)];
     let mut figs = Vec::new();
+    let mut without = Vec::new();
     for powder in powders(groups, false) {
         let (mine, pressures, cases) = powder_groups(groups, analyses, &powder, false);
+        // The groups with no R15 curve, by case (the paper's order) and pressure.
+        let mut lacking: Vec<String> = Vec::new();
+        for c in &cases {
+            for p in &pressures {
+                let group = mine.iter().find(|(g, _)| &g.first.case == c && &g.first.pressure == p);
+                if group.is_some_and(|(_, a)| !a.corr.iter().any(Curve::present)) {
+                    lacking.push(format!("case {c} {p}"));
+                }
+            }
+        }
+        if lacking.len() == mine.len() {
+            without.push(powder);
+            continue;
+        }
+        let no_curve = if lacking.is_empty() {
+            String::new()
+        } else {
+            format!(
+                " No curve for {}: no replica has two blocks of those R15 takes (`correlation_summary.csv` has no rows \
+                 of them).",
+                lacking.join(", ")
+            )
+        };
         let class = mine[0].1.corr_class;
         let file = format!("fig9_correlation_{powder}.png");
         let path = root.join(&file);
@@ -548,7 +577,7 @@ pub fn draw_correlation(
                  one curve per pressure ({}), mean over replicas with a ± sem band; the dashed line of the same colour \
                  is the mean over the shells (the paper's red line; `orientation_summary.csv`, `corr_mean_*`). \
                  Aligned angles give the Lorentzian's maximum, so there g_k equals g; random angles give g_k near 0 \
-                 (an axis that ends below 0.05 reads in a power of ten: on `g_x(r) / 10⁻³` the tick 2.0 is 2 × 10⁻³).{}{}",
+                 (an axis that ends below 0.05 reads in a power of ten: on `g_x(r) / 10⁻³` the tick 2.0 is 2 × 10⁻³).{}{}{}",
                 mine[0].0.first.analysis.params.lorentz_width,
                 shells_text(mine[0].0),
                 match (&which, class == correlation_class(&mine[0].0.first.powder)) {
@@ -558,11 +587,12 @@ pub fn draw_correlation(
                 },
                 pressures.join(", "),
                 repeats_text(&pressures),
+                no_curve,
                 super::combination_text(axis_keys, &mine[0].0.first.axes)
             ),
         });
     }
-    Ok(figs)
+    Ok((figs, without))
 }
 
 #[cfg(test)]

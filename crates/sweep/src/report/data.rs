@@ -118,7 +118,8 @@ fn groups_of<'a>(
     Ok((groups, counts))
 }
 
-/// Reads a done realization's `result.json` and its table; errors say how to have it made again.
+/// Reads a done realization's `result.json` and its table, whose rows must be the fillers `result.json` counts;
+/// errors say how to have it made again.
 fn read_replica(layout: &Layout, r: &Realization) -> anyhow::Result<Replica> {
     let dir = layout.dir(&r.id);
     let read = crate::layout::read_result(&dir.join("result.json"), &r.case);
@@ -136,6 +137,15 @@ fn read_replica(layout: &Layout, r: &Realization) -> anyhow::Result<Replica> {
     } else {
         (Vec::new(), read_spheres(table("spheres.csv")?).map_err(|e| bad("spheres.csv", "sphere", e))?)
     };
+    // A table cut short at a line's end parses: its rows must be the fillers result.json counts.
+    let (name, rows) = if shape == "blocks" { ("blocks.csv", blocks.len()) } else { ("spheres.csv", spheres.len()) };
+    let placed: usize = result.counts.iter().sum();
+    if rows != placed {
+        let path = dir.join(name);
+        let e =
+            anyhow::anyhow!("{}: {rows} rows, but result.json counts {placed} (cut short, or overwritten since)", path.display());
+        return Err(layout.damaged(&r.id, e));
+    }
     Ok(Replica { id: r.id.clone(), result, blocks, spheres, shape })
 }
 
@@ -161,5 +171,24 @@ mod tests {
         assert_eq!((counts.done, counts.pending), (2, 1));
         let ids: Vec<&str> = groups[0].replicas.iter().map(|r| r.id.as_str()).collect();
         assert_eq!(ids, [plan.realizations[0].id.as_str(), plan.realizations[2].id.as_str()]);
+    }
+
+    /// A block table cut short at a line's end still parses: the report drew its sections, 3D view, RDFs and
+    /// Table 5 from 10 of a realization's blocks without a word. Its rows are checked against `result.json`'s
+    /// counts, and such a table is damaged, an error naming it (exit 1), as a table cut mid-line is.
+    #[test]
+    fn a_block_table_cut_short_at_a_line_end_is_damaged() {
+        let text = "name = 'cut'\nseed = 3\nreplicas = 2\npowders = ['fine']\ncases = ['I']\n[defaults]\nfail_limit = 50\n\
+                    [analysis]\nrdf = false\ncorrelation = false\norientation = false\nkinetics = false\n";
+        let (_tmp, plan, layout) = crate::runner::run_sweep_for_test(text);
+        let (read, _) = groups(&layout, &plan).map_err(|e| format!("{e:#}")).unwrap();
+        let placed: usize = read[0].replicas[1].result.counts.iter().sum();
+        assert!(placed > 10 && read[0].replicas[1].blocks.len() == placed);
+        let path = layout.dir(&plan.realizations[1].id).join("blocks.csv");
+        let table = std::fs::read_to_string(&path).unwrap();
+        let kept: Vec<&str> = table.lines().take(11).collect();
+        std::fs::write(&path, kept.join("\n") + "\n").unwrap();
+        let err = groups(&layout, &plan).err().map(|e| format!("{e:#}")).unwrap_or_default();
+        assert!(err.contains("blocks.csv") && err.contains(&format!("10 rows, but result.json counts {placed}")), "{err}");
     }
 }

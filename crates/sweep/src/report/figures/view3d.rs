@@ -104,13 +104,16 @@ impl Canvas {
     }
 }
 
-/// Splits `[lo, hi)` (with `0 <= lo < L`) at the periodic boundary.
+/// Splits `[lo, hi)` (with `0 <= lo < L`) at the periodic boundary, as often as it crosses it (a side longer than
+/// the cell crosses it more than once).
 fn wrap_interval(lo: f64, hi: f64, side: f64) -> Vec<(f64, f64)> {
-    if hi <= side {
-        vec![(lo, hi)]
-    } else {
-        vec![(lo, side), (0.0, hi - side)]
+    let (mut lo, mut hi, mut pieces) = (lo, hi, Vec::new());
+    while hi > side {
+        pieces.push((lo, side));
+        (lo, hi) = (0.0, hi - side);
     }
+    pieces.push((lo, hi));
+    pieces
 }
 
 /// The packing's picture; a monomodal powder's classes share one colour (the legend's).
@@ -242,4 +245,22 @@ fn plot(path: &Path, g: &GroupData, rep: &Replica) -> DrawResult<()> {
     }
     area.present()?;
     Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::wrap_interval;
+
+    /// An aligned block longer than the cell (`sigma2` large: the sweep warns of it, and runs) is split into pieces
+    /// inside the cell, as the caption says: its second piece ran past the far face, out of the cube and over the
+    /// figure's title.
+    #[test]
+    fn a_side_longer_than_the_cell_is_cut_at_its_faces() {
+        for (lo, len) in [(0.5, 0.3), (0.5, 0.7), (0.5, 2.2), (0.0, 3.0), (0.9, 1.05)] {
+            let pieces = wrap_interval(lo, lo + len, 1.0);
+            assert!(pieces.iter().all(|&(a, b)| (0.0..=1.0).contains(&a) && a < b && b <= 1.0), "{lo} + {len}: {pieces:?}");
+            let total: f64 = pieces.iter().map(|(a, b)| b - a).sum();
+            assert!((total - len).abs() < 1e-12, "{lo} + {len}: {pieces:?} cover {total}");
+        }
+    }
 }

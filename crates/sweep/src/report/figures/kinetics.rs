@@ -322,7 +322,7 @@ pub fn draw(
             dashes.join(", "),
             and_list(&powders),
             if custom { "in its curve's dashes, finer" } else { "dashed for press" },
-            if blocks { " (fine I: about 26% against 34%)" } else { "" }
+            if blocks { " (at the paper's settings, fine I: about 26% against 34%)" } else { "" }
         ),
     }))
 }

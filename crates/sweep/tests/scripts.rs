@@ -119,7 +119,9 @@ fn sigterm_stops_the_shards_and_exits_143() {
 /// caller (relative paths), each argument intact (a results folder with a space), and the
 /// summary is the one of a one-process run. The `ssh` is a stand-in (GNU parallel's
 /// `PARALLEL_SSH`) that logs the host and runs the command here, from `/` as a login lands in
-/// a home folder: what it checks is the script's and parallel's part, not a network.
+/// a home folder, with `SHELL` set as sshd sets it (parallel's remote wrapper runs the shard
+/// with `$SHELL`; where the caller has none, as under CI, each shard did nothing and exited 0):
+/// what it checks is the script's and parallel's part, not a network.
 #[test]
 fn ssh_hosts_send_the_shards_through_ssh() {
     let Some(script) = script() else { return };
@@ -128,7 +130,7 @@ fn ssh_hosts_send_the_shards_through_ssh() {
     // parallel also asks each host for its core count (`exec parallel --number-of-threads`);
     // only its job wrapper (`exec perl ... GNU_Parallel_worker`) is a shard.
     let ssh = format!(
-        "#!/bin/sh\nhost=$1; shift\n[ \"$1\" = -- ] && shift\ncase \"$*\" in *GNU_Parallel_worker*) echo \"$host\" >> '{}';; esac\ncd /\nexec /bin/sh -c \"$*\"\n",
+        "#!/bin/sh\nhost=$1; shift\n[ \"$1\" = -- ] && shift\ncase \"$*\" in *GNU_Parallel_worker*) echo \"$host\" >> '{}';; esac\ncd /\nexport SHELL=/bin/sh\nexec /bin/sh -c \"$*\"\n",
         log.display()
     );
     let fake = write_sweep(tmp.path(), "fake-ssh", &ssh);

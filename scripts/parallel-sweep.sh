@@ -98,7 +98,17 @@ while [[ $# -gt 0 ]]; do
     *) shift ;;
   esac
 done
-"$bin" aggregate "$sweep_file" --results "$results" "${aggregate_flags[@]}"
+aggregate_status=0
+"$bin" aggregate "$sweep_file" --results "$results" "${aggregate_flags[@]}" || aggregate_status=$?
+if [[ $aggregate_status -ne 0 ]]; then
+  # Every shard ended well, yet the aggregate here failed: over ssh, most likely the shards
+  # wrote their results somewhere this machine does not see.
+  if [[ -n "${SSH_HOSTS:-}" && $status -eq 0 && $signal -eq 0 ]]; then
+    echo "parallel-sweep.sh: every shard exited 0, yet the final aggregate failed: with SSH_HOSTS, each host" \
+      "must write into the results folder '$results' (from '$PWD') at the same path, on a shared file system" >&2
+  fi
+  exit "$aggregate_status"
+fi
 logged=$(( $(wc -l < "$joblog") - 1 ))
 if [[ $signal -ne 0 ]]; then
   echo "parallel-sweep.sh: stopped by signal $signal: finished results are kept; run the same command again to resume" >&2

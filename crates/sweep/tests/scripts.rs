@@ -115,6 +115,22 @@ fn sigterm_stops_the_shards_and_exits_143() {
     assert!(err.contains(&format!("aggregated {finished} of 200 realization(s)")), "the final aggregate ran: {err}");
 }
 
+/// A stand-in `ssh` in `dir` for GNU parallel's `PARALLEL_SSH`: it runs the command on this
+/// machine, from `/` as a login lands in a home folder and with `SHELL` set as sshd sets it
+/// (parallel's remote wrapper runs the shard with `$SHELL`). For a shard, it first runs the
+/// shell line `on_shard` (with `$host`); parallel also asks each host for its core count
+/// (`exec parallel --number-of-threads`), and only its job wrapper (`exec perl ...
+/// GNU_Parallel_worker`) is a shard.
+fn fake_ssh(dir: &Path, on_shard: &str) -> PathBuf {
+    let ssh = format!(
+        "#!/bin/sh\nhost=$1; shift\n[ \"$1\" = -- ] && shift\ncase \"$*\" in *GNU_Parallel_worker*) {on_shard};; esac\n\
+         cd /\nexport SHELL=/bin/sh\nexec /bin/sh -c \"$*\"\n"
+    );
+    let fake = write_sweep(dir, "fake-ssh", &ssh);
+    assert!(Command::new("chmod").arg("+x").arg(&fake).status().unwrap().success());
+    fake
+}
+
 /// `SSH_HOSTS`: the shards go through ssh to the hosts named, in the folder of the script's
 /// caller (relative paths), each argument intact (a results folder with a space), and the
 /// summary is the one of a one-process run. The `ssh` is a stand-in (GNU parallel's
@@ -127,14 +143,7 @@ fn ssh_hosts_send_the_shards_through_ssh() {
     let Some(script) = script() else { return };
     let tmp = tempfile::tempdir().unwrap();
     let log = tmp.path().join("hosts.log");
-    // parallel also asks each host for its core count (`exec parallel --number-of-threads`);
-    // only its job wrapper (`exec perl ... GNU_Parallel_worker`) is a shard.
-    let ssh = format!(
-        "#!/bin/sh\nhost=$1; shift\n[ \"$1\" = -- ] && shift\ncase \"$*\" in *GNU_Parallel_worker*) echo \"$host\" >> '{}';; esac\ncd /\nexport SHELL=/bin/sh\nexec /bin/sh -c \"$*\"\n",
-        log.display()
-    );
-    let fake = write_sweep(tmp.path(), "fake-ssh", &ssh);
-    assert!(Command::new("chmod").arg("+x").arg(&fake).status().unwrap().success());
+    let fake = fake_ssh(tmp.path(), &format!("echo \"$host\" >> '{}'", log.display()));
     let file = write_sweep(tmp.path(), "q.toml", &common::tiny("q", "\"fine\"", 2, 50));
     let env = [("SSH_HOSTS", "h1,h2"), ("PARALLEL_SSH", fake.to_str().unwrap())];
     let relative = Path::new("with space/res");
@@ -153,4 +162,23 @@ fn ssh_hosts_send_the_shards_through_ssh() {
     assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
     let summary = |root: &Path| std::fs::read(root.join("q/summary.csv")).unwrap();
     assert_eq!(summary(&results), summary(&one));
+}
+
+/// `SSH_HOSTS` with hosts that do not share the results folder: every shard exits 0 and the
+/// final aggregate here finds nothing. The script exits with the aggregate's code (2) and says
+/// that the hosts must write into the folder at the same path. The stand-in `ssh` ends each
+/// shard with 0 before it runs, as a host would whose results stay on its own disk.
+#[test]
+fn ssh_shards_whose_results_are_elsewhere_get_a_hint() {
+    let Some(script) = script() else { return };
+    let tmp = tempfile::tempdir().unwrap();
+    let fake = fake_ssh(tmp.path(), "exit 0");
+    let file = write_sweep(tmp.path(), "q.toml", &common::tiny("q", "\"fine\"", 1, 50));
+    let env = [("SSH_HOSTS", "h1,h2"), ("PARALLEL_SSH", fake.to_str().unwrap())];
+    let status = start_in(&script, tmp.path(), &file, "2", &tmp.path().join("res"), "1", &env).wait().unwrap();
+    let err = std::fs::read_to_string(tmp.path().join("stderr")).unwrap();
+    assert_eq!(status.code(), Some(2), "{err}");
+    assert!(err.contains("no results of sweep 'q' there"), "{err}");
+    assert!(err.contains("every shard exited 0, yet the final aggregate failed: with SSH_HOSTS"), "{err}");
+    assert_eq!(done(&tmp.path().join("res/q/realizations")), 0, "no shard ran");
 }

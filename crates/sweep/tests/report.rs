@@ -739,3 +739,20 @@ fn fig9_leaves_out_groups_without_two_blocks_and_says_so() {
     assert!(dir.join("fig9_correlation_fine.png").is_file());
     assert!(md.contains("No Fig. 9 for slab: no replica has two blocks of those R15 takes"), "{md}");
 }
+
+/// Fig. 4 draws at most four cases, the paper's I, II, IV, VI first, and its caption names the
+/// cases past them (III and V were left out without a word).
+#[test]
+fn fig4_names_the_cases_past_its_four_columns() {
+    let tmp = tempfile::tempdir().unwrap();
+    let text = "name = \"cols\"\nseed = 3\nreplicas = 1\npowders = [{ name = \"p\", classes = [[0.1, 0.1, 0.05]] }]\n\
+                cases = [\"I\", \"II\", \"III\", \"IV\", \"V\", \"VI\"]\npressures = [\"std\"]\n[defaults]\nfail_limit = 100\n\
+                voxels = 64\n";
+    let dir = run_tiny(tmp.path(), "cols", text);
+    sweep().arg("report").arg(&dir).assert().code(0);
+    let md = std::fs::read_to_string(dir.join("report.md")).unwrap();
+    let fig4 = caption(&md, "### Fig. 4");
+    let columns = "cases I (aligned), II (misaligned), IV (tilted xy), VI (misaligned, tilted xy) (not shown, past the \
+                   figure's 4 columns: III (tilted x), V (misaligned, tilted x))";
+    assert!(fig4.contains(columns), "{fig4}");
+}

@@ -2,11 +2,12 @@
 //! layer `⌊N/2⌋` (its centre at `z = (⌊N/2⌋ + 1/2) L / N`: `L/2` for odd `N`, just above it
 //! for even `N`), coloured by class. A row per powder of blocks (plan order), so that powders
 //! compare at a glance, each with pressure when it has it (the paper's choice), else its first
-//! pressure; a column per case, up to four, the same in every row (the paper's I, II, IV, VI
-//! first), and up to [`MAX_ROWS`] rows (the first powders; the caption names the others); one
-//! packing (the first replica) per panel ([`pick`]). With more than one powder each
-//! row is named above it. The panels are square; the figure is wide enough for its title, and
-//! the legend below them takes as many rows as its entries need ([`legend::Geometry::rows`]).
+//! pressure; a column per case, up to [`MAX_CASES`], the same in every row (the paper's I, II,
+//! IV, VI first), and up to [`MAX_ROWS`] rows (the first powders); the caption names the cases
+//! and powders left out. One packing (the first replica) per panel ([`pick`]). With more than
+//! one powder each row is named above it. The panels are square; the figure is wide enough for
+//! its title, and the legend below them takes as many rows as its entries need
+//! ([`legend::Geometry::rows`]).
 
 use super::legend::{self, Geometry};
 use super::style::{self, class_colour, class_name, ClassNames, FONT};
@@ -66,23 +67,28 @@ pub struct Row<'b, 'a> {
     pub cells: Vec<Option<&'b GroupData<'a>>>,
 }
 
-/// What Fig. 4 shows: the cases of its columns and its rows, and the powders it leaves out.
+/// What Fig. 4 shows: the cases of its columns and its rows, and the powders and the cases (of
+/// the rows shown, in the paper's order) it leaves out.
 pub struct Shown<'b, 'a> {
     pub cases: Vec<String>,
     pub rows: Vec<Row<'b, 'a>>,
     pub left_out: Vec<String>,
+    pub cases_left_out: Vec<String>,
 }
 
 /// The most rows (powders) of Fig. 4: one more than the paper's five powders (a row is about
 /// 680 px high; a sweep of 20 custom powders drew a figure 13,000 px high).
 pub const MAX_ROWS: usize = 6;
 
+/// The most columns (cases) of Fig. 4: the paper's four.
+pub const MAX_CASES: usize = 4;
+
 /// Picks the packings shown: the block groups of one `[sweep]` combination, the first block
 /// group's (plan order; with two, each case was shown twice, its panels named alike); a row per
-/// powder in plan order, the first [`MAX_ROWS`], at press when the powder has it, else at its first pressure; up to four
-/// cases, those of the rows with the paper's I, II, IV, VI first, then the others in order, shown
-/// in the paper's order; in each cell the group of that powder, pressure and case (`None`
-/// without block groups).
+/// powder in plan order, the first [`MAX_ROWS`], at press when the powder has it, else at its
+/// first pressure; up to [`MAX_CASES`] cases, those of the rows with the paper's I, II, IV, VI
+/// first, then the others in order, shown in the paper's order, and the rows' other cases left
+/// out; in each cell the group of that powder, pressure and case (`None` without block groups).
 pub fn pick<'b, 'a>(groups: &'b [GroupData<'a>]) -> Option<Shown<'b, 'a>> {
     let mut done: Vec<&GroupData> = groups.iter().filter(|g| g.has_blocks()).collect();
     let values = done.first()?.first.axes.clone();
@@ -108,8 +114,9 @@ pub fn pick<'b, 'a>(groups: &'b [GroupData<'a>]) -> Option<Shown<'b, 'a>> {
         _ => 4 + style::case_rank(c),
     };
     cases.sort_by_key(|c| preferred(c));
-    cases.truncate(4);
+    let mut cases_left_out = cases.split_off(cases.len().min(MAX_CASES));
     cases.sort_by_key(|c| style::case_rank(c));
+    cases_left_out.sort_by_key(|c| style::case_rank(c));
     let rows: Vec<Row> = rows
         .into_iter()
         .map(|r| {
@@ -117,7 +124,7 @@ pub fn pick<'b, 'a>(groups: &'b [GroupData<'a>]) -> Option<Shown<'b, 'a>> {
             Row { powder: r.0, pressure: r.1, cells }
         })
         .collect();
-    (!rows.is_empty()).then_some(Shown { cases, rows, left_out })
+    (!rows.is_empty()).then_some(Shown { cases, rows, left_out, cases_left_out })
 }
 
 /// Writes `fig4_slices.png`; `keys` are the plan's `[sweep]` keys, whose values the caption names.
@@ -155,6 +162,11 @@ pub fn draw(root: &Path, groups: &[GroupData], keys: &[String]) -> anyhow::Resul
     if !shown.left_out.is_empty() {
         layout.push_str(&format!(" (not shown, past the figure's {MAX_ROWS} rows: {})", shown.left_out.join(", ")));
     }
+    let mut columns = cases.join(", ");
+    if !shown.cases_left_out.is_empty() {
+        let label: Vec<String> = shown.cases_left_out.iter().map(|c| case_label(c)).collect();
+        columns.push_str(&format!(" (not shown, past the figure's {MAX_CASES} columns: {})", label.join(", ")));
+    }
     Ok(Some(Figure {
         file: file.into(),
         title: "Fig. 4: sections of packings".into(),
@@ -163,7 +175,7 @@ pub fn draw(root: &Path, groups: &[GroupData], keys: &[String]) -> anyhow::Resul
              cases {}; first replica of each group; above each panel the φ of the whole packing (touched voxels), not of the \
              section. Colour: the class that fills the voxel; white: matrix.{rotation}{}",
             (k as f64 + 0.5) / n as f64,
-            cases.join(", "),
+            columns,
             super::combination_text(keys, &first.first.axes)
         ),
     }))

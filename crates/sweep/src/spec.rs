@@ -319,7 +319,7 @@ pub fn parse(file: &Path, text: String) -> Result<SweepSpec, SpecError> {
         ctx.at(
             raw.name.span().start,
             format!("invalid name '{name}': {why}"),
-            "the sweep's name is a folder name: letters, digits, '_', '-' and '.', not starting with '.'",
+            "the sweep's name is a folder name: ASCII letters and digits, '_', '-' and '.', not starting with '.'",
         )
     })?;
     let replicas = *raw.replicas.get_ref();
@@ -564,7 +564,7 @@ fn offsets_of<T>(list: &Spanned<Vec<Spanned<T>>>) -> Vec<usize> {
 }
 
 const NAME_HINT: &str =
-    "powder, case and pressure names are id parts: letters, digits, '_' and '.' ('-' separates the parts), not starting with '.'";
+    "powder, case and pressure names are id parts: ASCII letters and digits, '_' and '.' ('-' separates the parts), not starting with '.'";
 
 /// The longest powder, case or pressure name: a realization's id joins them (and maybe a
 /// `[sweep]` suffix) into one folder name, which most file systems cap at 255 bytes.
@@ -590,9 +590,9 @@ pub fn check_name(name: &str, hyphen: bool) -> Result<(), &'static str> {
     }
     if !name.chars().all(|c| c.is_ascii_alphanumeric() || c == '_' || c == '.' || (hyphen && c == '-')) {
         return Err(if hyphen {
-            "only letters, digits, '_', '-' and '.' are allowed"
+            "only ASCII letters and digits, '_', '-' and '.' are allowed"
         } else {
-            "only letters, digits, '_' and '.' are allowed"
+            "only ASCII letters and digits, '_' and '.' are allowed"
         });
     }
     Ok(())

@@ -219,7 +219,7 @@ fn collect<'a>(
                     unfinished[0] += 1;
                     continue;
                 }
-                let (result, _) = read.map_err(|e| layout.damaged(&r.id, e))?;
+                let (result, _) = read.map_err(|e| layout.damaged_result(&r.id, e))?;
                 g.results.push(result);
                 g.analysis_s.push(done.analysis_s);
             }

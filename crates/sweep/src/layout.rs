@@ -201,10 +201,17 @@ impl Layout {
         read_json::<Done>(&self.dir(&r.id).join("done.json")).as_ref() == Some(done)
     }
 
-    /// `error` about a damaged file of realization `id`, with what to do: remove its folder,
-    /// and `sweep run` runs it again.
+    /// `error` about a damaged table (`blocks.csv`, `spheres.csv`) of realization `id`, with
+    /// what to do: remove its folder, and `sweep run` runs it again (`run` and `status` read
+    /// `result.json` alone, and take the realization for done).
     pub fn damaged(&self, id: &str, error: anyhow::Error) -> anyhow::Error {
         anyhow::anyhow!("{error:#} (remove {} and `sweep run` runs this realization again)", self.dir(id).display())
+    }
+
+    /// `error` about realization `id`'s `result.json` that does not read: `sweep run` runs it
+    /// again as it is ([`Layout::result_reads`]; `status` calls it damaged).
+    pub fn damaged_result(&self, id: &str, error: anyhow::Error) -> anyhow::Error {
+        anyhow::anyhow!("{error:#} (`sweep run` runs {} again)", self.dir(id).display())
     }
 
     /// Whether realization `r`'s `result.json` reads as a result ([`read_result`]). `run` skips a

@@ -191,7 +191,7 @@ fn lost_files_make_a_realization_pending_and_report_aggregates_afresh() {
         let out = sweep().args(&args).output().unwrap();
         let err = String::from_utf8_lossy(&out.stderr);
         assert_eq!(out.status.code(), Some(1), "{args:?}: {err}");
-        let hint = format!("(remove {} and `sweep run` runs this realization again)", real("fine-I-press-r02").display());
+        let hint = format!("(`sweep run` runs {} again)", real("fine-I-press-r02").display());
         assert!(err.contains("fine-I-press-r02/result.json: unreadable result") && err.contains(&hint), "{args:?}: {err}");
     }
     let out = sweep().arg("run").arg(&file).arg("--results").arg(&results).output().unwrap();

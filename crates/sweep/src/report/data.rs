@@ -123,7 +123,7 @@ fn groups_of<'a>(
 fn read_replica(layout: &Layout, r: &Realization) -> anyhow::Result<Replica> {
     let dir = layout.dir(&r.id);
     let read = crate::layout::read_result(&dir.join("result.json"), &r.case);
-    let (result, shape) = read.map_err(|e| layout.damaged(&r.id, e))?;
+    let (result, shape) = read.map_err(|e| layout.damaged_result(&r.id, e))?;
     let table = |name: &str| -> anyhow::Result<std::io::BufReader<std::fs::File>> {
         let path = dir.join(name);
         let file = std::fs::File::open(&path).with_context(|| format!("{}: cannot read", path.display()));

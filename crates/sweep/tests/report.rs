@@ -756,3 +756,23 @@ fn fig4_names_the_cases_past_its_four_columns() {
                    figure's 4 columns: III (tilted x), V (misaligned, tilted x))";
     assert!(fig4.contains(columns), "{fig4}");
 }
+
+/// Figs. 8 and 9 have their pressure columns in the plan's order, std then press, also when a
+/// powder's first group (case I, std) has no results yet: the order followed the first finished
+/// group, and the columns came out as press, then std. Their captions name that group, whose
+/// curve they lack (it was missing without a word).
+#[test]
+fn figs8_and_9_keep_the_plans_pressure_order_when_the_first_group_is_unfinished() {
+    let tmp = tempfile::tempdir().unwrap();
+    let dir = run_tiny(tmp.path(), "order", &common::tiny("order", "\"bimodal1\"", 1, 300));
+    std::fs::remove_dir_all(dir.join("realizations/bimodal1-I-std-r01")).unwrap();
+    sweep().arg("report").arg(&dir).assert().code(0);
+    let md = std::fs::read_to_string(dir.join("report.md")).unwrap();
+    let fig8 = caption(&md, "### Fig. 8");
+    assert!(fig8.contains("std / press per column"), "{fig8}");
+    let fig9 = caption(&md, "### Fig. 9");
+    assert!(fig9.contains("one curve per pressure (std, press)"), "{fig9}");
+    // Both name the group without a curve.
+    let missing = "No curve for case I std: none of its replicas has finished (pending or failed).";
+    assert!(fig8.contains(missing) && fig9.contains(missing), "{fig8}\n{fig9}");
+}

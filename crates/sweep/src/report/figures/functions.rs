@@ -27,6 +27,7 @@ use super::style::{self, case_style, ClassNames, FONT, SERIES};
 use super::{atomic_png, ordered, DrawResult, Figure};
 use crate::report::analysis_summary::{correlation_class, Curve, GroupAnalysis};
 use crate::report::data::GroupData;
+use crate::spec::Shape;
 use plotters::coord::Shift;
 use plotters::prelude::*;
 use plotters::style::text_anchor::{HPos, Pos, VPos};
@@ -262,8 +263,15 @@ fn powders(groups: &[GroupData], spheres: bool) -> Vec<String> {
 
 /// The block groups of one powder with their analyses, of one `[sweep]` combination (its first group's, in plan
 /// order: the figures have one curve per case or pressure, and took the first group of each, whatever its
-/// combination), and the pressures and cases among them (in order of first appearance; cases in the paper's order).
-type PowderGroups<'a, 'b> = (Vec<(&'a GroupData<'b>, &'a GroupAnalysis)>, Vec<String>, Vec<String>);
+/// combination), the pressures and cases among them (pressures in the plan's order, finished or not, so that a
+/// first group without results does not turn the columns round; cases in the paper's order), and the groups of that
+/// combination without a finished replica (`case I std`, plan order), whose curves the figures lack.
+struct PowderGroups<'a, 'b> {
+    mine: Vec<(&'a GroupData<'b>, &'a GroupAnalysis)>,
+    pressures: Vec<String>,
+    cases: Vec<String>,
+    unfinished: Vec<String>,
+}
 
 fn powder_groups<'a, 'b>(
     groups: &'a [GroupData<'b>],
@@ -274,13 +282,31 @@ fn powder_groups<'a, 'b>(
     let shape = |g: &GroupData| if spheres { g.has_spheres() } else { g.has_blocks() };
     let mut mine: Vec<(&GroupData, &GroupAnalysis)> =
         groups.iter().zip(analyses).filter(|(g, _)| g.first.powder == powder && shape(g)).collect();
-    if let Some(values) = mine.first().map(|(g, _)| g.first.axes.clone()) {
-        mine.retain(|(g, _)| g.first.axes == values);
+    let values = mine.first().map(|(g, _)| g.first.axes.clone());
+    if let Some(values) = &values {
+        mine.retain(|(g, _)| &g.first.axes == values);
     }
-    let pressures = ordered(mine.iter().map(|(g, _)| g.first.pressure.clone()));
+    let planned = ordered(groups.iter().filter(|g| g.first.powder == powder).map(|g| &g.first.pressure));
+    let pressures = planned.into_iter().filter(|&p| mine.iter().any(|(g, _)| &g.first.pressure == p)).cloned().collect();
     let mut cases = ordered(mine.iter().map(|(g, _)| g.first.case.clone()));
     cases.sort_by_key(|c| style::case_rank(c));
-    (mine, pressures, cases)
+    let kind = if spheres { Shape::Spheres } else { Shape::Blocks };
+    let unfinished = groups
+        .iter()
+        .filter(|g| g.first.powder == powder && g.first.shape == kind && Some(&g.first.axes) == values.as_ref())
+        .filter(|g| !g.is_finished())
+        .map(|g| if spheres { g.first.pressure.clone() } else { format!("case {} {}", g.first.case, g.first.pressure) })
+        .collect();
+    PowderGroups { mine, pressures, cases, unfinished }
+}
+
+/// The caption's sentence on the groups of a figure without a finished replica (empty when none).
+fn unfinished_text(unfinished: &[String]) -> String {
+    match unfinished {
+        [] => String::new(),
+        [_] => format!(" No curve for {}: none of its replicas has finished (pending or failed).", unfinished[0]),
+        _ => format!(" No curve for {}: none of their replicas has finished (pending or failed).", unfinished.join(", ")),
+    }
 }
 
 /// A white canvas of `size` pixels at `path` with a figure title, the area below it.
@@ -414,7 +440,7 @@ pub fn draw_rdf(
     let mut figs = Vec::new();
     let each = [false, true].into_iter().flat_map(|spheres| powders(groups, spheres).into_iter().map(move |p| (p, spheres)));
     for (powder, spheres) in each.collect::<Vec<_>>() {
-        let (mine, pressures, cases) = powder_groups(groups, analyses, &powder, spheres);
+        let PowderGroups { mine, pressures, cases, unfinished } = powder_groups(groups, analyses, &powder, spheres);
         let monomodal = mine[0].0.first.spec.powder.is_monomodal();
         // The partials as the group's curves name them (`g` first there, last here).
         let functions: Vec<&str> =
@@ -464,7 +490,7 @@ pub fn draw_rdf(
             caption: format!(
                 "RDFs of the {}, {}, ρ₂ = N₂/V) for {powder}: {} per row, \
                  {} per column (one y scale per row), {}; mean over replicas with a ± sem band. \
-                 Dashed grey: the ideal gas g = 1.{}",
+                 Dashed grey: the ideal gas g = 1.{}{}",
                 if spheres {
                     "sphere centres (SPEC R13 of R17's spheres; the paper shows none"
                 } else {
@@ -478,6 +504,7 @@ pub fn draw_rdf(
                     (false, true) => "one curve per case (the paper's solid, the sweep's own dashed)",
                     (false, false) => "one curve per case",
                 },
+                unfinished_text(&unfinished),
                 super::combination_text(axis_keys, &mine[0].0.first.axes)
             ),
         });
@@ -499,7 +526,7 @@ pub fn draw_correlation(
     let mut figs = Vec::new();
     let mut without = Vec::new();
     for powder in powders(groups, false) {
-        let (mine, pressures, cases) = powder_groups(groups, analyses, &powder, false);
+        let PowderGroups { mine, pressures, cases, unfinished } = powder_groups(groups, analyses, &powder, false);
         // The groups with no R15 curve, by case (the paper's order) and pressure.
         let mut lacking: Vec<String> = Vec::new();
         for c in &cases {
@@ -577,7 +604,7 @@ pub fn draw_correlation(
                  one curve per pressure ({}), mean over replicas with a ± sem band; the dashed line of the same colour \
                  is the mean over the shells (the paper's red line; `orientation_summary.csv`, `corr_mean_*`). \
                  Aligned angles give the Lorentzian's maximum, so there g_k equals g; random angles give g_k near 0 \
-                 (an axis that ends below 0.05 reads in a power of ten: on `g_x(r) / 10⁻³` the tick 2.0 is 2 × 10⁻³).{}{}{}",
+                 (an axis that ends below 0.05 reads in a power of ten: on `g_x(r) / 10⁻³` the tick 2.0 is 2 × 10⁻³).{}{}{}{}",
                 mine[0].0.first.analysis.params.lorentz_width,
                 shells_text(mine[0].0),
                 match (&which, class == correlation_class(&mine[0].0.first.powder)) {
@@ -588,6 +615,7 @@ pub fn draw_correlation(
                 pressures.join(", "),
                 repeats_text(&pressures),
                 no_curve,
+                unfinished_text(&unfinished),
                 super::combination_text(axis_keys, &mine[0].0.first.axes)
             ),
         });

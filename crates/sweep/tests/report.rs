@@ -711,12 +711,12 @@ fn fig4_draws_six_rows_and_names_the_powders_past_them() {
     assert_eq!(height(&dir), height(&six_dir));
 }
 
-/// Fig. 9 draws no empty panels: R15 needs two blocks of those it takes, and aligned blocks of side 0.6 fit once in
-/// the unit cell (rotated ones twice). A powder of no such group gets no figure, which report.md says; one of some
-/// groups gets its figure, whose caption names those without a curve (their panels were drawn empty, legend and
-/// all, without a word).
+/// Figs. 8 and 9 draw no empty panels: R13 and R15 need two blocks (R15 of those it takes), and aligned blocks of side
+/// 0.6 fit once in the unit cell (rotated ones twice). A powder of no such group gets no figure, which report.md says;
+/// one of some groups gets its figure, whose caption names those without a curve (Fig. 9's panels were drawn empty,
+/// legend and all, without a word; Fig. 8 drew the library's g = 0 of a single block as if it were a result).
 #[test]
-fn fig9_leaves_out_groups_without_two_blocks_and_says_so() {
+fn figs8_and_9_leave_out_groups_without_two_blocks_and_say_so() {
     let tmp = tempfile::tempdir().unwrap();
     let text =
         "name = \"slab\"\nseed = 99\nreplicas = 2\npowders = [{ name = \"slab\", classes = [[0.6, 0.6, 0.6]] }, \"fine\"]\n\
@@ -730,6 +730,12 @@ fn fig9_leaves_out_groups_without_two_blocks_and_says_so() {
     let rows = csv_rows(&dir.join("correlation_summary.csv"));
     assert!(rows.iter().all(|r| r["group"] != "slab-I-std" && r["group"] != "slab-I-press"));
     assert!(rows.iter().any(|r| r["group"] == "slab-II-std"));
+    let fig8 = caption(&md, "### Fig. 8: radial distribution functions, slab");
+    assert!(fig8.contains("No curve for case I std, case I press: no replica has two blocks"), "{fig8}");
+    assert!(!caption(&md, "### Fig. 8: radial distribution functions, fine").contains("No curve"));
+    let rows = csv_rows(&dir.join("rdf_summary.csv"));
+    assert!(rows.iter().all(|r| r["group"] != "slab-I-std" && r["group"] != "slab-I-press"));
+    assert!(rows.iter().any(|r| r["group"] == "slab-II-std" && r["function"] == "g"));
     // Case I alone: no figure for slab, and report.md says why.
     let text = text.replace("cases = [\"I\", \"II\"]", "cases = [\"I\"]").replace("\"slab\"\nseed", "\"slab1\"\nseed");
     let dir = run_tiny(tmp.path(), "slab1", &text);
@@ -738,6 +744,9 @@ fn fig9_leaves_out_groups_without_two_blocks_and_says_so() {
     assert!(!dir.join("fig9_correlation_slab.png").exists());
     assert!(dir.join("fig9_correlation_fine.png").is_file());
     assert!(md.contains("No Fig. 9 for slab: no replica has two blocks of those R15 takes"), "{md}");
+    assert!(!dir.join("fig8_rdf_slab.png").exists());
+    assert!(dir.join("fig8_rdf_fine.png").is_file());
+    assert!(md.contains("No Fig. 8 for slab: no replica has two fillers"), "{md}");
 }
 
 /// Fig. 4 draws at most four cases, the paper's I, II, IV, VI first, and its caption names the

@@ -17,7 +17,9 @@
 //! Settings are the sweep's `[analysis]` shell width `Δr`, cutoff `r_max` and width `Γ`
 //! (the paper's `5/256`, `L/2` and `1e-4` by default, as the per-realization files), and the
 //! fit over the first class ([`FitRange::FirstClass`]). The RDF uses the SPEC's
-//! `ρ₂ = N₂ / V` (see [`packing_core::analysis::rdf`]). R15 takes the blocks of the sweep's
+//! `ρ₂ = N₂ / V` (see [`packing_core::analysis::rdf`]); a replica of fewer than two blocks
+//! (spheres) counts no pairs and has no `g`, as a partial without pairs is absent (its own
+//! `rdf.csv` has the library's zeros). R15 takes the blocks of the sweep's
 //! `correlation_class`, as each replica's `correlation.csv` does: by default the paper's, which
 //! omits the small blocks of `bimodal1` (class 0 only) and uses all blocks of every other
 //! powder. Table 5 (R14) always uses all blocks. Mean, sem: [`Stats`] (sample std over `√n`;
@@ -191,7 +193,9 @@ impl GroupAnalysis {
                 let v: Vec<Option<&[f64]>> = each
                     .iter()
                     .map(|a| match pair {
-                        None => Some(a.rdf.g.as_slice()),
+                        // A replica of one block has no pairs: no `g` (the library gives zeros), as
+                        // a partial without pairs is absent.
+                        None => (a.rdf.counts.iter().sum::<usize>() >= 2).then_some(a.rdf.g.as_slice()),
                         Some((x, y)) => a.rdf.partial(x, y),
                     })
                     .collect();

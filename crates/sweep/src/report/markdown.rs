@@ -283,7 +283,8 @@ pub fn build(
     figs.extend(figures::view3d::draw(dir, groups)?);
     figs.extend(figures::fraction::draw(dir, &summary, &spheres, &plan.axis_keys)?);
     figs.extend(figures::kinetics::draw(dir, groups, analyses, &plan.axis_keys)?);
-    figs.extend(figures::functions::draw_rdf(dir, groups, analyses, &plan.axis_keys)?);
+    let (rdfs, without_rdf) = figures::functions::draw_rdf(dir, groups, analyses, &plan.axis_keys)?;
+    figs.extend(rdfs);
     let (correlations, without) = figures::functions::draw_correlation(dir, groups, analyses, &plan.axis_keys)?;
     figs.extend(correlations);
     figures::remove_stale(dir, &figs)?;
@@ -292,6 +293,13 @@ pub fn build(
     }
     for f in &figs {
         let _ = writeln!(w, "### {}\n\n![{}]({})\n\n{}\n", f.title, f.title, f.file, f.caption);
+    }
+    if !without_rdf.is_empty() {
+        let _ = writeln!(
+            w,
+            "No Fig. 8 for {}: no replica has two fillers, so no pairs (`rdf_summary.csv` has no rows of them).\n",
+            without_rdf.join(", ")
+        );
     }
     if !without.is_empty() {
         let _ = writeln!(

@@ -361,15 +361,15 @@ fn function_desc(name: &str, names: ClassNames) -> String {
 
 /// Fig. 8's legend: one entry per case, drawn as its curves ([`case_style`]: custom cases
 /// dashed, in colours of their own); the spheres' one curve per panel: one entry.
-fn rdf_keys(cases: &[String], spheres: bool) -> Vec<Key> {
+fn rdf_keys(cases: &[String], drawn: &[&String], spheres: bool) -> Vec<Key> {
     if spheres {
         vec![Key { label: "spheres".into(), colour: SERIES[0], dash: None }]
     } else {
-        let key = |c: &String| {
+        let key = |c: &&String| {
             let style = case_style(c, cases);
             Key { label: format!("case {c}"), colour: style.colour, dash: style.dash }
         };
-        cases.iter().map(key).collect()
+        drawn.iter().map(key).collect()
     }
 }
 
@@ -430,17 +430,37 @@ fn correlation_keys(pressures: &[String]) -> Vec<Key> {
 
 /// Writes `fig8_rdf_<powder>.png` for every powder of the folder with blocks, and
 /// `fig8_spheres_rdf_<powder>.png` for every one with spheres; `axis_keys` are the plan's `[sweep]` keys, whose values
-/// shown ([`powder_groups`]) the caption names.
+/// shown ([`powder_groups`]) the caption names. A group none of whose replicas has two fillers has no `g` (no pairs),
+/// which the caption says; a powder of no group with `g` gets no figure, and is returned after the figures (its
+/// panels showed the library's g = 0 of a single block).
 pub fn draw_rdf(
     root: &Path,
     groups: &[GroupData],
     analyses: &[GroupAnalysis],
     axis_keys: &[String],
-) -> anyhow::Result<Vec<Figure>> {
+) -> anyhow::Result<(Vec<Figure>, Vec<String>)> {
     let mut figs = Vec::new();
+    let mut without = Vec::new();
     let each = [false, true].into_iter().flat_map(|spheres| powders(groups, spheres).into_iter().map(move |p| (p, spheres)));
     for (powder, spheres) in each.collect::<Vec<_>>() {
         let PowderGroups { mine, pressures, cases, unfinished } = powder_groups(groups, analyses, &powder, spheres);
+        // The groups without `g`: no replica has two blocks (spheres), so there are no pairs.
+        let lacking: Vec<&GroupData> =
+            mine.iter().filter(|(_, a)| !a.rdf.iter().any(|c| c.name == "g" && c.present())).map(|(g, _)| *g).collect();
+        if lacking.len() == mine.len() {
+            without.push(if spheres { format!("{powder} (spheres)") } else { powder });
+            continue;
+        }
+        let no_curve = if lacking.is_empty() {
+            String::new()
+        } else {
+            let filler = if spheres { "spheres" } else { "blocks" };
+            let names: Vec<String> = lacking
+                .iter()
+                .map(|g| if spheres { g.first.pressure.clone() } else { format!("case {} {}", g.first.case, g.first.pressure) })
+                .collect();
+            format!(" No curve for {}: no replica has two {filler} (`rdf_summary.csv` has no rows of them).", names.join(", "))
+        };
         let monomodal = mine[0].0.first.spec.powder.is_monomodal();
         // The partials as the group's curves name them (`g` first there, last here).
         let functions: Vec<&str> =
@@ -448,7 +468,12 @@ pub fn draw_rdf(
         let (prefix, what) = if spheres { ("fig8_spheres_rdf", " spheres") } else { ("fig8_rdf", "") };
         let file = format!("{prefix}_{powder}.png");
         let path = root.join(&file);
-        let keys = rdf_keys(&cases, spheres);
+        // The legend names the cases with a curve (their colours stay those among all the cases).
+        let drawn: Vec<&String> = cases
+            .iter()
+            .filter(|&c| mine.iter().any(|(g, _)| &g.first.case == c && !lacking.iter().any(|l| std::ptr::eq(*l, *g))))
+            .collect();
+        let keys = rdf_keys(&cases, &drawn, spheres);
         let w = 680 * pressures.len() as u32;
         let strip = KeyStrip::new(&keys, w);
         let h = 420 * functions.len() as u32 + 50 + strip.height() + style::TITLE_MARGIN;
@@ -490,7 +515,7 @@ pub fn draw_rdf(
             caption: format!(
                 "RDFs of the {}, {}, ρ₂ = N₂/V) for {powder}: {} per row, \
                  {} per column (one y scale per row), {}; mean over replicas with a ± sem band. \
-                 Dashed grey: the ideal gas g = 1.{}{}",
+                 Dashed grey: the ideal gas g = 1.{}{}{}",
                 if spheres {
                     "sphere centres (SPEC R13 of R17's spheres; the paper shows none"
                 } else {
@@ -504,12 +529,13 @@ pub fn draw_rdf(
                     (false, true) => "one curve per case (the paper's solid, the sweep's own dashed)",
                     (false, false) => "one curve per case",
                 },
+                no_curve,
                 unfinished_text(&unfinished),
                 super::combination_text(axis_keys, &mine[0].0.first.axes)
             ),
         });
     }
-    Ok(figs)
+    Ok((figs, without))
 }
 
 /// Writes `fig9_correlation_<powder>.png` for every powder of the folder with an R15 curve; `axis_keys` as for
@@ -625,11 +651,11 @@ pub fn draw_correlation(
 
 #[cfg(test)]
 mod tests {
+    use super::{case_style, panel_grid, power_of_ten, sample_pieces, style, y_power, X_DESC};
     use super::{
         correlation_keys, function_desc, legend, rdf_keys, repeated_pressures, repeats_text, ClassNames, KeyStrip, KEYS,
         KEY_STRIP,
     };
-    use super::{panel_grid, power_of_ten, sample_pieces, style, y_power, X_DESC};
     use plotters::prelude::{BitMapBackend, IntoDrawingArea};
     use std::collections::HashSet;
 
@@ -666,6 +692,24 @@ mod tests {
         assert!(repeats_text(&sixteen).contains("q14 as q0, q15 as q1"), "{}", repeats_text(&sixteen));
     }
 
+    /// Fig. 8's legend of `cases`, every one drawn.
+    fn all_keys(cases: &[String]) -> Vec<super::Key> {
+        rdf_keys(cases, &cases.iter().collect::<Vec<_>>(), false)
+    }
+
+    /// Fig. 8's legend leaves out a case without a curve (its only group has one block), and the
+    /// others keep the colours of their curves, which are those among all the cases.
+    #[test]
+    fn fig8_legend_names_the_cases_drawn() {
+        let cases: Vec<String> = ["I", "II", "mine"].iter().map(|c| c.to_string()).collect();
+        let keys = rdf_keys(&cases, &[&cases[1], &cases[2]], false);
+        let labels: Vec<&str> = keys.iter().map(|k| k.label.as_str()).collect();
+        assert_eq!(labels, ["case II", "case mine"]);
+        for (key, case) in keys.iter().zip(&cases[1..]) {
+            assert_eq!(key.colour, case_style(case, &cases).colour, "{case}");
+        }
+    }
+
     /// Every entry of Fig. 8's and Fig. 9's legends lies inside the figure, for 1 to 8 cases or
     /// pressures with long custom names (one row ran past the right edge of Fig. 8, 680 px wide
     /// with one pressure), and the strip grows by a row's pitch for each row after the first.
@@ -676,9 +720,9 @@ mod tests {
             let paper: Vec<String> =
                 ["I", "II", "III", "IV", "V", "VI", "VII", "VIII"][..n].iter().map(|c| c.to_string()).collect();
             let figures = [
-                ("Fig. 8, long names", rdf_keys(&names, false), 680),
-                ("Fig. 8, paper's cases", rdf_keys(&paper, false), 680),
-                ("Fig. 8, two pressures", rdf_keys(&names, false), 2 * 680),
+                ("Fig. 8, long names", all_keys(&names), 680),
+                ("Fig. 8, paper's cases", all_keys(&paper), 680),
+                ("Fig. 8, two pressures", all_keys(&names), 2 * 680),
                 ("Fig. 9", correlation_keys(&names), 4 * 460),
             ];
             for (what, keys, width) in figures {
@@ -691,9 +735,9 @@ mod tests {
         }
         // The paper's six cases on one pressure no longer fit one row of 680 px; four do.
         let six: Vec<String> = ["I", "II", "III", "IV", "V", "VI"].iter().map(|c| c.to_string()).collect();
-        assert_eq!(KeyStrip::new(&rdf_keys(&six, false), 680).layout.rows, 2);
-        assert_eq!(KeyStrip::new(&rdf_keys(&six[..4], false), 680).layout.rows, 1);
-        assert_eq!(KeyStrip::new(&rdf_keys(&six, false), 1360).layout.rows, 1);
+        assert_eq!(KeyStrip::new(&all_keys(&six), 680).layout.rows, 2);
+        assert_eq!(KeyStrip::new(&all_keys(&six[..4]), 680).layout.rows, 1);
+        assert_eq!(KeyStrip::new(&all_keys(&six), 1360).layout.rows, 1);
     }
 
     /// Axes under 0.05 read in the power of ten below their top, so that their ticks run from 1

@@ -29,7 +29,9 @@ fn get(r: &BTreeMap<String, String>, k: &str) -> Option<f64> {
 }
 
 /// Fig. 6's data: the pressure of the main panel, its series and the inset's, one per case, the cases in the
-/// paper's order, the `[sweep]` values shown, and the pressures drawn in neither panel (in plan order).
+/// paper's order, the `[sweep]` values shown, the pressures drawn in neither panel (in plan order), and the
+/// points of press or std without the other (`bimodal1 case I`, in the paper's order of cases), which the inset
+/// lacks.
 struct Data {
     main_pressure: String,
     series: Vec<(String, Vec<Point>)>,
@@ -37,6 +39,7 @@ struct Data {
     cases: Vec<String>,
     values: Vec<String>,
     others: Vec<String>,
+    unpaired: Vec<String>,
 }
 
 /// The `[sweep]` values (`keys`' columns) of a summary row.
@@ -56,11 +59,15 @@ fn data(summary: &Rows, spheres: &[String], keys: &[String]) -> Option<Data> {
     // (case, pressure) -> points, over the powders with a volume ratio; the pressures in plan order.
     let mut by: BTreeMap<(usize, String, String), Vec<Point>> = BTreeMap::new();
     let mut pressures: Vec<String> = Vec::new();
+    let mut powders: Vec<(f64, String)> = Vec::new();
     for r in summary.iter().filter(drawable).filter(|r| values_of(r, keys) == values) {
         let Some(x) = volume_ratio(&r["powder"]) else { continue };
         let (Some(m), e) = (get(r, "phi_touched_mean"), get(r, "phi_touched_sem")) else { continue };
         if !pressures.contains(&r["pressure"]) {
             pressures.push(r["pressure"].clone());
+        }
+        if !powders.iter().any(|(y, _)| *y == x) {
+            powders.push((x, r["powder"].clone()));
         }
         let key = (style::case_rank(&r["case"]), r["case"].clone(), r["pressure"].clone());
         by.entry(key).or_default().push(Point { x, y: 100.0 * m, e: 100.0 * e.unwrap_or(0.0) });
@@ -97,14 +104,26 @@ fn data(summary: &Rows, spheres: &[String], keys: &[String]) -> Option<Data> {
         .collect();
     let in_inset = |p: &str| !inset.is_empty() && (p == "press" || p == "std");
     let others = pressures.into_iter().filter(|p| *p != main_pressure && !in_inset(p)).collect();
-    Some(Data { main_pressure, series, inset, cases, values, others })
+    // A powder and case of press without std, or std without press: no Δφ (its groups unfinished).
+    let has = |c: &str, p: &str, x: f64| by.iter().any(|(k, v)| k.1 == c && k.2 == p && v.iter().any(|q| q.x == x));
+    let mut unpaired = Vec::new();
+    if !inset.is_empty() {
+        for ((_, c, p), v) in by.iter().filter(|(k, _)| k.2 == "press" || k.2 == "std") {
+            let other = if p == "press" { "std" } else { "press" };
+            for q in v.iter().filter(|q| !has(c, other, q.x)) {
+                let powder = powders.iter().find(|(y, _)| *y == q.x).map_or(String::new(), |(_, n)| n.clone());
+                unpaired.push(format!("{powder} case {c}"));
+            }
+        }
+    }
+    Some(Data { main_pressure, series, inset, cases, values, others, unpaired })
 }
 
 /// Writes `fig6_phi_vs_volume_ratio.png`.
 /// The groups in `spheres` (SPEC R17 fillers, the list the tables leave out too) are not drawn; with `[sweep]` keys
 /// (`keys`), the groups of one combination only ([`data`]), which the caption names.
 pub fn draw(root: &Path, summary: &Rows, spheres: &[String], keys: &[String]) -> anyhow::Result<Option<Figure>> {
-    let Some(Data { main_pressure, series, inset, cases, values, others }) = data(summary, spheres, keys) else {
+    let Some(Data { main_pressure, series, inset, cases, values, others, unpaired }) = data(summary, spheres, keys) else {
         return Ok(None);
     };
     let file = "fig6_phi_vs_volume_ratio.png";
@@ -132,6 +151,9 @@ pub fn draw(root: &Path, summary: &Rows, spheres: &[String], keys: &[String]) ->
         caption.push_str(" No inset: the folder lacks std/press pairs.");
     } else {
         caption.push_str(" Right (the paper's inset): Δφ = φ_press − φ_std (points) per case, bars combining both sems.");
+        if !unpaired.is_empty() {
+            caption.push_str(&format!(" No Δφ for {}: std or press has no finished replica there.", unpaired.join(", ")));
+        }
     }
     if !others.is_empty() {
         let names: Vec<String> = others.iter().map(|p| format!("'{p}'")).collect();
@@ -322,11 +344,26 @@ mod tests {
             assert!((delta.y - (phi(p, "press") - phi(p, "std"))).abs() < 1e-12, "{p}: Δφ {}", delta.y);
             assert!((delta.e - 2f64.sqrt()).abs() < 1e-12, "{p}: bar {}", delta.e);
         }
-        assert!(d.others.is_empty(), "{:?}", d.others);
+        assert!(d.others.is_empty() && d.unpaired.is_empty(), "{:?} {:?}", d.others, d.unpaired);
         // Without `[sweep]` keys every row is drawn, as before.
         let plain: Vec<_> = rows.iter().filter(|r| r["fail_limit"] == "2000").cloned().collect();
         let d = data(&plain, &[], &[]).unwrap();
         assert!(d.values.is_empty() && d.series[0].1.len() == 2 && d.inset[0].1.len() == 2);
+    }
+
+    /// A powder whose std groups have not finished has no Δφ, and the caption's list names it (the inset lacked
+    /// its point without a word); press without std and std without press alike.
+    #[test]
+    fn fig6_names_the_powders_without_a_press_std_pair() {
+        let rows = vec![
+            row("bimodal1", "press", "", 0.5),
+            row("bimodal2", "std", "", 0.42),
+            row("bimodal2", "press", "", 0.47),
+            row("granular", "std", "", 0.3),
+        ];
+        let d = data(&rows, &[], &[]).unwrap();
+        assert_eq!(d.inset[0].1.len(), 1, "bimodal2 alone has both");
+        assert_eq!(d.unpaired, ["bimodal1 case I", "granular case I"]);
     }
 
     /// Custom pressures: the main panel is press, else std, else the first custom pressure (a folder of custom

@@ -28,7 +28,7 @@ pub fn main(args: &SingleArgs) -> Result<(), Failure> {
     let spec = resolve(args).map_err(error::input)?;
     spec.params.validate(&spec.powder, &spec.case).map_err(error::input)?;
     let sizes = spec.params.size_warnings(&spec.powder).into_iter().map(|(_, w)| w);
-    for w in sizes.into_iter().chain(default_voxels(&spec.params, args)).chain(spec.params.short_step()) {
+    for w in sizes.chain(default_voxels(&spec.params, args)).chain(spec.params.short_step()) {
         eprintln!("warning: {w}");
     }
     let analysis = analysis_settings(&args.analysis).map_err(error::input)?;

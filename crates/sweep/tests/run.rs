@@ -557,16 +557,32 @@ fn ctrl_c_stops_cleanly_and_says_how_to_resume() {
     }
 }
 
+/// A `sweep run` under way in `dir` on `threads` threads, long by construction: the fine
+/// powder at the paper's F on a domain 27 times the paper's (about 80,000 blocks: seconds of
+/// generation, class 0 alone 4 s here, then R13 and R15 over 3 billion pairs).
+#[cfg(unix)]
+struct LongRun {
+    file: std::path::PathBuf,
+    results: std::path::PathBuf,
+    child: std::process::Child,
+    /// Its realizations' folders' parent.
+    folders: std::path::PathBuf,
+}
+
+#[cfg(unix)]
+fn long_run(dir: &Path, threads: &str) -> LongRun {
+    let text = tiny("c", "\"fine\"", 1, 200_000) + "domain = 3.0\nvoxels = 768\n";
+    let file = write_sweep(dir, "c.toml", &text);
+    let results = dir.join("res");
+    let child = common::spawn_run(&file, &results, &["--threads", threads], Stdio::piped());
+    let folders = results.join("c/realizations");
+    LongRun { file, results, child, folders }
+}
+
 #[cfg(unix)]
 fn stops_cleanly_on(signal: &str) {
     let tmp = tempfile::tempdir().unwrap();
-    // Long by construction: the fine powder at the paper's F on a domain 27 times the paper's
-    // (about 80,000 blocks: seconds of generation, then R13 and R15 over 3 billion pairs).
-    let text = tiny("c", "\"fine\"", 1, 200_000) + "domain = 3.0\nvoxels = 768\n";
-    let file = write_sweep(tmp.path(), "c.toml", &text);
-    let results = tmp.path().join("res");
-    let child = common::spawn_run(&file, &results, &["--threads", "2"], Stdio::piped());
-    let folders = results.join("c/realizations");
+    let LongRun { file, results, child, folders } = long_run(tmp.path(), "2");
     let analysing =
         || std::fs::read_dir(&folders).is_ok_and(|d| d.filter_map(|e| e.ok()).any(|e| e.path().join("blocks.csv").is_file()));
     wait_until("a realization in its analyses", analysing);
@@ -606,12 +622,7 @@ fn stops_cleanly_on(signal: &str) {
 fn ctrl_c_stops_run_in_a_generation() {
     for signal in ["-INT", "-TERM"] {
         let tmp = tempfile::tempdir().unwrap();
-        // As above: seconds of generation (class 0 alone took 4 s here).
-        let text = tiny("c", "\"fine\"", 1, 200_000) + "domain = 3.0\nvoxels = 768\n";
-        let file = write_sweep(tmp.path(), "c.toml", &text);
-        let results = tmp.path().join("res");
-        let child = common::spawn_run(&file, &results, &["--threads", "1"], Stdio::piped());
-        let folders = results.join("c/realizations");
+        let LongRun { file, results, child, folders } = long_run(tmp.path(), "1");
         // A realization's folder is made just before its generation starts.
         let begun = || std::fs::read_dir(&folders).is_ok_and(|mut d| d.next().is_some());
         wait_until("a realization's generation", begun);

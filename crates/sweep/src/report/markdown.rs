@@ -70,6 +70,28 @@ fn combinations_text(plan: &Plan) -> String {
     )
 }
 
+/// Groups named at most in [`unfinished_text`]; past them, their number.
+const MAX_UNFINISHED_NAMED: usize = 12;
+
+/// The paragraph naming the groups without a finished replica, which the tables and figures
+/// leave out (their rows in the summaries have `n = 0`); empty when every group has one.
+fn unfinished_text(groups: &[GroupData]) -> String {
+    let unfinished: Vec<&str> = groups.iter().filter(|g| !g.is_finished()).map(|g| g.first.group.as_str()).collect();
+    if unfinished.is_empty() {
+        return String::new();
+    }
+    let named: Vec<String> = unfinished.iter().take(MAX_UNFINISHED_NAMED).map(|g| format!("`{g}`")).collect();
+    let more = match unfinished.len().saturating_sub(MAX_UNFINISHED_NAMED) {
+        0 => String::new(),
+        n => format!(" and {n} more"),
+    };
+    format!(
+        "Not in the tables and figures yet, having no finished replica (pending, stale or failed; `sweep status` \
+         lists them): {}{more}.\n\n",
+        named.join(", ")
+    )
+}
+
 /// The text of report.md; draws the figures into `dir` on the way.
 pub fn build(
     dir: &Path,
@@ -110,6 +132,7 @@ pub fn build(
         versions,
         dir.display()
     );
+    let _ = write!(w, "{}", unfinished_text(groups));
     let mut differing: Vec<String> = groups.iter().filter(|g| g.is_finished()).flat_map(non_paper).collect();
     differing.sort();
     differing.dedup();

@@ -786,7 +786,7 @@ fn figs8_and_9_keep_the_plans_pressure_order_when_the_first_group_is_unfinished(
     assert!(fig8.contains(missing) && fig9.contains(missing), "{fig8}\n{fig9}");
     // The head names it too, since the tables leave it out.
     let head = "Not in the tables and figures yet, having no finished replica (pending, stale or failed; \
-                `sweep status` lists them): `bimodal1-I-std`.";
+                `sweep plan` lists each realization's status): `bimodal1-I-std`.";
     assert!(md.contains(head), "{md}");
     let table3 = &md[md.find("## Table 3").unwrap()..md.find("## Table 4").unwrap()];
     assert!(table3.contains("| bimodal1-I-press |") && !table3.contains("bimodal1-I-std"), "{table3}");

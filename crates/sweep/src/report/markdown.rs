@@ -75,8 +75,7 @@ const MAX_UNFINISHED_NAMED: usize = 12;
 
 /// The paragraph naming the groups without a finished replica, which the tables and figures
 /// leave out (their rows in the summaries have `n = 0`); empty when every group has one.
-fn unfinished_text(groups: &[GroupData]) -> String {
-    let unfinished: Vec<&str> = groups.iter().filter(|g| !g.is_finished()).map(|g| g.first.group.as_str()).collect();
+fn unfinished_text(unfinished: &[&str]) -> String {
     if unfinished.is_empty() {
         return String::new();
     }
@@ -86,8 +85,8 @@ fn unfinished_text(groups: &[GroupData]) -> String {
         n => format!(" and {n} more"),
     };
     format!(
-        "Not in the tables and figures yet, having no finished replica (pending, stale or failed; `sweep status` \
-         lists them): {}{more}.\n\n",
+        "Not in the tables and figures yet, having no finished replica (pending, stale or failed; `sweep plan` \
+         lists each realization's status): {}{more}.\n\n",
         named.join(", ")
     )
 }
@@ -132,7 +131,8 @@ pub fn build(
         versions,
         dir.display()
     );
-    let _ = write!(w, "{}", unfinished_text(groups));
+    let unfinished: Vec<&str> = groups.iter().filter(|g| !g.is_finished()).map(|g| g.first.group.as_str()).collect();
+    let _ = write!(w, "{}", unfinished_text(&unfinished));
     let mut differing: Vec<String> = groups.iter().filter(|g| g.is_finished()).flat_map(non_paper).collect();
     differing.sort();
     differing.dedup();
@@ -363,4 +363,22 @@ fn header_only_note(dir: &Path, orientation: &tables::Rows, blocks: bool) -> any
         "this folder has no finished results with block fillers, and spheres have no orientation (R14, R15)"
     };
     Ok(format!(" Here {files} {holds} only: {why}."))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn unfinished_groups_are_named_up_to_the_cap_then_counted() {
+        assert_eq!(unfinished_text(&[]), "");
+        let one = unfinished_text(&["fine-I-std"]);
+        assert!(one.ends_with("lists each realization's status): `fine-I-std`.\n\n"), "{one}");
+        let names: Vec<String> = (0..MAX_UNFINISHED_NAMED + 3).map(|k| format!("g{k:02}")).collect();
+        let names: Vec<&str> = names.iter().map(String::as_str).collect();
+        let many = unfinished_text(&names);
+        let last = format!("`g{:02}`", MAX_UNFINISHED_NAMED - 1);
+        assert!(many.contains(&format!("{last} and 3 more.")), "{many}");
+        assert!(!many.contains(&format!("`g{MAX_UNFINISHED_NAMED:02}`")), "{many}");
+    }
 }

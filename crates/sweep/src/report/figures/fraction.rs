@@ -31,7 +31,8 @@ fn get(r: &BTreeMap<String, String>, k: &str) -> Option<f64> {
 /// Fig. 6's data: the pressure of the main panel, its series and the inset's, one per case, the cases in the
 /// paper's order, the `[sweep]` values shown, the pressures drawn in neither panel (in plan order), and the
 /// points of press or std without the other (`bimodal1 case I`, in the paper's order of cases), which the inset
-/// lacks.
+/// lacks, and the powders of finished block groups that have no place on the axis (`fine`, custom powders), in
+/// summary order.
 struct Data {
     main_pressure: String,
     series: Vec<(String, Vec<Point>)>,
@@ -40,6 +41,7 @@ struct Data {
     values: Vec<String>,
     others: Vec<String>,
     unpaired: Vec<String>,
+    unplaced: Vec<String>,
 }
 
 /// The `[sweep]` values (`keys`' columns) of a summary row.
@@ -52,9 +54,14 @@ fn values_of(r: &BTreeMap<String, String>, keys: &[String]) -> Vec<String> {
 /// then has one point per ratio and pressure, and its Δφ pairs press and std of that combination (with every
 /// combination, a case's points at one ratio were joined by its line, and Δφ took the first std for every press).
 fn data(summary: &Rows, spheres: &[String], keys: &[String]) -> Option<Data> {
-    let drawable = |r: &&BTreeMap<String, String>| {
-        !spheres.contains(&r["group"]) && get(r, "n").is_some_and(|n| n > 0.0) && volume_ratio(&r["powder"]).is_some()
-    };
+    let finished = |r: &&BTreeMap<String, String>| !spheres.contains(&r["group"]) && get(r, "n").is_some_and(|n| n > 0.0);
+    let drawable = |r: &&BTreeMap<String, String>| finished(r) && volume_ratio(&r["powder"]).is_some();
+    let mut unplaced: Vec<String> = Vec::new();
+    for r in summary.iter().filter(finished).filter(|r| volume_ratio(&r["powder"]).is_none()) {
+        if !unplaced.contains(&r["powder"]) {
+            unplaced.push(r["powder"].clone());
+        }
+    }
     let values = values_of(summary.iter().find(drawable)?, keys);
     // (case, pressure) -> points, over the powders with a volume ratio; the pressures in plan order.
     let mut by: BTreeMap<(usize, String, String), Vec<Point>> = BTreeMap::new();
@@ -116,14 +123,15 @@ fn data(summary: &Rows, spheres: &[String], keys: &[String]) -> Option<Data> {
             }
         }
     }
-    Some(Data { main_pressure, series, inset, cases, values, others, unpaired })
+    Some(Data { main_pressure, series, inset, cases, values, others, unpaired, unplaced })
 }
 
 /// Writes `fig6_phi_vs_volume_ratio.png`.
 /// The groups in `spheres` (SPEC R17 fillers, the list the tables leave out too) are not drawn; with `[sweep]` keys
 /// (`keys`), the groups of one combination only ([`data`]), which the caption names.
 pub fn draw(root: &Path, summary: &Rows, spheres: &[String], keys: &[String]) -> anyhow::Result<Option<Figure>> {
-    let Some(Data { main_pressure, series, inset, cases, values, others, unpaired }) = data(summary, spheres, keys) else {
+    let Some(Data { main_pressure, series, inset, cases, values, others, unpaired, unplaced }) = data(summary, spheres, keys)
+    else {
         return Ok(None);
     };
     let file = "fig6_phi_vs_volume_ratio.png";
@@ -138,14 +146,14 @@ pub fn draw(root: &Path, summary: &Rows, spheres: &[String], keys: &[String]) ->
     let mut caption = format!(
         "Packing fraction φ (touched voxels, %) against the volume ratio of the large to the small blocks \
          ({}; log scale), {}, one series per case \
-         (the paper's × aligned I, + misaligned II, ∗ misaligned and tilted xy VI; each case a little apart \
-         along x so that its bars show), mean ± sem over replicas.",
+         ({}; each case a little apart along x so that its bars show), mean ± sem over replicas.",
         plotted.join(", "),
         match main_pressure.as_str() {
             "press" => "with pressure".to_string(),
             "std" => "without pressure (the folder has no press groups)".to_string(),
             custom => format!("at pressure '{custom}' (the folder has no press or std groups)"),
-        }
+        },
+        glyph_text(&cases)
     );
     if inset.is_empty() {
         caption.push_str(" No inset: the folder lacks std/press pairs.");
@@ -155,12 +163,39 @@ pub fn draw(root: &Path, summary: &Rows, spheres: &[String], keys: &[String]) ->
             caption.push_str(&format!(" No Δφ for {}: std or press has no finished replica there.", unpaired.join(", ")));
         }
     }
+    if !unplaced.is_empty() {
+        caption.push_str(&format!(
+            " Powders not drawn: {} (the paper's axis places bimodal1 to bimodal3 and granular only).",
+            unplaced.join(", ")
+        ));
+    }
     if !others.is_empty() {
         let names: Vec<String> = others.iter().map(|p| format!("'{p}'")).collect();
         caption.push_str(&format!(" Not drawn: pressure {} (summary.csv has them).", names.join(", ")));
     }
     caption.push_str(&super::combination_text(keys, &values));
     Ok(Some(Figure { file: file.into(), title: "Fig. 6: packing fraction against volume ratio".into(), caption }))
+}
+
+/// The glyph of each case drawn (`cases`, as [`panel`] draws them), e.g. "× I (aligned), ▲ III", the paper's
+/// three named as in its figure. (The caption described the paper's three whichever cases were drawn.)
+fn glyph_text(cases: &[String]) -> String {
+    let each: Vec<String> = cases
+        .iter()
+        .map(|c| {
+            let (glyph, paper) = match style::case_rank(c) {
+                0 => ("×", " (the paper's, aligned)"),
+                1 => ("+", " (the paper's, misaligned)"),
+                2 => ("▲", ""),
+                3 => ("□", ""),
+                4 => ("◆", ""),
+                5 => ("∗", " (the paper's, misaligned and tilted xy)"),
+                _ => ("•", ""),
+            };
+            format!("{glyph} {c}{paper}")
+        })
+        .collect();
+    each.join(", ")
 }
 
 /// The tick label of a built-in powder's volume ratio.
@@ -364,6 +399,23 @@ mod tests {
         let d = data(&rows, &[], &[]).unwrap();
         assert_eq!(d.inset[0].1.len(), 1, "bimodal2 alone has both");
         assert_eq!(d.unpaired, ["bimodal1 case I", "granular case I"]);
+    }
+
+    /// Powders off the axis (`fine`, custom ones) are listed for the caption, once each and in summary order, and
+    /// the glyph text names the cases drawn, not the paper's three whatever the cases.
+    #[test]
+    fn fig6_lists_the_powders_off_its_axis_and_the_glyphs_of_its_cases() {
+        let rows = vec![row("tri", "std", "", 0.5), row("granular", "std", "", 0.3), row("fine", "std", "", 0.4)];
+        let mut more = rows.clone();
+        more.push(row("tri", "press", "", 0.52));
+        let d = data(&more, &[], &[]).unwrap();
+        assert_eq!(d.unplaced, ["tri", "fine"]);
+        assert!(data(&rows[..1].to_vec(), &[], &[]).is_none(), "nothing on the axis: no figure");
+        let cases: Vec<String> = ["I", "III", "VI", "tilt10"].map(String::from).to_vec();
+        assert_eq!(
+            super::glyph_text(&cases),
+            "× I (the paper's, aligned), ▲ III, ∗ VI (the paper's, misaligned and tilted xy), • tilt10"
+        );
     }
 
     /// Custom pressures: the main panel is press, else std, else the first custom pressure (a folder of custom

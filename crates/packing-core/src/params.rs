@@ -108,6 +108,18 @@ impl ModelParams {
         self.d_min.unwrap_or(2.0 * self.domain / f64::from(self.voxels))
     }
 
+    /// These parameters as a run applies them: `d_min` resolved ([`Self::d_min`]) and `F`
+    /// resolved ([`Self::resolved_fail_limit`], the scaling then off). Two sets that resolve
+    /// alike give the same run: `d_min = 0.0078125` written out is the paper's default.
+    pub fn resolved(&self) -> ModelParams {
+        ModelParams {
+            d_min: Some(self.d_min()),
+            fail_limit: self.resolved_fail_limit(),
+            fail_limit_scales_with_volume: false,
+            ..self.clone()
+        }
+    }
+
     /// The conflict distance `D = 2r + d_min` (R6).
     pub fn conflict_distance(&self) -> f64 {
         2.0 * self.radius + self.d_min()
@@ -491,6 +503,21 @@ mod tests {
         let bigger = ModelParams { domain: 2.0, voxels: 512, initial_step: 0.0003, ..press };
         assert!(bigger.short_step().unwrap().contains("initial_step · L = 0.0006 "), "{:?}", bigger.short_step());
         assert_eq!(ModelParams { initial_step: 1e-300, ..Default::default() }.short_step(), None, "no pressure");
+    }
+
+    #[test]
+    fn parameters_that_run_alike_resolve_alike() {
+        let paper = ModelParams::default();
+        let written = ModelParams { d_min: Some(2.0 / 256.0), ..ModelParams::default() };
+        assert_ne!(written, paper);
+        assert_eq!(written.resolved(), paper.resolved());
+        let scaled_at_one = ModelParams { fail_limit_scales_with_volume: true, ..ModelParams::default() };
+        assert_eq!(scaled_at_one.resolved(), paper.resolved(), "F · 1³ is F");
+        let scaled = ModelParams { domain: 2.0, fail_limit_scales_with_volume: true, ..ModelParams::default() };
+        let explicit = ModelParams { domain: 2.0, fail_limit: 1_600_000, ..ModelParams::default() };
+        assert_eq!(scaled.resolved(), explicit.resolved());
+        assert_ne!(ModelParams { d_min: Some(0.005), ..ModelParams::default() }.resolved(), paper.resolved());
+        assert_ne!(ModelParams { voxels: 512, ..ModelParams::default() }.resolved(), paper.resolved(), "d_min follows N");
     }
 
     #[test]

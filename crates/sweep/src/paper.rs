@@ -7,7 +7,8 @@
 //!
 //! A group is covered when its powder, case and pressure are the paper's by name (built-in
 //! names cannot be reused for custom data, see [`crate::spec`]). `paper_settings` says whether
-//! every other parameter is the paper's too (a smoke sweep's reduced `F` is not). Types:
+//! every other parameter is the paper's too, as the run applies it ([`same_run`]: a `d_min`
+//! of `2 L / N` written out is the paper's, either engine is; a smoke sweep's reduced `F` is not). Types:
 //! `large` is class 0 and `small` class 1 of a bimodal powder; for a monomodal powder the
 //! paper counts all blocks as one type, listed under `large` for granular and under `small`
 //! for fine, so the total goes to the type the paper lists (the one with a non-zero count)
@@ -111,6 +112,13 @@ impl Reference {
     }
 }
 
+/// Whether `params` run the model as `paper` does: alike once resolved
+/// ([`ModelParams::resolved`]: `d_min = 2 L / N` written out, or F scaled at `L = 1`, is the
+/// paper's), whichever engine (both have the same outcome distribution, R7).
+pub fn same_run(params: &ModelParams, paper: &ModelParams) -> bool {
+    ModelParams { engine: paper.engine, ..params.resolved() } == paper.resolved()
+}
+
 /// The comparison rows of every covered group with at least one finished realization.
 pub fn rows(plan: &Plan, groups: &[Group], reference: &Reference) -> Table {
     let (mut header, _) = identity(plan, &plan.realizations[0]);
@@ -124,8 +132,8 @@ pub fn rows(plan: &Plan, groups: &[Group], reference: &Reference) -> Table {
             if spheres { reference.table6.get(&(r.powder.clone(), r.pressure.clone())) } else { reference.table3.get(&key) };
         let Some(&phi) = phi else { continue };
         let fail_limit = if spheres { SPHERE_FAIL_LIMIT } else { ModelParams::default().fail_limit };
-        let paper_settings =
-            r.spec.params == ModelParams { pressure: r.spec.params.pressure, fail_limit, ..ModelParams::default() };
+        let paper = ModelParams { pressure: r.spec.params.pressure, fail_limit, ..ModelParams::default() };
+        let paper_settings = same_run(&r.spec.params, &paper);
         let (_, id) = identity(plan, r);
         let mut push = |table: &str, quantity: &str, kind: &str, paper: Option<f64>, ours: &dyn Fn(&RunResult) -> f64| {
             let Some(paper) = paper else { return };
@@ -180,4 +188,32 @@ pub fn rows(plan: &Plan, groups: &[Group], reference: &Reference) -> Table {
 
 fn fmt(x: f64) -> String {
     format!("{x:.3}")
+}
+
+#[cfg(test)]
+mod tests {
+    use super::same_run;
+    use packing_core::{EngineKind, ModelParams};
+
+    /// A group runs as the paper's when its parameters resolve alike, whichever engine; any
+    /// other value of a model parameter is not the paper's.
+    #[test]
+    fn paper_settings_compare_the_parameters_as_run() {
+        let paper = ModelParams::default();
+        let alike = ModelParams {
+            d_min: Some(0.0078125),
+            fail_limit_scales_with_volume: true,
+            engine: EngineKind::Reference,
+            ..ModelParams::default()
+        };
+        assert!(same_run(&alike, &paper));
+        for other in [
+            ModelParams { d_min: Some(0.005), ..ModelParams::default() },
+            ModelParams { fail_limit: 300, ..ModelParams::default() },
+            ModelParams { domain: 2.0, voxels: 512, fail_limit_scales_with_volume: true, ..ModelParams::default() },
+            ModelParams { redraw: packing_core::RedrawRule::PerBlock, ..ModelParams::default() },
+        ] {
+            assert!(!same_run(&other, &paper), "{other:?}");
+        }
+    }
 }

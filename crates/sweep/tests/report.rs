@@ -529,6 +529,22 @@ fn custom_cases_and_pressures_are_not_the_papers_settings() {
     assert!(!line.contains("case I ") && !line.contains("pressure press"), "{line}");
 }
 
+/// Settings that run as the paper's are not listed as differing: `d_min = 2 L / N` written out,
+/// F scaled with the volume at `L = 1`, and the reference engine (the same model; a user's
+/// explicit `d_min` was called "not the paper's settings" with the same `summary.csv`).
+#[test]
+fn settings_that_run_as_the_papers_are_the_papers() {
+    let tmp = tempfile::tempdir().unwrap();
+    let text = "name = \"same\"\nseed = 5\nreplicas = 1\npowders = [\"bimodal1\"]\ncases = [\"I\"]\n\
+                [defaults]\nfail_limit = 300\nd_min = 0.0078125\nfail_limit_scales_with_volume = true\n\
+                engine = \"reference\"\n";
+    let dir = run_tiny(tmp.path(), "same", text);
+    sweep().arg("report").arg(&dir).assert().code(0);
+    let md = std::fs::read_to_string(dir.join("report.md")).unwrap();
+    let line = md.lines().find(|l| l.starts_with("**Not the paper's settings**: ")).unwrap_or_else(|| panic!("{md}"));
+    assert!(line.starts_with("**Not the paper's settings**: fail_limit = 300. "), "{line}");
+}
+
 /// On another domain than the paper's `L = 1` the paper's block counts, which grow as `L³`,
 /// are not compared (a user saw z = 492 for fine on `L = 2`): `paper_comparison.csv` has no
 /// count rows for those groups and Table 4 no paper count, while the densities are compared

@@ -13,16 +13,20 @@ use std::collections::HashMap;
 use std::fmt::Write;
 use std::path::Path;
 
-/// Parameters of a group that differ from the paper's (pressure aside), as `key = value`.
+/// Parameters of a group that differ from the paper's (pressure aside), as `key = value`, as
+/// the run applies them ([`packing_core::ModelParams::resolved`]: a `d_min` of `2 L / N`
+/// written out is the paper's, a scaled F is named by its value), whichever engine (as
+/// [`crate::paper::same_run`]).
 fn non_paper(group: &GroupData) -> Vec<String> {
-    let p = &group.first.spec.params;
-    let mut paper = packing_core::ModelParams { pressure: p.pressure, ..packing_core::ModelParams::default() };
+    let given = &group.first.spec.params;
+    let mut paper = packing_core::ModelParams { pressure: given.pressure, engine: given.engine, ..Default::default() };
     if group.first.shape == crate::spec::Shape::Spheres {
         // A sphere realization's F is the spheres' (the paper's is 2,000,000).
         paper.fail_limit = packing_core::spheres::SPHERE_FAIL_LIMIT;
     }
+    let p = &given.resolved();
     let (Ok(serde_json::Value::Object(a)), Ok(serde_json::Value::Object(b))) =
-        (serde_json::to_value(p), serde_json::to_value(&paper))
+        (serde_json::to_value(p), serde_json::to_value(paper.resolved()))
     else {
         return Vec::new();
     };

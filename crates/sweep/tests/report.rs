@@ -765,6 +765,25 @@ fn figs8_and_9_leave_out_groups_without_two_blocks_and_say_so() {
     assert!(md.contains("No Fig. 8 for slab: no replica has two fillers"), "{md}");
 }
 
+/// A partial RDF that no replica has gets no row in Fig. 8, and the caption names it: here the large class, second,
+/// finds no room after the small one (its rows were drawn empty, on an axis of its own, without a word).
+#[test]
+fn fig8_leaves_out_the_partials_no_replica_has_and_says_so() {
+    let tmp = tempfile::tempdir().unwrap();
+    let text = "name = \"inv\"\nseed = 4\nreplicas = 2\npowders = [{ name = \"inv\", classes = [[0.06, 0.06, 0.04], \
+                [0.2, 0.2, 0.1]] }]\ncases = [\"I\"]\n[defaults]\nfail_limit = 300\ndomain = 0.5\nvoxels = 128\n";
+    let dir = run_tiny(tmp.path(), "inv", text);
+    let summary = csv_rows(&dir.join("summary.csv"));
+    assert_eq!(summary[0]["count_1_max"], "0", "the large class placed no block");
+    sweep().arg("report").arg(&dir).assert().code(0);
+    let md = std::fs::read_to_string(dir.join("report.md")).unwrap();
+    let fig8 = caption(&md, "### Fig. 8: radial distribution functions, inv");
+    assert!(fig8.contains("for inv: g_ll, g per row"), "{fig8}");
+    assert!(fig8.contains("No row for g_ls, g_ss: no replica has pairs of those classes"), "{fig8}");
+    let functions: Vec<String> = csv_rows(&dir.join("rdf_summary.csv")).into_iter().map(|r| r["function"].clone()).collect();
+    assert!(functions.iter().all(|f| f == "g_ll" || f == "g"), "{functions:?}");
+}
+
 /// Fig. 4 draws at most four cases, the paper's I, II, IV, VI first, and its caption names the
 /// cases past them (III and V were left out without a word).
 #[test]

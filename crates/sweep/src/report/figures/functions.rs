@@ -463,8 +463,22 @@ pub fn draw_rdf(
         };
         let monomodal = mine[0].0.first.spec.powder.is_monomodal();
         // The partials as the group's curves name them (`g` first there, last here).
-        let functions: Vec<&str> =
+        let named: Vec<&str> =
             if monomodal { vec!["g"] } else { mine[0].1.rdf.iter().skip(1).map(|c| c.name.as_str()).chain(["g"]).collect() };
+        // A partial that no group has (no pairs of its classes in any replica: a class of at most one block) gets
+        // no row, which the caption says (its row was drawn empty).
+        let has = |f: &str| mine.iter().any(|(_, a)| a.rdf.iter().any(|c| c.name == f && c.present()));
+        let (functions, no_row): (Vec<&str>, Vec<&str>) = named.into_iter().partition(|f| has(f));
+        let no_row = if no_row.is_empty() {
+            String::new()
+        } else {
+            let filler = if spheres { "spheres" } else { "blocks" };
+            format!(
+                " No row for {}: no replica has pairs of those classes (a class of one or no {filler}; \
+                 `rdf_summary.csv` has no rows of them).",
+                no_row.join(", ")
+            )
+        };
         let (prefix, what) = if spheres { ("fig8_spheres_rdf", " spheres") } else { ("fig8_rdf", "") };
         let file = format!("{prefix}_{powder}.png");
         let path = root.join(&file);
@@ -515,7 +529,7 @@ pub fn draw_rdf(
             caption: format!(
                 "RDFs of the {}, {}, ρ₂ = N₂/V) for {powder}: {} per row, \
                  {} per column (one y scale per row), {}; mean over replicas with a ± sem band. \
-                 Dashed grey: the ideal gas g = 1.{}{}{}",
+                 Dashed grey: the ideal gas g = 1.{}{}{}{}",
                 if spheres {
                     "sphere centres (SPEC R13 of R17's spheres; the paper shows none"
                 } else {
@@ -529,6 +543,7 @@ pub fn draw_rdf(
                     (false, true) => "one curve per case (the paper's solid, the sweep's own dashed)",
                     (false, false) => "one curve per case",
                 },
+                no_row,
                 no_curve,
                 unfinished_text(&unfinished),
                 super::combination_text(axis_keys, &mine[0].0.first.axes)

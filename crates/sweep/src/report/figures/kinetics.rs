@@ -182,6 +182,31 @@ fn shown(groups: &[Identity]) -> (Vec<usize>, Option<String>) {
     (picked.collect(), case.map(str::to_string))
 }
 
+/// The caption's sentence naming the powders and block cases of finished groups (`ids`) that Fig. 7 has no curve of
+/// (`drawn`: the powders with a curve; `case`: the blocks' case shown), empty when there are none. (bimodal1's groups
+/// beside granular's were left out without a word.)
+fn left_out_text(ids: &[Identity], drawn: &[String], case: &str) -> String {
+    let powders: Vec<String> =
+        ordered(ids.iter().map(|g| g.1).filter(|p| !drawn.iter().any(|d| d == p))).into_iter().map(String::from).collect();
+    let cases: Vec<String> =
+        ordered(ids.iter().filter(|g| !g.0).map(|g| g.2).filter(|&c| c != case)).into_iter().map(String::from).collect();
+    let mut parts = Vec::new();
+    if !powders.is_empty() {
+        parts.push(format!("{} {}", if powders.len() == 1 { "powder" } else { "powders" }, and_list(&powders)));
+    }
+    if !cases.is_empty() {
+        parts.push(format!("{} {}", if cases.len() == 1 { "case" } else { "cases" }, and_list(&cases)));
+    }
+    if parts.is_empty() {
+        return String::new();
+    }
+    format!(
+        " Not drawn: {} (as the paper, the figure shows granular and fine, when the folder has them, in case I or the \
+         folder's first case; every group's γ is in `kinetics_summary.csv`).",
+        parts.join("; ")
+    )
+}
+
 /// A curve's `[sweep]` values as its label gives them: `" (sigma2 = 0.3, fail_limit = 2000)"`, or
 /// nothing without `[sweep]` keys.
 fn values_text(keys: &[String], values: &[String]) -> String {
@@ -318,11 +343,12 @@ pub fn draw(
              paper's axis is its program's run time; the trial count stands for it: ours is deterministic, while our wall time \
              starts with the set-up before the first trial and, with the fast engine, has late trials \
              rejected in batches. The nominal φ is the fillers' volume over the domain's, below the \
-             touched-voxel φ of the tables{}.{repeats}",
+             touched-voxel φ of the tables{}.{repeats}{}",
             dashes.join(", "),
             and_list(&powders),
             if custom { "in its curve's dashes, finer" } else { "dashed for press" },
-            if blocks { " (at the paper's settings, fine I: about 26% against 34%)" } else { "" }
+            if blocks { " (at the paper's settings, fine I: about 26% against 34%)" } else { "" },
+            left_out_text(&ids, &powders, &case)
         ),
     }))
 }
@@ -578,7 +604,7 @@ where
 #[cfg(test)]
 mod tests {
     use super::{and_list, by_shape, curve_styles, key_dashes, key_font, key_height, key_layout, legend, look_alike, places};
-    use super::{marked, shown, values_text, Place};
+    use super::{left_out_text, marked, shown, values_text, Place};
     use super::{width, FIT_LABEL, KEYS, LONG_KEYS, MAX_WIDTH, OTHER_DASHES, PRESS, SOLID, WIDTH};
     use std::collections::HashSet;
 
@@ -852,6 +878,24 @@ mod tests {
         let custom = [(b, "tri", "II"), (b, "tri", "I")];
         assert_eq!(shown(&custom), (vec![1], Some("I".into())));
         assert_eq!(shown(&[]), (vec![], None));
+    }
+
+    /// The caption names the powders without a curve and the block cases not shown, once each; nothing when every
+    /// group is drawn.
+    #[test]
+    fn fig7_names_the_powders_and_cases_it_leaves_out() {
+        let (b, s) = (false, true);
+        let ids =
+            [(b, "bimodal1", "I"), (b, "bimodal1", "II"), (s, "bimodal1", "-"), (b, "granular", "I"), (b, "granular", "II")];
+        let drawn = ["granular".to_string()];
+        assert_eq!(
+            left_out_text(&ids, &drawn, "I"),
+            " Not drawn: powder bimodal1; case II (as the paper, the figure shows granular and fine, when the folder has \
+             them, in case I or the folder's first case; every group's γ is in `kinetics_summary.csv`)."
+        );
+        let two = [(b, "bimodal1", "I"), (b, "bimodal2", "I"), (b, "fine", "I")];
+        assert!(left_out_text(&two, &["fine".to_string()], "I").starts_with(" Not drawn: powders bimodal1 and bimodal2 (as"));
+        assert_eq!(left_out_text(&ids[3..4], &drawn, "I"), "");
     }
 
     /// A curve's label names each `[sweep]` value with its key, and adds nothing without keys.

@@ -331,6 +331,12 @@ fn a_flat_record_fits_gamma_zero_with_r_squared_one() {
     let fit = packing_core::analysis::fit_power_law(&[1.0, 10.0, 100.0], &[0.3; 3], FitAxis::Trials).unwrap();
     assert_eq!((fit.gamma, fit.r_squared, fit.points), (0.0, 1.0, 3));
     close(fit.prefactor, 0.3, "prefactor");
+    // Seven points of 0.2: the mean of their logarithms, rounded, is an ulp off ln 0.2 (γ came
+    // out −2e-32 and R² 1e-16, as for a custom powder whose first class is a single block).
+    let xs: Vec<f64> = (0..7).map(|k| 10f64.powi(k)).collect();
+    let fit = packing_core::analysis::fit_power_law(&xs, &[0.2; 7], FitAxis::Trials).unwrap();
+    assert_eq!((fit.gamma, fit.r_squared, fit.points), (0.0, 1.0, 7));
+    close(fit.prefactor, 0.2, "prefactor");
 }
 
 /// R16's record holds each trial count once: the end-of-class sample at a trial count the

@@ -74,7 +74,10 @@ pub fn fit_power_law(xs: &[f64], ys: &[f64], axis: FitAxis) -> Option<PowerLawFi
         return None;
     }
     let mx = pts.iter().map(|p| p.1).sum::<f64>() / n;
-    let my = pts.iter().map(|p| p.2).sum::<f64>() / n;
+    // A flat record (every y equal) is γ = 0 and R² = 1 exactly: its mean, rounded, differs
+    // from the value by an ulp, which gave γ = −2e-32 and R² = 1e-16 (the rounding's noise).
+    let flat = pts.iter().all(|p| p.2 == pts[0].2);
+    let my = if flat { pts[0].2 } else { pts.iter().map(|p| p.2).sum::<f64>() / n };
     let sxx: f64 = pts.iter().map(|p| (p.1 - mx).powi(2)).sum();
     let sxy: f64 = pts.iter().map(|p| (p.1 - mx) * (p.2 - my)).sum();
     let syy: f64 = pts.iter().map(|p| (p.2 - my).powi(2)).sum();

@@ -642,6 +642,9 @@ impl Ctx<'_> {
             "use one of the listed values"
         } else if message.contains("invalid value") {
             "give a value of the expected type and range (counts and seeds are non-negative integers)"
+        } else if message.contains("number too large") || message.contains("number too small") {
+            // The TOML parser's own: its integers are signed 64-bit.
+            "TOML integers lie in -9223372036854775808 ..= 9223372036854775807 (2^63 - 1): give a smaller one"
         } else {
             "see the sweep file format in crates/sweep/README.md"
         };

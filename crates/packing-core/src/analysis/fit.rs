@@ -75,7 +75,7 @@ pub fn fit_power_law(xs: &[f64], ys: &[f64], axis: FitAxis) -> Option<PowerLawFi
     }
     let mx = pts.iter().map(|p| p.1).sum::<f64>() / n;
     // A flat record (every y equal) is γ = 0 and R² = 1 exactly: its mean, rounded, differs
-    // from the value by an ulp, which gave γ = −2e-32 and R² = 1e-16 (the rounding's noise).
+    // from the value by an ulp, which gave γ of order 1e-32 and R² of 1e-16 (the rounding's noise).
     let flat = pts.iter().all(|p| p.2 == pts[0].2);
     let my = if flat { pts[0].2 } else { pts.iter().map(|p| p.2).sum::<f64>() / n };
     let sxx: f64 = pts.iter().map(|p| (p.1 - mx).powi(2)).sum();

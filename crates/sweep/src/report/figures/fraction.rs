@@ -177,8 +177,8 @@ pub fn draw(root: &Path, summary: &Rows, spheres: &[String], keys: &[String]) ->
     Ok(Some(Figure { file: file.into(), title: "Fig. 6: packing fraction against volume ratio".into(), caption }))
 }
 
-/// The glyph of each case drawn (`cases`, as [`panel`] draws them), e.g. "× I (aligned), ▲ III", the paper's
-/// three named as in its figure. (The caption described the paper's three whichever cases were drawn.)
+/// The glyph of each case drawn (`cases`, as [`panel`] draws them), e.g. "× I (the paper's, aligned), ▲ III",
+/// the paper's three named as in its figure. (The caption described the paper's three whichever cases were drawn.)
 fn glyph_text(cases: &[String]) -> String {
     let each: Vec<String> = cases
         .iter()

@@ -112,6 +112,14 @@ impl Reference {
     }
 }
 
+/// The paper's parameters for a group of `shape` run with `given`: its pressure and engine (a
+/// pressure is compared by name, an engine is no model setting), the paper's F of that shape
+/// (spheres: 2,000,000), every other parameter the paper's ([`ModelParams::default`]).
+pub fn papers_params(given: &ModelParams, shape: Shape) -> ModelParams {
+    let fail_limit = if shape == Shape::Spheres { SPHERE_FAIL_LIMIT } else { ModelParams::default().fail_limit };
+    ModelParams { pressure: given.pressure, engine: given.engine, fail_limit, ..ModelParams::default() }
+}
+
 /// Whether `params` run the model as `paper` does: alike once resolved
 /// ([`ModelParams::resolved`]: `d_min = 2 L / N` written out, or F scaled at `L = 1`, is the
 /// paper's), whichever engine (both have the same outcome distribution, R7).
@@ -131,9 +139,7 @@ pub fn rows(plan: &Plan, groups: &[Group], reference: &Reference) -> Table {
         let phi =
             if spheres { reference.table6.get(&(r.powder.clone(), r.pressure.clone())) } else { reference.table3.get(&key) };
         let Some(&phi) = phi else { continue };
-        let fail_limit = if spheres { SPHERE_FAIL_LIMIT } else { ModelParams::default().fail_limit };
-        let paper = ModelParams { pressure: r.spec.params.pressure, fail_limit, ..ModelParams::default() };
-        let paper_settings = same_run(&r.spec.params, &paper);
+        let paper_settings = same_run(&r.spec.params, &papers_params(&r.spec.params, r.shape));
         let (_, id) = identity(plan, r);
         let mut push = |table: &str, quantity: &str, kind: &str, paper: Option<f64>, ours: &dyn Fn(&RunResult) -> f64| {
             let Some(paper) = paper else { return };

@@ -19,11 +19,7 @@ use std::path::Path;
 /// [`crate::paper::same_run`]).
 fn non_paper(group: &GroupData) -> Vec<String> {
     let given = &group.first.spec.params;
-    let mut paper = packing_core::ModelParams { pressure: given.pressure, engine: given.engine, ..Default::default() };
-    if group.first.shape == crate::spec::Shape::Spheres {
-        // A sphere realization's F is the spheres' (the paper's is 2,000,000).
-        paper.fail_limit = packing_core::spheres::SPHERE_FAIL_LIMIT;
-    }
+    let paper = crate::paper::papers_params(given, group.first.shape);
     let p = &given.resolved();
     let (Ok(serde_json::Value::Object(a)), Ok(serde_json::Value::Object(b))) =
         (serde_json::to_value(p), serde_json::to_value(paper.resolved()))

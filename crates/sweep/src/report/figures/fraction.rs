@@ -56,12 +56,8 @@ fn values_of(r: &BTreeMap<String, String>, keys: &[String]) -> Vec<String> {
 fn data(summary: &Rows, spheres: &[String], keys: &[String]) -> Option<Data> {
     let finished = |r: &&BTreeMap<String, String>| !spheres.contains(&r["group"]) && get(r, "n").is_some_and(|n| n > 0.0);
     let drawable = |r: &&BTreeMap<String, String>| finished(r) && volume_ratio(&r["powder"]).is_some();
-    let mut unplaced: Vec<String> = Vec::new();
-    for r in summary.iter().filter(finished).filter(|r| volume_ratio(&r["powder"]).is_none()) {
-        if !unplaced.contains(&r["powder"]) {
-            unplaced.push(r["powder"].clone());
-        }
-    }
+    let off_axis = summary.iter().filter(finished).filter(|r| volume_ratio(&r["powder"]).is_none());
+    let unplaced: Vec<String> = super::ordered(off_axis.map(|r| r["powder"].clone()));
     let values = values_of(summary.iter().find(drawable)?, keys);
     // (case, pressure) -> points, over the powders with a volume ratio; the pressures in plan order.
     let mut by: BTreeMap<(usize, String, String), Vec<Point>> = BTreeMap::new();

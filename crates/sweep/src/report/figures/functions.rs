@@ -295,9 +295,18 @@ fn powder_groups<'a, 'b>(
         .iter()
         .filter(|g| g.first.powder == powder && g.first.shape == kind && Some(&g.first.axes) == values.as_ref())
         .filter(|g| !g.is_finished())
-        .map(|g| if spheres { g.first.pressure.clone() } else { format!("case {} {}", g.first.case, g.first.pressure) })
+        .map(|g| group_label(g, spheres))
         .collect();
     PowderGroups { mine, pressures, cases, unfinished }
+}
+
+/// A group as the captions of Figs. 8 and 9 name it: `case I std`, or the pressure alone for spheres.
+fn group_label(g: &GroupData, spheres: bool) -> String {
+    if spheres {
+        g.first.pressure.clone()
+    } else {
+        format!("case {} {}", g.first.case, g.first.pressure)
+    }
 }
 
 /// The caption's sentence on the groups of a figure without a finished replica (empty when none).
@@ -451,14 +460,11 @@ pub fn draw_rdf(
             without.push(if spheres { format!("{powder} (spheres)") } else { powder });
             continue;
         }
+        let filler = if spheres { "spheres" } else { "blocks" };
         let no_curve = if lacking.is_empty() {
             String::new()
         } else {
-            let filler = if spheres { "spheres" } else { "blocks" };
-            let names: Vec<String> = lacking
-                .iter()
-                .map(|g| if spheres { g.first.pressure.clone() } else { format!("case {} {}", g.first.case, g.first.pressure) })
-                .collect();
+            let names: Vec<String> = lacking.iter().map(|g| group_label(g, spheres)).collect();
             format!(" No curve for {}: no replica has two {filler} (`rdf_summary.csv` has no rows of them).", names.join(", "))
         };
         let monomodal = mine[0].0.first.spec.powder.is_monomodal();
@@ -472,7 +478,6 @@ pub fn draw_rdf(
         let no_row = if no_row.is_empty() {
             String::new()
         } else {
-            let filler = if spheres { "spheres" } else { "blocks" };
             format!(
                 " No row for {}: no replica has pairs of those classes (a class of one or no {filler}; \
                  `rdf_summary.csv` has no rows of them).",
